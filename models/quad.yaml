@@ -1,0 +1,145 @@
+# aLIGO quadruple pendulum, main chain, "QUAD file version 14" (2005) design parameters.
+#
+# Variant: xtra-lite blades (each blade tip is a massless float that moves along the
+# z axis of the body it is clamped in), wires with stretch and torsion.
+# Sources: the public MATLAB design script quadopt.m (QUAD v14) of the Torrie/Strain/
+# Barton models, as summarised in shared/reference/quad_v14.md; steel shear modulus
+# 8.0e10 Pa and fused-silica Poisson ratio 0.17 are handbook values (not in v14).
+# Geometry: the d's are heights of the effective flexure points from the COM planes,
+# so wire ends are declared at the flexure points and the wire lengths are the loaded
+# lengths between them.
+# Frame: LIGO (x longitudinal, y transverse, z up). Bodies 0 (top mass) … 3 (test mass),
+# support 00, so `sus tf --in x00 --out x3` is "support x to optic x".
+name: quad
+description: aLIGO quad (QUAD v14), xtra-lite blades, wires with stretch and torsion
+frame: ligo
+
+parameters:
+  g: 9.81
+  # masses (kg) and moments of inertia (kg m^2)
+  mn: 22.11
+  m1: 22.011
+  m2: 39.6
+  m3: 39.6
+  Inx: 0.4558
+  Iny: 0.0712
+  Inz: 0.4547
+  I1x: 0.5174
+  I1y: 0.0598
+  I1z: 0.5205
+  radius_tm: 0.17           # fused-silica cylinders, axis along x
+  thickness_tm: 0.2
+  I2x: m2 * radius_tm**2 / 2
+  I2y: m2 * (radius_tm**2 / 4 + thickness_tm**2 / 12)
+  I3x: m3 * radius_tm**2 / 2
+  I3y: m3 * (radius_tm**2 / 4 + thickness_tm**2 / 12)
+  # wires: loaded lengths between flexure points (m), radii (m)
+  ln: 0.445
+  l1: 0.3085
+  l2: 0.341
+  l3: 0.6
+  rn: 540e-6
+  r1: 350e-6
+  r2: 310e-6
+  r3: 200e-6
+  # flexure-point heights from the COM planes (m)
+  dm: 0.001
+  dn: 0.001
+  d0: 0.001
+  d1: 0.001
+  d2: 0.001
+  d3: 0.001
+  d4: 0.001
+  # half-separations along x (front/back) and y (left/right), upper end -> lower end (m)
+  su: 0.003
+  si: 0.003
+  sl: 0.015
+  nn0: 0.25
+  nn1: 0.09
+  n0: 0.2
+  n1: 0.06
+  n2: 0.14
+  n3: 0.17 + 0.0062
+  n4: 0.17 + 0.0012
+  n5: 0.17 + 0.0012
+  # vertical distances between COMs (m)
+  tln: sqrt(ln**2 - (nn0 - nn1)**2) + dm
+  tl1: sqrt(l1**2 - (n0 - n1)**2) + dn + d0
+  tl2: sqrt(l2**2 - (n2 - n3)**2) + d1 + d2
+  tl3: sqrt(l3**2 - (n4 - n5)**2) + d3 + d4
+  # uncoupled blade frequencies (Hz); stiffness per blade k = 1/2 (2 pi f)^2 m
+  fbn: 2.33
+  fb1: 2.48
+  fb2: 1.78
+  kbn: 0.5 * (2 * pi * fbn)**2 * mn
+  kb1: 0.5 * (2 * pi * fb1)**2 * m1
+  kb2: 0.5 * (2 * pi * fb2)**2 * m2
+
+gravity: g
+
+materials:
+  steel: {youngs_modulus: 2.2e11, shear_modulus: 8.0e10}
+  silica: {youngs_modulus: 7e10, poisson_ratio: 0.17}
+
+support: {id: "00", label: support structure}
+
+bodies:
+  - id: 0
+    label: top mass
+    mass: mn
+    inertia: [Inx, Iny, Inz]
+    position: [0, 0, -tln]
+    shape: {box: [0.13, 0.5, 0.084]}
+  - id: 1
+    label: upper intermediate mass
+    mass: m1
+    inertia: [I1x, I1y, I1z]
+    position: [0, 0, -tln - tl1]
+    shape: {box: [0.13, 0.4, 0.11]}
+  - id: 2
+    label: penultimate mass
+    mass: m2
+    inertia: [I2x, I2y, I2y]
+    position: [0, 0, -tln - tl1 - tl2]
+    shape: {cylinder: {radius: radius_tm, length: thickness_tm, axis: x}}
+  - id: 3
+    label: test mass
+    mass: m3
+    inertia: [I3x, I3y, I3y]
+    position: [0, 0, -tln - tl1 - tl2 - tl3]
+    shape: {cylinder: {radius: radius_tm, length: thickness_tm, axis: x}}
+
+blades:                       # xtra-lite: massless tips, flat under load
+  - {name: top, on: "00", tip: [0, nn0, 0], stiffness: kbn, mirror: y}
+  - {name: N, on: 0, tip: [0, n0, -dn], stiffness: kb1, mirror: y}
+  - {name: U, on: 1, tip: [0, n2, -d1], stiffness: kb2, mirror: y}
+
+wires:
+  - name: top
+    from: {blade: top}
+    to: {body: 0, at: [0, nn1, dm]}
+    material: steel
+    radius: rn
+    length: {loaded: ln}
+    mirror: y
+  - name: UIM
+    from: {blade: N, at: [su, 0, 0]}
+    to: {body: 1, at: [su, n1, d0]}
+    material: steel
+    radius: r1
+    length: {loaded: l1}
+    mirror: [x, y]
+  - name: PUM
+    from: {blade: U, at: [si, 0, 0]}
+    to: {body: 2, at: [si, n3, d2]}
+    material: steel
+    radius: r2
+    length: {loaded: l2}
+    mirror: [x, y]
+  - name: fibre
+    from: {body: 2, at: [sl, n4, -d3]}
+    to: {body: 3, at: [sl, n5, d4]}
+    material: silica
+    radius: r3
+    length: {loaded: l3}
+    mirror: [x, y]

@@ -1,0 +1,89 @@
+"""The Python interface: everything a command does is a call here.
+
+>>> import sus_cli
+>>> quad = sus_cli.load_model("quad", overrides={"m3": 40.0})
+>>> eq = quad.equilibrium()
+>>> eq.tensions["fibre.+x+y"]            # N
+>>> [m.frequency for m in quad.modes()]  # Hz
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+
+from .compiler import CompiledModel, compile_model
+from .equilibrium import Equilibrium, solve_equilibrium
+from .errors import ModelError
+from .modes import Modes, normal_modes
+from .source import parse_yaml, read_yaml
+
+
+def bundled_models() -> dict[str, Path]:
+    """Bundled model names -> paths (the models/ folder shipped in the package)."""
+    out = {}
+    for folder in _model_folders():
+        for path in sorted(folder.glob("*.yaml")):
+            out.setdefault(path.stem, path)
+    return out
+
+
+def _model_folders():
+    packaged = Path(str(resources.files("sus_cli"))) / "models"
+    repo = Path(__file__).resolve().parent.parent / "models"  # a source checkout / editable install
+    return [p for p in (packaged, repo) if p.is_dir()]
+
+
+def resolve_model_path(model: str | Path) -> Path:
+    """A path to a YAML file, or the name of a bundled model (``quad``, ``toy``)."""
+    path = Path(model)
+    if path.suffix in (".yaml", ".yml") or path.exists() or "/" in str(model):
+        if not path.exists():
+            raise ModelError("no such model file", file=str(model))
+        return path
+    bundled = bundled_models()
+    if str(model) in bundled:
+        return bundled[str(model)]
+    raise ModelError(f"unknown model '{model}': not a file and not a bundled model "
+                     f"(bundled: {', '.join(bundled) or 'none'})")
+
+
+class Model:
+    """A compiled suspension model with lazily computed equilibrium and modes."""
+
+    def __init__(self, compiled: CompiledModel):
+        self.compiled = compiled
+
+    @property
+    def name(self) -> str:
+        return self.compiled.name
+
+    @property
+    def coordinates(self) -> list[str]:
+        """Names of the vars (mode coordinates), in matrix order."""
+        return [self.compiled.names[i] for i in self.compiled.indices("var")]
+
+    @cached_property
+    def _equilibrium(self) -> Equilibrium:
+        return solve_equilibrium(self.compiled)
+
+    def equilibrium(self) -> Equilibrium:
+        """The static equilibrium (coordinates, tensions, residuals) and matrices about it."""
+        return self._equilibrium
+
+    def modes(self) -> Modes:
+        """Normal modes about the equilibrium, sorted by frequency."""
+        mats = self.equilibrium().matrices
+        keff, _ = mats.effective()
+        return normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates)
+
+
+def load_model(model: str | Path = "quad", overrides: dict | None = None) -> Model:
+    """Load a model file or bundled model; ``overrides`` replace parameter values or expressions."""
+    return Model(compile_model(read_yaml(resolve_model_path(model)), overrides))
+
+
+def loads_model(text: str, overrides: dict | None = None, file: str = "<string>") -> Model:
+    """Load a model from YAML text (handy in tests and notebooks)."""
+    return Model(compile_model(parse_yaml(text, file=file), overrides))

@@ -1,0 +1,639 @@
+"""Schema → numeric model: parameters resolved, frames, energy terms, coordinate index.
+
+Coordinate classes follow from the model: body DOFs are *vars*, the support's
+DOFs are *params*, and the free DOFs of floats and blade tips are *floats*.
+Symmetric copies (``mirror``) are expanded here with systematic names
+(``UIM.+x-y``); any copy can be overridden through ``copies``.
+"""
+
+from __future__ import annotations
+
+import copy as _copy
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+import pydantic
+
+from . import schema
+from .elements import Damper, Gravity, Inertia, Spring, Term, WireStretch
+from .errors import ModelError
+from .kinematics import ORDER_LIGO, ORDER_VIRGO, BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
+from .params import ExpressionError, evaluate, resolve_parameters
+from .source import Source
+
+# Model-frame DOF names in coordinate order, and the model index feeding each internal slot
+# (internal slots: x, y, z, yaw, pitch, roll in LIGO axes).
+FRAMES = {
+    "ligo": {"dofs": ("x", "y", "z", "yaw", "pitch", "roll"), "perm": (0, 1, 2, 3, 4, 5),
+             "axes": np.eye(3), "order": ORDER_LIGO,
+             "angle_axis": {"yaw": "z", "pitch": "y", "roll": "x"}},
+    # Virgo/KAGRA: X transverse, Y vertical, Z longitudinal; internal x = Z, y = X, z = Y
+    "virgo": {"dofs": ("x", "y", "z", "pitch", "yaw", "roll"), "perm": (2, 0, 1, 4, 3, 5),
+              "axes": np.array([[0.0, 0, 1], [1, 0, 0], [0, 1, 0]]), "order": ORDER_VIRGO,
+              "angle_axis": {"pitch": "x", "yaw": "y", "roll": "z"}},
+}
+
+
+@dataclass
+class Coordinate:
+    name: str
+    kind: str      # "var", "float" or "param"
+    owner: str     # body, support or float id
+    dof: str       # model-frame DOF name
+
+
+@dataclass
+class BodyInfo:
+    id: str
+    label: str | None
+    mass: float
+    inertia: np.ndarray   # internal axes
+    frame: BodyFrame
+    shape: dict | None
+    is_support: bool = False
+
+
+@dataclass
+class WireInfo:
+    name: str
+    term: WireStretch
+    loaded_length: float | None     # m, between the two end points at equilibrium
+    nominal_length: float
+
+
+@dataclass
+class CompiledModel:
+    """The numeric model: everything the analyses need, in SI units and internal axes."""
+
+    name: str
+    description: str
+    file: str
+    frame: str
+    order: tuple
+    parameters: dict[str, float]
+    gravity: float
+    coordinates: list[Coordinate]
+    nominal: np.ndarray
+    frames: dict[str, Frame]
+    bodies: list[BodyInfo]
+    support: BodyInfo
+    terms: list[Term]
+    wires: list[WireInfo]
+    springs: list[Spring]
+    blades: list[str]
+    floats: list[str]
+    dampers: list[Damper]
+    inertias: list[Inertia]
+    unsupported: list[str] = field(default_factory=list)  # bodies with no elastic path to the support
+
+    @property
+    def names(self) -> list[str]:
+        return [c.name for c in self.coordinates]
+
+    def indices(self, kind: str) -> np.ndarray:
+        return np.array([i for i, c in enumerate(self.coordinates) if c.kind == kind], dtype=int)
+
+    @property
+    def index(self) -> dict[str, int]:
+        return {c.name: i for i, c in enumerate(self.coordinates)}
+
+
+def validate(source: Source) -> schema.Model:
+    """Validate raw data against the schema; the first error becomes a ModelError with position."""
+    if not isinstance(source.data, dict):
+        raise source.error((), "a model file is a mapping of keys (name, bodies, wires, ...)")
+    try:
+        return schema.Model.model_validate(source.data)
+    except pydantic.ValidationError as exc:
+        raise _pydantic_error(source, exc, ()) from None
+
+
+def _pydantic_error(source: Source, exc: pydantic.ValidationError, prefix: tuple) -> ModelError:
+    err = exc.errors()[0]
+    # drop union-branch tags (e.g. 'float', 'str', 'list[...]') that are not real keys
+    loc = []
+    node = _at(source.data, prefix)
+    for part in err["loc"]:
+        part = "from" if part == "from_" else part
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+            loc.append(part)
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+            loc.append(part)
+        elif err["type"] in ("missing", "extra_forbidden") and isinstance(node, dict) and isinstance(part, str):
+            loc.append(part)
+            break
+    path = prefix + tuple(loc)
+    kind = err["type"]
+    if kind == "extra_forbidden":
+        message = f"unknown key '{loc[-1]}'"
+        path_for_pos = path
+    elif kind == "missing":
+        message = f"missing required key '{loc[-1]}'"
+        path_for_pos = path[:-1]
+    else:
+        message = err["msg"]
+        if message.startswith("Value error, "):
+            message = message[len("Value error, "):]
+        if "input" in err and kind not in ("model_type", "dict_type", "list_type"):
+            value = err["input"]
+            if isinstance(value, (int, float, str)) and not isinstance(value, bool):
+                message += f" (got {value!r})"
+        path_for_pos = path
+    line, column = source.locate(path_for_pos)
+    from .source import format_path
+
+    return ModelError(message, file=source.file, line=line, column=column, key=format_path(path))
+
+
+def _at(data, path):
+    for p in path:
+        try:
+            data = data[p]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
+
+
+# -- mirroring -----------------------------------------------------------------------------
+def _neg(value):
+    if isinstance(value, (int, float)):
+        return -value
+    return f"-({value})"
+
+
+def _reflect_point(point, axes_idx):
+    out = list(point)
+    for a in axes_idx:
+        out[a] = _neg(out[a])
+    return out
+
+
+def _six_signs(frame: str, axis: str) -> list[int]:
+    """Sign of each model-order 6-vector component under the reflection axis -> -axis."""
+    spec = FRAMES[frame]
+    signs = []
+    for dof in spec["dofs"]:
+        if dof in ("x", "y", "z"):
+            signs.append(-1 if dof == axis else 1)
+        else:  # a rotation about the reflected axis keeps its sign, the other two flip
+            signs.append(1 if spec["angle_axis"][dof] == axis else -1)
+    return signs
+
+
+def _reflect_six(values, signs):
+    if values is None or isinstance(values, str):
+        return values
+    if values and isinstance(values[0], list):
+        return [[v if signs[i] * signs[j] > 0 else _neg(v) for j, v in enumerate(row)]
+                for i, row in enumerate(values)]
+    return [v if signs[i] > 0 else _neg(v) for i, v in enumerate(values)]
+
+
+def _deep_merge(base: dict, override: dict) -> dict:
+    out = dict(base)
+    for k, v in override.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _deep_merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+@dataclass
+class Copy:
+    name: str        # full name, e.g. "UIM.+x-y"
+    base: str        # declared name, e.g. "UIM"
+    signs: dict      # axis -> +1 / -1
+    item: object     # validated schema element
+    path: tuple      # path of the declaring element in the file
+
+
+def expand(section: str, items: list, cls, source: Source, frame: str, key: str = "name") -> list[Copy]:
+    """Expand mirrored elements into their copies, applying per-copy overrides."""
+    out = []
+    for i, item in enumerate(items):
+        path = (section, i)
+        base = getattr(item, key)
+        mirror = item.mirror
+        axes = [] if mirror is None else ([mirror] if isinstance(mirror, str) else list(mirror))
+        if len(set(axes)) != len(axes):
+            raise source.error(path + ("mirror",), "an axis is listed twice")
+        combos = list(itertools.product((1, -1), repeat=len(axes)))
+        suffixes = {}
+        for signs in combos:
+            suffixes["".join(("+" if s > 0 else "-") + a for s, a in zip(signs, axes))] = dict(zip(axes, signs))
+        for suffix in (item.copies or {}):
+            if suffix not in suffixes:
+                known = ", ".join(suffixes) or "none (the element is not mirrored)"
+                raise source.error(path + ("copies", suffix), f"unknown copy '{suffix}' (copies: {known})")
+        raw = item.model_dump(by_alias=True, exclude={"mirror", "copies"}, exclude_none=True, warnings=False)
+        for suffix, signs in suffixes.items():
+            data = _copy.deepcopy(raw)
+            flipped = [a for a in axes if signs[a] < 0]
+            idx = ["xyz".index(a) for a in flipped]
+            for end in ("from", "to"):
+                if end in data:
+                    data[end]["at"] = _reflect_point(data[end]["at"], idx)
+                    if "angles" in data[end]:
+                        for a in flipped:
+                            ang = data[end]["angles"]  # yaw, pitch, roll in model naming order
+                            names = ("yaw", "pitch", "roll")
+                            data[end]["angles"] = [v if FRAMES[frame]["angle_axis"][names[k]] == a else _neg(v)
+                                                   for k, v in enumerate(ang)]
+            for field_name in ("tip", "at"):
+                if field_name in data and isinstance(data[field_name], list):
+                    data[field_name] = _reflect_point(data[field_name], idx)
+            for a in flipped:
+                signs6 = _six_signs(frame, a)
+                for field_name in ("stiffness", "preload", "damping"):
+                    if field_name in data and isinstance(data[field_name], list):
+                        data[field_name] = _reflect_six(data[field_name], signs6)
+            override = (item.copies or {}).get(suffix)
+            if override:
+                data = _deep_merge(data, override)
+            try:
+                validated = cls.model_validate(data)
+            except pydantic.ValidationError as exc:
+                prefix = path + (("copies", suffix) if override else ())
+                raise _pydantic_error(source, exc, prefix) from None
+            name = f"{base}.{suffix}" if suffix else base
+            out.append(Copy(name=name, base=base, signs=signs, item=validated, path=path))
+    return out
+
+
+# -- compilation ---------------------------------------------------------------------------
+class _Compiler:
+    def __init__(self, source: Source, model: schema.Model, params: dict[str, float]):
+        self.source = source
+        self.model = model
+        self.params = params
+        self.spec = FRAMES[model.frame]
+        self.axes = self.spec["axes"]
+        self.coordinates: list[Coordinate] = []
+        self.nominal: list[float] = []
+        self.frames: dict[str, Frame] = {}
+        self.copies: dict[str, dict[str, Copy]] = {}  # section -> full name -> copy
+
+    # values
+    def num(self, value, path) -> float:
+        try:
+            return evaluate(value, self.params)
+        except ExpressionError as exc:
+            raise self.source.error(path, str(exc)) from None
+
+    def vec(self, values, path) -> np.ndarray:
+        return np.array([self.num(v, path + (i,)) for i, v in enumerate(values)])
+
+    def point(self, values, path) -> np.ndarray:
+        """A model-frame point or vector in internal axes."""
+        return self.axes @ self.vec(values, path)
+
+    def positive(self, value, path, what) -> float:
+        v = self.num(value, path)
+        if not v > 0:
+            raise self.source.error(path, f"{what} must be positive (got {v:g})")
+        return v
+
+    def six(self, values, path, what) -> np.ndarray:
+        """A 6-vector or 6×6 matrix in model order -> internal slot order."""
+        perm = list(self.spec["perm"])
+        if values and isinstance(values[0], list):
+            mat = np.array([[self.num(v, path + (i, j)) for j, v in enumerate(row)] for i, row in enumerate(values)])
+            if not np.allclose(mat, mat.T, rtol=1e-12, atol=0):
+                raise self.source.error(path, f"{what} matrix must be symmetric")
+        else:
+            mat = np.diag(self.vec(values, path))
+        return mat[np.ix_(perm, perm)]
+
+    # coordinates
+    def add_coords(self, owner: str, kind: str, dofs, values) -> list[int]:
+        out = []
+        for dof, value in zip(dofs, values):
+            out.append(len(self.coordinates))
+            self.coordinates.append(Coordinate(f"{dof}{owner}", kind, owner, dof))
+            self.nominal.append(float(value))
+        return out
+
+    def body_frame(self, owner: str, kind: str, position) -> BodyFrame:
+        idx = self.add_coords(owner, kind, self.spec["dofs"], list(position) + [0.0, 0.0, 0.0])
+        return BodyFrame(owner, [idx[m] for m in self.spec["perm"]])
+
+    def run(self) -> CompiledModel:
+        m, src = self.model, self.source
+        gravity = self.positive(m.gravity, ("gravity",), "gravity")
+        g_vector = np.array([0.0, 0.0, -gravity])
+
+        # bodies (vars) first, then floats, then the support (params)
+        bodies: list[BodyInfo] = []
+        ids: dict[str, tuple] = {}
+        for i, b in enumerate(m.bodies):
+            path = ("bodies", i)
+            if b.id in ids or b.id == m.support.id:
+                raise src.error(path + ("id",), f"duplicate id '{b.id}'")
+            mass = self.positive(b.mass, path + ("mass",), "mass")
+            inertia = self.inertia(b.inertia, path + ("inertia",))
+            position = self.vec(b.position, path + ("position",))
+            frame = self.body_frame(b.id, "var", position)
+            ids[b.id] = path
+            self.frames[b.id] = frame
+            bodies.append(BodyInfo(b.id, b.label, mass, inertia, frame,
+                                   b.shape.model_dump(exclude_none=True, warnings=False) if b.shape else None))
+
+        support_position = self.vec(m.support.position, ("support", "position"))
+        pending_support = (m.support.id, support_position)
+        self.frames[m.support.id] = _Placeholder(m.support.id)
+
+        # floats and blade tips
+        float_copies = expand("floats", m.floats, schema.Float, src, m.frame, key="id")
+        blade_copies = expand("blades", m.blades, schema.Blade, src, m.frame)
+        self.copies["blades"] = {c.name: c for c in blade_copies}
+        self.copies["floats"] = {c.name: c for c in float_copies}
+        float_specs = []  # (name, parent id, anchor, free slots, path)
+        for c in float_copies:
+            f = c.item
+            free_slots = []
+            for k, dof in enumerate(f.free):
+                slot = self.spec["perm"].index(self.spec["dofs"].index(dof))
+                if slot in free_slots:
+                    raise src.error(c.path + ("free", k), f"DOF '{dof}' listed twice")
+                free_slots.append(slot)
+            float_specs.append((c.name, f.on, self.point(f.at, c.path + ("at",)), f.free, free_slots, c.path))
+        for c in blade_copies:
+            b = c.item
+            float_specs.append((c.name, b.on, self.point(b.tip, c.path + ("tip",)),
+                                [self.spec["dofs"][self.spec["perm"][2]]], [2], c.path))
+        float_names = []
+        for name, parent, anchor, dofs, slots, path in float_specs:
+            if name in self.frames:
+                raise src.error(path, f"duplicate id '{name}' (bodies, floats and blades share one namespace)")
+            parent_frame = self.frames.get(parent)
+            if parent_frame is None:
+                raise src.error(path + ("on",), f"unknown body '{parent}'" + self._known())
+            # a float's DOFs are ordered as in the model frame's coordinate order
+            order = sorted(range(len(slots)), key=lambda k: self.spec["dofs"].index(dofs[k]))
+            idx = self.add_coords(name, "float", [dofs[k] for k in order], [0.0] * len(slots))
+            free = {slots[k]: g for k, g in zip(order, idx)}
+            self.frames[name] = FloatFrame(name, parent_frame, anchor, free)
+            float_names.append(name)
+
+        # the support: params
+        sid, spos = pending_support
+        support_frame = self.body_frame(sid, "param", spos)
+        placeholder = self.frames[sid]
+        self.frames[sid] = support_frame
+        for fr in self.frames.values():
+            if isinstance(fr, FloatFrame):
+                _replace_parent(fr, placeholder, support_frame)
+        support = BodyInfo(sid, m.support.label, 0.0, np.zeros((3, 3)), support_frame,
+                           m.support.shape.model_dump(exclude_none=True, warnings=False) if m.support.shape else None, True)
+
+        # terms
+        terms: list[Term] = []
+        inertias = []
+        for b in bodies:
+            terms.append(Gravity(f"gravity {b.id}", b.frame, b.mass, g_vector))
+            inertias.append(Inertia(b.id, b.frame, b.mass, b.inertia))
+
+        springs: list[Spring] = []
+        for c in blade_copies:
+            b = c.item
+            k = self.positive(b.stiffness, c.path + ("stiffness",), "blade stiffness")
+            host = self.frames[b.on]
+            tip = self.frames[c.name]
+            kmat = np.zeros((6, 6))
+            kmat[2, 2] = k
+            preload = np.zeros(6)
+            flat: tuple = (2,)
+            if b.preload is not None:
+                preload[2] = self.num(b.preload, c.path + ("preload",))
+                flat = ()
+            springs.append(Spring(f"blade {c.name}", OffsetFrame(f"{c.name} base", host, tip.anchor), tip,
+                                  kmat, preload, flat))
+
+        for c in expand("springs", m.springs, schema.Spring, src, m.frame):
+            s = c.item
+            fa = self.end_frame(s.from_, c, "from", allow_angles=True)
+            fb = self.end_frame(s.to, c, "to", allow_angles=True)
+            kmat = self.six(s.stiffness, c.path + ("stiffness",), "stiffness")
+            if np.linalg.eigvalsh(kmat).min() < -1e-12 * max(1.0, np.abs(kmat).max()):
+                raise src.error(c.path + ("stiffness",), "stiffness matrix must be positive semi-definite")
+            flat = ()
+            if s.preload == "flat":
+                preload = np.zeros(6)
+                flat = self.flat_slots(s, c, fb)
+            else:
+                preload = self.six_vector(s.preload, c.path + ("preload",))
+            springs.append(Spring(f"spring {c.name}", fa, fb, kmat, preload, flat))
+        terms.extend(springs)
+
+        wires = []
+        for c in expand("wires", m.wires, schema.Wire, src, m.frame):
+            wires.append(self.wire(c))
+            terms.append(wires[-1].term)
+
+        dampers = []
+        for c in expand("dampers", m.dampers, schema.Damper, src, m.frame):
+            d = c.item
+            fa = self.end_frame(d.from_, c, "from", allow_angles=True)
+            fb = self.end_frame(d.to, c, "to", allow_angles=True)
+            gmat = self.six(d.damping, c.path + ("damping",), "damping")
+            if np.linalg.eigvalsh(gmat).min() < -1e-12 * max(1.0, np.abs(gmat).max()):
+                raise src.error(c.path + ("damping",), "damping must be non-negative")
+            dampers.append(Damper(f"damper {c.name}", fa, fb, gmat))
+
+        model = CompiledModel(
+            name=m.name, description=m.description, file=src.file, frame=m.frame, order=self.spec["order"],
+            parameters=self.params, gravity=gravity, coordinates=self.coordinates,
+            nominal=np.array(self.nominal), frames=self.frames, bodies=bodies, support=support,
+            terms=terms, wires=wires, springs=springs, blades=[c.name for c in blade_copies],
+            floats=float_names, dampers=dampers, inertias=inertias)
+        model.unsupported = unsupported_bodies(model)
+        return model
+
+    def _known(self) -> str:
+        names = [k for k in self.frames]
+        return f" (known: {', '.join(names)})" if names else ""
+
+    def inertia(self, value, path) -> np.ndarray:
+        if value and isinstance(value[0], list):
+            mat = np.array([[self.num(v, path + (i, j)) for j, v in enumerate(row)] for i, row in enumerate(value)])
+            if not np.allclose(mat, mat.T, rtol=1e-12, atol=0):
+                raise self.source.error(path, "inertia tensor must be symmetric")
+        else:
+            mat = np.diag(self.vec(value, path))
+        eig = np.linalg.eigvalsh(mat)
+        if eig.min() <= 0:
+            raise self.source.error(path, f"inertia tensor must be positive definite (eigenvalues {', '.join(f'{e:g}' for e in eig)})")
+        return self.axes @ mat @ self.axes.T
+
+    def six_vector(self, values, path) -> np.ndarray:
+        v = self.vec(values, path)
+        return v[list(self.spec["perm"])]
+
+    def end_frame(self, end: schema.End, c: Copy, which: str, allow_angles=False) -> Frame:
+        path = c.path + (which,)
+        target = end.target
+        if end.kind in ("blade", "float"):
+            section = "blades" if end.kind == "blade" else "floats"
+            target = self.resolve_copy(section, target, c, path + (end.kind,))
+        elif target not in self.frames or isinstance(self.frames[target], FloatFrame):
+            raise self.source.error(path + ("body",), f"unknown body '{target}'" + self._bodies())
+        base = self.frames[target]
+        at = self.point(end.at, path + ("at",))
+        rot = None
+        if end.angles is not None:
+            if not allow_angles:
+                raise self.source.error(path + ("angles",), "angles are only meaningful for springs and dampers")
+            ang_model = self.vec(end.angles, path + ("angles",))  # yaw, pitch, roll
+            rot = rotation(ang_model, self.spec["order"])
+        if not at.any() and rot is None:
+            return base
+        return OffsetFrame(f"{target}@{list(at)}", base, at, rot)
+
+    def _bodies(self) -> str:
+        names = [k for k, f in self.frames.items() if isinstance(f, BodyFrame)]
+        return f" (bodies: {', '.join(names)})"
+
+    def resolve_copy(self, section: str, ref: str, c: Copy, path) -> str:
+        table = self.copies[section]
+        if ref in table:
+            return ref
+        matches = [k for k, v in table.items() if v.base == ref]
+        if not matches:
+            known = ", ".join(sorted({v.base for v in table.values()})) or "none"
+            raise self.source.error(path, f"unknown {section[:-1]} '{ref}' ({section}: {known})")
+        if len(matches) == 1:
+            return matches[0]
+        target_signs = table[matches[0]].signs
+        want = {}
+        for axis in target_signs:
+            if axis not in c.signs:
+                raise self.source.error(path, f"'{ref}' is mirrored in {axis} but this element is not: "
+                                              f"name one copy ({', '.join(matches)})")
+            want[axis] = c.signs[axis]
+        for k in matches:
+            if table[k].signs == want:
+                return k
+        raise self.source.error(path, f"no copy of '{ref}' matches")  # pragma: no cover
+
+    def flat_slots(self, s: schema.Spring, c: Copy, fb: Frame) -> tuple:
+        path = c.path + ("preload",)
+        if not isinstance(fb, FloatFrame) or s.to.angles is not None:
+            raise self.source.error(path, "preload 'flat' needs 'to' to be a float (at its origin)")
+        fa = self.frames.get(s.from_.target)
+        if s.from_.kind != "body" or fa is not fb.parent or s.from_.angles is not None or \
+                not np.allclose(self.point(s.from_.at, c.path + ("from", "at")), fb.anchor):
+            raise self.source.error(path, "preload 'flat' needs 'from' to be the float's own anchor point")
+        return tuple(sorted(fb.free))
+
+    def wire(self, c: Copy) -> WireInfo:
+        w, src, path = c.item, self.source, c.path
+        material = None
+        if w.material is not None:
+            material = self.model.materials.get(w.material)
+            if material is None:
+                known = ", ".join(self.model.materials) or "none declared"
+                raise src.error(path + ("material",), f"unknown material '{w.material}' (materials: {known})")
+        mpath = ("materials", w.material)
+        if w.youngs_modulus is not None:
+            youngs = self.positive(w.youngs_modulus, path + ("youngs_modulus",), "youngs_modulus")
+        else:
+            youngs = self.positive(material.youngs_modulus, mpath + ("youngs_modulus",), "youngs_modulus")
+        shear = 0.0
+        if w.torsion:
+            if w.shear_modulus is not None:
+                shear = self.positive(w.shear_modulus, path + ("shear_modulus",), "shear_modulus")
+            elif material is not None and material.shear_modulus is not None:
+                shear = self.positive(material.shear_modulus, mpath + ("shear_modulus",), "shear_modulus")
+            elif material is not None and material.poisson_ratio is not None:
+                nu = self.num(material.poisson_ratio, mpath + ("poisson_ratio",))
+                shear = youngs / (2 * (1 + nu))
+            else:
+                raise src.error(path + ("torsion",), "torsion needs a shear_modulus (or the material's "
+                                                     "poisson_ratio); or set torsion: false")
+        if w.radius is not None:
+            r = self.positive(w.radius, path + ("radius",), "radius")
+            area, jt, jp = np.pi * r**2, np.pi * r**4 / 2, np.pi * r**4 / 2
+        else:
+            wd = self.positive(w.ribbon.width, path + ("ribbon", "width"), "ribbon width")
+            th = self.positive(w.ribbon.thickness, path + ("ribbon", "thickness"), "ribbon thickness")
+            a, b = max(wd, th), min(wd, th)
+            area = wd * th
+            jt = a * b**3 * (1 / 3 - 0.21 * (b / a) * (1 - (b / a) ** 4 / 12))  # Roark's rectangle
+            jp = (wd * th**3 + th * wd**3) / 12
+        f1 = self.end_frame(w.from_, c, "from")
+        f2 = self.end_frame(w.to, c, "to")
+        loaded = None
+        if w.length.loaded is not None:
+            loaded = self.positive(w.length.loaded, path + ("length", "loaded"), "wire length")
+            l0 = loaded
+        else:
+            l0 = self.positive(w.length.unstretched, path + ("length", "unstretched"), "wire length")
+        term = WireStretch(f"wire {c.name}", f1, np.zeros(3), f2, np.zeros(3), youngs, area, l0,
+                           shear, jt, jp, w.torsion)
+        nominal_length = _nominal_length(term, np.array(self.nominal), self.spec["order"])
+        if nominal_length < 1e-9:
+            raise src.error(path, "wire has zero length: its two ends coincide in the nominal geometry")
+        return WireInfo(c.name, term, loaded, nominal_length)
+
+
+class _Placeholder(Frame):
+    """Stands in for the support frame until its coordinates exist."""
+
+    def __init__(self, name):
+        self.name = name
+        self.deps = ()
+
+
+def _replace_parent(frame: FloatFrame, old, new):
+    if frame.parent is old:
+        frame.parent = new
+        frame.deps = tuple(new.deps) + tuple(frame.free.values())
+    elif isinstance(frame.parent, FloatFrame):
+        _replace_parent(frame.parent, old, new)
+        frame.deps = tuple(frame.parent.deps) + tuple(frame.free.values())
+
+
+def _nominal_length(term: WireStretch, x: np.ndarray, order) -> float:
+    from .kinematics import Context
+
+    ctx = Context(x, term.deps, order)
+    return term.length(ctx)
+
+
+def _root(frame: Frame) -> str:
+    while isinstance(frame, (FloatFrame, OffsetFrame)):
+        frame = frame.parent if isinstance(frame, FloatFrame) else frame.base
+    return frame.name
+
+
+def unsupported_bodies(model: CompiledModel) -> list[str]:
+    """Bodies with no elastic path (wire or spring) to the support."""
+    parent = {}
+
+    def find(a):
+        parent.setdefault(a, a)
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    def union(a, b):
+        parent[find(a)] = find(b)
+
+    for term in model.terms:
+        owners = [_root(f) for f in term.owners()]
+        for a, b in zip(owners, owners[1:]):
+            union(a, b)
+    root = find(model.support.id)
+    return [b.id for b in model.bodies if find(b.id) != root]
+
+
+def compile_model(source: Source, overrides: dict | None = None) -> CompiledModel:
+    """Validate and compile parsed YAML into a numeric model."""
+    model = validate(source)
+    params = resolve_parameters(model.parameters, overrides, source)
+    return _Compiler(source, model, params).run()

@@ -1,0 +1,217 @@
+"""Rotations, frames and points, as jets of the coordinates they depend on.
+
+Body coordinates are the COM position and three angles. Internally the axes are
+LIGO's (x longitudinal, y transverse, z up) and the angle slots are yaw (about
+z), pitch (about y), roll (about x). The rotation order is a property of the
+model's frame: LIGO uses R = Rz(yaw)·Ry(pitch)·Rx(roll); the Virgo/KAGRA frame
+of seed 002 uses R = Rz_V(roll)·Ry_V(yaw)·Rx_V(pitch), which in LIGO axes is
+Rx(roll)·Rz(yaw)·Ry(pitch). A body point b (body frame, from the COM) is at
+p = X + R·b.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .jet import Jet
+
+YAW, PITCH, ROLL = 0, 1, 2
+ANGLE_AXIS = {YAW: 2, PITCH: 1, ROLL: 0}
+# rotation orders as (axis, angle slot) from left to right
+ORDER_LIGO = ((2, YAW), (1, PITCH), (0, ROLL))
+ORDER_VIRGO = ((0, ROLL), (2, YAW), (1, PITCH))
+
+_GENERATORS = np.zeros((3, 3, 3))
+for _a in range(3):
+    _e = np.zeros(3)
+    _e[_a] = 1.0
+    _GENERATORS[_a] = np.array([[0, -_e[2], _e[1]], [_e[2], 0, -_e[0]], [-_e[1], _e[0], 0]])
+
+
+def axis_rotation(axis: int, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    r = np.eye(3)
+    r[i, i] = c
+    r[j, j] = c
+    r[i, j] = -s
+    r[j, i] = s
+    return r
+
+
+def rotation(angles, order=ORDER_LIGO) -> np.ndarray:
+    """Rotation matrix for (yaw, pitch, roll) in the given order."""
+    r = np.eye(3)
+    for axis, slot in order:
+        r = r @ axis_rotation(axis, angles[slot])
+    return r
+
+
+def rotation_derivatives(angles, order=ORDER_LIGO):
+    """R, dR/dθ (3,3,3: last index = angle slot) and d²R/dθdθ (3,3,3,3), exactly."""
+    factors = []
+    for axis, slot in order:
+        r = axis_rotation(axis, angles[slot])
+        g = _GENERATORS[axis]
+        factors.append((slot, r, r @ g, r @ g @ g))
+
+    def product(replace):
+        out = np.eye(3)
+        for k, (slot, r, d, dd) in enumerate(factors):
+            out = out @ (r if k not in replace else (d if replace[k] == 1 else dd))
+        return out
+
+    rot = product({})
+    d1 = np.zeros((3, 3, 3))
+    d2 = np.zeros((3, 3, 3, 3))
+    for k, (sk, *_rest) in enumerate(factors):
+        d1[:, :, sk] = product({k: 1})
+        d2[:, :, sk, sk] = product({k: 2})
+        for m, (sm, *_r) in enumerate(factors):
+            if m != k:
+                d2[:, :, sk, sm] = product({k: 1, m: 1})
+    return rot, d1, d2
+
+
+def euler_angles(rot: Jet, order=ORDER_LIGO):
+    """(yaw, pitch, roll) jets of a rotation-matrix jet, inverting ``rotation``.
+
+    For R = R_i(α)·R_j(β)·R_k(γ) (Tait–Bryan, i, j, k distinct):
+    β = asin(s·R_ik), α = atan2(−s·R_jk, R_kk), γ = atan2(−s·R_ij, R_ii),
+    with s = +1 for an even permutation (i, j, k) of (x, y, z), −1 for odd.
+    """
+    from .jet import arcsin, arctan2
+
+    (i, si), (j, sj), (k, sk) = order
+    s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    beta = arcsin(rot[i, k] * s)
+    alpha = arctan2(rot[j, k] * (-s), rot[k, k])
+    gamma = arctan2(rot[i, j] * (-s), rot[i, i])
+    out = [None, None, None]
+    out[si], out[sj], out[sk] = alpha, beta, gamma
+    return out
+
+
+class Context:
+    """Local variables of one energy term: the global coordinates it depends on."""
+
+    def __init__(self, x: np.ndarray, indices, order):
+        self.x = x
+        self.indices = list(indices)
+        self.loc = {g: i for i, g in enumerate(self.indices)}
+        self.n = len(self.indices)
+        self.order = order
+        self.cache: dict = {}
+
+    def scalar(self, g: int) -> Jet:
+        grad = np.zeros(self.n)
+        grad[self.loc[g]] = 1.0
+        return Jet(np.asarray(self.x[g], dtype=float), grad, np.zeros((self.n, self.n)))
+
+
+class Frame:
+    """A coordinate frame whose pose is a function of some coordinates."""
+
+    name: str
+    deps: tuple  # global coordinate indices the pose depends on
+
+    def pose(self, ctx: Context) -> tuple[Jet, Jet]:
+        key = id(self)
+        if key not in ctx.cache:
+            ctx.cache[key] = self._pose(ctx)
+        return ctx.cache[key]
+
+    def point(self, ctx: Context, b) -> Jet:
+        origin, rot = self.pose(ctx)
+        return origin + rot @ np.asarray(b, dtype=float)
+
+
+def _rotation_jet(ctx: Context, angles, slots_to_globals: dict) -> Jet:
+    """Jet of R(angles) whose derivatives are taken only for the given angle slots."""
+    rot, d1, d2 = rotation_derivatives(angles, ctx.order)
+    n = ctx.n
+    grad = np.zeros((3, 3, n))
+    hess = np.zeros((3, 3, n, n))
+    for sa, ga in slots_to_globals.items():
+        la = ctx.loc[ga]
+        grad[:, :, la] = d1[:, :, sa]
+        for sb, gb in slots_to_globals.items():
+            hess[:, :, la, ctx.loc[gb]] = d2[:, :, sa, sb]
+    return Jet(rot, grad, hess)
+
+
+class BodyFrame(Frame):
+    """The COM frame of a rigid body (or the support): 6 coordinates."""
+
+    def __init__(self, name: str, index6):
+        self.name = name
+        self.index6 = tuple(int(i) for i in index6)  # slots x, y, z, yaw, pitch, roll
+        self.deps = self.index6
+
+    def _pose(self, ctx):
+        n = ctx.n
+        grad = np.zeros((3, n))
+        for k in range(3):
+            grad[k, ctx.loc[self.index6[k]]] = 1.0
+        origin = Jet(ctx.x[list(self.index6[:3])].astype(float), grad, np.zeros((3, n, n)))
+        angles = ctx.x[list(self.index6[3:])]
+        rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)})
+        return origin, rot
+
+
+class FloatFrame(Frame):
+    """A massless junction: a frame at ``anchor`` on a parent frame, with some DOFs free.
+
+    The free DOFs are in the parent's axes (a blade tip slides along its host's
+    z axis). ``free`` maps DOF slot (0..5 = x, y, z, yaw, pitch, roll) to the
+    global index of the float coordinate.
+    """
+
+    def __init__(self, name: str, parent: Frame, anchor, free: dict):
+        self.name = name
+        self.parent = parent
+        self.anchor = np.asarray(anchor, dtype=float)
+        self.free = dict(free)
+        self.deps = tuple(parent.deps) + tuple(self.free.values())
+
+    def _pose(self, ctx):
+        o_p, r_p = self.parent.pose(ctx)
+        n = ctx.n
+        offset = Jet.constant(self.anchor, n)
+        for slot in (0, 1, 2):
+            if slot in self.free:
+                g = np.zeros((3, n))
+                g[slot, ctx.loc[self.free[slot]]] = 1.0
+                val = np.zeros(3)
+                val[slot] = ctx.x[self.free[slot]]
+                offset = offset + Jet(val, g, np.zeros((3, n, n)))
+        origin = o_p + r_p @ offset
+        angle_slots = {s - 3: g for s, g in self.free.items() if s >= 3}
+        if not angle_slots:
+            return origin, r_p
+        angles = np.zeros(3)
+        for s, g in angle_slots.items():
+            angles[s] = ctx.x[g]
+        return origin, r_p @ _rotation_jet(ctx, angles, angle_slots)
+
+
+class OffsetFrame(Frame):
+    """A frame fixed on another frame: at point ``at`` with fixed orientation ``rot``."""
+
+    def __init__(self, name: str, base: Frame, at, rot=None):
+        self.name = name
+        self.base = base
+        self.at = np.asarray(at, dtype=float)
+        self.rot = None if rot is None else np.asarray(rot, dtype=float)
+        self.deps = base.deps
+
+    def _pose(self, ctx):
+        o, r = self.base.pose(ctx)
+        origin = o + r @ self.at
+        return origin, (r if self.rot is None else r @ self.rot)
+
+
+def angular_velocity_jacobian(rot: Jet) -> np.ndarray:
+    """Body-frame angular velocity per unit coordinate rate, 3×n: vee(Rᵀ ∂R/∂q)."""
+    w = np.einsum("ji,jkn->ikn", rot.val, rot.grad)  # Rᵀ dR, skew per column
+    return np.stack([w[2, 1], w[0, 2], w[1, 0]])

@@ -1,0 +1,59 @@
+"""Normal modes: the generalised symmetric eigenproblem K_eff e = ω² M e over the vars."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+# an eigenvalue below this fraction of the largest is a zero (rigid-body) mode
+ZERO_MODE_TOLERANCE = 1e-10
+
+
+@dataclass
+class Mode:
+    index: int                 # 1-based, sorted by frequency
+    frequency: float           # Hz; 0 for a zero mode
+    eigenvalue: float          # ω², (rad/s)²
+    shape: np.ndarray          # over the vars, unit 2-norm (m and rad), largest entry positive
+    zero: bool                 # a free (rigid-body) mode
+
+    def dominant(self, names, threshold: float = 0.3) -> list[tuple[str, float]]:
+        """Coordinates whose normalised amplitude exceeds ``threshold``, largest first."""
+        order = np.argsort(-np.abs(self.shape), kind="stable")
+        return [(names[i], float(self.shape[i])) for i in order if abs(self.shape[i]) >= threshold]
+
+
+@dataclass
+class Modes:
+    coordinates: list[str]
+    modes: list[Mode]
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        return np.array([m.frequency for m in self.modes])
+
+    def __len__(self):
+        return len(self.modes)
+
+    def __getitem__(self, i) -> Mode:
+        return self.modes[i]
+
+
+def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes:
+    """Modes of K_eff e = ω² M e; ``mass`` must be positive definite."""
+    w, v = scipy.linalg.eigh(k_eff, mass)
+    scale = max(np.max(np.abs(w)), 0.0) if w.size else 0.0
+    modes = []
+    for k in np.argsort(w, kind="stable"):
+        lam = float(w[k])
+        zero = abs(lam) <= ZERO_MODE_TOLERANCE * scale or scale == 0.0
+        shape = v[:, k] / np.linalg.norm(v[:, k])
+        big = int(np.argmax(np.abs(shape)))
+        if shape[big] < 0:
+            shape = -shape
+        freq = 0.0 if zero else float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
+        modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
+                          shape=shape, zero=zero))
+    return Modes(coordinates=list(names), modes=modes)

@@ -1,0 +1,139 @@
+"""Parameter expressions: safe evaluation, dependency order and overrides.
+
+Parameters are numbers or expressions of other parameters and math functions
+(``m3: pi * r3**2 * t3 * rho_silica``). Expressions are evaluated with
+simpleeval (never Python ``eval`` of file content), in dependency order, so a
+``--set`` override re-evaluates everything that depends on the overridden name,
+as the seeds' calculation notebook overrides default values.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+
+import simpleeval
+
+from .errors import ModelError
+
+FUNCTIONS = {
+    "sqrt": math.sqrt, "sin": math.sin, "cos": math.cos, "tan": math.tan,
+    "asin": math.asin, "acos": math.acos, "atan": math.atan, "atan2": math.atan2,
+    "sinh": math.sinh, "cosh": math.cosh, "tanh": math.tanh,
+    "exp": math.exp, "log": math.log, "log10": math.log10, "hypot": math.hypot,
+    "abs": abs, "min": min, "max": max, "radians": math.radians, "degrees": math.degrees,
+}
+CONSTANTS = {"pi": math.pi, "e": math.e}
+
+
+class ExpressionError(Exception):
+    """An expression that cannot be evaluated (message is user-facing)."""
+
+
+def names_in(expression: str) -> set[str]:
+    """The free names an expression refers to (functions excluded)."""
+    try:
+        tree = ast.parse(expression, mode="eval")
+    except SyntaxError as exc:
+        raise ExpressionError(f"invalid expression {expression!r}: {exc.msg}") from None
+    called = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - called
+
+
+def evaluate(expression, namespace: dict[str, float]) -> float:
+    """Evaluate a number or an expression string to a float."""
+    if isinstance(expression, bool):
+        raise ExpressionError(f"expected a number, got {expression!r}")
+    if isinstance(expression, (int, float)):
+        return float(expression)
+    if not isinstance(expression, str):
+        raise ExpressionError(f"expected a number or an expression, got {expression!r}")
+    names = dict(CONSTANTS)
+    names.update(namespace)
+    try:
+        value = simpleeval.SimpleEval(names=names, functions=FUNCTIONS).eval(expression)
+    except simpleeval.NameNotDefined as exc:
+        raise ExpressionError(f"undefined name '{exc.name}' in expression {expression!r}") from None
+    except simpleeval.FunctionNotDefined as exc:
+        raise ExpressionError(f"unknown function '{exc.func_name}' in expression {expression!r}") from None
+    except SyntaxError as exc:
+        raise ExpressionError(f"invalid expression {expression!r}: {exc.msg}") from None
+    except ZeroDivisionError:
+        raise ExpressionError(f"division by zero in expression {expression!r}") from None
+    except (ValueError, TypeError, OverflowError, simpleeval.InvalidExpression) as exc:
+        raise ExpressionError(f"cannot evaluate {expression!r}: {exc}") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ExpressionError(f"expression {expression!r} does not give a number")
+    return float(value)
+
+
+def resolve_parameters(parameters: dict, overrides: dict | None, source) -> dict[str, float]:
+    """Evaluate all parameters in dependency order, with overrides applied.
+
+    ``source`` (a :class:`~sus_cli.source.Source`) gives file positions for
+    errors. Overrides must name existing parameters; their values are numbers
+    or expressions too.
+    """
+    exprs = dict(parameters)
+    for name, value in (overrides or {}).items():
+        if name not in exprs:
+            known = ", ".join(sorted(exprs)) or "none"
+            raise ModelError(f"--set names unknown parameter '{name}' (parameters: {known})", file=source.file)
+        exprs[name] = value
+    overridden = set(overrides or {})
+
+    deps: dict[str, set[str]] = {}
+    for name, expr in exprs.items():
+        if name in CONSTANTS or name in FUNCTIONS:
+            raise source.error(("parameters", name), f"parameter name '{name}' shadows a built-in")
+        try:
+            deps[name] = names_in(expr) if isinstance(expr, str) else set()
+        except ExpressionError as exc:
+            raise _param_error(source, name, overridden, str(exc)) from None
+        for ref in deps[name]:
+            if ref not in exprs and ref not in CONSTANTS:
+                raise _param_error(source, name, overridden, f"undefined name '{ref}' in expression {expr!r}")
+
+    values: dict[str, float] = {}
+    state: dict[str, int] = {}  # 1 = visiting, 2 = done
+
+    def visit(name: str, chain: list[str]):
+        if state.get(name) == 2:
+            return
+        if state.get(name) == 1:
+            cycle = chain[chain.index(name):] + [name]
+            raise source.error(("parameters", name), "parameter cycle: " + " -> ".join(cycle))
+        state[name] = 1
+        for ref in sorted(deps[name]):
+            if ref in exprs:
+                visit(ref, chain + [name])
+        try:
+            values[name] = evaluate(exprs[name], values)
+        except ExpressionError as exc:
+            raise _param_error(source, name, overridden, str(exc)) from None
+        state[name] = 2
+
+    for name in exprs:
+        visit(name, [])
+    return {name: values[name] for name in exprs}
+
+
+def _param_error(source, name, overridden, message):
+    if name in overridden:
+        return ModelError(f"--set {name}: {message}", file=source.file)
+    return source.error(("parameters", name), message)
+
+
+def parse_assignments(items: list[str]) -> dict[str, object]:
+    """Parse ``NAME=VALUE`` strings from ``--set``; numbers become floats."""
+    out: dict[str, object] = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        name, value = name.strip(), value.strip()
+        if not sep or not name.isidentifier() or not value:
+            raise ModelError(f"--set expects NAME=VALUE, got {item!r}")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            out[name] = value
+    return out

@@ -1,0 +1,195 @@
+"""Pydantic models of the YAML model file (see docs/model-format.md).
+
+Numbers may be written as numbers or as parameter expressions (strings); the
+compiler evaluates them. Ids may be written as numbers (``id: 3``) and are
+strings from here on. Unknown keys are errors.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+
+def _id(value):
+    if isinstance(value, bool):
+        raise ValueError("an id must be a name or a number")
+    if isinstance(value, (int, float)):
+        return str(int(value)) if float(value).is_integer() else str(value)
+    return value
+
+
+def _num(value):
+    if isinstance(value, bool):
+        raise ValueError("expected a number or an expression, got a boolean")
+    return value
+
+
+Id = Annotated[str, BeforeValidator(_id)]
+Num = Annotated[Union[float, str], BeforeValidator(_num)]
+Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
+Vec6 = Annotated[list[Num], Field(min_length=6, max_length=6)]
+Row6 = Annotated[list[Num], Field(min_length=6, max_length=6)]
+Mat6 = Annotated[list[Row6], Field(min_length=6, max_length=6)]
+Row3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
+Mat3 = Annotated[list[Row3], Field(min_length=3, max_length=3)]
+Axis = Literal["x", "y", "z"]
+Dof = Literal["x", "y", "z", "yaw", "pitch", "roll"]
+
+
+class Base(BaseModel):
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+
+class Material(Base):
+    youngs_modulus: Num
+    shear_modulus: Num | None = None
+    poisson_ratio: Num | None = None
+    density: Num | None = None
+
+
+class Shape(Base):
+    box: Vec3 | None = None                     # full side lengths along the body axes
+    cylinder: "CylinderShape | None" = None
+
+
+class CylinderShape(Base):
+    radius: Num
+    length: Num
+    axis: Axis = "z"
+
+
+class Support(Base):
+    id: Id = "00"
+    label: str | None = None
+    position: Vec3 = [0, 0, 0]
+    shape: Shape | None = None
+
+
+class Body(Base):
+    id: Id
+    label: str | None = None
+    mass: Num
+    inertia: Union[Vec3, Mat3]
+    position: Vec3
+    shape: Shape | None = None
+
+
+class End(Base):
+    """One end of a wire, spring or damper: a point in the frame of a body, blade tip or float."""
+
+    body: Id | None = None
+    blade: str | None = None
+    float: Id | None = None
+    at: Vec3 = [0, 0, 0]
+    angles: Vec3 | None = None  # orientation of a spring/damper frame: yaw, pitch, roll (rad)
+
+    @model_validator(mode="after")
+    def _one_target(self):
+        given = [k for k in ("body", "blade", "float") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("an end names exactly one of 'body', 'blade' or 'float'")
+        return self
+
+    @property
+    def kind(self) -> str:
+        return next(k for k in ("body", "blade", "float") if getattr(self, k) is not None)
+
+    @property
+    def target(self) -> str:
+        return getattr(self, self.kind)
+
+
+Mirror = Union[Axis, list[Axis], None]
+
+
+class Mirrored(Base):
+    mirror: Mirror = None
+    copies: dict[str, dict] | None = None  # per-copy overrides, keyed by suffix ("-x+y")
+
+
+class Length(Base):
+    loaded: Num | None = None
+    unstretched: Num | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.loaded is None) == (self.unstretched is None):
+            raise ValueError("give exactly one of 'loaded' or 'unstretched'")
+        return self
+
+
+class Ribbon(Base):
+    width: Num
+    thickness: Num
+
+
+class Wire(Mirrored):
+    name: str
+    from_: End = Field(alias="from")
+    to: End
+    material: str | None = None
+    youngs_modulus: Num | None = None
+    shear_modulus: Num | None = None
+    radius: Num | None = None
+    ribbon: Ribbon | None = None
+    length: Length
+    torsion: bool = True
+
+    @model_validator(mode="after")
+    def _section(self):
+        if (self.radius is None) == (self.ribbon is None):
+            raise ValueError("give exactly one of 'radius' (round wire) or 'ribbon'")
+        if self.material is None and self.youngs_modulus is None:
+            raise ValueError("give 'material' or 'youngs_modulus'")
+        return self
+
+
+class Blade(Mirrored):
+    name: str
+    on: Id
+    tip: Vec3
+    stiffness: Num
+    preload: Num | None = None  # upward force on the tip (N); default: the static load (flat under load)
+
+
+class Float(Mirrored):
+    id: Id
+    on: Id
+    at: Vec3 = [0, 0, 0]
+    free: list[Dof] = Field(min_length=1)
+
+
+class Spring(Mirrored):
+    name: str
+    from_: End = Field(alias="from")
+    to: End
+    stiffness: Union[Vec6, Mat6]
+    preload: Vec6 | Literal["flat"] = [0, 0, 0, 0, 0, 0]
+
+
+class Damper(Mirrored):
+    name: str
+    from_: End = Field(alias="from")
+    to: End
+    damping: Union[Vec6, Mat6]
+
+
+class Model(Base):
+    name: str
+    description: str = ""
+    frame: Literal["ligo", "virgo"] = "ligo"
+    gravity: Num = 9.81
+    parameters: dict[str, Num] = {}
+    materials: dict[str, Material] = {}
+    support: Support = Support()
+    bodies: list[Body] = Field(min_length=1)
+    floats: list[Float] = []
+    blades: list[Blade] = []
+    wires: list[Wire] = []
+    springs: list[Spring] = []
+    dampers: list[Damper] = []
+
+
+Shape.model_rebuild()

@@ -1,0 +1,135 @@
+"""Read YAML while remembering where every key and value came from.
+
+The model data is built from PyYAML's node tree (``yaml.compose``) rather than
+``yaml.safe_load`` so that
+
+* every mapping key and sequence item has a (line, column) for error messages;
+* duplicate keys are an error instead of silently keeping the last one;
+* unquoted scalars that look like numbers in any notation (``1e-3``, ``540e-6``,
+  ``.5``) are numbers: YAML 1.1 reads ``1e-3`` as a string. Quoted scalars stay
+  strings (and are then parameter expressions).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .errors import ModelError
+
+Path_ = tuple  # a key path: str keys and int indices
+
+_INT = re.compile(r"^[-+]?[0-9]+$")
+_FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
+
+
+@dataclass
+class Source:
+    """Parsed YAML data plus the position of every key path in it."""
+
+    data: object
+    file: str
+    positions: dict = field(default_factory=dict)  # path tuple -> (line, column), 1-based
+
+    def locate(self, path) -> tuple[int | None, int | None]:
+        """Position of the longest prefix of ``path`` that exists in the file."""
+        path = tuple(path)
+        while path:
+            if path in self.positions:
+                return self.positions[path]
+            path = path[:-1]
+        return self.positions.get((), (None, None))
+
+    def error(self, path, message: str) -> ModelError:
+        line, column = self.locate(path)
+        return ModelError(message, file=self.file, line=line, column=column, key=format_path(path))
+
+
+def format_path(path) -> str:
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def _scalar(node: yaml.ScalarNode):
+    value = node.value
+    if node.style is not None:  # quoted or block scalar: keep as a string
+        return value
+    if node.tag == "tag:yaml.org,2002:null" or value in ("", "~", "null", "Null", "NULL"):
+        return None
+    if value in ("true", "True", "TRUE", "yes", "Yes", "on", "On"):
+        return True
+    if value in ("false", "False", "FALSE", "no", "No", "off", "Off"):
+        return False
+    text = value.replace("_", "")
+    if len(text) > 1 and text[0] == "0" and text.isdigit():
+        return value  # "00", "007": identifiers such as the support id, not octal numbers
+    if _INT.match(text):
+        return int(text)
+    if _FLOAT.match(text):
+        return float(text)
+    if text.lower() in (".inf", "+.inf"):
+        return float("inf")
+    if text.lower() == "-.inf":
+        return float("-inf")
+    return value
+
+
+def _build(node, path, positions, file):
+    positions.setdefault(path, (node.start_mark.line + 1, node.start_mark.column + 1))
+    if isinstance(node, yaml.ScalarNode):
+        return _scalar(node)
+    if isinstance(node, yaml.SequenceNode):
+        out = []
+        for i, item in enumerate(node.value):
+            positions[path + (i,)] = (item.start_mark.line + 1, item.start_mark.column + 1)
+            out.append(_build(item, path + (i,), positions, file))
+        return out
+    if isinstance(node, yaml.MappingNode):
+        out = {}
+        for key_node, value_node in node.value:
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise ModelError("mapping keys must be plain names", file=file,
+                                 line=key_node.start_mark.line + 1, column=key_node.start_mark.column + 1,
+                                 key=format_path(path))
+            key = key_node.value  # keys stay strings: body ids like 00 must not become 0
+            sub = path + (key,)
+            if key in out:
+                raise ModelError(f"duplicate key '{key}'", file=file, line=key_node.start_mark.line + 1,
+                                 column=key_node.start_mark.column + 1, key=format_path(sub))
+            positions[sub] = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+            out[key] = _build(value_node, sub, positions, file)
+        return out
+    raise ModelError(f"unsupported YAML node {node!r}", file=file)
+
+
+def parse_yaml(text: str, file: str = "<string>") -> Source:
+    """Parse YAML text into plain data with positions; syntax errors become ModelError."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or "syntax error"
+        raise ModelError(f"YAML syntax error: {problem}", file=file,
+                         line=mark.line + 1 if mark else None,
+                         column=mark.column + 1 if mark else None) from None
+    except yaml.YAMLError as exc:
+        raise ModelError(f"YAML error: {exc}", file=file) from None
+    positions: dict = {}
+    data = {} if node is None else _build(node, (), positions, file)
+    return Source(data=data, file=file, positions=positions)
+
+
+def read_yaml(path: Path) -> Source:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ModelError(f"cannot read model file: {exc.strerror}", file=str(path)) from None
+    return parse_yaml(text, file=str(path))
