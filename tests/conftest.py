@@ -1,0 +1,37 @@
+"""Small analytic models shared by the tests (YAML text, so they exercise the loader too)."""
+
+import textwrap
+
+import pytest
+
+import sus_cli
+
+G = 9.81
+STEEL = "{youngs_modulus: 2.0e11, shear_modulus: 8.0e10}"
+
+
+def model(text: str, **kw):
+    return sus_cli.loads_model(textwrap.dedent(text), **kw)
+
+
+def pendulum_yaml(length=1.0, mass=2.0, radius=2e-4, torsion="true", attach="[0, 0, 0]", inertia="[0.01, 0.01, 0.01]"):
+    return f"""
+    name: pendulum
+    parameters: {{L: {length}, m: {mass}, r: {radius}}}
+    materials: {{steel: {STEEL}}}
+    bodies:
+      - {{id: 1, mass: m, inertia: {inertia}, position: [0, 0, -L]}}
+    wires:
+      - name: w
+        from: {{body: "00"}}
+        to: {{body: 1, at: {attach}}}
+        material: steel
+        radius: r
+        length: {{unstretched: L}}
+        torsion: {torsion}
+    """
+
+
+@pytest.fixture
+def quad():
+    return sus_cli.load_model("quad")
