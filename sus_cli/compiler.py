@@ -601,7 +601,8 @@ def _nominal_length(term: WireStretch, x: np.ndarray, order) -> float:
     from .kinematics import Context
 
     ctx = Context(x, term.deps, order)
-    return term.length(ctx)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return term.length(ctx)
 
 
 def _root(frame: Frame) -> str:

@@ -48,7 +48,7 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes
     modes = []
     for k in np.argsort(w, kind="stable"):
         lam = float(w[k])
-        zero = abs(lam) <= ZERO_MODE_TOLERANCE * scale or scale == 0.0
+        zero = bool(abs(lam) <= ZERO_MODE_TOLERANCE * scale or scale == 0.0)
         shape = v[:, k] / np.linalg.norm(v[:, k])
         big = int(np.argmax(np.abs(shape)))
         if shape[big] < 0:

@@ -15,7 +15,7 @@ def modes_dict(model, modes, threshold: float) -> dict:
         "model": model.name,
         "coordinates": names,
         "modes": [
-            {"index": m.index, "frequency": m.frequency, "zero": m.zero,
+            {"index": m.index, "frequency": m.frequency, "zero": bool(m.zero),
              "dominant": [{"coordinate": c, "amplitude": a} for c, a in m.dominant(names, threshold)],
              "shape": {c: float(v) for c, v in zip(names, m.shape)}}
             for m in modes.modes
