@@ -22,9 +22,10 @@ def potential(terms, x: np.ndarray, order, *, hessian: bool = True):
     energy = 0.0
     grad = np.zeros(n)
     hess = np.zeros((n, n)) if hessian else None
+    shared: dict = {}
     for term in terms:
         idx = list(term.deps)
-        e = term.energy(Context(x, idx, order))
+        e = term.energy(Context(x, idx, order, shared))
         energy += float(e.val)
         grad[idx] += e.grad
         if hessian:
@@ -88,9 +89,10 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
     n = x.shape[0]
     K = np.zeros((n, n))
     parts: dict[str, np.ndarray] = {}
+    shared: dict = {}
     for term in terms:
         idx = list(term.deps)
-        ctx = Context(x, idx, model.order)
+        ctx = Context(x, idx, model.order, shared)
         K[np.ix_(idx, idx)] += term.energy(ctx).hess
         for part, local in term.elastic_parts(ctx):
             parts[f"{term.name}/{part}"] = scatter(local, idx, n)

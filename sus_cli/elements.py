@@ -140,6 +140,11 @@ class WireStretch(Term):
     def length(self, ctx) -> float:
         return float(self._chord(ctx)[1].val)
 
+    def length_gradient(self, ctx) -> tuple[float, np.ndarray]:
+        """Chord length (m) and its gradient over ``deps``."""
+        _, length = self._chord(ctx)
+        return float(length.val), length.grad
+
     def tension(self, ctx) -> float:
         return self.stiffness * (self.length(ctx) - self.unstretched_length)
 

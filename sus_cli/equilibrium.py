@@ -25,7 +25,6 @@ from .errors import EquilibriumError
 from .kinematics import Context
 
 MAX_NEWTON = 200
-MAX_OUTER = 60
 
 
 @dataclass
@@ -85,59 +84,125 @@ def _newton(terms, x, free, order, tol):
     return x, grad, MAX_NEWTON
 
 
+def _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol):
+    """Newton on the augmented system: equilibrium, loaded lengths met, flat tips at nominal.
+
+    Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and
+    the flat preload components. Equations: ∂V/∂q = 0 on free and pinned coordinates,
+    and l(x) = L for each loaded wire. ∂(∂V/∂q)/∂l0 = −(E A l / l0²) ∇l (the torsion's
+    weak l0 dependence is left out of the Jacobian only) and ∂(∂V/∂q)/∂f = −1 on the
+    pinned float coordinate (a flat spring's Δ is that coordinate).
+    """
+    rows = np.array(sorted(set(free.tolist()) | set(pinned)), dtype=int)
+    col = {g: k for k, g in enumerate(free)}
+    row = {g: k for k, g in enumerate(rows)}
+    nf, nr, nl, nfl = free.size, rows.size, len(loaded), len(flat)
+
+    def evaluate(x):
+        energy, grad, hess = potential(terms, x, order)
+        lengths, jac = np.zeros(nl), []
+        for j, (term, target) in enumerate(loaded):
+            ctx = Context(x, term.deps, order)
+            lengths[j], gl = term.length_gradient(ctx)
+            jac.append(gl)
+        targets = np.array([t for _, t in loaded])
+        res = np.r_[grad[rows] / weight, (lengths - targets) / targets]
+        return res, grad, hess, lengths, jac
+
+    res, grad, hess, lengths, jac = evaluate(x)
+    for it in range(1, MAX_NEWTON + 1):
+        done_force = np.max(np.abs(grad[rows]), initial=0.0) <= tol
+        done_length = np.max(np.abs(res[nr:]), initial=0.0) <= 1e-14
+        if done_force and done_length:
+            return x, it - 1
+        J = np.zeros((nr + nl, nf + nl + nfl))
+        J[:nr, :nf] = hess[np.ix_(rows, free)] / weight
+        for j, (term, target) in enumerate(loaded):
+            ea, l0 = term.youngs_modulus * term.area, term.unstretched_length
+            for k, g in enumerate(term.deps):
+                if g in row:
+                    J[row[g], nf + j] = -ea * lengths[j] / l0**2 * jac[j][k] / weight
+                if g in col:
+                    J[nr + j, col[g]] = jac[j][k] / target
+        for m, (spring, slot, g) in enumerate(flat):
+            J[row[g], nf + nl + m] = -1.0 / weight
+        # Four wires on one body leave one tension pattern (a self-stress) undetermined by
+        # statics and loaded lengths alike. Solve for the new u = l0 − L rather than for its
+        # step, in the minimum-norm sense: of all unstretched lengths that meet the loaded
+        # lengths, sus takes the one closest to them (symmetric designs get symmetric tensions).
+        # The minimum-norm solve also copes with the zero-tension start, where the pendulum
+        # directions have no stiffness yet.
+        u = np.array([t.unstretched_length - target for t, target in loaded])
+        rhs = -res + J[:, nf:nf + nl] @ u
+        step = scipy.linalg.lstsq(J, rhs, cond=1e-13)[0]
+        step[nf:nf + nl] -= u
+        scale = np.max(np.abs(step[:nf]), initial=0.0) / 0.05
+        if scale > 1:
+            step /= scale
+        base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k, _ in flat])
+        t_step = 1.0
+        for _ in range(40):
+            x_try = base[0].copy()
+            x_try[free] += t_step * step[:nf]
+            for j, (term, _) in enumerate(loaded):
+                term.unstretched_length = base[1][j] + t_step * step[nf + j]
+            for m, (spring, slot, _) in enumerate(flat):
+                spring.preload[slot] = base[2][m] + t_step * step[nf + nl + m]
+            trial = evaluate(x_try)
+            if np.linalg.norm(trial[0]) < np.linalg.norm(res) or t_step < 1e-9:
+                break
+            t_step *= 0.5
+        if np.linalg.norm(trial[0]) >= np.linalg.norm(res):
+            # no further decrease: rounding floor; restore and stop
+            x = base[0]
+            for j, (term, _) in enumerate(loaded):
+                term.unstretched_length = base[1][j]
+            for m, (spring, slot, _) in enumerate(flat):
+                spring.preload[slot] = base[2][m]
+            return x, it
+        x = x_try
+        res, grad, hess, lengths, jac = trial
+    return x, MAX_NEWTON
+
+
 def solve_equilibrium(model) -> Equilibrium:
     """Find the static equilibrium of a compiled model and linearise about it."""
     order = model.order
     names = model.names
-    terms = [dataclasses.replace(t) if hasattr(t, "__dataclass_fields__") else t for t in model.terms]
+    terms = [dataclasses.replace(t) for t in model.terms]
     wires = {w.name: w for w in model.wires}
-    wire_terms = {w.name: t for w, t in ((w, _find(terms, w.term)) for w in model.wires)}
-    flat = [t for t in terms if getattr(t, "flat_slots", ())]
-    for s in flat:
-        s.preload = np.array(s.preload, dtype=float)
+    wire_terms = {w.name: _find(terms, w.term) for w in model.wires}
+    flat_springs = [t for t in terms if getattr(t, "flat_slots", ())]
+    for spring in flat_springs:
+        spring.preload = np.array(spring.preload, dtype=float)
+    flat = [(sp, slot, sp.frame_b.free[slot]) for sp in flat_springs for slot in sp.flat_slots]
+    loaded = [(wire_terms[n], w.loaded_length) for n, w in wires.items() if w.loaded_length is not None]
 
     held_owners = set(model.unsupported)
     held = [i for i, c in enumerate(model.coordinates) if c.owner in held_owners or
             (c.kind == "float" and _float_root(model, c.owner) in held_owners)]
-    pinned = sorted({s.frame_b.free[slot] for s in flat for slot in s.flat_slots})
+    pinned = sorted({g for _, _, g in flat})
     free = np.array([i for i, c in enumerate(model.coordinates)
                      if c.kind in ("var", "float") and i not in held and i not in pinned], dtype=int)
 
-    weight = sum(b.mass for b in model.bodies) * model.gravity
-    tol = 1e-11 * max(weight, 1.0)
+    weight = max(sum(b.mass for b in model.bodies) * model.gravity, 1.0)
+    tol = 1e-11 * weight
     x = model.nominal.copy()
-    total_iterations = 0
-    for outer in range(1, MAX_OUTER + 1):
-        x, grad, its = _newton(terms, x, free, order, tol)
-        total_iterations += its
-        changed = 0.0
-        # flat springs: preload = load carried with the tip at nominal
-        for s in flat:
-            for slot in s.flat_slots:
-                g = s.frame_b.free[slot]
-                s.preload[slot] += grad[g]
-                changed = max(changed, abs(grad[g]) / max(weight, 1.0))
-        # loaded lengths
-        for name, w in wires.items():
-            if w.loaded_length is None:
-                continue
-            t = wire_terms[name]
-            ctx = Context(x, t.deps, order)
-            tension = t.tension(ctx)
-            new_l0 = w.loaded_length / (1.0 + tension / (t.youngs_modulus * t.area))
-            changed = max(changed, abs(new_l0 - t.unstretched_length) / w.loaded_length)
-            t.unstretched_length = new_l0
-        if changed < 1e-13:
-            break
+    if loaded or flat:
+        x, iterations = _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol)
     else:
-        raise EquilibriumError(f"{model.file}: equilibrium did not converge: loaded lengths and blade "
-                               f"preloads still changing after {MAX_OUTER} iterations")
+        x, _, iterations = _newton(terms, x, free, order, tol)
+    for term, target in loaded:
+        length = term.length(Context(x, term.deps, order))
+        if abs(length - target) > 1e-9 * target:
+            raise EquilibriumError(f"{model.file}: equilibrium did not converge: wire {term.name[5:]} is "
+                                   f"{length:.9g} m long, its loaded length is {target:.9g} m")
 
     _, grad, _ = potential(terms, x, order, hessian=False)
     residual = np.zeros_like(grad)
     solved = np.array(sorted(set(free.tolist()) | set(pinned)), dtype=int)
     residual[solved] = grad[solved]
-    if np.max(np.abs(residual), initial=0.0) > 1e-6 * max(weight, 1.0):
+    if np.max(np.abs(residual), initial=0.0) > 1e-7 * weight:
         worst = np.argsort(-np.abs(residual))[:3]
         detail = ", ".join(f"{names[i]} ({residual[i]:.3g})" for i in worst)
         raise EquilibriumError(f"{model.file}: equilibrium did not converge: largest residual forces {detail}")
@@ -154,7 +219,7 @@ def solve_equilibrium(model) -> Equilibrium:
         l0s[name] = t.unstretched_length
     preloads = {s.name: np.array(s.preload) for s in terms if hasattr(s, "preload")}
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
-                       preloads=preloads, terms=terms, iterations=total_iterations, matrices=matrices,
+                       preloads=preloads, terms=terms, iterations=iterations, matrices=matrices,
                        held=[names[i] for i in held])
 
 

@@ -95,8 +95,10 @@ def euler_angles(rot: Jet, order=ORDER_LIGO):
 class Context:
     """Local variables of one energy term: the global coordinates it depends on."""
 
-    def __init__(self, x: np.ndarray, indices, order):
+    def __init__(self, x: np.ndarray, indices, order, shared: dict | None = None):
         self.x = x
+        # per-point cache shared by all terms evaluated at the same x (rotation derivatives)
+        self.shared = {} if shared is None else shared
         self.indices = list(indices)
         self.loc = {g: i for i, g in enumerate(self.indices)}
         self.n = len(self.indices)
@@ -126,9 +128,14 @@ class Frame:
         return origin + rot @ np.asarray(b, dtype=float)
 
 
-def _rotation_jet(ctx: Context, angles, slots_to_globals: dict) -> Jet:
+def _rotation_jet(ctx: Context, angles, slots_to_globals: dict, key=None) -> Jet:
     """Jet of R(angles) whose derivatives are taken only for the given angle slots."""
-    rot, d1, d2 = rotation_derivatives(angles, ctx.order)
+    if key is None:
+        rot, d1, d2 = rotation_derivatives(angles, ctx.order)
+    else:
+        if key not in ctx.shared:
+            ctx.shared[key] = rotation_derivatives(angles, ctx.order)
+        rot, d1, d2 = ctx.shared[key]
     n = ctx.n
     grad = np.zeros((3, 3, n))
     hess = np.zeros((3, 3, n, n))
@@ -155,7 +162,7 @@ class BodyFrame(Frame):
             grad[k, ctx.loc[self.index6[k]]] = 1.0
         origin = Jet(ctx.x[list(self.index6[:3])].astype(float), grad, np.zeros((3, n, n)))
         angles = ctx.x[list(self.index6[3:])]
-        rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)})
+        rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
         return origin, rot
 
 
@@ -192,7 +199,7 @@ class FloatFrame(Frame):
         angles = np.zeros(3)
         for s, g in angle_slots.items():
             angles[s] = ctx.x[g]
-        return origin, r_p @ _rotation_jet(ctx, angles, angle_slots)
+        return origin, r_p @ _rotation_jet(ctx, angles, angle_slots, key=tuple(angle_slots.values()))
 
 
 class OffsetFrame(Frame):
