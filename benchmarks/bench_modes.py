@@ -1,0 +1,47 @@
+"""End-to-end speed of `sus modes quad` against the bare imports it cannot avoid.
+
+Runs both commands alternately in fresh processes (so machine noise hits both alike)
+and reports the ratio of medians. The floor is
+`python -c "import numpy, scipy.linalg, yaml, pydantic"`; the target ratio is <= 2.0.
+
+    python benchmarks/bench_modes.py [--repeats 15] [--model quad]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+
+
+def timed(cmd: list[str]) -> float:
+    start = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--model", default="quad")
+    args = parser.parse_args()
+    sus = shutil.which("sus")
+    sus_cmd = [sus, "modes", args.model] if sus else [sys.executable, "-m", "sus_cli.cli", "modes", args.model]
+    floor_cmd = [sys.executable, "-c", "import numpy, scipy.linalg, yaml, pydantic"]
+    timed(sus_cmd)  # warm the file cache
+    timed(floor_cmd)
+    sus_times, floor_times = [], []
+    for _ in range(args.repeats):
+        sus_times.append(timed(sus_cmd))
+        floor_times.append(timed(floor_cmd))
+    s, f = statistics.median(sus_times), statistics.median(floor_times)
+    print(f"sus modes {args.model}: median {s * 1e3:.0f} ms over {args.repeats} runs")
+    print(f"bare imports:   median {f * 1e3:.0f} ms")
+    print(f"ratio: {s / f:.2f} (target <= 2.0)")
+
+
+if __name__ == "__main__":
+    main()
