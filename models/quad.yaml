@@ -1,7 +1,12 @@
 # aLIGO quadruple pendulum, main chain, "QUAD file version 14" (2005) design parameters.
 #
 # Variant: xtra-lite blades (each blade tip is a massless float that moves along the
-# z axis of the body it is clamped in), wires with stretch and torsion.
+# z axis of the body it is clamped in), wires with stretch and torsion, bending loss at
+# every flexure point.
+# Losses and thermal data: pygwinc's aLIGO model (gwinc/ifo/aLIGO/ifo.yaml) as listed in
+# shared/reference/quad_v14.md: C70 steel wires (bulk + thermoelastic), fused-silica
+# fibres (bulk + surface + thermoelastic), maraging-steel blades (bulk + thermoelastic),
+# all at 290 K. Young's moduli stay the v14 ones (2.2e11, 7e10), as the reference says.
 # Sources: the public MATLAB design script quadopt.m (QUAD v14) of the Torrie/Strain/
 # Barton models, as summarised in shared/reference/quad_v14.md; steel shear modulus
 # 8.0e10 Pa and fused-silica Poisson ratio 0.17 are handbook values (not in v14).
@@ -68,6 +73,10 @@ parameters:
   tl2: sqrt(l2**2 - (n2 - n3)**2) + d1 + d2
   tl3: sqrt(l3**2 - (n4 - n5)**2) + d3 + d4
   # uncoupled blade frequencies (Hz); stiffness per blade k = 1/2 (2 pi f)^2 m
+  # blade thicknesses (m), for their thermoelastic loss
+  tbn: 4.3e-3
+  tb1: 4.6e-3
+  tb2: 4.2e-3
   fbn: 2.33
   fb1: 2.48
   fb2: 1.78
@@ -77,9 +86,44 @@ parameters:
 
 gravity: g
 
+temperature: 290
+
 materials:
-  steel: {youngs_modulus: 2.2e11, shear_modulus: 8.0e10}
-  silica: {youngs_modulus: 7e10, poisson_ratio: 0.17}
+  steel:                          # C70 steel wires
+    youngs_modulus: 2.2e11
+    shear_modulus: 8.0e10
+    density: 7800
+    specific_heat: 486
+    thermal_conductivity: 49
+    thermal_expansion: 12e-6
+    dlnE_dT: -2.5e-4
+    loss_angle: 2e-4
+    loss: wire
+  silica:                         # fused-silica fibres
+    youngs_modulus: 7e10
+    poisson_ratio: 0.17
+    density: 2200
+    specific_heat: 772
+    thermal_conductivity: 1.38
+    thermal_expansion: 3.9e-7
+    dlnE_dT: 1.52e-4
+    loss_angle: 4.1e-10
+    surface_loss_depth: 1.5e-2
+    loss: fibre
+  maraging:                       # maraging-steel blades
+    youngs_modulus: 187e9
+    density: 7800
+    specific_heat: 460
+    thermal_conductivity: 20
+    thermal_expansion: 11e-6
+    dlnE_dT: 0
+    loss_angle: 1e-4
+    loss: blade
+
+losses:
+  wire: {structural: true, thermoelastic: true}     # thermoelastic acts on bending only
+  fibre: {structural: true, surface: true, thermoelastic: true}
+  blade: {structural: true, thermoelastic: true}
 
 support: {id: "00", label: support structure}
 
@@ -110,9 +154,9 @@ bodies:
     shape: {cylinder: {radius: radius_tm, length: thickness_tm, axis: x}}
 
 blades:                       # xtra-lite: massless tips, flat under load
-  - {name: top, on: "00", tip: [0, nn0, 0], stiffness: kbn, mirror: y}
-  - {name: N, on: 0, tip: [0, n0, -dn], stiffness: kb1, mirror: y}
-  - {name: U, on: 1, tip: [0, n2, -d1], stiffness: kb2, mirror: y}
+  - {name: top, on: "00", tip: [0, nn0, 0], stiffness: kbn, material: maraging, thickness: tbn, mirror: y}
+  - {name: N, on: 0, tip: [0, n0, -dn], stiffness: kb1, material: maraging, thickness: tb1, mirror: y}
+  - {name: U, on: 1, tip: [0, n2, -d1], stiffness: kb2, material: maraging, thickness: tb2, mirror: y}
 
 wires:
   - name: top

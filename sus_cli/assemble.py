@@ -8,6 +8,7 @@ tension/preload × geometry terms (seed 000, "Dissipation Dilution").
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,26 +35,69 @@ def potential(terms, x: np.ndarray, order, *, hessian: bool = True):
 
 
 @dataclass
+class Part:
+    """One lossy stiffness contribution: a local block, its loss model and temperature.
+
+    ``kind`` is "elastic" (part of the real stiffness, becomes K_j (1 + i φ)) or
+    "bending" (loss only, adds i φ B_b: the flexure geometry already holds the real part).
+    """
+
+    tag: str            # e.g. "wire fibre.+x+y/bending lower"
+    element: str        # "wire fibre.+x+y"
+    group: str          # "wire fibre" (the declared element; mirrored copies share it)
+    part: str           # "stretch", "torsion", "bending upper", "elastic", ...
+    kind: str           # "elastic" or "bending"
+    idx: np.ndarray     # global coordinate indices of the block
+    local: np.ndarray   # the block, N/m ...
+    loss: object = None      # sus_cli.losses.Loss, or None (lossless: not in the budget)
+    context: object = None   # sus_cli.losses.LossContext
+    temperature: float = 290.0
+
+    def dense(self, n: int) -> np.ndarray:
+        return scatter(self.local, self.idx, n)
+
+    def phi(self, f) -> np.ndarray:
+        if self.loss is None:
+            return np.zeros(np.shape(f))
+        return self.loss.phi(np.asarray(f, dtype=float), self.context)
+
+
+@dataclass
 class Matrices:
     """Linearised model about an equilibrium, all over the full coordinate list.
 
     K      real stiffness (exact Hessian of the potential), N/m, N/rad, N·m/rad
-    parts  {tag: lossy elastic part of K}; K_lossless = K − Σ parts
+    parts  lossy parts: elastic ones are inside K (K_lossless = K − Σ elastic parts),
+           bending ones add only an imaginary part
     M      mass matrix (kg, kg·m²); zero on floats and params
-    G      damping matrix of the dampers (N·s/m ...)
+    G      damping matrix of the dampers (N·s/m ...); ``dampers`` lists them one by one
     """
 
     K: np.ndarray
-    parts: dict
+    parts: list
     M: np.ndarray
     G: np.ndarray
     var: np.ndarray
     float: np.ndarray
     param: np.ndarray
+    dampers: list = None   # (name, group, idx, local G block, temperature)
+
+    @property
+    def n(self) -> int:
+        return self.K.shape[0]
+
+    @property
+    def elastic(self) -> dict:
+        """{tag: dense matrix} of the lossy elastic parts of K."""
+        return {p.tag: p.dense(self.n) for p in self.parts if p.kind == "elastic"}
 
     @property
     def K_lossless(self) -> np.ndarray:
-        return self.K - sum(self.parts.values(), np.zeros_like(self.K))
+        out = self.K.copy()
+        for p in self.parts:
+            if p.kind == "elastic":
+                out[np.ix_(p.idx, p.idx)] -= p.local
+        return out
 
     def block(self, mat, rows: str, cols: str) -> np.ndarray:
         return mat[np.ix_(getattr(self, rows), getattr(self, cols))]
@@ -84,26 +128,42 @@ def scatter(local: np.ndarray, idx, n: int) -> np.ndarray:
 
 
 def linearise(model, x: np.ndarray, terms=None) -> Matrices:
-    """Exact master stiffness, mass and damping matrices at coordinates ``x``."""
+    """Exact master stiffness, mass and damping matrices at coordinates ``x``, with loss parts."""
     terms = model.terms if terms is None else terms
     n = x.shape[0]
     K = np.zeros((n, n))
-    parts: dict[str, np.ndarray] = {}
+    parts: list[Part] = []
     shared: dict = {}
     for term in terms:
-        idx = list(term.deps)
-        ctx = Context(x, idx, model.order, shared)
+        idx = np.array(term.deps, dtype=int)
+        ctx = Context(x, list(idx), model.order, shared)
         K[np.ix_(idx, idx)] += term.energy(ctx).hess
-        for part, local in term.elastic_parts(ctx):
-            parts[f"{term.name}/{part}"] = scatter(local, idx, n)
+        losses = getattr(term, "losses", {}) or {}
+        tension = term.tension(ctx) if hasattr(term, "tension") else 0.0
+        blocks = [(part, "elastic", local) for part, local in term.elastic_parts(ctx)]
+        if hasattr(term, "bending_parts"):
+            blocks += [(part, "bending", local) for part, local in term.bending_parts(ctx, tension)]
+        for part, kind, local in blocks:
+            key = "bending" if kind == "bending" else part
+            loss, context = losses.get(key, (None, None))
+            if context is not None:
+                context = dataclasses.replace(context, tension=tension)
+            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=getattr(term, "group", term.name),
+                              part=part, kind=kind, idx=idx, local=local, loss=loss, context=context,
+                              temperature=context.temperature if context is not None else model.temperature))
     M = np.zeros((n, n))
     for inertia in model.inertias:
         idx = list(inertia.deps)
-        M[np.ix_(idx, idx)] += inertia.local_matrix(Context(x, idx, model.order))
+        M[np.ix_(idx, idx)] += inertia.local_matrix(Context(x, idx, model.order, shared))
     G = np.zeros((n, n))
+    dampers = []
     for damper in model.dampers:
-        idx = list(damper.deps)
-        G[np.ix_(idx, idx)] += damper.local_matrix(Context(x, idx, model.order))
+        idx = np.array(damper.deps, dtype=int)
+        local = damper.local_matrix(Context(x, list(idx), model.order, shared))
+        G[np.ix_(idx, idx)] += local
+        dampers.append((damper.name, getattr(damper, "group", damper.name), idx, local,
+                        getattr(damper, "temperature", model.temperature)))
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
-                    var=model.indices("var"), float=model.indices("float"), param=model.indices("param"))
+                    var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
+                    dampers=dampers)

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 from typing import Annotated, Optional
 
+import numpy as np
 import typer
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
@@ -125,6 +127,216 @@ def validate(model: ModelArg = "quad", set_: SetOpt = None, json_: JsonOpt = Fal
         Console().print(table)
 
     _run(debug, job)
+
+
+FminOpt = Annotated[float, typer.Option("--fmin", help="Lowest frequency, Hz.")]
+FmaxOpt = Annotated[float, typer.Option("--fmax", help="Highest frequency, Hz.")]
+PointsOpt = Annotated[int, typer.Option("--points", help="Number of log-spaced frequencies.")]
+CsvOpt = Annotated[Optional[Path], typer.Option("--csv", help="Write one row per frequency to this CSV file.")]
+PlotOpt = Annotated[Optional[Path], typer.Option("--plot", help="Write a plot (.png or .pdf).")]
+
+
+def _check_plot_path(path):
+    from .errors import UsageError
+
+    if path is not None and path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise UsageError(f"--plot {path}: use a .png, .pdf or .svg file name")
+
+
+@app.command(epilog="Example: sus tf quad --in x00 --out x3 --plot tf.png\n\n"
+                    "Example: sus tf toy --in 'zU - zL' --out zL --out pitchL --json")
+def tf(model: ModelArg = "quad",
+       inputs: Annotated[Optional[list[str]], typer.Option("--in", help="Input: a support coordinate "
+           "(displacement), a body coordinate (force/torque), an actuator or a linear combination "
+           "('zIM - zIRM'). Repeatable.")] = None,
+       outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output coordinate or linear "
+           "combination. Repeatable.")] = None,
+       fmin: FminOpt = 0.01, fmax: FmaxOpt = 100.0, points: PointsOpt = 1000,
+       set_: SetOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
+       debug: DebugOpt = False):
+    """Transfer functions from inputs to outputs, with every loss and damper (complex K(f))."""
+    def job():
+        from .errors import UsageError
+        from .response import Dynamics, frequencies
+
+        if not inputs or not outputs:
+            raise UsageError("give at least one --in and one --out (e.g. --in x00 --out x3)")
+        _check_plot_path(plot)
+        f = frequencies(fmin, fmax, points)
+        loaded = _load(model, set_)
+        dyn = Dynamics(loaded)
+        ins = [dyn.input(t) for t in inputs]
+        outs = [dyn.output(t) for t in outputs]
+        with _progress(f"solving {points} frequencies"):
+            H = dyn.transfer(ins, outs, f)
+        responses = [{"input": i.label, "output": o.label, "unit": f"{o.unit}/{i.unit}",
+                      "value": H[:, a, b]} for b, i in enumerate(ins) for a, o in enumerate(outs)]
+        if csv is not None:
+            header = ["frequency_Hz"]
+            cols = [f]
+            for r in responses:
+                name = f"{r['input']}->{r['output']}"
+                header += [f"{name} magnitude ({r['unit']})", f"{name} phase (deg)"]
+                cols += [np.abs(r["value"]), np.degrees(np.angle(r["value"]))]
+            _write_csv(csv, header, cols)
+        if plot is not None:
+            from . import plots
+
+            plots.bode(plot, f, responses, f"{loaded.name}: transfer functions")
+            print(f"wrote {plot}", file=sys.stderr)
+        if json_:
+            _print_json({"model": loaded.name, "frequency": f.tolist(), "responses": [
+                {"input": r["input"], "output": r["output"], "unit": r["unit"],
+                 "magnitude": np.abs(r["value"]).tolist(), "phase": np.degrees(np.angle(r["value"])).tolist(),
+                 "real": r["value"].real.tolist(), "imag": r["value"].imag.tolist()} for r in responses]})
+        elif csv is None and plot is None:
+            _print_tf_table(loaded, f, responses)
+
+    _run(debug, job)
+
+
+@app.command(epilog="Example: sus noise quad --out x3 --budget --plot noise.png\n\n"
+                    "Example: sus noise quad --out x3 --strain --arm-length 3995 --optics 4 --json")
+def noise(model: ModelArg = "quad",
+          output: Annotated[Optional[str], typer.Option("--out", help="Output coordinate or linear "
+              "combination (e.g. x3).")] = None,
+          fmin: FminOpt = 1.0, fmax: FmaxOpt = 1000.0, points: PointsOpt = 1000,
+          budget: Annotated[bool, typer.Option("--budget", help="Show the contribution of each lossy "
+              "element (their PSDs add up to the total).")] = False,
+          by_element: Annotated[bool, typer.Option("--by-element", help="Budget per wire copy and part "
+              "instead of per declared element.")] = False,
+          strain: Annotated[bool, typer.Option("--strain", help="Scale to strain: sqrt(N) x / L.")] = False,
+          arm_length: Annotated[float, typer.Option("--arm-length", help="Arm length L for --strain, m.")] = 3995.0,
+          optics: Annotated[int, typer.Option("--optics", help="Number N of uncorrelated optics for --strain.")] = 4,
+          set_: SetOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
+          debug: DebugOpt = False):
+    """Suspension thermal noise (fluctuation–dissipation) at an output, with a budget per element."""
+    def job():
+        from .errors import UsageError
+        from .noise import thermal_noise
+        from .response import Dynamics, frequencies
+
+        if not output:
+            raise UsageError("give the output with --out (e.g. --out x3)")
+        if strain and not (arm_length > 0 and optics >= 1):
+            raise UsageError("--strain needs a positive --arm-length and --optics >= 1")
+        _check_plot_path(plot)
+        f = frequencies(fmin, fmax, points)
+        loaded = _load(model, set_)
+        dyn = Dynamics(loaded)
+        out = dyn.output(output)
+        with _progress(f"thermal noise at {points} frequencies"):
+            result = thermal_noise(dyn, out, f, group_by="element" if by_element else "group")
+        scale2 = optics / arm_length**2 if strain else 1.0
+        unit = "1/sqrt(Hz)" if strain else f"{out.unit}/sqrt(Hz)"
+        asd = np.sqrt(result.psd * scale2)
+        contributions = {k: np.sqrt(v * scale2) for k, v in result.contributions.items()}
+        temps = sorted(set(result.temperatures.values()))
+        if csv is not None:
+            names = list(contributions) if budget else []
+            _write_csv(csv, ["frequency_Hz", f"total ({unit})"] + names,
+                       [f, asd] + [contributions[n] for n in names])
+        if plot is not None:
+            from . import plots
+
+            what = "strain" if strain else output
+            plots.budget(plot, f, asd, contributions if budget else {}, unit,
+                         f"{loaded.name}: suspension thermal noise, {what}")
+            print(f"wrote {plot}", file=sys.stderr)
+        if json_:
+            data = {"model": loaded.name, "output": output, "frequency": f.tolist(), "asd": asd.tolist(),
+                    "unit": unit, "temperature": temps[0] if len(temps) == 1 else temps}
+            if budget:
+                data["contributions"] = {k: v.tolist() for k, v in contributions.items()}
+            _print_json(data)
+        elif csv is None and plot is None:
+            _print_noise_table(loaded, f, asd, contributions if budget else {}, unit)
+
+    _run(debug, job)
+
+
+def _progress(description):
+    from contextlib import nullcontext
+
+    if not sys.stderr.isatty():
+        return nullcontext()
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    class _Spinner:
+        def __enter__(self):
+            self.p = Progress(SpinnerColumn(), TextColumn(description), TimeElapsedColumn(),
+                              console=_stderr(), transient=True)
+            self.p.__enter__()
+            self.p.add_task(description, total=None)
+
+        def __exit__(self, *exc):
+            return self.p.__exit__(*exc)
+
+    return _Spinner()
+
+
+def _write_csv(path, header, columns):
+    """Write atomically (temp file + rename)."""
+    import csv as csvlib
+    import os
+
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w", newline="") as fh:
+        writer = csvlib.writer(fh)
+        writer.writerow(header)
+        for row in zip(*columns):
+            writer.writerow([f"{v:.10g}" for v in row])
+    os.replace(tmp, path)
+    print(f"wrote {path}", file=sys.stderr)
+
+
+def _decades(f):
+    """Indices of frequencies near each decade (and the ends), for a compact table."""
+    marks = 10.0 ** np.arange(np.floor(np.log10(f[0])), np.ceil(np.log10(f[-1])) + 1)
+    picks = {0, f.size - 1}
+    for m in marks:
+        for factor in (1, 3):
+            t = m * factor
+            if f[0] <= t <= f[-1]:
+                picks.add(int(np.argmin(np.abs(np.log(f) - np.log(t)))))
+    return sorted(picks)
+
+
+def _print_tf_table(loaded, f, responses):
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
+    table.add_column("f (Hz)", justify="right")
+    for r in responses:
+        table.add_column(f"|{r['input']} → {r['output']}| ({r['unit']})", justify="right")
+        table.add_column("phase (°)", justify="right")
+    for i in _decades(f):
+        row = [f"{f[i]:.4g}"]
+        for r in responses:
+            row += [f"{abs(r['value'][i]):.4g}", f"{np.degrees(np.angle(r['value'][i])):.1f}"]
+        table.add_row(*row)
+    Console().print(table)
+
+
+def _print_noise_table(loaded, f, asd, contributions, unit):
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"Suspension thermal noise of {loaded.name}, ASD in {unit}")
+    table.add_column("f (Hz)", justify="right")
+    table.add_column("total", justify="right", style="bold")
+    # the contributions that matter most somewhere in the band
+    share = {k: np.max(v / np.maximum(asd, 1e-300)) for k, v in contributions.items()}
+    ranked = sorted(contributions, key=lambda k: -share[k])[:4]
+    for name in ranked:
+        table.add_column(name, justify="right")
+    for i in _decades(f):
+        table.add_row(f"{f[i]:.4g}", f"{asd[i]:.3g}", *[f"{contributions[n][i]:.3g}" for n in ranked])
+    Console().print(table)
+    if len(contributions) > len(ranked):
+        print(f"({len(contributions) - len(ranked)} smaller contributions not shown; --json lists all)",
+              file=sys.stderr)
 
 
 def main():  # pragma: no cover - console-script entry point

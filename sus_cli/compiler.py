@@ -9,6 +9,7 @@ Symmetric copies (``mirror``) are expanded here with systematic names
 from __future__ import annotations
 
 import copy as _copy
+import dataclasses
 import itertools
 from dataclasses import dataclass, field
 
@@ -16,7 +17,8 @@ import numpy as np
 import pydantic
 
 from . import schema
-from .elements import Damper, Gravity, Inertia, Spring, Term, WireStretch
+from .elements import Actuator, Damper, Gravity, Inertia, Spring, Term, WireStretch
+from .losses import LossContext, Section, build_loss
 from .errors import ModelError
 from .kinematics import ORDER_LIGO, ORDER_VIRGO, BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
 from .params import ExpressionError, evaluate, resolve_parameters
@@ -85,6 +87,10 @@ class CompiledModel:
     floats: list[str]
     dampers: list[Damper]
     inertias: list[Inertia]
+    actuators: list = field(default_factory=list)
+    temperature: float = 290.0
+    named_inputs: dict = field(default_factory=dict)
+    named_outputs: dict = field(default_factory=dict)
     unsupported: list[str] = field(default_factory=list)  # bodies with no elastic path to the support
 
     @property
@@ -324,6 +330,20 @@ class _Compiler:
     def run(self) -> CompiledModel:
         m, src = self.model, self.source
         gravity = self.positive(m.gravity, ("gravity",), "gravity")
+        self.temperature = self.positive(m.temperature, ("temperature",), "temperature")
+        self.materials = {}
+        for name, mat in m.materials.items():
+            values = {}
+            for key in ("youngs_modulus", "shear_modulus", "poisson_ratio", "density", "specific_heat",
+                        "thermal_conductivity", "thermal_expansion", "dlnE_dT", "loss_angle", "surface_loss_depth"):
+                value = getattr(mat, key)
+                if value is not None:
+                    values[key] = self.num(value, ("materials", name, key))
+                    if key != "dlnE_dT" and key != "poisson_ratio" and values[key] < 0:
+                        raise src.error(("materials", name, key), f"{key} must not be negative (got {values[key]:g})")
+            self.materials[name] = values
+        for name, spec in m.losses.items():  # validate every named loss once, even if unused
+            self.build_loss(name, ("losses", name))
         g_vector = np.array([0.0, 0.0, -gravity])
 
         # bodies (vars) first, then floats, then the support (params)
@@ -410,8 +430,17 @@ class _Compiler:
             if b.preload is not None:
                 preload[2] = self.num(b.preload, c.path + ("preload",))
                 flat = ()
-            springs.append(Spring(f"blade {c.name}", OffsetFrame(f"{c.name} base", host, tip.anchor), tip,
-                                  kmat, preload, flat))
+            spring = Spring(f"blade {c.name}", OffsetFrame(f"{c.name} base", host, tip.anchor), tip,
+                            kmat, preload, flat)
+            material = self.material(b.material, c.path + ("material",))
+            section = Section("none")
+            if b.thickness is not None:
+                section = Section("blade", thickness=self.positive(b.thickness, c.path + ("thickness",), "thickness"))
+            spring.group = f"blade {c.base}"
+            spring.losses = self.part_losses({"elastic": b.loss if b.loss is not None else
+                                              (m.materials[b.material].loss if b.material else None)},
+                                             c, b.material, material, section, b.temperature)
+            springs.append(spring)
 
         for c in expand("springs", m.springs, schema.Spring, src, m.frame):
             s = c.item
@@ -426,7 +455,10 @@ class _Compiler:
                 flat = self.flat_slots(s, c, fb)
             else:
                 preload = self.six_vector(s.preload, c.path + ("preload",))
-            springs.append(Spring(f"spring {c.name}", fa, fb, kmat, preload, flat))
+            spring = Spring(f"spring {c.name}", fa, fb, kmat, preload, flat)
+            spring.group = f"spring {c.base}"
+            spring.losses = self.part_losses({"elastic": s.loss}, c, None, None, Section("none"), s.temperature)
+            springs.append(spring)
         terms.extend(springs)
 
         wires = []
@@ -442,20 +474,61 @@ class _Compiler:
             gmat = self.six(d.damping, c.path + ("damping",), "damping")
             if np.linalg.eigvalsh(gmat).min() < -1e-12 * max(1.0, np.abs(gmat).max()):
                 raise src.error(c.path + ("damping",), "damping must be non-negative")
-            dampers.append(Damper(f"damper {c.name}", fa, fb, gmat))
+            damper = Damper(f"damper {c.name}", fa, fb, gmat)
+            damper.group = f"damper {c.base}"
+            damper.temperature = self.temperature if d.temperature is None else \
+                self.positive(d.temperature, c.path + ("temperature",), "temperature")
+            dampers.append(damper)
+
+        actuators = []
+        for c in expand("actuators", m.actuators, schema.Actuator, src, m.frame):
+            a = c.item
+            fa = self.end_frame(a.from_, c, "from")
+            fb = self.end_frame(a.to, c, "to")
+            direction = self.point(a.direction, c.path + ("direction",))
+            if np.linalg.norm(direction) == 0:
+                raise src.error(c.path + ("direction",), "direction must not be zero")
+            actuators.append(Actuator(c.name, fa, fb, direction / np.linalg.norm(direction)))
 
         model = CompiledModel(
             name=m.name, description=m.description, file=src.file, frame=m.frame, order=self.spec["order"],
             parameters=self.params, gravity=gravity, coordinates=self.coordinates,
             nominal=np.array(self.nominal), frames=self.frames, bodies=bodies, support=support,
             terms=terms, wires=wires, springs=springs, blades=[c.name for c in blade_copies],
-            floats=float_names, dampers=dampers, inertias=inertias)
+            floats=float_names, dampers=dampers, inertias=inertias, actuators=actuators,
+            temperature=self.temperature, named_inputs=dict(m.inputs), named_outputs=dict(m.outputs))
         model.unsupported = unsupported_bodies(model)
         return model
 
     def _known(self) -> str:
         names = [k for k in self.frames]
         return f" (known: {', '.join(names)})" if names else ""
+
+    def material(self, name, path):
+        if name is None:
+            return None
+        if name not in self.materials:
+            known = ", ".join(self.materials) or "none declared"
+            raise self.source.error(path, f"unknown material '{name}' (materials: {known})")
+        return self.materials[name]
+
+    def build_loss(self, ref, path):
+        return build_loss(ref, named=self.model.losses, materials=self.materials, parameters=self.params,
+                          num=self.num, error=self.source.error, path=path)
+
+    def part_losses(self, refs: dict, c: "Copy", material_name, material, section, temperature) -> dict:
+        """{part: (Loss, LossContext)} for the parts that have a loss."""
+        temp = self.temperature if temperature is None else \
+            self.positive(temperature, c.path + ("temperature",), "temperature")
+        out = {}
+        for part, ref in refs.items():
+            if ref is None:
+                continue
+            loss = self.build_loss(ref, c.path + ("loss",))
+            out[part] = (loss, LossContext(part=part, material=material, material_name=material_name,
+                                           section=section, temperature=temp,
+                                           where=f"{self.source.file}: {c.name} {part}"))
+        return out
 
     def inertia(self, value, path) -> np.ndarray:
         if value and isinstance(value[0], list):
@@ -531,12 +604,8 @@ class _Compiler:
 
     def wire(self, c: Copy) -> WireInfo:
         w, src, path = c.item, self.source, c.path
-        material = None
-        if w.material is not None:
-            material = self.model.materials.get(w.material)
-            if material is None:
-                known = ", ".join(self.model.materials) or "none declared"
-                raise src.error(path + ("material",), f"unknown material '{w.material}' (materials: {known})")
+        self.material(w.material, path + ("material",))
+        material = self.model.materials.get(w.material) if w.material is not None else None
         mpath = ("materials", w.material)
         if w.youngs_modulus is not None:
             youngs = self.positive(w.youngs_modulus, path + ("youngs_modulus",), "youngs_modulus")
@@ -554,9 +623,12 @@ class _Compiler:
             else:
                 raise src.error(path + ("torsion",), "torsion needs a shear_modulus (or the material's "
                                                      "poisson_ratio); or set torsion: false")
+        width_axis = None
         if w.radius is not None:
             r = self.positive(w.radius, path + ("radius",), "radius")
             area, jt, jp = np.pi * r**2, np.pi * r**4 / 2, np.pi * r**4 / 2
+            section = Section("round", radius=r)
+            moments = (np.pi * r**4 / 4, np.pi * r**4 / 4)
         else:
             wd = self.positive(w.ribbon.width, path + ("ribbon", "width"), "ribbon width")
             th = self.positive(w.ribbon.thickness, path + ("ribbon", "thickness"), "ribbon thickness")
@@ -564,16 +636,67 @@ class _Compiler:
             area = wd * th
             jt = a * b**3 * (1 / 3 - 0.21 * (b / a) * (1 - (b / a) ** 4 / 12))  # Roark's rectangle
             jp = (wd * th**3 + th * wd**3) / 12
+            section = Section("ribbon", width=wd, thickness=th)
+            moments = (wd * th**3 / 12, th * wd**3 / 12)
+            if w.ribbon.width_axis is not None:
+                width_axis = self.point(w.ribbon.width_axis, path + ("ribbon", "width_axis"))
+                if np.linalg.norm(width_axis) == 0:
+                    raise src.error(path + ("ribbon", "width_axis"), "width_axis must not be zero")
+                width_axis = width_axis / np.linalg.norm(width_axis)
         f1 = self.end_frame(w.from_, c, "from")
         f2 = self.end_frame(w.to, c, "to")
+        clamps = []
+        for which, end in (("from", w.from_), ("to", w.to)):
+            if end.clamp is None:
+                clamps.append(None)
+                continue
+            direction = self.point(end.clamp, path + (which, "clamp"))
+            if np.linalg.norm(direction) == 0:
+                raise src.error(path + (which, "clamp"), "clamp direction must not be zero")
+            clamps.append(direction / np.linalg.norm(direction))
+        # the clamp point is the end's 'at'; keep the end frames at the body and move points in the term
+        p1, p2 = np.zeros(3), np.zeros(3)
+        if clamps[0] is not None and isinstance(f1, OffsetFrame):
+            f1, p1 = f1.base, f1.at
+        if clamps[1] is not None and isinstance(f2, OffsetFrame):
+            f2, p2 = f2.base, f2.at
+        bending_ends = {True: (1, 2), False: (), "from": (1,), "to": (2,)}[w.bending]
         loaded = None
         if w.length.loaded is not None:
             loaded = self.positive(w.length.loaded, path + ("length", "loaded"), "wire length")
             l0 = loaded
         else:
             l0 = self.positive(w.length.unstretched, path + ("length", "unstretched"), "wire length")
-        term = WireStretch(f"wire {c.name}", f1, np.zeros(3), f2, np.zeros(3), youngs, area, l0,
-                           shear, jt, jp, w.torsion)
+        neck = (0.0, 0.0, 0.0)
+        bending_section = section
+        if w.neck is not None:
+            if w.radius is None:
+                raise src.error(path + ("neck",), "necks are for round wires (give 'radius')")
+            rn = self.positive(w.neck.radius, path + ("neck", "radius"), "neck radius")
+            ln = self.positive(w.neck.length, path + ("neck", "length"), "neck length")
+            neck = (np.pi * rn**2, ln, np.pi * rn**4 / 2)
+            moments = (np.pi * rn**4 / 4, np.pi * rn**4 / 4)   # the wire bends in its necks
+            bending_section = Section("round", radius=rn)
+        term = WireStretch(f"wire {c.name}", f1, p1, f2, p2, youngs, area, l0,
+                           shear, jt, jp, w.torsion, bending_ends, moments, width_axis, *neck,
+                           clamps[0], clamps[1])
+        term.group = f"wire {c.base}"
+        loss = w.loss if w.loss is not None else (material.loss if material is not None else None)
+        if isinstance(loss, schema.WireLoss):
+            refs = {"stretch": loss.stretch, "torsion": loss.torsion, "bending": loss.bending}
+        else:
+            refs = {"stretch": loss, "torsion": loss, "bending": loss}
+        if not w.torsion:
+            refs.pop("torsion")
+        if not bending_ends:
+            refs.pop("bending")
+        term.losses = self.part_losses(refs, c, w.material, self.materials.get(w.material), section,
+                                       w.temperature)
+        if "bending" in term.losses:
+            loss, ctx = term.losses["bending"]
+            term.losses["bending"] = (loss, dataclasses.replace(ctx, section=bending_section))
+        if w.neck is not None and 2 * neck[1] >= l0:
+            raise src.error(path + ("neck", "length"), "the two necks are longer than the wire")
         nominal_length = _nominal_length(term, np.array(self.nominal), self.spec["order"])
         if nominal_length < 1e-9:
             raise src.error(path, "wire has zero length: its two ends coincide in the nominal geometry")

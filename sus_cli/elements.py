@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .jet import Jet, sqrt, stack
+from .jet import Jet, cross, sqrt, stack
 from .kinematics import Context, Frame, euler_angles
 
 
@@ -32,11 +32,18 @@ def _deps(*frames: Frame) -> tuple[int, ...]:
 
 
 class Term:
-    """A potential-energy term depending on a few coordinates."""
+    """A potential-energy term depending on a few coordinates.
+
+    ``losses`` maps a part name ("stretch", "torsion", "bending", "elastic") to its
+    :class:`~sus_cli.losses.Loss` and :class:`~sus_cli.losses.LossContext`, set by the
+    compiler; ``group`` names the declared element (mirrored copies share it).
+    """
 
     name: str
     kind: str
     deps: tuple[int, ...]
+    losses: dict = {}
+    group: str = ""
 
     def energy(self, ctx: Context) -> Jet:
         raise NotImplementedError
@@ -90,22 +97,55 @@ class WireStretch(Term):
     torsion_constant: float = 0.0   # J, m⁴
     polar_moment: float = 0.0       # J_p, m⁴
     torsion: bool = True
+    bending_ends: tuple = ()        # which ends bend (loss only): subset of (1, 2)
+    bending_moments: tuple = (0.0, 0.0)  # second moments of area (I about the width axis, the other), m⁴
+    width_axis: np.ndarray | None = None  # ribbons: width direction in frame1's axes
+    neck_area: float = 0.0          # cross-section of the thick ends (necks), m²; 0: no necks
+    neck_length: float = 0.0        # length of each neck, m
+    neck_torsion_constant: float = 0.0  # m⁴
+    clamp1: np.ndarray | None = None  # unit clamp direction in frame1 (None: 'point1' is a flexure point)
+    clamp2: np.ndarray | None = None
+    shift1: float = 0.0             # flexure point shift a = sqrt(E I / T) along the clamp, m
+    shift2: float = 0.0
 
     kind = "wire"
 
     def __post_init__(self):
         self.deps = _deps(self.frame1, self.frame2)
 
+    def ends(self):
+        """The two points the wire acts between (flexure points), in their frames."""
+        p1 = self.point1 if self.clamp1 is None else self.point1 + self.shift1 * self.clamp1
+        p2 = self.point2 if self.clamp2 is None else self.point2 + self.shift2 * self.clamp2
+        return p1, p2
+
+    @property
+    def compliance(self) -> float:
+        """l0/A, or (l0 − 2 l_n)/A + 2 l_n/A_n with necks (1/m): axial stiffness = E / compliance."""
+        c = self.unstretched_length / self.area
+        if self.neck_length:
+            c += 2 * self.neck_length * (1 / self.neck_area - 1 / self.area)
+        return c
+
     @property
     def stiffness(self) -> float:
-        """Axial stiffness E A / l0, N/m."""
-        return self.youngs_modulus * self.area / self.unstretched_length
+        """Axial stiffness E A / l0 (necks in series if any), N/m."""
+        return self.youngs_modulus / self.compliance
+
+    @property
+    def torsion_stiffness(self) -> float:
+        """G J / l0 (necks in series if any), N·m/rad, without the tension term."""
+        c = self.unstretched_length / self.torsion_constant
+        if self.neck_length:
+            c += 2 * self.neck_length * (1 / self.neck_torsion_constant - 1 / self.torsion_constant)
+        return self.shear_modulus / c
 
     def owners(self):
         return (self.frame1, self.frame2)
 
     def _chord(self, ctx):
-        d = self.frame2.point(ctx, self.point2) - self.frame1.point(ctx, self.point1)
+        p1, p2 = self.ends()
+        d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
         return d, sqrt(d @ d)
 
     def _twist(self, ctx, d, length):
@@ -123,7 +163,7 @@ class WireStretch(Term):
         if self.torsion:
             theta = self._twist(ctx, d, length)
             tension = stretch * k
-            kappa = (tension * (self.polar_moment / self.area) + self.shear_modulus * self.torsion_constant) / l0
+            kappa = tension * (self.polar_moment / self.area) / l0 + self.torsion_stiffness
             e = e + kappa * theta * theta * 0.5
         return e
 
@@ -133,9 +173,44 @@ class WireStretch(Term):
         parts = [("stretch", self.stiffness * np.outer(gl, gl))]
         if self.torsion:
             gt = self._twist(ctx, d, length).grad
-            kt = self.shear_modulus * self.torsion_constant / self.unstretched_length
-            parts.append(("torsion", kt * np.outer(gt, gt)))
+            parts.append(("torsion", self.torsion_stiffness * np.outer(gt, gt)))
         return parts
+
+    def bending_parts(self, ctx, tension: float) -> list[tuple[str, np.ndarray]]:
+        """Loss-only bending matrices B_b: the Hessian of ¼ √(T E I) θ² at each bending end.
+
+        θ is the change of the angle between the chord and the clamp direction; the clamp
+        is the given direction, or the static chord (fixed in the end's frame) at a given
+        flexure point. The static bend's prestress is lossless and left out. For a ribbon
+        each principal axis has its own √(T E I_k).
+        """
+        if not self.bending_ends or tension <= 0:
+            return []
+        d, length = self._chord(ctx)
+        u = d / length
+        out = []
+        for end in self.bending_ends:
+            frame = self.frame1 if end == 1 else self.frame2
+            clamp = self.clamp1 if end == 1 else self.clamp2
+            _, rot = frame.pose(ctx)
+            if clamp is None:
+                clamp = rot.val.T @ u.val  # the static chord, fixed in the end's frame
+            c = rot @ clamp
+            jac = cross(c, u).grad  # 3 × n: rotation vector of the chord relative to the clamp
+            c0 = c.val
+            _, rot1 = self.frame1.pose(ctx)
+            width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
+            e1 = width - (width @ c0) * c0
+            if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
+                e1 = np.cross(c0, [0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0])
+            e1 /= np.linalg.norm(e1)
+            e2 = np.cross(c0, e1)
+            mat = np.zeros((ctx.n, ctx.n))
+            for axis, moment in zip((e1, e2), self.bending_moments):
+                j = axis @ jac
+                mat += 0.5 * np.sqrt(tension * self.youngs_modulus * moment) * np.outer(j, j)
+            out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
+        return out
 
     def length(self, ctx) -> float:
         return float(self._chord(ctx)[1].val)
@@ -209,6 +284,27 @@ class Damper:
     def local_matrix(self, ctx) -> np.ndarray:
         jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
         return jac.T @ self.damping_matrix @ jac
+
+
+@dataclass(eq=False)
+class Actuator:
+    """A force of unit magnitude along ``direction`` (frame_a's axes) on frame_b, reacting on frame_a."""
+
+    name: str
+    frame_a: Frame
+    frame_b: Frame
+    direction: np.ndarray
+
+    def __post_init__(self):
+        self.deps = _deps(self.frame_a, self.frame_b)
+
+    def generalised_force(self, ctx) -> np.ndarray:
+        """Generalised force (over ``deps``) of a unit actuator force: ∂/∂q of d·(p_b − p_a)."""
+        oa, ra = self.frame_a.pose(ctx)
+        ob, _ = self.frame_b.pose(ctx)
+        # virtual work of equal and opposite forces ±F d at the two frame origins
+        d = ra.val @ self.direction
+        return (ob.grad - oa.grad).T @ d
 
 
 @dataclass(eq=False)

@@ -14,7 +14,7 @@ by iteration (DESIGN.md "Declaring geometry"):
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,9 +22,11 @@ import scipy.linalg
 
 from .assemble import Matrices, linearise, potential
 from .errors import EquilibriumError
+from .elements import WireStretch
 from .kinematics import Context
 
 MAX_NEWTON = 200
+MAX_CLAMP_ITERATIONS = 50
 
 
 @dataclass
@@ -118,10 +120,13 @@ def _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol
         J = np.zeros((nr + nl, nf + nl + nfl))
         J[:nr, :nf] = hess[np.ix_(rows, free)] / weight
         for j, (term, target) in enumerate(loaded):
-            ea, l0 = term.youngs_modulus * term.area, term.unstretched_length
+            # dT/dl0 = -k - T/(A c) with k = E/c, c the compliance (= l0/A without necks)
+            k_ax = term.stiffness
+            tension = k_ax * (lengths[j] - term.unstretched_length)
+            dT = -k_ax - tension / (term.area * term.compliance)
             for k, g in enumerate(term.deps):
                 if g in row:
-                    J[row[g], nf + j] = -ea * lengths[j] / l0**2 * jac[j][k] / weight
+                    J[row[g], nf + j] = dT * jac[j][k] / weight
                 if g in col:
                     J[nr + j, col[g]] = jac[j][k] / target
         for m, (spring, slot, g) in enumerate(flat):
@@ -169,7 +174,7 @@ def solve_equilibrium(model) -> Equilibrium:
     """Find the static equilibrium of a compiled model and linearise about it."""
     order = model.order
     names = model.names
-    terms = [dataclasses.replace(t) for t in model.terms]
+    terms = [copy.copy(t) for t in model.terms]  # keeps compiler-set attributes (losses, group)
     wires = {w.name: w for w in model.wires}
     wire_terms = {w.name: _find(terms, w.term) for w in model.wires}
     flat_springs = [t for t in terms if getattr(t, "flat_slots", ())]
@@ -188,10 +193,34 @@ def solve_equilibrium(model) -> Equilibrium:
     weight = max(sum(b.mass for b in model.bodies) * model.gravity, 1.0)
     tol = 1e-11 * weight
     x = model.nominal.copy()
-    if loaded or flat:
-        x, iterations = _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol)
+    # wires with clamp ends: flexure points a = sqrt(E I / T) beyond the clamps, with the
+    # equilibrium tension; a loaded length is then measured between the clamps
+    clamped = [t for t in terms if isinstance(t, WireStretch) and (t.clamp1 is not None or t.clamp2 is not None)]
+    for term in clamped:
+        term.shift1 = term.shift2 = 0.0
+    iterations = 0
+    for _ in range(MAX_CLAMP_ITERATIONS):
+        targets = [(term, length - _shifts(term)) for term, length in loaded]
+        if targets or flat:
+            x, its = _constrained_newton(terms, x, free, pinned, targets, flat, order, weight, tol)
+        else:
+            x, _, its = _newton(terms, x, free, order, tol)
+        iterations += its
+        change = 0.0
+        for term in clamped:
+            tension = term.tension(Context(x, term.deps, order))
+            if tension <= 0:
+                raise EquilibriumError(f"{model.file}: {term.name} is slack, so its flexure points "
+                                       f"(a = sqrt(E I / T)) are undefined")
+            a = np.sqrt(term.youngs_modulus * min(term.bending_moments) / tension)
+            change = max(change, abs(a - term.shift1), abs(a - term.shift2))
+            term.shift1 = a if term.clamp1 is not None else 0.0
+            term.shift2 = a if term.clamp2 is not None else 0.0
+        if change < 1e-13:
+            break
     else:
-        x, _, iterations = _newton(terms, x, free, order, tol)
+        raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
+    loaded = [(term, length - _shifts(term)) for term, length in loaded]
     for term, target in loaded:
         length = term.length(Context(x, term.deps, order))
         if abs(length - target) > 1e-9 * target:
@@ -221,6 +250,10 @@ def solve_equilibrium(model) -> Equilibrium:
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
                        preloads=preloads, terms=terms, iterations=iterations, matrices=matrices,
                        held=[names[i] for i in held])
+
+
+def _shifts(term) -> float:
+    return (term.shift1 if term.clamp1 is not None else 0.0) + (term.shift2 if term.clamp2 is not None else 0.0)
 
 
 def _find(terms, original):

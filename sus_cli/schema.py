@@ -42,11 +42,43 @@ class Base(BaseModel):
     model_config = ConfigDict(extra="forbid", populate_by_name=True)
 
 
+class LossSpec(Base):
+    """A loss angle model φ(f); the keys given are added together."""
+
+    structural: Union[Num, bool, None] = None       # constant φ, or true: the material's loss_angle
+    thermoelastic: Union[bool, str, None] = None    # true: the element's material; or a material name
+    surface: Union[Num, bool, None] = None          # dissipation depth d_s (m), or true: the material's
+    expression: str | None = None                   # φ as an expression of f (Hz) and parameters
+    sum: list[Union[str, "LossSpec"]] | None = None  # named losses or specs, added
+
+    @model_validator(mode="after")
+    def _something(self):
+        if all(getattr(self, k) in (None, False) for k in ("structural", "thermoelastic", "surface", "expression", "sum")):
+            raise ValueError("a loss needs at least one of structural, thermoelastic, surface, expression, sum")
+        return self
+
+
+LossRef = Union[str, LossSpec]
+
+
+class WireLoss(Base):
+    stretch: LossRef | None = None
+    torsion: LossRef | None = None
+    bending: LossRef | None = None
+
+
 class Material(Base):
     youngs_modulus: Num
     shear_modulus: Num | None = None
     poisson_ratio: Num | None = None
-    density: Num | None = None
+    density: Num | None = None                 # kg/m³
+    specific_heat: Num | None = None           # J/(kg K)
+    thermal_conductivity: Num | None = None    # W/(m K)
+    thermal_expansion: Num | None = None       # 1/K
+    dlnE_dT: Num | None = None                 # 1/K, temperature coefficient of Young's modulus
+    loss_angle: Num | None = None              # bulk structural φ
+    surface_loss_depth: Num | None = None      # m, Gretarsson & Harry's d_s
+    loss: Union[LossRef, WireLoss, None] = None  # default loss of elements made of this material
 
 
 class Shape(Base):
@@ -84,6 +116,7 @@ class End(Base):
     float: Id | None = None
     at: Vec3 = [0, 0, 0]
     angles: Vec3 | None = None  # orientation of a spring/damper frame: yaw, pitch, roll (rad)
+    clamp: Vec3 | None = None   # wire ends: clamp direction (body frame), 'at' is then the break-off point
 
     @model_validator(mode="after")
     def _one_target(self):
@@ -123,6 +156,12 @@ class Length(Base):
 class Ribbon(Base):
     width: Num
     thickness: Num
+    width_axis: Vec3 | None = None  # direction of the width in the upper end's body frame (default: x)
+
+
+class Neck(Base):
+    radius: Num   # m, radius of the thick end sections
+    length: Num   # m, length of each end section
 
 
 class Wire(Mirrored):
@@ -134,8 +173,12 @@ class Wire(Mirrored):
     shear_modulus: Num | None = None
     radius: Num | None = None
     ribbon: Ribbon | None = None
+    neck: Neck | None = None        # round wires: thicker end sections (tapered fibres)
     length: Length
     torsion: bool = True
+    bending: Union[bool, Literal["from", "to"]] = True  # bending loss at these ends (no real stiffness)
+    loss: Union[LossRef, WireLoss, None] = None
+    temperature: Num | None = None  # K
 
     @model_validator(mode="after")
     def _section(self):
@@ -152,6 +195,10 @@ class Blade(Mirrored):
     tip: Vec3
     stiffness: Num
     preload: Num | None = None  # upward force on the tip (N); default: the static load (flat under load)
+    material: str | None = None
+    thickness: Num | None = None  # m, for the blade's thermoelastic loss
+    loss: LossRef | None = None
+    temperature: Num | None = None
 
 
 class Float(Mirrored):
@@ -167,6 +214,8 @@ class Spring(Mirrored):
     to: End
     stiffness: Union[Vec6, Mat6]
     preload: Vec6 | Literal["flat"] = [0, 0, 0, 0, 0, 0]
+    loss: LossRef | None = None
+    temperature: Num | None = None
 
 
 class Damper(Mirrored):
@@ -174,6 +223,16 @@ class Damper(Mirrored):
     from_: End = Field(alias="from")
     to: End
     damping: Union[Vec6, Mat6]
+    temperature: Num | None = None
+
+
+class Actuator(Mirrored):
+    """A force between two points along a direction (seed 002 actuatorlist): coil-magnet pairs."""
+
+    name: str
+    from_: End = Field(alias="from")   # the reaction side
+    to: End                            # the actuated side
+    direction: Vec3                    # force direction, in the 'from' frame
 
 
 class Model(Base):
@@ -181,8 +240,10 @@ class Model(Base):
     description: str = ""
     frame: Literal["ligo", "virgo"] = "ligo"
     gravity: Num = 9.81
+    temperature: Num = 290.0                    # K, default for every lossy element
     parameters: dict[str, Num] = {}
     materials: dict[str, Material] = {}
+    losses: dict[str, LossSpec] = {}
     support: Support = Support()
     bodies: list[Body] = Field(min_length=1)
     floats: list[Float] = []
@@ -190,6 +251,10 @@ class Model(Base):
     wires: list[Wire] = []
     springs: list[Spring] = []
     dampers: list[Damper] = []
+    actuators: list[Actuator] = []
+    inputs: dict[str, str] = {}                  # named inputs: linear expressions of coordinates
+    outputs: dict[str, str] = {}                 # named outputs
 
 
 Shape.model_rebuild()
+LossSpec.model_rebuild()

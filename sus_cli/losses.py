@@ -1,0 +1,225 @@
+"""Loss-angle models φ(f) for the elastic parts of a suspension.
+
+A loss is attached to an element part (a wire's stretch, torsion or bending, a
+blade, a spring). The real part of the modulus is held constant (the small-loss
+form of Kramers–Kronig in the seeds): an elastic stiffness k becomes k (1 + i φ(f)).
+
+Models (pygwinc's ``suspension.py`` uses the same formulas):
+
+* structural: a constant φ;
+* thermoelastic (Zener): φ = Δ ωτ / (1 + ω²τ²), with
+  - round wire bending:  τ = 0.0737 · 4 ρ C A / (π κ) (Zener's 1/(4 q0²)), A = π r²
+  - ribbon and blade:    τ = ρ C t² / (π² κ)
+  - wires: Δ = E T0 / (ρ C) · (α − σ β)², σ = T / (A E)... written (α − σ β / E)² with σ the
+    static stress T/A and β = d ln E / dT, so that fused silica's α and its dE/dT cancel
+    at σ = α E / β (Cagnoli & Willems 2002);  blades: Δ = E α² T0 / (ρ C);
+  - stretch and torsion carry no thermoelastic loss (uniform axial strain and shear
+    make no transverse temperature gradient);
+* surface (Gretarsson & Harry 1999): φ_s = φ_bulk · μ · d_s, with μ = 2/r for stretch,
+  4/r for bending and torsion of a round wire, 2(w + t)/(w t) and that times
+  (3w + t)/(w + t) for a ribbon, 6/t for a blade;
+* an expression in ``f`` (Hz) and the model's parameters;
+* a sum of these.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import simpleeval
+
+from .errors import ModelError
+
+ZENER = 7.37e-2  # 1 / (4 q0²), C. Zener, Phys. Rev. 53, 90 (1938), eq. 12
+
+NUMPY_FUNCTIONS = {
+    "sqrt": np.sqrt, "sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log,
+    "log10": np.log10, "abs": np.abs, "arctan": np.arctan, "atan": np.arctan, "tanh": np.tanh,
+    "minimum": np.minimum, "maximum": np.maximum, "where": np.where,
+}
+
+
+@dataclass
+class Section:
+    """Cross-section of the element a loss acts on."""
+
+    kind: str                 # "round", "ribbon", "blade" or "none"
+    radius: float = 0.0       # m (round)
+    width: float = 0.0        # m (ribbon)
+    thickness: float = 0.0    # m (ribbon, blade)
+
+    @property
+    def area(self) -> float:
+        if self.kind == "round":
+            return np.pi * self.radius**2
+        return self.width * self.thickness
+
+
+@dataclass
+class LossContext:
+    """What an element-dependent loss needs to know about its element."""
+
+    part: str                  # "stretch", "torsion", "bending", "spring"
+    material: dict | None      # resolved numbers: youngs_modulus, density, ...
+    material_name: str | None
+    section: Section
+    temperature: float         # K
+    tension: float = 0.0       # N, static, set after equilibrium
+    where: str = ""            # for error messages
+
+
+class Loss:
+    """φ(f): a loss-angle model; ``phi`` returns an array over the frequencies (Hz)."""
+
+    def phi(self, f: np.ndarray, ctx: LossContext) -> np.ndarray:
+        raise NotImplementedError
+
+
+@dataclass
+class Structural(Loss):
+    value: float | None  # None: the material's loss_angle
+
+    def phi(self, f, ctx):
+        value = self.value
+        if value is None:
+            value = _material_value(ctx, "loss_angle", "structural: true")
+        return np.full(np.shape(f), float(value))
+
+
+@dataclass
+class Thermoelastic(Loss):
+    material: str | None  # None: the element's material
+    materials: dict       # name -> resolved numbers
+
+    def phi(self, f, ctx):
+        mat = ctx.material if self.material is None else self.materials[self.material]
+        if ctx.part in ("stretch", "torsion"):
+            return np.zeros(np.shape(f))
+        need = ("youngs_modulus", "density", "specific_heat", "thermal_conductivity", "thermal_expansion")
+        missing = [k for k in need if mat is None or mat.get(k) is None]
+        if missing:
+            name = self.material or ctx.material_name or "(none)"
+            raise ModelError(f"{ctx.where}: thermoelastic loss needs material '{name}' to give "
+                             f"{', '.join(missing)}")
+        tau, delta = thermoelastic_parameters(mat, ctx.section, ctx.temperature, ctx.tension)
+        w = 2 * np.pi * np.asarray(f, dtype=float)
+        return delta * w * tau / (1 + (w * tau) ** 2)
+
+
+def thermoelastic_parameters(mat: dict, section: Section, temperature: float, tension: float = 0.0):
+    """(τ in s, Δ) of the thermoelastic Debye peak of a wire, ribbon or blade."""
+    E, rho, C = mat["youngs_modulus"], mat["density"], mat["specific_heat"]
+    kappa, alpha = mat["thermal_conductivity"], mat["thermal_expansion"]
+    beta = mat.get("dlnE_dT") or 0.0
+    if section.kind == "round":
+        tau = ZENER * 4 * rho * C * section.area / (np.pi * kappa)
+    else:
+        tau = rho * C * section.thickness**2 / (kappa * np.pi**2)
+    if section.kind == "blade":
+        delta = E * alpha**2 * temperature / (rho * C)
+    else:
+        stress = tension / section.area
+        delta = E * temperature / (rho * C) * (alpha - stress * beta / E) ** 2
+    return tau, delta
+
+
+@dataclass
+class Surface(Loss):
+    depth: float | None  # m; None: the material's surface_loss_depth
+
+    def phi(self, f, ctx):
+        depth = self.depth
+        if depth is None:
+            depth = _material_value(ctx, "surface_loss_depth", "surface: true")
+        bulk = _material_value(ctx, "loss_angle", "surface loss (φ_bulk μ d_s)")
+        return np.full(np.shape(f), bulk * surface_factor(ctx.section, ctx.part) * depth)
+
+
+def surface_factor(section: Section, part: str) -> float:
+    """μ, the surface-to-volume ratio weighted by where the strain energy sits (1/m)."""
+    if section.kind == "round":
+        return (2.0 if part == "stretch" else 4.0) / section.radius
+    if section.kind == "ribbon":
+        w, t = section.width, section.thickness
+        mu_v = 2 * (w + t) / (w * t)
+        return mu_v if part == "stretch" else mu_v * (3 * w + t) / (w + t)
+    if section.kind == "blade":
+        return 6.0 / section.thickness
+    return 0.0
+
+
+@dataclass
+class Expression(Loss):
+    text: str
+    parameters: dict
+
+    def phi(self, f, ctx):
+        names = {"pi": np.pi, **self.parameters, "f": np.asarray(f, dtype=float)}
+        try:
+            value = simpleeval.SimpleEval(names=names, functions=NUMPY_FUNCTIONS).eval(self.text)
+        except Exception as exc:  # simpleeval raises many kinds; all are the user's expression
+            raise ModelError(f"{ctx.where}: cannot evaluate loss expression {self.text!r}: {exc}") from None
+        value = np.broadcast_to(np.asarray(value, dtype=float), np.shape(f)).copy()
+        if np.any(value < 0) or not np.all(np.isfinite(value)):
+            raise ModelError(f"{ctx.where}: loss expression {self.text!r} gives a negative or non-finite φ")
+        return value
+
+
+@dataclass
+class Sum(Loss):
+    terms: list
+
+    def phi(self, f, ctx):
+        out = np.zeros(np.shape(f))
+        for term in self.terms:
+            out = out + term.phi(f, ctx)
+        return out
+
+
+def _material_value(ctx: LossContext, key: str, what: str) -> float:
+    if ctx.material is None or ctx.material.get(key) is None:
+        raise ModelError(f"{ctx.where}: {what} needs the material's {key}"
+                         + (f" (material '{ctx.material_name}')" if ctx.material_name else " (no material)"))
+    return float(ctx.material[key])
+
+
+def build_loss(spec, *, named: dict, materials: dict, parameters: dict, num, error, path, seen=()) -> Loss:
+    """Turn a LossSpec (or the name of one) into a Loss.
+
+    ``num(value, path)`` evaluates numbers, ``error(path, message)`` makes a ModelError.
+    """
+    if isinstance(spec, str):
+        if spec not in named:
+            known = ", ".join(named) or "none declared"
+            raise error(path, f"unknown loss '{spec}' (losses: {known})")
+        if spec in seen:
+            raise error(path, f"loss '{spec}' refers to itself")
+        return build_loss(named[spec], named=named, materials=materials, parameters=parameters, num=num,
+                          error=error, path=("losses", spec), seen=seen + (spec,))
+    terms: list[Loss] = []
+    if spec.structural not in (None, False):
+        if spec.structural is True:
+            terms.append(Structural(None))
+        else:
+            value = num(spec.structural, path + ("structural",))
+            if value < 0:
+                raise error(path + ("structural",), f"loss angle must not be negative (got {value:g})")
+            terms.append(Structural(value))
+    if spec.thermoelastic not in (None, False):
+        name = None if spec.thermoelastic is True else spec.thermoelastic
+        if name is not None and name not in materials:
+            raise error(path + ("thermoelastic",), f"unknown material '{name}' (materials: "
+                                                   f"{', '.join(materials) or 'none declared'})")
+        terms.append(Thermoelastic(name, materials))
+    if spec.surface not in (None, False):
+        depth = None if spec.surface is True else num(spec.surface, path + ("surface",))
+        if depth is not None and depth < 0:
+            raise error(path + ("surface",), f"dissipation depth must not be negative (got {depth:g})")
+        terms.append(Surface(depth))
+    if spec.expression is not None:
+        terms.append(Expression(spec.expression, parameters))
+    for k, item in enumerate(spec.sum or []):
+        terms.append(build_loss(item, named=named, materials=materials, parameters=parameters, num=num,
+                                error=error, path=path + ("sum", k), seen=seen))
+    return terms[0] if len(terms) == 1 else Sum(terms)

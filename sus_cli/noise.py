@@ -1,0 +1,95 @@
+"""Suspension thermal noise from the fluctuation–dissipation theorem.
+
+For an output o (a linear combination of coordinates) and u = H o, with
+H = A(f)⁻¹ the (complex symmetric) response over vars and floats, every
+dissipative element j at its own temperature T_j contributes
+
+    S_j(f) = (4 k_B T_j / ω) · uᴴ (Im K_j(f) + ω G_j) u          (m²/Hz or rad²/Hz)
+
+and the total is their sum; with a single temperature it equals
+−4 k_B T Im(oᵀ H o) / ω. A negative contribution would be a bookkeeping bug and
+is refused (|Im| would hide it). The wires are massless, so violin modes are absent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import SusError
+from .response import Dynamics, Signal
+
+K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
+
+
+@dataclass
+class Noise:
+    frequency: np.ndarray            # Hz
+    psd: np.ndarray                  # total, unit²/Hz
+    unit: str                        # of the output: m or rad
+    contributions: dict = field(default_factory=dict)  # group -> psd
+    temperatures: dict = field(default_factory=dict)   # group -> K
+
+    @property
+    def asd(self) -> np.ndarray:
+        return np.sqrt(self.psd)
+
+
+def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = "group") -> Noise:
+    """Thermal-noise PSD of ``output`` with per-element contributions.
+
+    ``group_by`` is "group" (declared elements, mirrored copies summed, one entry per
+    part: "wire fibre bending") or "element" (every copy and part on its own).
+    """
+    f = np.asarray(f, dtype=float)
+    w = 2 * np.pi * f
+    A = dyn.dynamic_matrix(f)[:, :, dyn.solved]
+    o = output.vector[dyn.solved]
+    u = np.linalg.solve(A, np.broadcast_to(o, (f.size, o.size))[..., None])[..., 0]   # (F, ns)
+    n = len(dyn.names)
+    row = np.full(n, -1)
+    row[dyn.solved] = np.arange(dyn.solved.size)
+    contributions: dict[str, np.ndarray] = {}
+    temperatures: dict[str, float] = {}
+
+    def add(name, psd, temperature):
+        contributions[name] = contributions.get(name, 0.0) + psd
+        temperatures[name] = temperature
+
+    for part in dyn.mats.parts:
+        if part.loss is None:
+            continue
+        r = row[part.idx]
+        keep = r >= 0
+        if not keep.any():
+            continue
+        ul = u[:, r[keep]]
+        block = part.local[np.ix_(keep, keep)]
+        energy = np.einsum("fa,ab,fb->f", ul.conj(), block, ul).real     # uᴴ K_j u
+        phi = part.phi(f)
+        dissipation = phi * energy
+        _check(dissipation, part.tag)
+        label = part.tag if group_by == "element" else f"{part.group} {_part_family(part.part)}"
+        add(label, 4 * K_BOLTZMANN * part.temperature * dissipation / w, part.temperature)
+    for name, group, idx, local, temperature in dyn.mats.dampers or []:
+        r = row[idx]
+        keep = r >= 0
+        ul = u[:, r[keep]]
+        dissipation = np.einsum("fa,ab,fb->f", ul.conj(), local[np.ix_(keep, keep)], ul).real
+        _check(dissipation, name)
+        add(name if group_by == "element" else group, 4 * K_BOLTZMANN * temperature * dissipation, temperature)
+    total = np.zeros(f.size)
+    for psd in contributions.values():
+        total = total + psd
+    return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
+
+
+def _part_family(part: str) -> str:
+    return "bending" if part.startswith("bending") else part
+
+
+def _check(dissipation: np.ndarray, tag: str) -> None:
+    scale = np.max(np.abs(dissipation), initial=0.0)
+    if np.min(dissipation, initial=0.0) < -1e-9 * scale:
+        raise SusError(f"negative dissipation in {tag}: a loss bookkeeping bug, please report it")

@@ -1,0 +1,163 @@
+"""Frequency response: K(f) with losses, batched solves, transfer functions.
+
+For every frequency the full vars+floats system is solved at once (floats have
+zero mass, which is equivalent to the Schur complement and keeps the float
+coordinates available):
+
+    A(f) = K_real + i Σ_j φ_j(f) K_j + i Σ_b φ_b(f) B_b − ω² M + i ω G
+
+An input on a support coordinate s (params) is a displacement: the system feels
+−A_qs(f) s through stiffness, dampers and any inertial coupling. An input on a
+body or float coordinate is a generalised force; an actuator is a force along
+its direction between two frames. Outputs are linear combinations of coordinates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import UsageError
+from .linear import parse_linear
+
+ANGLES = ("yaw", "pitch", "roll")
+
+
+@dataclass
+class Signal:
+    """An input or output: a vector over all coordinates and what it means."""
+
+    label: str
+    vector: np.ndarray    # over all coordinates
+    kind: str             # "displacement" (support input or output) or "force"
+    unit: str             # m, rad, N, N·m
+
+
+def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
+    """Log-spaced frequencies in Hz, checked."""
+    if not (fmin > 0 and np.isfinite(fmin)):
+        raise UsageError(f"--fmin must be positive (got {fmin:g})")
+    if not fmax > fmin:
+        raise UsageError(f"--fmin must be below --fmax (got {fmin:g} >= {fmax:g})")
+    if points < 1:
+        raise UsageError(f"--points must be positive (got {points})")
+    return np.logspace(np.log10(fmin), np.log10(fmax), points)
+
+
+def _unit(dofs, force: bool) -> str:
+    angular = {d in ANGLES for d in dofs}
+    if angular == {True}:
+        return "N·m" if force else "rad"
+    if angular == {False}:
+        return "N" if force else "m"
+    return "N|N·m" if force else "m|rad"
+
+
+class Dynamics:
+    """The linear dynamics of a model about its equilibrium, in the frequency domain."""
+
+    def __init__(self, model):
+        self.model = model
+        self.compiled = c = model.compiled
+        self.eq = eq = model.equilibrium()
+        mats = eq.matrices
+        self.mats = mats
+        self.names = c.names
+        self.solved = np.r_[mats.var, mats.float].astype(int)
+        self.param = mats.param
+        self._loss_groups_cache: dict = {}
+
+    # -- signals -------------------------------------------------------------------
+    def _coords(self, text: str, allowed: set, what: str) -> dict:
+        names = [n for n, co in zip(self.names, self.compiled.coordinates) if co.kind in allowed]
+        return parse_linear(text, names, what)
+
+    def input(self, text: str) -> Signal:
+        c = self.compiled
+        text = c.named_inputs.get(text, text)
+        for act in c.actuators:
+            if act.name == text:
+                from .kinematics import Context
+
+                ctx = Context(self.eq.x, list(act.deps), c.order)
+                vec = np.zeros(len(self.names))
+                vec[list(act.deps)] = act.generalised_force(ctx)
+                return Signal(text, vec, "force", "N")
+        coeffs = self._coords(text, {"var", "float", "param"}, "--in")
+        kinds = {c.coordinates[c.index[n]].kind for n in coeffs}
+        if "param" in kinds and kinds != {"param"}:
+            raise UsageError(f"--in {text!r} mixes support coordinates (displacement inputs) with body "
+                             f"coordinates (force inputs)")
+        vec = np.zeros(len(self.names))
+        for n, v in coeffs.items():
+            vec[c.index[n]] = v
+        dofs = [c.coordinates[c.index[n]].dof for n in coeffs]
+        if kinds == {"param"}:
+            return Signal(text, vec, "displacement", _unit(dofs, False))
+        return Signal(text, vec, "force", _unit(dofs, True))
+
+    def output(self, text: str) -> Signal:
+        c = self.compiled
+        text = c.named_outputs.get(text, text)
+        coeffs = self._coords(text, {"var", "float"}, "--out")
+        vec = np.zeros(len(self.names))
+        for n, v in coeffs.items():
+            vec[c.index[n]] = v
+        return Signal(text, vec, "displacement", _unit([c.coordinates[c.index[n]].dof for n in coeffs], False))
+
+    # -- matrices ------------------------------------------------------------------
+    def loss_groups(self, f: np.ndarray):
+        """[(φ(f), dense block over rows=solved, cols=all)] with parts of equal φ merged."""
+        key = (f.size, float(f[0]), float(f[-1]))
+        if key in self._loss_groups_cache:
+            return self._loss_groups_cache[key]
+        n = len(self.names)
+        row = np.full(n, -1)
+        row[self.solved] = np.arange(self.solved.size)
+        groups: dict = {}
+        for part in self.mats.parts:
+            if part.loss is None:
+                continue
+            phi = part.phi(f)
+            if not np.any(phi):
+                continue
+            k = phi.tobytes()
+            if k not in groups:
+                groups[k] = (phi, np.zeros((self.solved.size, n)))
+            r = row[part.idx]
+            keep = r >= 0
+            groups[k][1][np.ix_(r[keep], part.idx)] += part.local[keep]
+        out = list(groups.values())
+        self._loss_groups_cache[key] = out
+        return out
+
+    def dynamic_matrix(self, f: np.ndarray) -> np.ndarray:
+        """A(f), shape (F, solved, all coordinates), complex."""
+        f = np.asarray(f, dtype=float)
+        w = 2 * np.pi * f
+        rows = self.solved
+        K, M, G = (m[rows] for m in (self.mats.K, self.mats.M, self.mats.G))
+        A = (K[None] - (w**2)[:, None, None] * M[None] + 1j * w[:, None, None] * G[None]).astype(complex)
+        groups = self.loss_groups(f)
+        if groups:
+            phis = np.array([g[0] for g in groups])          # (G, F)
+            blocks = np.array([g[1] for g in groups])        # (G, ns, n)
+            A += 1j * np.einsum("gf,gab->fab", phis, blocks)
+        return A
+
+    # -- analyses ------------------------------------------------------------------
+    def transfer(self, inputs: list[Signal], outputs: list[Signal], f: np.ndarray) -> np.ndarray:
+        """Responses, shape (F, outputs, inputs), complex; units output.unit / input.unit."""
+        A = self.dynamic_matrix(f)
+        ns = self.solved.size
+        A_qq = A[:, :, self.solved]
+        rhs = np.zeros((f.size, ns, len(inputs)), dtype=complex)
+        for k, sig in enumerate(inputs):
+            if sig.kind == "displacement":
+                rhs[:, :, k] = -A[:, :, self.param] @ sig.vector[self.param]
+            else:
+                rhs[:, :, k] = sig.vector[self.solved][None, :]
+        x = np.linalg.solve(A_qq, rhs)
+        O = np.array([o.vector[self.solved] for o in outputs])  # (outputs, ns)
+        return np.einsum("oa,fak->fok", O, x)
