@@ -16,7 +16,7 @@ from pathlib import Path
 from .compiler import CompiledModel, compile_model
 from .equilibrium import Equilibrium, solve_equilibrium
 from .errors import ModelError
-from .modes import Modes, normal_modes
+from .modes import Modes, add_losses, normal_modes
 from .source import parse_yaml, read_yaml
 
 
@@ -76,7 +76,7 @@ class Model:
         """Normal modes about the equilibrium, sorted by frequency."""
         mats = self.equilibrium().matrices
         keff, _ = mats.effective()
-        return normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates)
+        return add_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates), mats)
 
 
 def load_model(model: str | Path = "quad", overrides: dict | None = None) -> Model:

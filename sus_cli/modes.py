@@ -18,6 +18,8 @@ class Mode:
     eigenvalue: float          # ω², (rad/s)²
     shape: np.ndarray          # over the vars, unit 2-norm (m and rad), largest entry positive
     zero: bool                 # a free (rigid-body) mode
+    q: float | None = None          # quality factor from all losses at the mode frequency
+    dilution: float | None = None   # stored energy / energy in lossy parts (dissipation dilution)
 
     def dominant(self, names, threshold: float = 0.3) -> list[tuple[str, float]]:
         """Coordinates whose normalised amplitude exceeds ``threshold``, largest first."""
@@ -57,3 +59,42 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes
         modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
                           shape=shape, zero=zero))
     return Modes(coordinates=list(names), modes=modes)
+
+
+def add_losses(modes: Modes, mats, var_names_index=None) -> Modes:
+    """Q and dissipation dilution of each mode from the energy fractions of its shape.
+
+    The shape over the vars is extended to the floats by their static relaxation
+    q_f = −K_ff⁻¹ K_fv e. With stored energy E = ½ vᵀ K v, each lossy part j stores
+    E_j = ½ vᵀ K_j v (bending parts: ½ vᵀ B_b v) and
+    1/Q = Σ_j φ_j(f_mode) E_j / E + ω vᵀ G v / (vᵀ K v),  dilution = E / Σ_j E_j.
+    """
+    solved = np.r_[mats.var, mats.float].astype(int)
+    n = mats.n
+    K = mats.K
+    for mode in modes.modes:
+        if mode.zero:
+            continue
+        v = np.zeros(n)
+        v[mats.var] = mode.shape
+        if mats.float.size:
+            kff = mats.block(K, "float", "float")
+            kfv = mats.block(K, "float", "var")
+            v[mats.float] = -np.linalg.solve(kff, kfv @ mode.shape)
+        stored = v[solved] @ K[np.ix_(solved, solved)] @ v[solved]
+        if stored <= 0:
+            continue
+        lossy = 0.0
+        inverse_q = 0.0
+        f = np.array([mode.frequency])
+        for part in mats.parts:
+            if part.loss is None:
+                continue
+            e = v[part.idx] @ part.local @ v[part.idx]
+            lossy += e
+            inverse_q += float(part.phi(f)[0]) * e / stored
+        w = 2 * np.pi * mode.frequency
+        inverse_q += w * (v @ mats.G @ v) / stored
+        mode.q = 1.0 / inverse_q if inverse_q > 0 else None
+        mode.dilution = stored / lossy if lossy > 0 else None
+    return modes

@@ -15,7 +15,7 @@ def modes_dict(model, modes, threshold: float) -> dict:
         "model": model.name,
         "coordinates": names,
         "modes": [
-            {"index": m.index, "frequency": m.frequency, "zero": bool(m.zero),
+            {"index": m.index, "frequency": m.frequency, "zero": bool(m.zero), "q": m.q, "dilution": m.dilution,
              "dominant": [{"coordinate": c, "amplitude": a} for c, a in m.dominant(names, threshold)],
              "shape": {c: float(v) for c, v in zip(names, m.shape)}}
             for m in modes.modes
@@ -29,10 +29,17 @@ def modes_table(model, modes, threshold: float):
     table = Table(title=f"Normal modes of {model.name}", caption=model.compiled.description or None)
     table.add_column("N", justify="right")
     table.add_column("f (Hz)", justify="right")
+    lossy = any(m.q is not None for m in modes.modes)
+    if lossy:
+        table.add_column("Q", justify="right")
+        table.add_column("dilution", justify="right")
     table.add_column(f"type (|amplitude| ≥ {threshold:g})")
     for m in modes.modes:
         freq = "0 (free)" if m.zero else f"{m.frequency:.6g}"
-        table.add_row(str(m.index), freq, format_dominant(m.dominant(modes.coordinates, threshold)))
+        extra = []
+        if lossy:
+            extra = [f"{m.q:.3g}" if m.q else "–", f"{m.dilution:.3g}" if m.dilution else "–"]
+        table.add_row(str(m.index), freq, *extra, format_dominant(m.dominant(modes.coordinates, threshold)))
     return table
 
 

@@ -1,0 +1,113 @@
+"""`sus tf` and `sus noise` through the CLI: contracts, files, and bad input."""
+
+import csv
+import json
+import textwrap
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from sus_cli.cli import app
+
+runner = CliRunner()
+
+
+def run(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def test_tf_json_contract():
+    result = run("tf", "quad", "--in", "x00", "--out", "x3", "--out", "pitch3", "--points", "50", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert len(data["frequency"]) == 50
+    assert [(r["input"], r["output"], r["unit"]) for r in data["responses"]] == [
+        ("x00", "x3", "m/m"), ("x00", "pitch3", "rad/m")]
+    r = data["responses"][0]
+    z = np.array(r["real"]) + 1j * np.array(r["imag"])
+    assert np.allclose(np.abs(z), r["magnitude"]) and np.allclose(np.degrees(np.angle(z)), r["phase"])
+
+
+def test_tf_table_csv_and_plot(tmp_path):
+    result = run("tf", "--in", "x00", "--out", "x3", "--points", "30")
+    assert result.exit_code == 0 and "x00 → x3" in result.stdout
+    csv_path, png = tmp_path / "tf.csv", tmp_path / "tf.png"
+    result = run("tf", "toy", "--in", "zU - zL", "--out", "zL", "--points", "40",
+                 "--csv", csv_path, "--plot", png)
+    assert result.exit_code == 0, result.output
+    rows = list(csv.reader(csv_path.open()))
+    assert rows[0][0] == "frequency_Hz" and len(rows) == 41
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_noise_budget_adds_up():
+    result = run("noise", "quad", "--out", "x3", "--budget", "--points", "80", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["unit"] == "m/sqrt(Hz)" and data["temperature"] == 290
+    total = np.array(data["asd"]) ** 2
+    parts = sum(np.array(v) ** 2 for v in data["contributions"].values())
+    assert np.allclose(parts, total, rtol=1e-10)
+    assert "wire fibre bending" in data["contributions"]
+
+
+def test_noise_strain_scaling():
+    a = json.loads(run("noise", "--out", "x3", "--points", "10", "--json").stdout)
+    b = json.loads(run("noise", "--out", "x3", "--points", "10", "--strain", "--arm-length", "3995",
+                       "--optics", "4", "--json").stdout)
+    assert np.allclose(np.array(b["asd"]), np.array(a["asd"]) * 2 / 3995, rtol=1e-12)
+    assert b["unit"] == "1/sqrt(Hz)"
+
+
+def test_noise_plot(tmp_path):
+    png = tmp_path / "noise.png"
+    result = run("noise", "--out", "x3", "--budget", "--plot", png, "--points", "100")
+    assert result.exit_code == 0, result.output
+    assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, message", [
+    (["tf", "quad", "--in", "x00", "--out", "x9"], "unknown coordinate 'x9'"),
+    (["tf", "quad", "--in", "x00", "--out", "x3*x2"], "not a linear expression"),
+    (["tf", "quad", "--in", "x00", "--out", "x3", "--fmin", "10", "--fmax", "1"], "below --fmax"),
+    (["tf", "quad", "--in", "x00", "--out", "x3", "--points", "0"], "--points must be positive"),
+    (["tf", "quad", "--out", "x3"], "at least one --in"),
+    (["noise", "quad"], "--out"),
+    (["tf", "quad", "--in", "x00", "--out", "x3", "--plot", "tf.txt"], ".png"),
+])
+def test_bad_command_line_values(args, message):
+    result = run(*args)
+    assert result.exit_code == 1
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+BASE = """\
+name: lossy
+materials:
+  steel: {youngs_modulus: 2e11}
+losses:
+  bad: {structural: -1e-3}
+bodies:
+  - {id: 1, mass: 1, inertia: [0.01, 0.01, 0.01], position: [0, 0, -0.5]}
+wires:
+  - {name: w, from: {body: "00"}, to: {body: 1}, material: steel, radius: 1e-4,
+     length: {loaded: 0.5}, torsion: false, loss: bad}
+"""
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("", "", "loss angle must not be negative (got -0.001)"),
+    ("bad: {structural: -1e-3}", "bad: {thermoelastic: unobtainium}", "unknown material 'unobtainium'"),
+    ("bad: {structural: -1e-3}", "ok: {structural: 1e-3}", "unknown loss 'bad' (losses: ok)"),
+    ("bad: {structural: -1e-3}", "bad: {structural: true}", "needs the material's loss_angle"),
+    ("bad: {structural: -1e-3}", "bad: {thermoelastic: true}", "thermoelastic loss needs material 'steel'"),
+])
+def test_bad_losses(tmp_path, old, new, message):
+    path = tmp_path / "lossy.yaml"
+    path.write_text(BASE.replace(old, new) if old else BASE)
+    result = run("noise", path, "--out", "x1", "--points", "5")
+    assert result.exit_code == 1, result.output
+    assert message in result.stderr, result.stderr
+    assert str(path) in result.stderr

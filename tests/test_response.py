@@ -1,0 +1,100 @@
+"""Transfer functions against closed forms and against a second method (K_eff and C_xs(eff))."""
+
+import numpy as np
+import pytest
+
+import sus_cli
+from conftest import G, model, pendulum_yaml
+from sus_cli.errors import UsageError
+from sus_cli.response import Dynamics, frequencies
+
+
+def test_simple_pendulum_support_to_mass():
+    L = 0.8
+    sus = model(pendulum_yaml(length=L, torsion="false"))
+    dyn = Dynamics(sus)
+    f = np.logspace(-2, 1, 300)
+    H = dyn.transfer([dyn.input("x00")], [dyn.output("x1")], f)[:, 0, 0]
+    length = dyn.eq.lengths["w"]
+    w0sq, w = G / length, 2 * np.pi * f
+    assert np.allclose(H, w0sq / (w0sq - w**2), rtol=1e-9)
+    # force input: x/F = 1/(k − m ω²) with k = m g / l
+    Hf = dyn.transfer([dyn.input("x1")], [dyn.output("x1")], f)[:, 0, 0]
+    assert np.allclose(Hf, 1 / (2.0 * w0sq - 2.0 * w**2), rtol=1e-9)
+
+
+def test_quad_support_to_optic_falls_as_f_to_the_minus_8(quad):
+    dyn = Dynamics(quad)
+    f = np.logspace(np.log10(20), 2, 50)
+    H = np.abs(dyn.transfer([dyn.input("x00")], [dyn.output("x3")], f)[:, 0, 0])
+    slope = np.polyfit(np.log(f), np.log(H), 1)[0]
+    assert slope == pytest.approx(-8, abs=0.05)
+    # at low frequency the whole chain follows the support
+    H0 = dyn.transfer([dyn.input("x00")], [dyn.output("x3")], np.array([1e-3]))[0, 0, 0]
+    assert abs(H0) == pytest.approx(1, rel=1e-3)
+
+
+def test_full_solve_equals_schur_complement(quad):
+    """The batched vars+floats solve against seed 002's H_force and H_ground built from K_eff."""
+    lossless = sus_cli.load_model("quad")
+    dyn = Dynamics(lossless)
+    for part in dyn.mats.parts:
+        part.loss = None  # real matrices only, for the closed-form comparison
+    f = np.array([0.3, 1.1, 4.0, 30.0])
+    mats = dyn.mats
+    keff, kvp = mats.effective()
+    mvv = mats.block(mats.M, "var", "var")
+    names = lossless.coordinates
+    ins = [dyn.input("x00"), dyn.input("yaw00"), dyn.input("x3")]
+    outs = [dyn.output(n) for n in ("x3", "pitch2", "yaw3")]
+    H = dyn.transfer(ins, outs, f)
+    for k, fk in enumerate(f):
+        w2 = (2 * np.pi * fk) ** 2
+        D = keff - w2 * mvv
+        ground = -np.linalg.solve(D, kvp)
+        force = np.linalg.inv(D)
+        p = {n: i for i, n in enumerate(lossless.compiled.names[j] for j in mats.param)}
+        for a, o in enumerate(("x3", "pitch2", "yaw3")):
+            i = names.index(o)
+            assert H[k, a, 0] == pytest.approx(ground[i, p["x00"]], rel=1e-7, abs=1e-14)
+            assert H[k, a, 1] == pytest.approx(ground[i, p["yaw00"]], rel=1e-7, abs=1e-14)
+            assert H[k, a, 2] == pytest.approx(force[i, names.index("x3")], rel=1e-7, abs=1e-16)
+
+
+def test_linear_combinations_are_linear(quad):
+    dyn = Dynamics(quad)
+    f = np.logspace(-1, 1, 20)
+    a, b = dyn.input("x00"), dyn.input("pitch00")
+    combo = dyn.input("2*x00 - 0.5*pitch00")
+    outs = [dyn.output("x3"), dyn.output("pitch3"), dyn.output("x3 - 0.2*pitch3")]
+    H = dyn.transfer([a, b, combo], outs, f)
+    assert np.allclose(H[:, :, 2], 2 * H[:, :, 0] - 0.5 * H[:, :, 1], rtol=1e-9)
+    assert np.allclose(H[:, 2, :], H[:, 0, :] - 0.2 * H[:, 1, :], rtol=1e-9)
+    assert combo.unit == "m|rad" and outs[0].unit == "m" and outs[1].unit == "rad"
+
+
+def test_actuator_between_support_and_body_is_a_force_on_the_body():
+    sus = model(pendulum_yaml(torsion="false") + """
+    actuators:
+      - {name: coil, from: {body: "00"}, to: {body: 1}, direction: [1, 0, 0]}
+    """)
+    dyn = Dynamics(sus)
+    f = np.logspace(-1, 1, 30)
+    H = dyn.transfer([dyn.input("coil"), dyn.input("x1")], [dyn.output("x1")], f)
+    assert np.allclose(H[:, 0, 0], H[:, 0, 1], rtol=1e-12)
+
+
+def test_bad_expressions_and_frequencies(quad):
+    dyn = Dynamics(quad)
+    with pytest.raises(UsageError, match=r"unknown coordinate 'x9'.*valid: .*x3"):
+        dyn.output("x9")
+    with pytest.raises(UsageError, match="not a linear expression"):
+        dyn.output("x3*x2")
+    with pytest.raises(UsageError, match="mixes support coordinates"):
+        dyn.input("x00 + x3")
+    with pytest.raises(UsageError, match="below --fmax"):
+        frequencies(10, 1, 100)
+    with pytest.raises(UsageError, match="--points must be positive"):
+        frequencies(1, 10, 0)
+    with pytest.raises(UsageError, match="--fmin must be positive"):
+        frequencies(0, 10, 10)
