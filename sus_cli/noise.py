@@ -44,41 +44,45 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     """
     f = np.asarray(f, dtype=float)
     w = 2 * np.pi * f
-    A = dyn.dynamic_matrix(f)[:, :, dyn.solved]
+    A = dyn.dynamic_matrix(f)
     o = output.vector[dyn.solved]
-    u = np.linalg.solve(A, np.broadcast_to(o, (f.size, o.size))[..., None])[..., 0]   # (F, ns)
-    n = len(dyn.names)
-    row = np.full(n, -1)
-    row[dyn.solved] = np.arange(dyn.solved.size)
-    contributions: dict[str, np.ndarray] = {}
-    temperatures: dict[str, float] = {}
+    u = dyn.solve(A, np.broadcast_to(o, (f.size, o.size))[..., None])[..., 0]   # (F, ns)
+    ns = dyn.solved.size
 
-    def add(name, psd, temperature):
-        contributions[name] = contributions.get(name, 0.0) + psd
-        temperatures[name] = temperature
-
+    # merge the blocks of parts that share a label, a loss angle and a temperature
+    merged: dict = {}
     for part in dyn.mats.parts:
         if part.loss is None:
             continue
-        r = row[part.idx]
-        keep = r >= 0
+        q, _ = dyn._local(part)
+        keep = q >= 0
         if not keep.any():
             continue
-        ul = u[:, r[keep]]
-        block = part.local[np.ix_(keep, keep)]
-        energy = np.einsum("fa,ab,fb->f", ul.conj(), block, ul).real     # uᴴ K_j u
         phi = part.phi(f)
-        dissipation = phi * energy
-        _check(dissipation, part.tag)
         label = part.tag if group_by == "element" else f"{part.group} {_part_family(part.part)}"
-        add(label, 4 * K_BOLTZMANN * part.temperature * dissipation / w, part.temperature)
+        key = (label, phi.tobytes(), part.temperature)
+        if key not in merged:
+            merged[key] = (label, phi, part.temperature, np.zeros((ns, ns)))
+        merged[key][3][np.ix_(q[keep], q[keep])] += part.local[np.ix_(keep, keep)]
     for name, group, idx, local, temperature in dyn.mats.dampers or []:
-        r = row[idx]
-        keep = r >= 0
-        ul = u[:, r[keep]]
-        dissipation = np.einsum("fa,ab,fb->f", ul.conj(), local[np.ix_(keep, keep)], ul).real
-        _check(dissipation, name)
-        add(name if group_by == "element" else group, 4 * K_BOLTZMANN * temperature * dissipation, temperature)
+        q = dyn._row[idx]
+        keep = q >= 0
+        label = name if group_by == "element" else group
+        key = (label, "viscous", temperature)
+        if key not in merged:
+            merged[key] = (label, None, temperature, np.zeros((ns, ns)))
+        merged[key][3][np.ix_(q[keep], q[keep])] += local[np.ix_(keep, keep)]
+
+    contributions: dict[str, np.ndarray] = {}
+    temperatures: dict[str, float] = {}
+    uc = u.conj()
+    for label, phi, temperature, block in merged.values():
+        energy = np.einsum("fa,fa->f", uc @ block, u).real          # uᴴ K_j u
+        # elastic and bending parts dissipate φ uᴴ K_j u per radian; a damper ω uᴴ G u
+        dissipation = phi * energy / w if phi is not None else energy
+        _check(dissipation, label)
+        contributions[label] = contributions.get(label, 0.0) + 4 * K_BOLTZMANN * temperature * dissipation
+        temperatures[label] = temperature
     total = np.zeros(f.size)
     for psd in contributions.values():
         total = total + psd

@@ -66,6 +66,10 @@ class Dynamics:
         self.names = c.names
         self.solved = np.r_[mats.var, mats.float].astype(int)
         self.param = mats.param
+        self._row = np.full(len(self.names), -1)
+        self._row[self.solved] = np.arange(self.solved.size)
+        self._prow = np.full(len(self.names), -1)
+        self._prow[self.param] = np.arange(self.param.size)
         self._loss_groups_cache: dict = {}
 
     # -- signals -------------------------------------------------------------------
@@ -107,14 +111,18 @@ class Dynamics:
         return Signal(text, vec, "displacement", _unit([c.coordinates[c.index[n]].dof for n in coeffs], False))
 
     # -- matrices ------------------------------------------------------------------
+    def _local(self, part):
+        """Rows/columns of a part's block within the solved coordinates and within the params."""
+        q = self._row[part.idx]
+        p = self._prow[part.idx]
+        return q, p
+
     def loss_groups(self, f: np.ndarray):
-        """[(φ(f), dense block over rows=solved, cols=all)] with parts of equal φ merged."""
+        """[(φ(f), block over solved×solved, block over solved×params)], parts of equal φ merged."""
         key = (f.size, float(f[0]), float(f[-1]))
         if key in self._loss_groups_cache:
             return self._loss_groups_cache[key]
-        n = len(self.names)
-        row = np.full(n, -1)
-        row[self.solved] = np.arange(self.solved.size)
+        ns, npar = self.solved.size, self.param.size
         groups: dict = {}
         for part in self.mats.parts:
             if part.loss is None:
@@ -124,40 +132,65 @@ class Dynamics:
                 continue
             k = phi.tobytes()
             if k not in groups:
-                groups[k] = (phi, np.zeros((self.solved.size, n)))
-            r = row[part.idx]
-            keep = r >= 0
-            groups[k][1][np.ix_(r[keep], part.idx)] += part.local[keep]
+                groups[k] = (phi, np.zeros((ns, ns)), np.zeros((ns, npar)))
+            q, p = self._local(part)
+            rq, cq, cp = q >= 0, q >= 0, p >= 0
+            groups[k][1][np.ix_(q[rq], q[cq])] += part.local[np.ix_(rq, cq)]
+            groups[k][2][np.ix_(q[rq], p[cp])] += part.local[np.ix_(rq, cp)]
         out = list(groups.values())
-        self._loss_groups_cache[key] = out
+        self._loss_groups_cache = {key: out}
         return out
 
     def dynamic_matrix(self, f: np.ndarray) -> np.ndarray:
-        """A(f), shape (F, solved, all coordinates), complex."""
+        """A(f) over the solved coordinates (vars and floats), shape (F, ns, ns), complex."""
         f = np.asarray(f, dtype=float)
         w = 2 * np.pi * f
-        rows = self.solved
-        K, M, G = (m[rows] for m in (self.mats.K, self.mats.M, self.mats.G))
-        A = (K[None] - (w**2)[:, None, None] * M[None] + 1j * w[:, None, None] * G[None]).astype(complex)
+        q = self.solved
+        K, M, G = (m[np.ix_(q, q)] for m in (self.mats.K, self.mats.M, self.mats.G))
+        A = np.empty((f.size, q.size, q.size), dtype=complex)
+        real, imag = A.real, A.imag  # views: fill in place, no complex temporaries
+        np.multiply((w**2)[:, None, None], -M[None], out=real)
+        real += K[None]
         groups = self.loss_groups(f)
         if groups:
-            phis = np.array([g[0] for g in groups])          # (G, F)
-            blocks = np.array([g[1] for g in groups])        # (G, ns, n)
-            A += 1j * np.einsum("gf,gab->fab", phis, blocks)
+            phis = np.array([g[0] for g in groups])                      # (groups, F)
+            blocks = np.array([g[1] for g in groups]).reshape(len(groups), -1)
+            imag[...] = (phis.T @ blocks).reshape(f.size, q.size, q.size)
+        else:
+            imag[...] = 0.0
+        if G.any():
+            imag += w[:, None, None] * G[None]
         return A
+
+    def support_force(self, f: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """−A_qp(f) s: the generalised force on the solved coordinates of a support displacement s."""
+        w = 2 * np.pi * np.asarray(f, dtype=float)
+        q, p = self.solved, self.param
+        K, M, G = (m[np.ix_(q, p)] @ s for m in (self.mats.K, self.mats.M, self.mats.G))
+        out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
+        for phi, _, block in self.loss_groups(f):
+            out = out - 1j * phi[:, None] * (block @ s)[None]
+        return out
+
+    def solve(self, A: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve A(f) x = rhs at every frequency on the full vars+floats system.
+
+        (Eliminating the floats per frequency by Schur complement gives the same answer
+        on a smaller system, but the strided copies make it slower for models this size.)
+        """
+        return np.linalg.solve(A, rhs)
 
     # -- analyses ------------------------------------------------------------------
     def transfer(self, inputs: list[Signal], outputs: list[Signal], f: np.ndarray) -> np.ndarray:
         """Responses, shape (F, outputs, inputs), complex; units output.unit / input.unit."""
+        f = np.asarray(f, dtype=float)
         A = self.dynamic_matrix(f)
-        ns = self.solved.size
-        A_qq = A[:, :, self.solved]
-        rhs = np.zeros((f.size, ns, len(inputs)), dtype=complex)
+        rhs = np.zeros((f.size, self.solved.size, len(inputs)), dtype=complex)
         for k, sig in enumerate(inputs):
             if sig.kind == "displacement":
-                rhs[:, :, k] = -A[:, :, self.param] @ sig.vector[self.param]
+                rhs[:, :, k] = self.support_force(f, sig.vector[self.param])
             else:
                 rhs[:, :, k] = sig.vector[self.solved][None, :]
-        x = np.linalg.solve(A_qq, rhs)
+        x = self.solve(A, rhs)
         O = np.array([o.vector[self.solved] for o in outputs])  # (outputs, ns)
-        return np.einsum("oa,fak->fok", O, x)
+        return np.einsum("oa,fak->fok", O, x, optimize=True)
