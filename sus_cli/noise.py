@@ -58,7 +58,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         keep = q >= 0
         if not keep.any():
             continue
-        phi = part.phi(f)
+        phi = dyn.phi(part, f)
         label = part.tag if group_by == "element" else f"{part.group} {_part_family(part.part)}"
         key = (label, phi.tobytes(), part.temperature)
         if key not in merged:

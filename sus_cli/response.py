@@ -71,6 +71,7 @@ class Dynamics:
         self._prow = np.full(len(self.names), -1)
         self._prow[self.param] = np.arange(self.param.size)
         self._loss_groups_cache: dict = {}
+        self._phi_cache: dict = {}
 
     # -- signals -------------------------------------------------------------------
     def _coords(self, text: str, allowed: set, what: str) -> dict:
@@ -117,6 +118,13 @@ class Dynamics:
         p = self._prow[part.idx]
         return q, p
 
+    def phi(self, part, f: np.ndarray) -> np.ndarray:
+        """φ(f) of a part, computed once per frequency grid."""
+        key = (id(part), f.size, float(f[0]), float(f[-1]))
+        if key not in self._phi_cache:
+            self._phi_cache[key] = part.phi(f)
+        return self._phi_cache[key]
+
     def loss_groups(self, f: np.ndarray):
         """[(φ(f), block over solved×solved, block over solved×params)], parts of equal φ merged."""
         key = (f.size, float(f[0]), float(f[-1]))
@@ -127,7 +135,7 @@ class Dynamics:
         for part in self.mats.parts:
             if part.loss is None:
                 continue
-            phi = part.phi(f)
+            phi = self.phi(part, f)
             if not np.any(phi):
                 continue
             k = phi.tobytes()
