@@ -213,9 +213,10 @@ def solve_equilibrium(model) -> Equilibrium:
                 raise EquilibriumError(f"{model.file}: {term.name} is slack, so its flexure points "
                                        f"(a = sqrt(E I / T)) are undefined")
             a = np.sqrt(term.youngs_modulus * min(term.bending_moments) / tension)
-            change = max(change, abs(a - term.shift1), abs(a - term.shift2))
-            term.shift1 = a if term.clamp1 is not None else 0.0
-            term.shift2 = a if term.clamp2 is not None else 0.0
+            new1 = a if term.clamp1 is not None else 0.0
+            new2 = a if term.clamp2 is not None else 0.0
+            change = max(change, abs(new1 - term.shift1), abs(new2 - term.shift2))
+            term.shift1, term.shift2 = new1, new2
         if change < 1e-13:
             break
     else:
