@@ -52,8 +52,9 @@ def resolve_model_path(model: str | Path) -> Path:
 class Model:
     """A compiled suspension model with lazily computed equilibrium and modes."""
 
-    def __init__(self, compiled: CompiledModel):
+    def __init__(self, compiled: CompiledModel, source: str | None = None):
         self.compiled = compiled
+        self.source = source or compiled.name  # how the user named it (bundled name or path)
 
     @property
     def name(self) -> str:
@@ -78,10 +79,28 @@ class Model:
         keff, _ = mats.effective()
         return add_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates), mats)
 
+    def state_space(self, inputs=None, outputs=None, *, damping="viscous", damping_frequency=1.0,
+                    reaction_forces=False):
+        """The state-space model (:class:`sus_cli.statespace.StateSpace`) with named signals."""
+        from .statespace import build_state_space
+
+        return build_state_space(self, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
+                                 reaction_forces=reaction_forces)
+
+    def system(self, *args, **kwargs):
+        """A python-control StateSpace if python-control is installed, else the (A, B, C, D) tuple
+        that scipy.signal.StateSpace takes. Arguments as for :meth:`state_space`."""
+        ss = self.state_space(*args, **kwargs)
+        try:
+            import control  # noqa: F401
+        except ImportError:
+            return ss.as_scipy()
+        return ss.as_control()
+
 
 def load_model(model: str | Path = "quad", overrides: dict | None = None) -> Model:
     """Load a model file or bundled model; ``overrides`` replace parameter values or expressions."""
-    return Model(compile_model(read_yaml(resolve_model_path(model)), overrides))
+    return Model(compile_model(read_yaml(resolve_model_path(model)), overrides), source=str(model))
 
 
 def loads_model(text: str, overrides: dict | None = None, file: str = "<string>") -> Model:

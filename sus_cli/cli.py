@@ -14,6 +14,7 @@ from typing import Annotated, Optional
 
 import numpy as np
 import typer
+import typer.core
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
                   help="Model the suspensions of gravitational-wave detectors: "
@@ -337,6 +338,85 @@ def _print_noise_table(loaded, f, asd, contributions, unit):
     if len(contributions) > len(ranked):
         print(f"({len(contributions) - len(ranked)} smaller contributions not shown; --json lists all)",
               file=sys.stderr)
+
+
+EXPORT_FORMATS = {"--matlab": ".m", "--mat": ".mat", "--json": ".json", "--npz": ".npz"}
+
+
+class _ExportCommand(typer.core.TyperCommand):
+    """Lets --matlab, --mat, --json and --npz go without a file name.
+
+    Such an option takes the next argument as its file only if it ends in the format's
+    extension (so `sus export quad --matlab` and `sus export --matlab quad.m` both work);
+    otherwise the model's default name is used (quad_ss.m, ...). A bare --json prints to stdout.
+    """
+
+    def parse_args(self, ctx, args):
+        out = []
+        for i, arg in enumerate(args):
+            out.append(arg)
+            if arg in EXPORT_FORMATS:
+                nxt = args[i + 1] if i + 1 < len(args) else None
+                if nxt is None or not nxt.lower().endswith(EXPORT_FORMATS[arg]):
+                    out.append("")
+        return super().parse_args(ctx, out)
+
+
+@app.command(cls=_ExportCommand,
+             epilog="Example: sus export --matlab   (writes quad_ss.m here)\n\n"
+                    "Example: sus export quad --mat quad.mat --inputs x00 --inputs F_x0 --outputs x3\n\n"
+                    "Example: sus export toy --json > toy_ss.json")
+def export(model: ModelArg = "quad",
+           matlab: Annotated[Optional[str], typer.Option("--matlab", metavar="[FILE.m]",
+               help="MATLAB/Octave script defining A, B, C, D and sys = ss(...).")] = None,
+           mat: Annotated[Optional[str], typer.Option("--mat", metavar="[FILE.mat]",
+               help="MATLAB .mat file (scipy.io.savemat) with the matrices, names, equilibrium and modes.")] = None,
+           json_file: Annotated[Optional[str], typer.Option("--json", metavar="[FILE.json]",
+               help="The same as JSON (to stdout without a file name).")] = None,
+           npz: Annotated[Optional[str], typer.Option("--npz", metavar="[FILE.npz]",
+               help="The same as a numpy .npz archive.")] = None,
+           inputs: Annotated[Optional[list[str]], typer.Option("--inputs", help="Inputs (default: all "
+               "support coordinates, their velocities, forces on all body coordinates, actuators). Repeatable.")] = None,
+           outputs: Annotated[Optional[list[str]], typer.Option("--outputs", help="Outputs (default: all "
+               "body coordinates). Repeatable.")] = None,
+           reaction_forces: Annotated[bool, typer.Option("--reaction-forces", help="Add the forces of the "
+               "suspension on the support as outputs (F_x00 ...).")] = False,
+           damping: Annotated[str, typer.Option("--damping", help="Structural loss as viscous damping at "
+               "--damping-frequency (viscous), per mode keeping each mode's Q (modal), or none.")] = "viscous",
+           damping_frequency: Annotated[float, typer.Option("--damping-frequency", help="Hz.")] = 1.0,
+           force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
+           set_: SetOpt = None, debug: DebugOpt = False):
+    """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
+    def job():
+        from . import export as writers
+        from .errors import UsageError
+        from .statespace import build_state_space
+
+        if matlab is None and mat is None and json_file is None and npz is None:
+            raise UsageError("choose a format: --matlab [FILE.m], --mat [FILE.mat], --json [FILE.json] "
+                             "or --npz [FILE.npz]")
+        for option, value in (("--matlab", matlab), ("--mat", mat), ("--json", json_file), ("--npz", npz)):
+            if value and not value.lower().endswith(EXPORT_FORMATS[option]):
+                raise UsageError(f"{option} {value}: the file name must end in {EXPORT_FORMATS[option]}")
+        loaded = _load(model, set_)
+        ss = build_state_space(loaded, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
+                               reaction_forces=reaction_forces)
+        stem = loaded.name.replace(" ", "_") + "_ss"
+        jobs = [(matlab, ".m", writers.write_matlab), (mat, ".mat", writers.write_mat),
+                (npz, ".npz", writers.write_npz)]
+        if json_file == "":
+            _print_json(writers.state_space_dict(ss, loaded))
+        elif json_file is not None:
+            jobs.append((json_file, ".json", writers.write_json))
+        for value, ext, writer in jobs:
+            if value is None:
+                continue
+            path = Path(value or stem + ext)
+            writer(path, ss, loaded, force=force)
+            print(f"wrote {path}: {ss.A.shape[0]} states, {len(ss.inputs)} inputs, {len(ss.outputs)} outputs",
+                  file=sys.stderr)
+
+    _run(debug, job)
 
 
 def main():  # pragma: no cover - console-script entry point

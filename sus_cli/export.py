@@ -1,0 +1,146 @@
+"""Writers for state-space models: MATLAB/Octave script, .mat, JSON, .npz.
+
+Every writer is deterministic (no timestamps, so exports diff cleanly under version
+control) and atomic: the file is written next to its target and renamed into place, so an
+interrupted export never leaves a half-written file where a good one was. An existing
+file is refused unless ``force``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import UsageError
+
+
+def _atomic_write(path: Path, data: bytes, force: bool) -> Path:
+    path = Path(path)
+    if path.exists() and not force:
+        raise UsageError(f"{path} exists: use --force to overwrite it")
+    if not path.parent.exists():
+        raise UsageError(f"{path}: no such directory {path.parent}")
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def _content(ss, model) -> dict:
+    """Everything an export holds, as plain arrays and lists."""
+    eq = model.equilibrium()
+    c = model.compiled
+    modes = model.modes()
+    return {
+        "A": ss.A, "B": ss.B, "C": ss.C, "D": ss.D,
+        "StateName": ss.states, "InputName": ss.inputs, "OutputName": ss.outputs,
+        "M": ss.M, "K": ss.K, "G": ss.G,
+        "K_eff_real": ss.K_eff.real, "K_eff_imag": ss.K_eff.imag,
+        "C_xs_real": -ss.K_vp_eff.real, "C_xs_imag": -ss.K_vp_eff.imag,
+        "coordinates": ss.coordinates, "supports": ss.supports,
+        "equilibrium_names": c.names, "equilibrium_values": eq.x,
+        "mode_frequencies": modes.frequencies,
+        "mode_q": np.array([m.q if m.q else np.inf for m in modes.modes]),
+        "mode_shapes": np.array([m.shape for m in modes.modes]).T,
+        "damping": ss.damping, "damping_frequency": ss.damping_frequency,
+        "model": c.name, "description": c.description, "generator": f"sus {__version__}",
+    }
+
+
+def _matrix(name: str, mat: np.ndarray) -> str:
+    mat = np.atleast_2d(np.asarray(mat, dtype=float))
+    if mat.size == 0:
+        return f"{name} = zeros({mat.shape[0]}, {mat.shape[1]});\n"
+    rows = [" ".join(f"{v:.17g}" for v in row) for row in mat]
+    return f"{name} = [\n" + ";\n".join(rows) + "];\n"
+
+
+def _cell(name: str, items) -> str:
+    quoted = ["'" + str(s).replace("'", "''") + "'" for s in items]
+    return f"{name} = {{" + "; ".join(quoted) + "};\n"
+
+
+def matlab_script(ss, model) -> str:
+    """A MATLAB script (also valid GNU Octave with the control package) defining sys."""
+    d = _content(ss, model)
+    out = [
+        f"% State-space model of '{d['model']}' ({d['description']})\n",
+        f"% written by {d['generator']}; regenerate with: sus export {model.source} --matlab\n",
+        "% states x = (q, q_dot) over the body coordinates (floats eliminated)\n",
+        "% inputs: support displacements s, support velocities s_dot (named *_dot), then forces\n",
+        "% outputs: coordinates (and support reaction forces F_*, if exported)\n",
+        f"% structural loss as viscous damping: {d['damping']}, at {d['damping_frequency']:g} Hz\n",
+        "% second-order form: M q'' + G q' + K q = forces (M, G, K below)\n",
+        "if exist('OCTAVE_VERSION', 'builtin')\n  pkg load control\nend\n",
+    ]
+    for key in ("A", "B", "C", "D", "M", "K", "G"):
+        out.append(_matrix(key, d[key]))
+    for key in ("StateName", "InputName", "OutputName"):
+        out.append(_cell(key, d[key]))
+    out.append("sys = ss(A, B, C, D, 'StateName', StateName, 'InputName', InputName, "
+               "'OutputName', OutputName);\n")
+    return "".join(out)
+
+
+def write_matlab(path, ss, model, force=False) -> Path:
+    return _atomic_write(path, matlab_script(ss, model).encode(), force)
+
+
+def write_mat(path, ss, model, force=False) -> Path:
+    """scipy.io.savemat (MATLAB 5 format, readable by MATLAB 7+ and scipy.io.loadmat)."""
+    import scipy.io
+
+    d = _content(ss, model)
+    data = {}
+    for key, value in d.items():
+        if isinstance(value, list):
+            data[key] = np.array(value, dtype=object)
+        else:
+            data[key] = value
+    buf = io.BytesIO()
+    scipy.io.savemat(buf, data, oned_as="column", do_compression=False)
+    raw = bytearray(buf.getvalue())
+    # the 116-byte text header carries a creation time: make it deterministic
+    header = f"MATLAB 5.0 MAT-file, written by {d['generator']}".encode().ljust(116, b" ")
+    raw[:116] = header[:116]
+    return _atomic_write(path, bytes(raw), force)
+
+
+def state_space_dict(ss, model) -> dict:
+    d = _content(ss, model)
+    out = {key: value.tolist() if isinstance(value, np.ndarray) else value for key, value in d.items()}
+    out["mode_q"] = [q if np.isfinite(q) else None for q in d["mode_q"]]  # JSON has no infinity
+    return out
+
+
+def write_json(path, ss, model, force=False) -> Path:
+    return _atomic_write(path, (json.dumps(state_space_dict(ss, model), indent=1) + "\n").encode(), force)
+
+
+def write_npz(path, ss, model, force=False) -> Path:
+    """numpy .npz with fixed zip timestamps (np.savez would stamp the current time)."""
+    d = _content(ss, model)
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_STORED) as zf:
+        for key, value in d.items():
+            arr = np.array(value) if not isinstance(value, np.ndarray) else value
+            if arr.dtype == object:
+                arr = arr.astype(str)
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.asanyarray(arr), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            zf.writestr(info, member.getvalue())
+    return _atomic_write(path, buf.getvalue(), force)

@@ -1,0 +1,208 @@
+"""State-space models against the modes and the exact frequency response; export round trips."""
+
+import json
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+import scipy.io
+from typer.testing import CliRunner
+
+import sus_cli
+from sus_cli.cli import app
+from sus_cli.response import Dynamics
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def quad_model():
+    return sus_cli.load_model("quad")
+
+
+def test_eigenvalues_are_the_modes(quad_model):
+    ss = quad_model.state_space(damping="none")
+    ev = np.linalg.eigvals(ss.A)
+    assert np.allclose(ev.real, 0, atol=1e-9 * np.abs(ev).max())
+    got = np.sort(np.abs(ev.imag))[::2] / (2 * np.pi)
+    expected = np.sort(quad_model.modes().frequencies)
+    assert np.allclose(got, expected, rtol=1e-9)
+    assert ss.states[:2] == ["x0", "y0"] and ss.states[24] == "x0_dot"
+
+
+def response(ss, f, inp, out):
+    G = ss.frequency_response(f)
+    o = ss.outputs.index(out)
+    if f"{inp}_dot" in ss.inputs:  # a support displacement: u = (s, s_dot) = (1, iω)
+        return G[:, o, ss.inputs.index(inp)] + 2j * np.pi * f * G[:, o, ss.inputs.index(f"{inp}_dot")]
+    return G[:, o, ss.inputs.index(inp)]
+
+
+def test_low_loss_response_equals_sus_tf(quad_model):
+    """Off resonance both approximations follow the exact TF (documented: < 0.5 %)."""
+    dyn = Dynamics(quad_model)
+    f = np.logspace(-1, 1, 100)
+    exact = dyn.transfer([dyn.input("x00"), dyn.input("x3")], [dyn.output("x3")], f)[:, 0, :]
+    for damping in ("viscous", "modal"):
+        ss = quad_model.state_space(damping=damping)
+        assert np.max(np.abs(response(ss, f, "x00", "x3") / exact[:, 0] - 1)) < 5e-3
+        assert np.max(np.abs(response(ss, f, "F_x3", "x3") / exact[:, 1] - 1)) < 5e-3
+
+
+def test_viscous_loss_scales_each_mode_by_f_mode_over_f():
+    """At a resonance the peak height goes as 1/loss. Viscous damping at F gives a mode with
+    constant (structural) φ the loss φ f_mode/F, so its peak is F/f_mode times the exact one.
+    (On the quad, whose wires also have thermoelastic loss ∝ f below ~70 Hz, the factor is
+    smaller: that part of the loss is nearly viscous already.)"""
+    from test_noise import pendulum
+
+    sus = pendulum("from", phi=1e-3)
+    dyn = Dynamics(sus)
+    mode = max(sus.modes(), key=lambda o: abs(o.shape[sus.coordinates.index("x1")]))
+    f = np.array([mode.frequency])
+    exact = dyn.transfer([dyn.input("x1")], [dyn.output("x1")], f)[0, 0, 0]
+    for F in (1.0, 3.0):
+        ss = sus.state_space(damping="viscous", damping_frequency=F)
+        ratio = abs(response(ss, f, "F_x1", "x1")[0] / exact)
+        assert ratio == pytest.approx(F / mode.frequency, rel=1e-3)
+    modal = sus.state_space(damping="modal")
+    assert abs(response(modal, f, "F_x1", "x1")[0] / exact) == pytest.approx(1, rel=1e-3)
+
+
+def test_modal_damping_keeps_the_quad_peaks(quad_model):
+    dyn = Dynamics(quad_model)
+    f = quad_model.modes().frequencies
+    exact = dyn.transfer([dyn.input("x3")], [dyn.output("x3")], f)[:, 0, 0]
+    modal = quad_model.state_space(damping="modal")
+    assert np.max(np.abs(response(modal, f, "F_x3", "x3") / exact - 1)) < 0.01
+
+
+def test_reaction_forces_are_newtons_third_law(quad_model):
+    ss = quad_model.state_space(reaction_forces=True)
+    dc = ss.C @ np.linalg.solve(-ss.A, ss.B) + ss.D
+    o = ss.outputs.index("F_x00")
+    # a static force on the optic reaches the support whole; a static support shift makes none
+    assert dc[o, ss.inputs.index("F_x3")] == pytest.approx(1.0, rel=1e-6)
+    assert abs(dc[o, ss.inputs.index("x00")]) < 1e-6 * np.abs(dc[o]).max()
+    oz = ss.outputs.index("F_z00")
+    assert dc[oz, ss.inputs.index("F_z2")] == pytest.approx(1.0, rel=1e-6)
+
+
+def test_selected_inputs_and_outputs(quad_model):
+    ss = quad_model.state_space(inputs=["x00", "x3", "zIM" if False else "z1"], outputs=["x3", "pitch3 - pitch2"])
+    assert ss.inputs == ["x00", "x00_dot", "F_x3", "F_z1"]
+    assert ss.outputs == ["x3", "pitch3 - pitch2"]
+    assert ss.B.shape == (48, 4) and ss.C.shape == (2, 48)
+
+
+def test_mat_round_trip(tmp_path, quad_model):
+    path = tmp_path / "quad.mat"
+    result = runner.invoke(app, ["export", "quad", "--mat", str(path)])
+    assert result.exit_code == 0, result.output
+    data = scipy.io.loadmat(path)
+    ss = quad_model.state_space()
+    for key in ("A", "B", "C", "D", "M", "K", "G"):
+        assert np.array_equal(data[key], getattr(ss, key)), key
+    assert [str(n[0]) for n in data["StateName"].ravel()] == ss.states
+    assert [str(n[0]) for n in data["InputName"].ravel()] == ss.inputs
+    assert [str(n[0]) for n in data["OutputName"].ravel()] == ss.outputs
+    assert np.allclose(data["mode_frequencies"].ravel(), quad_model.modes().frequencies)
+    assert np.array_equal(data["K_eff_real"] + 1j * data["K_eff_imag"], ss.K_eff)
+    # deterministic: the same export twice is the same bytes
+    again = tmp_path / "again.mat"
+    runner.invoke(app, ["export", "quad", "--mat", str(again)])
+    assert path.read_bytes() == again.read_bytes()
+
+
+def read_m_matrix(text, name):
+    body = re.search(rf"^{name} = \[\n(.*?)\];$", text, re.S | re.M).group(1)
+    return np.array([[float(v) for v in row.split()] for row in body.split(";\n")])
+
+
+def test_matlab_script_numbers_reproduce_A(tmp_path, quad_model, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["export", "--matlab"])
+    assert result.exit_code == 0, result.output
+    assert "wrote quad_ss.m" in result.stderr
+    text = (tmp_path / "quad_ss.m").read_text()
+    ss = quad_model.state_space()
+    for key in ("A", "B", "C", "D"):
+        assert np.array_equal(read_m_matrix(text, key), getattr(ss, key)), key
+    assert "sys = ss(A, B, C, D, 'StateName', StateName" in text
+    assert "/work/" not in text and "Created on" not in text
+    # a second export refuses to overwrite, --force does
+    result = runner.invoke(app, ["export", "--matlab"])
+    assert result.exit_code == 1 and "use --force" in result.stderr
+    assert runner.invoke(app, ["export", "--matlab", "--force"]).exit_code == 0
+
+
+@pytest.mark.skipif(shutil.which("octave-cli") is None, reason="GNU Octave is not installed")
+def test_matlab_script_runs_in_octave(tmp_path):
+    path = tmp_path / "toy_ss.m"
+    assert runner.invoke(app, ["export", "toy", "--matlab", str(path)]).exit_code == 0
+    script = (f"run('{path}'); e = eig(sys.a); f = sort(abs(imag(e)))(1:2:end) / (2*pi); "
+              "printf('%d %d %.12g\\n', size(sys.a, 1), numel(sys.inputname), f(end));")
+    out = subprocess.run(["octave-cli", "--no-window-system", "--eval", script], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    n, n_in, fmax = out.stdout.split()[-3:]
+    ss = sus_cli.load_model("toy").state_space()
+    assert int(n) == 24 and int(n_in) == len(ss.inputs)
+    # the damped eigenvalues Octave finds in sys are those of the exported A
+    assert float(fmax) == pytest.approx(np.abs(np.linalg.eigvals(ss.A).imag).max() / (2 * np.pi), rel=1e-9)
+
+
+def test_json_and_npz(tmp_path):
+    js, npz = tmp_path / "toy.json", tmp_path / "toy.npz"
+    assert runner.invoke(app, ["export", "toy", "--json", str(js), "--npz", str(npz)]).exit_code == 0
+    data = json.loads(js.read_text())
+    archive = np.load(npz)
+    assert np.array_equal(np.array(data["A"]), archive["A"])
+    assert list(archive["StateName"]) == data["StateName"]
+    stdout = runner.invoke(app, ["export", "toy", "--json"])
+    assert json.loads(stdout.stdout)["A"] == data["A"]
+
+
+def test_interrupted_write_keeps_the_old_file(tmp_path, monkeypatch):
+    import os
+
+    from sus_cli import export
+
+    path = tmp_path / "quad.m"
+    path.write_text("% a good old export\n")
+
+    def broken(fd):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "fsync", broken)
+    with pytest.raises(OSError):
+        export._atomic_write(path, b"half", force=True)
+    assert path.read_text() == "% a good old export\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["quad.m"]
+
+
+def test_python_control_and_scipy(quad_model):
+    control = pytest.importorskip("control")
+    sys = quad_model.system(inputs=["x00"], outputs=["x3"])
+    assert isinstance(sys, control.StateSpace)
+    assert sys.input_labels == ["x00", "x00_dot"] and sys.output_labels == ["x3"]
+    A, B, C, D = quad_model.state_space(inputs=["x00"], outputs=["x3"]).as_scipy()
+    import scipy.signal
+
+    scipy.signal.StateSpace(A, B, C, D)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["export", "quad"], "choose a format"),
+    (["export", "quad", "--mat", "--damping", "fancy"], "--damping must be"),
+    (["export", "quad", "--mat", "--damping-frequency", "0"], "must be positive"),
+    (["export", "quad", "--mat", "--outputs", "x9"], "unknown coordinate 'x9'"),
+])
+def test_bad_export_options(args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, args)
+    assert result.exit_code == 1
+    assert message in result.stderr
+    assert list(tmp_path.iterdir()) == []
