@@ -323,6 +323,11 @@ class _Compiler:
             self.nominal.append(float(value))
         return out
 
+    def nominal_of(self, frame: BodyFrame) -> np.ndarray:
+        """Nominal position of a body frame's origin, in model-frame axes."""
+        g0 = min(frame.index6)  # a body's coordinates are consecutive, in model order
+        return np.array(self.nominal[g0:g0 + 3])
+
     def body_frame(self, owner: str, kind: str, position) -> BodyFrame:
         idx = self.add_coords(owner, kind, self.spec["dofs"], list(position) + [0.0, 0.0, 0.0])
         return BodyFrame(owner, [idx[m] for m in self.spec["perm"]])
@@ -381,8 +386,13 @@ class _Compiler:
                     raise src.error(c.path + ("free", k), f"DOF '{dof}' listed twice")
                 free_slots.append(slot)
             float_specs.append((c.name, f.on, self.point(f.at, c.path + ("at",)), f.free, free_slots, c.path))
+        blade_kind = {}
         for c in blade_copies:
             b = c.item
+            kind = b.model or m.blade_model
+            blade_kind[c.name] = kind
+            if kind == "full":
+                continue  # a 6-DOF rigid body, made with the bodies below
             float_specs.append((c.name, b.on, self.point(b.tip, c.path + ("tip",)),
                                 [self.spec["dofs"][self.spec["perm"][2]]], [2], c.path))
         float_names = []
@@ -394,10 +404,29 @@ class _Compiler:
                 raise src.error(path + ("on",), f"unknown body '{parent}'" + self._known())
             # a float's DOFs are ordered as in the model frame's coordinate order
             order = sorted(range(len(slots)), key=lambda k: self.spec["dofs"].index(dofs[k]))
-            idx = self.add_coords(name, "float", [dofs[k] for k in order], [0.0] * len(slots))
+            coord_kind = "var" if blade_kind.get(name) == "lite" else "float"  # a lite tip has mass
+            idx = self.add_coords(name, coord_kind, [dofs[k] for k in order], [0.0] * len(slots))
             free = {slots[k]: g for k, g in zip(order, idx)}
             self.frames[name] = FloatFrame(name, parent_frame, anchor, free)
             float_names.append(name)
+
+        # "full" blade tips: 6-DOF rigid bodies at the tip, nominal = host's nominal pose + tip
+        for c in blade_copies:
+            if blade_kind[c.name] != "full":
+                continue
+            b = c.item
+            if c.name in self.frames:
+                raise src.error(c.path, f"duplicate id '{c.name}'")
+            host = self.frames.get(b.on)
+            if host is None:
+                raise src.error(c.path + ("on",), f"unknown body '{b.on}'" + self._known())
+            host_pos = support_position if b.on == m.support.id else \
+                next((self.nominal_of(bb.frame) for bb in bodies if bb.id == b.on), None)
+            if host_pos is None:
+                raise src.error(c.path + ("on",), "a full blade must sit in a body or the support")
+            tip_world = host_pos + self.axes.T @ self.point(b.tip, c.path + ("tip",))
+            self.frames[c.name] = self.body_frame(c.name, "var", tip_world)
+            float_names.append(c.name)
 
         # the support: params
         sid, spos = pending_support
@@ -420,17 +449,35 @@ class _Compiler:
         springs: list[Spring] = []
         for c in blade_copies:
             b = c.item
+            kind = blade_kind[c.name]
             k = self.positive(b.stiffness, c.path + ("stiffness",), "blade stiffness")
             host = self.frames[b.on]
             tip = self.frames[c.name]
+            tip_at = self.point(b.tip, c.path + ("tip",))
             kmat = np.zeros((6, 6))
+            if kind == "full":
+                if b.tip_stiffness is None:
+                    raise src.error(c.path, "a full blade needs tip_stiffness (the tip's 6-DOF stiffness)")
+                kmat = self.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness")
+            kmat[2, :] = kmat[:, 2] = 0.0
             kmat[2, 2] = k
             preload = np.zeros(6)
-            flat: tuple = (2,)
+            flat: tuple = (2,) if kind != "full" else (0, 1, 2, 3, 4, 5)
             if b.preload is not None:
                 preload[2] = self.num(b.preload, c.path + ("preload",))
-                flat = ()
-            spring = Spring(f"blade {c.name}", OffsetFrame(f"{c.name} base", host, tip.anchor), tip,
+                flat = tuple(sl for sl in flat if sl != 2)
+            if kind in ("lite", "full"):
+                if b.tip_mass is None:
+                    raise src.error(c.path, f"a {kind} blade needs tip_mass")
+                mass = self.positive(b.tip_mass, c.path + ("tip_mass",), "tip_mass")
+                inertia = np.zeros((3, 3))
+                if b.tip_inertia is not None:
+                    inertia = self.inertia(b.tip_inertia, c.path + ("tip_inertia",))
+                elif kind == "full":
+                    raise src.error(c.path, "a full blade needs tip_inertia")
+                terms.append(Gravity(f"gravity {c.name}", tip, mass, g_vector))
+                inertias.append(Inertia(c.name, tip, mass, inertia))
+            spring = Spring(f"blade {c.name}", OffsetFrame(f"{c.name} base", host, tip_at), tip,
                             kmat, preload, flat)
             material = self.material(b.material, c.path + ("material",))
             section = Section("none")
@@ -593,14 +640,20 @@ class _Compiler:
         raise self.source.error(path, f"no copy of '{ref}' matches")  # pragma: no cover
 
     def flat_slots(self, s: schema.Spring, c: Copy, fb: Frame) -> tuple:
-        path = c.path + ("preload",)
-        if not isinstance(fb, FloatFrame) or s.to.angles is not None:
-            raise self.source.error(path, "preload 'flat' needs 'to' to be a float (at its origin)")
-        fa = self.frames.get(s.from_.target)
-        if s.from_.kind != "body" or fa is not fb.parent or s.from_.angles is not None or \
-                not np.allclose(self.point(s.from_.at, c.path + ("from", "at")), fb.anchor):
-            raise self.source.error(path, "preload 'flat' needs 'from' to be the float's own anchor point")
-        return tuple(sorted(fb.free))
+        """Preload components that equilibrium sets so that the spring sits at Δ = 0.
+
+        All six, unless frame B is a float hanging from frame A's point: then only the
+        float's free DOFs (the others are zero by construction).
+        """
+        if isinstance(fb, FloatFrame) and s.to.angles is None and not any(
+                self.num(v, c.path + ("to", "at", i)) for i, v in enumerate(s.to.at)):
+            fa = self.frames.get(s.from_.target)
+            if s.from_.kind != "body" or fa is not fb.parent or s.from_.angles is not None or \
+                    not np.allclose(self.point(s.from_.at, c.path + ("from", "at")), fb.anchor):
+                raise self.source.error(c.path + ("preload",), "preload 'flat' on a float needs 'from' to be "
+                                        "the float's own anchor point")
+            return tuple(sorted(fb.free))
+        return (0, 1, 2, 3, 4, 5)
 
     def wire(self, c: Copy) -> WireInfo:
         w, src, path = c.item, self.source, c.path

@@ -8,8 +8,10 @@ by iteration (DESIGN.md "Declaring geometry"):
 * loaded lengths: a wire given by its loaded length gets the unstretched length
   l0 = l / (1 + T/(E A)) from its equilibrium tension T, repeated until the
   loaded lengths are met (four wires on one body are statically indeterminate);
-* flat springs (blades by default): the tip float is held at its nominal
-  position and the spring's preload is set to the load it carries there.
+* flat springs (blades by default): the spring's preload is the load it carries with
+  its strain Δ = 0, so a blade tip sits at its nominal position.
+
+Both are solved together with the equilibrium, by Newton on the augmented system.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import scipy.linalg
 
 from .assemble import Matrices, linearise, potential
 from .errors import EquilibriumError
-from .elements import WireStretch
+from .elements import WireStretch, relative_pose
 from .kinematics import Context
 
 MAX_NEWTON = 200
@@ -86,51 +88,55 @@ def _newton(terms, x, free, order, tol):
     return x, grad, MAX_NEWTON
 
 
-def _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol):
-    """Newton on the augmented system: equilibrium, loaded lengths met, flat tips at nominal.
+def _constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
+    """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
-    Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and
-    the flat preload components. Equations: ∂V/∂q = 0 on free and pinned coordinates,
-    and l(x) = L for each loaded wire. ∂(∂V/∂q)/∂l0 = −(E A l / l0²) ∇l (the torsion's
-    weak l0 dependence is left out of the Jacobian only) and ∂(∂V/∂q)/∂f = −1 on the
-    pinned float coordinate (a flat spring's Δ is that coordinate).
+    Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
+    flat preload components. Equations: ∂V/∂q = 0, l(x) = L for each loaded wire and
+    Δ_k(x) = 0 for each flat component. ∂(∂V/∂q)/∂l0 = (dT/dl0) ∇l (the torsion's weak
+    l0 dependence is left out of the Jacobian only) and ∂(∂V/∂q)/∂f_k = −∇Δ_k, since a
+    spring's energy has the term −fᵀΔ.
     """
-    rows = np.array(sorted(set(free.tolist()) | set(pinned)), dtype=int)
     col = {g: k for k, g in enumerate(free)}
-    row = {g: k for k, g in enumerate(rows)}
-    nf, nr, nl, nfl = free.size, rows.size, len(loaded), len(flat)
+    nf, nl, nfl = free.size, len(loaded), len(flat)
 
     def evaluate(x):
         energy, grad, hess = potential(terms, x, order)
         lengths, jac = np.zeros(nl), []
         for j, (term, target) in enumerate(loaded):
-            ctx = Context(x, term.deps, order)
-            lengths[j], gl = term.length_gradient(ctx)
+            lengths[j], gl = term.length_gradient(Context(x, term.deps, order))
             jac.append(gl)
+        deltas, djac = np.zeros(nfl), []
+        for m, (spring, slot) in enumerate(flat):
+            delta = relative_pose(spring.frame_a, spring.frame_b, Context(x, spring.deps, order))
+            deltas[m] = delta.val[slot]
+            djac.append(delta.grad[slot])
         targets = np.array([t for _, t in loaded])
-        res = np.r_[grad[rows] / weight, (lengths - targets) / targets]
-        return res, grad, hess, lengths, jac
+        res = np.r_[grad[free] / weight, (lengths - targets) / targets, deltas]
+        return res, grad, hess, lengths, jac, djac
 
-    res, grad, hess, lengths, jac = evaluate(x)
+    res, grad, hess, lengths, jac, djac = evaluate(x)
     for it in range(1, MAX_NEWTON + 1):
-        done_force = np.max(np.abs(grad[rows]), initial=0.0) <= tol
-        done_length = np.max(np.abs(res[nr:]), initial=0.0) <= 1e-14
-        if done_force and done_length:
+        done_force = np.max(np.abs(grad[free]), initial=0.0) <= tol
+        done_geometry = np.max(np.abs(res[nf:]), initial=0.0) <= 1e-14
+        if done_force and done_geometry:
             return x, it - 1
-        J = np.zeros((nr + nl, nf + nl + nfl))
-        J[:nr, :nf] = hess[np.ix_(rows, free)] / weight
+        J = np.zeros((nf + nl + nfl, nf + nl + nfl))
+        J[:nf, :nf] = hess[np.ix_(free, free)] / weight
         for j, (term, target) in enumerate(loaded):
             # dT/dl0 = -k - T/(A c) with k = E/c, c the compliance (= l0/A without necks)
             k_ax = term.stiffness
             tension = k_ax * (lengths[j] - term.unstretched_length)
             dT = -k_ax - tension / (term.area * term.compliance)
             for k, g in enumerate(term.deps):
-                if g in row:
-                    J[row[g], nf + j] = dT * jac[j][k] / weight
                 if g in col:
-                    J[nr + j, col[g]] = jac[j][k] / target
-        for m, (spring, slot, g) in enumerate(flat):
-            J[row[g], nf + nl + m] = -1.0 / weight
+                    J[col[g], nf + j] = dT * jac[j][k] / weight
+                    J[nf + j, col[g]] = jac[j][k] / target
+        for m, (spring, slot) in enumerate(flat):
+            for k, g in enumerate(spring.deps):
+                if g in col:
+                    J[col[g], nf + nl + m] = -djac[m][k] / weight
+                    J[nf + nl + m, col[g]] = djac[m][k]
         # Four wires on one body leave one tension pattern (a self-stress) undetermined by
         # statics and loaded lengths alike. Solve for the new u = l0 − L rather than for its
         # step, in the minimum-norm sense: of all unstretched lengths that meet the loaded
@@ -144,14 +150,14 @@ def _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol
         scale = np.max(np.abs(step[:nf]), initial=0.0) / 0.05
         if scale > 1:
             step /= scale
-        base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k, _ in flat])
+        base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k in flat])
         t_step = 1.0
         for _ in range(40):
             x_try = base[0].copy()
             x_try[free] += t_step * step[:nf]
             for j, (term, _) in enumerate(loaded):
                 term.unstretched_length = base[1][j] + t_step * step[nf + j]
-            for m, (spring, slot, _) in enumerate(flat):
+            for m, (spring, slot) in enumerate(flat):
                 spring.preload[slot] = base[2][m] + t_step * step[nf + nl + m]
             trial = evaluate(x_try)
             if np.linalg.norm(trial[0]) < np.linalg.norm(res) or t_step < 1e-9:
@@ -162,11 +168,11 @@ def _constrained_newton(terms, x, free, pinned, loaded, flat, order, weight, tol
             x = base[0]
             for j, (term, _) in enumerate(loaded):
                 term.unstretched_length = base[1][j]
-            for m, (spring, slot, _) in enumerate(flat):
+            for m, (spring, slot) in enumerate(flat):
                 spring.preload[slot] = base[2][m]
             return x, it
         x = x_try
-        res, grad, hess, lengths, jac = trial
+        res, grad, hess, lengths, jac, djac = trial
     return x, MAX_NEWTON
 
 
@@ -180,15 +186,14 @@ def solve_equilibrium(model) -> Equilibrium:
     flat_springs = [t for t in terms if getattr(t, "flat_slots", ())]
     for spring in flat_springs:
         spring.preload = np.array(spring.preload, dtype=float)
-    flat = [(sp, slot, sp.frame_b.free[slot]) for sp in flat_springs for slot in sp.flat_slots]
+    flat = [(sp, slot) for sp in flat_springs for slot in sp.flat_slots]
     loaded = [(wire_terms[n], w.loaded_length) for n, w in wires.items() if w.loaded_length is not None]
 
     held_owners = set(model.unsupported)
     held = [i for i, c in enumerate(model.coordinates) if c.owner in held_owners or
             (c.kind == "float" and _float_root(model, c.owner) in held_owners)]
-    pinned = sorted({g for _, _, g in flat})
     free = np.array([i for i, c in enumerate(model.coordinates)
-                     if c.kind in ("var", "float") and i not in held and i not in pinned], dtype=int)
+                     if c.kind in ("var", "float") and i not in held], dtype=int)
 
     weight = max(sum(b.mass for b in model.bodies) * model.gravity, 1.0)
     tol = 1e-11 * weight
@@ -202,7 +207,7 @@ def solve_equilibrium(model) -> Equilibrium:
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - _shifts(term)) for term, length in loaded]
         if targets or flat:
-            x, its = _constrained_newton(terms, x, free, pinned, targets, flat, order, weight, tol)
+            x, its = _constrained_newton(terms, x, free, targets, flat, order, weight, tol)
         else:
             x, _, its = _newton(terms, x, free, order, tol)
         iterations += its
@@ -230,8 +235,7 @@ def solve_equilibrium(model) -> Equilibrium:
 
     _, grad, _ = potential(terms, x, order, hessian=False)
     residual = np.zeros_like(grad)
-    solved = np.array(sorted(set(free.tolist()) | set(pinned)), dtype=int)
-    residual[solved] = grad[solved]
+    residual[free] = grad[free]
     if np.max(np.abs(residual), initial=0.0) > 1e-7 * weight:
         worst = np.argsort(-np.abs(residual))[:3]
         detail = ", ".join(f"{names[i]} ({residual[i]:.3g})" for i in worst)

@@ -199,6 +199,10 @@ class Blade(Mirrored):
     thickness: Num | None = None  # m, for the blade's thermoelastic loss
     loss: LossRef | None = None
     temperature: Num | None = None
+    model: Literal["xtra-lite", "lite", "full"] | None = None  # default: the file's blade_model
+    tip_mass: Num | None = None         # kg, lite and full
+    tip_inertia: Union[Vec3, Mat3, None] = None  # kg m², about the tip, full (and lite)
+    tip_stiffness: Union[Vec6, Mat6, None] = None  # full: the tip's other five DOFs (vertical: stiffness)
 
 
 class Float(Mirrored):
@@ -241,6 +245,8 @@ class Model(Base):
     frame: Literal["ligo", "virgo"] = "ligo"
     gravity: Num = 9.81
     temperature: Num = 290.0                    # K, default for every lossy element
+    blade_model: Literal["xtra-lite", "lite", "full"] = "xtra-lite"
+    extends: str | None = None                  # handled by the loader (source.py)
     parameters: dict[str, Num] = {}
     materials: dict[str, Material] = {}
     losses: dict[str, LossSpec] = {}
