@@ -2,7 +2,8 @@
 #
 # Variant: xtra-lite blades (each blade tip is a massless float that moves along the
 # z axis of the body it is clamped in), wires with stretch and torsion, bending loss at
-# every flexure point.
+# every flexure point. quad-lite.yaml and quad-full.yaml extend this file with the
+# seeds' other two blade models (massive tips with one DOF; 6-DOF tip bodies).
 # Losses and thermal data: pygwinc's aLIGO model (gwinc/ifo/aLIGO/ifo.yaml) as listed in
 # shared/reference/quad_v14.md: C70 steel wires (bulk + thermoelastic), fused-silica
 # fibres (bulk + surface + thermoelastic), maraging-steel blades (bulk + thermoelastic),
@@ -73,10 +74,26 @@ parameters:
   tl2: sqrt(l2**2 - (n2 - n3)**2) + d1 + d2
   tl3: sqrt(l3**2 - (n4 - n5)**2) + d3 + d4
   # uncoupled blade frequencies (Hz); stiffness per blade k = 1/2 (2 pi f)^2 m
-  # blade thicknesses (m), for their thermoelastic loss
+  # blades (maraging steel, v14 design data): length, width, thickness (m)
+  Lbn: 0.48
+  wbn: 0.095
   tbn: 4.3e-3
+  Lb1: 0.42
+  wb1: 0.059
   tb1: 4.6e-3
+  Lb2: 0.37
+  wb2: 0.049
   tb2: 4.2e-3
+  Eb: 187e9
+  Gb: 72e9
+  rho_b: 7800
+  # blade tips for the lite and full variants (quad-lite.yaml, quad-full.yaml):
+  # tip mass = 33/140 of the blade's mass (a uniform cantilever's effective tip mass);
+  # the tip's other five stiffnesses from uniform-beam formulas (axial EA/L, in-plane
+  # 3EI/L^3, bending EI/L, torsion GJ/L); representative, not v14 numbers
+  mtn: 33/140 * rho_b * Lbn * wbn * tbn
+  mt1: 33/140 * rho_b * Lb1 * wb1 * tb1
+  mt2: 33/140 * rho_b * Lb2 * wb2 * tb2
   fbn: 2.33
   fb1: 2.48
   fb2: 1.78
@@ -153,10 +170,40 @@ bodies:
     position: [0, 0, -tln - tl1 - tl2 - tl3]
     shape: {cylinder: {radius: radius_tm, length: thickness_tm, axis: x}}
 
-blades:                       # xtra-lite: massless tips, flat under load
-  - {name: top, on: "00", tip: [0, nn0, 0], stiffness: kbn, material: maraging, thickness: tbn, mirror: y}
-  - {name: N, on: 0, tip: [0, n0, -dn], stiffness: kb1, material: maraging, thickness: tb1, mirror: y}
-  - {name: U, on: 1, tip: [0, n2, -d1], stiffness: kb2, material: maraging, thickness: tb2, mirror: y}
+blades:                       # flat under load; xtra-lite here: massless tips (blade_model)
+  - name: top
+    on: "00"
+    tip: [0, nn0, 0]
+    stiffness: kbn
+    material: maraging
+    thickness: tbn
+    mirror: y
+    tip_mass: mtn
+    tip_inertia: [mtn * wbn**2 / 12, mtn * (Lbn/4)**2 / 12, mtn * (Lbn/4)**2 / 12]
+    tip_stiffness: [Eb*wbn*tbn/Lbn, 3*Eb*tbn*wbn**3/12/Lbn**3, 0, Eb*tbn*wbn**3/12/Lbn,
+                    Eb*wbn*tbn**3/12/Lbn, Gb*wbn*tbn**3/3/Lbn]
+  - name: N
+    on: 0
+    tip: [0, n0, -dn]
+    stiffness: kb1
+    material: maraging
+    thickness: tb1
+    mirror: y
+    tip_mass: mt1
+    tip_inertia: [mt1 * wb1**2 / 12, mt1 * (Lb1/4)**2 / 12, mt1 * (Lb1/4)**2 / 12]
+    tip_stiffness: [Eb*wb1*tb1/Lb1, 3*Eb*tb1*wb1**3/12/Lb1**3, 0, Eb*tb1*wb1**3/12/Lb1,
+                    Eb*wb1*tb1**3/12/Lb1, Gb*wb1*tb1**3/3/Lb1]
+  - name: U
+    on: 1
+    tip: [0, n2, -d1]
+    stiffness: kb2
+    material: maraging
+    thickness: tb2
+    mirror: y
+    tip_mass: mt2
+    tip_inertia: [mt2 * wb2**2 / 12, mt2 * (Lb2/4)**2 / 12, mt2 * (Lb2/4)**2 / 12]
+    tip_stiffness: [Eb*wb2*tb2/Lb2, 3*Eb*tb2*wb2**3/12/Lb2**3, 0, Eb*tb2*wb2**3/12/Lb2,
+                    Eb*wb2*tb2**3/12/Lb2, Gb*wb2*tb2**3/3/Lb2]
 
 wires:
   - name: top

@@ -148,10 +148,10 @@ def _pydantic_error(source: Source, exc: pydantic.ValidationError, prefix: tuple
             if isinstance(value, (int, float, str)) and not isinstance(value, bool):
                 message += f" (got {value!r})"
         path_for_pos = path
-    line, column = source.locate(path_for_pos)
+    file, line, column = source.where(path_for_pos)
     from .source import format_path
 
-    return ModelError(message, file=source.file, line=line, column=column, key=format_path(path))
+    return ModelError(message, file=file, line=line, column=column, key=format_path(path))
 
 
 def _at(data, path):

@@ -211,19 +211,19 @@ def solve_equilibrium(model) -> Equilibrium:
         else:
             x, _, its = _newton(terms, x, free, order, tol)
         iterations += its
-        change = 0.0
+        updates = []
         for term in clamped:
             tension = term.tension(Context(x, term.deps, order))
             if tension <= 0:
                 raise EquilibriumError(f"{model.file}: {term.name} is slack, so its flexure points "
                                        f"(a = sqrt(E I / T)) are undefined")
             a = np.sqrt(term.youngs_modulus * min(term.bending_moments) / tension)
-            new1 = a if term.clamp1 is not None else 0.0
-            new2 = a if term.clamp2 is not None else 0.0
-            change = max(change, abs(new1 - term.shift1), abs(new2 - term.shift2))
-            term.shift1, term.shift2 = new1, new2
+            updates.append((term, a if term.clamp1 is not None else 0.0, a if term.clamp2 is not None else 0.0))
+        change = max((max(abs(a1 - t.shift1), abs(a2 - t.shift2)) for t, a1, a2 in updates), default=0.0)
         if change < 1e-13:
-            break
+            break  # x is the equilibrium of these shifts; the next update would move nothing
+        for term, a1, a2 in updates:
+            term.shift1, term.shift2 = a1, a2
     else:
         raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
     loaded = [(term, length - _shifts(term)) for term, length in loaded]

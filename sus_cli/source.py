@@ -33,19 +33,23 @@ class Source:
     data: object
     file: str
     positions: dict = field(default_factory=dict)  # path tuple -> (line, column), 1-based
+    files: dict = field(default_factory=dict)      # path tuple -> file, for keys from an 'extends' base
 
-    def locate(self, path) -> tuple[int | None, int | None]:
-        """Position of the longest prefix of ``path`` that exists in the file."""
+    def where(self, path) -> tuple[str, int | None, int | None]:
+        """(file, line, column) of the longest prefix of ``path`` that exists."""
         path = tuple(path)
         while path:
             if path in self.positions:
-                return self.positions[path]
+                return (self.files.get(path, self.file),) + tuple(self.positions[path])
             path = path[:-1]
-        return self.positions.get((), (None, None))
+        return (self.file,) + tuple(self.positions.get((), (None, None)))
+
+    def locate(self, path) -> tuple[int | None, int | None]:
+        return self.where(path)[1:]
 
     def error(self, path, message: str) -> ModelError:
-        line, column = self.locate(path)
-        return ModelError(message, file=self.file, line=line, column=column, key=format_path(path))
+        file, line, column = self.where(path)
+        return ModelError(message, file=file, line=line, column=column, key=format_path(path))
 
 
 def format_path(path) -> str:
@@ -127,9 +131,48 @@ def parse_yaml(text: str, file: str = "<string>") -> Source:
     return Source(data=data, file=file, positions=positions)
 
 
-def read_yaml(path: Path) -> Source:
+def read_yaml(path: Path, _stack: tuple = ()) -> Source:
+    """Read a model file; ``extends: base.yaml`` merges it over its base (recursively)."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
         raise ModelError(f"cannot read model file: {exc.strerror}", file=str(path)) from None
-    return parse_yaml(text, file=str(path))
+    source = parse_yaml(text, file=str(path))
+    data = source.data
+    if not isinstance(data, dict) or "extends" not in data:
+        return source
+    ref = data["extends"]
+    if not isinstance(ref, str):
+        raise source.error(("extends",), "extends names a model file (relative to this one) or a bundled model")
+    base_path = Path(path).parent / ref
+    if not base_path.exists():
+        from .api import bundled_models
+
+        base_path = bundled_models().get(ref, base_path)
+    if not Path(base_path).exists():
+        raise source.error(("extends",), f"no such model to extend: {ref}")
+    key = Path(base_path).resolve()
+    if key in _stack or key == Path(path).resolve():
+        raise source.error(("extends",), f"'extends' goes round in a circle through {ref}")
+    base = read_yaml(base_path, _stack + (Path(path).resolve(),))
+    files = {p: base.files.get(p, base.file) for p in base.positions}
+    positions = dict(base.positions)
+    merged = _merge(base.data, {k: v for k, v in data.items() if k != "extends"}, (), positions, files, source)
+    return Source(data=merged, file=source.file, positions=positions, files=files)
+
+
+def _merge(base, child, path, positions, files, source):
+    """Mappings merge key by key (recursively); anything else in the child replaces the base."""
+    if isinstance(base, dict) and isinstance(child, dict):
+        out = dict(base)
+        for k, v in child.items():
+            out[k] = _merge(base.get(k), v, path + (k,), positions, files, source)
+        return out
+    # the child's value replaces the base's: its positions and file replace them too
+    for p in [p for p in positions if p[:len(path)] == path]:
+        del positions[p]
+        files.pop(p, None)
+    for p, pos in source.positions.items():
+        if p[:len(path)] == path:
+            positions[p] = pos
+    return child

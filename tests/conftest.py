@@ -1,12 +1,15 @@
 """Small analytic models shared by the tests (YAML text, so they exercise the loader too)."""
 
 import textwrap
+from pathlib import Path
 
 import pytest
 
 import sus_cli
 
 G = 9.81
+TUTORIAL = str(Path(__file__).resolve().parents[1] / "docs" / "examples" / "tutorial.yaml")
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "docs" / "examples").glob("*.yaml"))
 STEEL = "{youngs_modulus: 2.0e11, shear_modulus: 8.0e10}"
 
 

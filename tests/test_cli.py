@@ -7,6 +7,7 @@ import textwrap
 import pytest
 from typer.testing import CliRunner
 
+from conftest import TUTORIAL
 from sus_cli.cli import app
 
 runner = CliRunner()
@@ -42,9 +43,9 @@ def test_modes_table_default_model():
 
 
 def test_modes_threshold_and_set():
-    a = json.loads(run("modes", "toy", "--json", "--threshold", "0.9").stdout)
+    a = json.loads(run("modes", TUTORIAL, "--json", "--threshold", "0.9").stdout)
     assert all(abs(d["amplitude"]) >= 0.9 for m in a["modes"] for d in m["dominant"])
-    b = json.loads(run("modes", "toy", "--json", "--set", "m_lower=3").stdout)
+    b = json.loads(run("modes", TUTORIAL, "--json", "--set", "m_lower=3").stdout)
     assert b["modes"][-1]["frequency"] != a["modes"][-1]["frequency"]
 
 
@@ -62,7 +63,7 @@ def test_validate_summary():
     result = run("validate", "quad")
     assert result.exit_code == 0
     assert "24 vars, 6 floats, 6 params" in result.stdout
-    data = json.loads(run("validate", "toy", "--json").stdout)
+    data = json.loads(run("validate", TUTORIAL, "--json").stdout)
     assert data["coordinates"] == {"var": 12, "float": 3, "param": 6}
     assert data["dampers"] == ["damper eddy"]
 

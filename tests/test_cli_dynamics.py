@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from conftest import TUTORIAL
 from sus_cli.cli import app
 
 runner = CliRunner()
@@ -33,7 +34,7 @@ def test_tf_table_csv_and_plot(tmp_path):
     result = run("tf", "--in", "x00", "--out", "x3", "--points", "30")
     assert result.exit_code == 0 and "x00 → x3" in result.stdout
     csv_path, png = tmp_path / "tf.csv", tmp_path / "tf.png"
-    result = run("tf", "toy", "--in", "zU - zL", "--out", "zL", "--points", "40",
+    result = run("tf", TUTORIAL, "--in", "zU - zL", "--out", "zL", "--points", "40",
                  "--csv", csv_path, "--plot", png)
     assert result.exit_code == 0, result.output
     rows = list(csv.reader(csv_path.open()))

@@ -9,7 +9,7 @@ import sus_cli
 from sus_cli.compiler import compile_model
 from sus_cli.source import read_yaml
 from sus_cli.api import Model, resolve_model_path
-from conftest import model
+from conftest import EXAMPLES, TUTORIAL, model
 
 
 def translated(name: str, offset) -> Model:
@@ -22,7 +22,7 @@ def translated(name: str, offset) -> Model:
     return Model(compile_model(source))
 
 
-@pytest.mark.parametrize("name", ["quad", "toy"])
+@pytest.mark.parametrize("name", ["quad", "toy", "triple", TUTORIAL])
 def test_translating_the_whole_model_changes_no_frequency(name):
     base = np.array([m.frequency for m in sus_cli.load_model(name).modes()])
     moved = np.array([m.frequency for m in translated(name, (0.31, -0.17, 1.3)).modes()])
@@ -63,48 +63,90 @@ def test_a_model_symmetric_under_x_y_exchange_has_matching_frequencies():
     assert x_mode.frequency == pytest.approx(y_mode.frequency, rel=1e-9)
 
 
-def test_frequencies_do_not_depend_on_the_frame_convention():
-    """The same toy written in the Virgo/KAGRA frame (X transverse, Y vertical, Z beam)."""
-    ligo = sus_cli.load_model("toy")
-    source = read_yaml(resolve_model_path("toy"))
-    data = copy.deepcopy(source.data)
-    data["frame"] = "virgo"
+# Virgo (X, Y, Z) = LIGO (y, z, x); six-vectors: LIGO (x, y, z, yaw, pitch, roll),
+# Virgo (x, y, z, pitch, yaw, roll)
+TO_VIRGO = {"vec": lambda v: [v[1], v[2], v[0]], "six": lambda v: [v[1], v[2], v[0], v[4], v[3], v[5]],
+            "axis": {"x": "z", "y": "x", "z": "y"}}
+TO_LIGO = {"vec": lambda v: [v[2], v[0], v[1]], "six": lambda v: [v[2], v[0], v[1], v[4], v[3], v[5]],
+           "axis": {"z": "x", "x": "y", "y": "z"}}
 
-    def to_virgo(v):  # LIGO (x, y, z) -> Virgo (X, Y, Z) = (y, z, x)
-        return [v[1], v[2], v[0]]
 
-    def six(v):  # LIGO (x, y, z, yaw, pitch, roll) -> Virgo (x, y, z, pitch, yaw, roll)
-        return [v[1], v[2], v[0], v[4], v[3], v[5]]
+def convert(data: dict, frame: str, maps: dict) -> dict:
+    """The same model written in the other frame (points, tensors, 6-vectors, DOFs, mirrors)."""
+    data = copy.deepcopy(data)
+    data["frame"] = frame
+    vec, six, axis = maps["vec"], maps["six"], maps["axis"]
+
+    def ends(item):
+        for end in ("from", "to"):
+            for key in ("at", "clamp"):
+                if key in item.get(end, {}):
+                    item[end][key] = vec(item[end][key])
+            assert "angles" not in item.get(end, {})
+
+    def mirror(item):
+        if "mirror" in item:
+            m = item["mirror"]
+            item["mirror"] = [axis[a] for a in m] if isinstance(m, list) else axis[m]
+        assert not item.get("copies")
 
     for body in data["bodies"]:
-        body["position"] = to_virgo(body["position"])
-        body["inertia"] = to_virgo(body["inertia"])
-    for section in ("wires", "springs", "dampers"):
+        body["position"] = vec(body["position"])
+        body["inertia"] = vec(body["inertia"])
+        body.pop("shape", None)
+    if "position" in data.get("support", {}):
+        data["support"]["position"] = vec(data["support"]["position"])
+    for section in ("wires", "springs", "dampers", "actuators"):
         for item in data.get(section, []):
-            for end in ("from", "to"):
-                if "at" in item[end]:
-                    item[end]["at"] = to_virgo(item[end]["at"])
-    for item in data["springs"]:
-        item["stiffness"] = six(item["stiffness"])
-        item["preload"] = six(item["preload"])
-    for item in data["dampers"]:
-        item["damping"] = six(item["damping"])
-    for item in data["blades"]:
-        item["tip"] = to_virgo(item["tip"])
-    axis = {"x": "z", "y": "x", "z": "y"}
-    for section in ("wires", "springs", "dampers", "blades", "floats"):
-        for item in data.get(section, []):
-            if "mirror" in item:
-                item["mirror"] = [axis[a] for a in item["mirror"]] if isinstance(item["mirror"], list) else axis[item["mirror"]]
-    for item in data["floats"]:
-        item["free"] = [{"x": "z", "y": "x", "z": "y"}.get(d, d) for d in item["free"]]
-    source.data = data
-    virgo = Model(compile_model(source))
-    f_ligo = np.array([m.frequency for m in ligo.modes()])
-    f_virgo = np.array([m.frequency for m in virgo.modes()])
-    assert np.allclose(f_virgo, f_ligo, rtol=1e-9)
-    # the vertical coordinate of the upper mass is y in the Virgo frame
-    eq = virgo.equilibrium()
-    assert eq.x[virgo.compiled.index["yU"]] == pytest.approx(ligo.equilibrium().x[ligo.compiled.index["zU"]], rel=1e-12)
-    bounce = max(virgo.modes().modes, key=lambda o: abs(o.shape[virgo.coordinates.index("yL")]))
-    assert bounce.frequency > 1.0
+            ends(item)
+            mirror(item)
+            for key in ("stiffness", "damping"):
+                if key in item:
+                    item[key] = six(item[key])
+            if isinstance(item.get("preload"), list):
+                item["preload"] = six(item["preload"])
+            if "direction" in item:
+                item["direction"] = vec(item["direction"])
+    for item in data.get("blades", []):
+        item["tip"] = vec(item["tip"])
+        mirror(item)
+    for item in data.get("floats", []):
+        item["free"] = [axis.get(d, d) for d in item["free"]]
+        item["at"] = vec(item.get("at", [0, 0, 0]))
+        mirror(item)
+    data.pop("outputs", None)
+    data.pop("inputs", None)
+    return data
+
+
+@pytest.mark.parametrize("name, frame, maps, vertical", [
+    ("toy", "ligo", TO_LIGO, ("yIM", "zIM")),
+    (TUTORIAL, "virgo", TO_VIRGO, ("zU", "yU")),
+])
+def test_frequencies_do_not_depend_on_the_frame_convention(name, frame, maps, vertical):
+    """The KAGRA-style toy (Virgo frame) written in the LIGO frame, and the tutorial (LIGO)
+    in the Virgo frame, have the same frequencies and the same vertical equilibrium."""
+    original = sus_cli.load_model(name)
+    source = read_yaml(resolve_model_path(name))
+    source.data = convert(source.data, frame, maps)
+    other = Model(compile_model(source))
+    f1 = np.array([m.frequency for m in original.modes()])
+    f2 = np.array([m.frequency for m in other.modes()])
+    assert np.allclose(f2, f1, rtol=1e-9)
+    a, b = vertical
+    assert other.equilibrium().x[other.compiled.index[b]] == pytest.approx(
+        original.equilibrium().x[original.compiled.index[a]], rel=1e-12)
+
+
+def test_the_toy_is_vertical_in_y():
+    toy = sus_cli.load_model("toy")
+    eq = toy.equilibrium()
+    i = toy.compiled.index
+    assert eq.x[i["yTM"]] < eq.x[i["yIM"]] < 0          # hangs down along -Y
+    assert eq.x[i["yGAS"]] == pytest.approx(-0.01 * 53.5 * 9.81 / 990, rel=1e-3)  # 1 % short preload
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
+def test_every_example_runs(path):
+    m = sus_cli.load_model(path)
+    assert all(mode.frequency > 0 for mode in m.modes())

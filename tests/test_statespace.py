@@ -149,7 +149,7 @@ def test_matlab_script_runs_in_octave(tmp_path):
     assert out.returncode == 0, out.stderr
     n, n_in, fmax = out.stdout.split()[-3:]
     ss = sus_cli.load_model("toy").state_space()
-    assert int(n) == 24 and int(n_in) == len(ss.inputs)
+    assert int(n) == ss.A.shape[0] == 48 and int(n_in) == len(ss.inputs)
     # the damped eigenvalues Octave finds in sys are those of the exported A
     assert float(fmax) == pytest.approx(np.abs(np.linalg.eigvals(ss.A).imag).max() / (2 * np.pi), rel=1e-9)
 
