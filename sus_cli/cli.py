@@ -340,6 +340,62 @@ def _print_noise_table(loaded, f, asd, contributions, unit):
               file=sys.stderr)
 
 
+@app.command(epilog="Example: sus plot quad --mode 1 --out mode1.png\n\n"
+                    "Example: sus plot toy   (the model at equilibrium, labelled)\n\n"
+                    "Example: sus plot quad --mode 3 --animate mode3.gif")
+def plot(model: ModelArg = "quad",
+         mode: Annotated[Optional[int], typer.Option("--mode", help="Mode number (as in `sus modes`); "
+             "without it, the model at equilibrium.")] = None,
+         amplitude: Annotated[Optional[float], typer.Option("--amplitude", help="Scale of the unit-norm "
+             "mode shape (m, rad); default: the body point that moves most moves 4 % of the model's size.")] = None,
+         out: Annotated[Optional[Path], typer.Option("--out", help="Picture file (.png, .pdf, .svg); default "
+             "<model>.png or <model>_mode<N>.png here.")] = None,
+         view: Annotated[Optional[list[str]], typer.Option("--view", help="front, side, top, iso or "
+             "ELEV,AZIM in degrees; repeatable (default: several views).")] = None,
+         animate: Annotated[Optional[Path], typer.Option("--animate", help="Also write an animated GIF of "
+             "the mode oscillating.")] = None,
+         set_: SetOpt = None, debug: DebugOpt = False):
+    """3-D picture of a model at equilibrium, or of a mode shape (faint: equilibrium, solid: displaced)."""
+    def job():
+        from .errors import UsageError
+
+        loaded = _load(model, set_)
+        n_modes = len(loaded.coordinates)
+        if mode is not None and not 1 <= mode <= n_modes:
+            raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
+        if animate is not None and mode is None:
+            raise UsageError("--animate needs --mode")
+        if animate is not None and animate.suffix.lower() != ".gif":
+            raise UsageError(f"--animate {animate}: use a .gif file name")
+        views = [_view(v) for v in view] if view else None
+        target = out or Path(f"{loaded.name}{'' if mode is None else f'_mode{mode}'}.png")
+        _check_plot_path(target)
+        from . import plots3d
+
+        with _progress("drawing"):
+            plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views)
+        print(f"wrote {target}", file=sys.stderr)
+        if animate is not None:
+            with _progress("animating"):
+                plots3d.animate(loaded, animate, mode, amplitude=amplitude)
+            print(f"wrote {animate}", file=sys.stderr)
+
+    _run(debug, job)
+
+
+def _view(text: str):
+    from .errors import UsageError
+    from .plots3d import VIEWS
+
+    if text in VIEWS:
+        return text
+    try:
+        elev, azim = (float(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(f"--view {text!r}: use one of {', '.join(VIEWS)} or ELEV,AZIM") from None
+    return (elev, azim)
+
+
 EXPORT_FORMATS = {"--matlab": ".m", "--mat": ".mat", "--json": ".json", "--npz": ".npz"}
 
 

@@ -364,8 +364,7 @@ class _Compiler:
             frame = self.body_frame(b.id, "var", position)
             ids[b.id] = path
             self.frames[b.id] = frame
-            bodies.append(BodyInfo(b.id, b.label, mass, inertia, frame,
-                                   b.shape.model_dump(exclude_none=True, warnings=False) if b.shape else None))
+            bodies.append(BodyInfo(b.id, b.label, mass, inertia, frame, self.shape(b.shape, path + ("shape",))))
 
         support_position = self.vec(m.support.position, ("support", "position"))
         pending_support = (m.support.id, support_position)
@@ -437,7 +436,7 @@ class _Compiler:
             if isinstance(fr, FloatFrame):
                 _replace_parent(fr, placeholder, support_frame)
         support = BodyInfo(sid, m.support.label, 0.0, np.zeros((3, 3)), support_frame,
-                           m.support.shape.model_dump(exclude_none=True, warnings=False) if m.support.shape else None, True)
+                           self.shape(m.support.shape, ("support", "shape")), True)
 
         # terms
         terms: list[Term] = []
@@ -550,6 +549,24 @@ class _Compiler:
     def _known(self) -> str:
         names = [k for k in self.frames]
         return f" (known: {', '.join(names)})" if names else ""
+
+    def shape(self, shape, path):
+        """A body shape with numbers, in internal axes: {"kind", sizes..., "axis": unit vector}."""
+        if shape is None:
+            return None
+        if shape.box is not None:
+            size = np.abs(self.point(shape.box, path + ("box",)))
+            return {"kind": "box", "size": size}
+        spec = shape.cylinder if shape.cylinder is not None else shape.cone
+        key = "cylinder" if shape.cylinder is not None else "cone"
+        axis = self.axes @ np.eye(3)["xyz".index(spec.axis)]
+        length = self.positive(spec.length, path + (key, "length"), "length")
+        if key == "cylinder":
+            r = self.positive(spec.radius, path + (key, "radius"), "radius")
+            return {"kind": "cone", "radius1": r, "radius2": r, "length": length, "axis": axis}
+        r1 = self.num(spec.radius1, path + (key, "radius1"))
+        r2 = self.num(spec.radius2, path + (key, "radius2"))
+        return {"kind": "cone", "radius1": r1, "radius2": r2, "length": length, "axis": axis}
 
     def material(self, name, path):
         if name is None:

@@ -82,12 +82,28 @@ class Material(Base):
 
 
 class Shape(Base):
+    """For pictures only (seed 002's Cuboid, x/y/zCylinder, TruncatedCone)."""
+
     box: Vec3 | None = None                     # full side lengths along the body axes
     cylinder: "CylinderShape | None" = None
+    cone: "ConeShape | None" = None             # a truncated cone
+
+    @model_validator(mode="after")
+    def _one(self):
+        if sum(v is not None for v in (self.box, self.cylinder, self.cone)) != 1:
+            raise ValueError("a shape is one of box, cylinder or cone")
+        return self
 
 
 class CylinderShape(Base):
     radius: Num
+    length: Num
+    axis: Axis = "z"
+
+
+class ConeShape(Base):
+    radius1: Num   # at the -axis end
+    radius2: Num   # at the +axis end
     length: Num
     axis: Axis = "z"
 
@@ -263,4 +279,5 @@ class Model(Base):
 
 
 Shape.model_rebuild()
+ConeShape.model_rebuild()
 LossSpec.model_rebuild()

@@ -1,0 +1,227 @@
+"""3-D pictures of a model at equilibrium and of its mode shapes (seed 000/002 ``eigenplot``).
+
+Bodies are drawn from their shapes (box, cylinder, truncated cone; a small cube when a
+body has none), wires as lines between their flexure points, blade tips and floats as
+dots. A mode picture shows the equilibrium faint and the displaced model solid, from
+several viewpoints. Axes are labelled in the model's frame (LIGO x, y, z or Virgo X, Y, Z);
+the vertical is up in both.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .kinematics import Context
+
+VIEWS = {"front": (5, 0), "side": (5, -90), "top": (89, -90), "iso": (22, -55)}
+COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
+
+
+def _pose(frame, x, order):
+    ctx = Context(x, list(frame.deps), order)
+    origin, rot = frame.pose(ctx)
+    return origin.val, rot.val
+
+
+def scene(model, x: np.ndarray) -> dict:
+    """World geometry (internal axes) of the model at coordinates x."""
+    c = model.compiled
+    bodies = []
+    for k, b in enumerate(c.bodies):
+        origin, rot = _pose(b.frame, x, c.order)
+        bodies.append({"id": b.id, "label": b.label or b.id, "origin": origin, "rot": rot, "shape": b.shape,
+                       "colour": COLOURS[k % len(COLOURS)]})
+    wires = []
+    terms = {t.name: t for t in model.equilibrium().terms}
+    for w in c.wires:
+        t = terms[w.term.name]
+        p1, p2 = t.ends()
+        o1, r1 = _pose(t.frame1, x, c.order)
+        o2, r2 = _pose(t.frame2, x, c.order)
+        wires.append((o1 + r1 @ p1, o2 + r2 @ p2))
+    floats = []
+    for name in c.floats:
+        origin, _ = _pose(c.frames[name], x, c.order)
+        floats.append(origin)
+    support, _ = _pose(c.support.frame, x, c.order)
+    return {"bodies": bodies, "wires": wires, "floats": floats, "support": support}
+
+
+def _faces(shape, origin, rot, size_hint):
+    """Polygons (list of (k, 3) arrays) of a body's shape in world coordinates."""
+    if shape is None:
+        shape = {"kind": "box", "size": np.full(3, size_hint)}
+    if shape["kind"] == "box":
+        h = shape["size"] / 2
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+        quads = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+        pts = origin + corners @ rot.T
+        return [pts[list(q)] for q in quads]
+    axis = shape["axis"] / np.linalg.norm(shape["axis"])
+    u = np.cross(axis, [1.0, 0, 0] if abs(axis[0]) < 0.9 else [0, 1.0, 0])
+    u /= np.linalg.norm(u)
+    v = np.cross(axis, u)
+    n = 28
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    half = shape["length"] / 2
+    ring1 = (-half * axis)[None] + shape["radius1"] * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+    ring2 = (half * axis)[None] + shape["radius2"] * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+    r1, r2 = origin + ring1 @ rot.T, origin + ring2 @ rot.T
+    sides = [np.array([r1[i], r1[(i + 1) % n], r2[(i + 1) % n], r2[i]]) for i in range(n)]
+    return sides + [r1, r2]
+
+
+def _extent(sc) -> tuple[np.ndarray, float]:
+    pts = [b["origin"] for b in sc["bodies"]] + [p for w in sc["wires"] for p in w] + [sc["support"]]
+    pts = np.array(pts)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    return (lo + hi) / 2, max(np.max(hi - lo), 1e-3)
+
+
+def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    for b in sc["bodies"]:
+        polys = [p[:, [0, 1, 2]] for p in _faces(b["shape"], b["origin"], b["rot"], size_hint)]
+        colour = "#bbbbbb" if faint else b["colour"]
+        coll = Poly3DCollection(polys, facecolor=colour, edgecolor="none" if faint else "#333333",
+                                linewidth=0.2, alpha=alpha)
+        try:  # the limits are set from the scene, not autoscaled (autoscaling can overflow on new axes)
+            ax.add_collection3d(coll, autolim=False)
+        except TypeError:  # pragma: no cover - matplotlib < 3.9
+            ax.add_collection3d(coll)
+        if labels:  # beside the body, on the +y side (LIGO transverse)
+            reach = max(np.max(np.abs(p - b["origin"])) for p in polys) if polys else size_hint
+            ax.text(*(b["origin"] + np.array([0, 1.2 * reach, 0])), b["label"], fontsize=7, ha="left")
+    for p1, p2 in sc["wires"]:
+        ax.plot(*np.array([p1, p2]).T, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
+    if sc["floats"]:
+        f = np.array(sc["floats"])
+        ax.scatter(*f.T, s=6 if faint else 10, color="#999999" if faint else "#d62728", alpha=alpha, depthshade=False)
+
+
+def _axes(ax, centre, span, frame):
+    names = {"ligo": ("x", "y", "z"), "virgo": ("Z", "X", "Y")}[frame]
+    half = span * 0.55
+    for setter, c, label in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, names):
+        setter(c - half, c + half)
+    ax.set_xlabel(f"{names[0]} (m)", fontsize=7)
+    ax.set_ylabel(f"{names[1]} (m)", fontsize=7)
+    ax.set_zlabel(f"{names[2]} (m)", fontsize=7)
+    ax.tick_params(labelsize=6)
+    try:
+        ax.set_box_aspect((1, 1, 1))
+    except AttributeError:  # pragma: no cover - old matplotlib
+        pass
+
+
+def mode_displacement(model, mode) -> np.ndarray:
+    """The mode shape over all coordinates: vars from the shape, floats relaxed statically."""
+    mats = model.equilibrium().matrices
+    v = np.zeros(mats.n)
+    v[mats.var] = mode.shape
+    if mats.float.size:
+        kff = mats.block(mats.K, "float", "float")
+        kfv = mats.block(mats.K, "float", "var")
+        v[mats.float] = -np.linalg.solve(kff, kfv @ mode.shape)
+    return v
+
+
+def default_scale(model, v: np.ndarray, span: float) -> float:
+    """Scale of the shape so that the point of a body that moves most moves 4 % of the model's size."""
+    x = model.equilibrium().x
+    eps = 1e-7
+    a, b = scene(model, x), scene(model, x + eps * v)
+    hint = span * 0.03
+    move = 0.0
+    for ba, bb in zip(a["bodies"], b["bodies"]):
+        pa = np.vstack(_faces(ba["shape"], ba["origin"], ba["rot"], hint))
+        pb = np.vstack(_faces(bb["shape"], bb["origin"], bb["rot"], hint))
+        move = max(move, np.max(np.linalg.norm(pb - pa, axis=1)))
+    return 0.04 * span * eps / move if move > 0 else 0.0
+
+
+def plot(model, path: Path, mode_index: int | None = None, amplitude: float | None = None,
+         views: list[str] | None = None) -> None:
+    """A picture of the model at equilibrium, or of one mode, from several viewpoints."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import _save
+
+    c = model.compiled
+    x = model.equilibrium().x
+    base = scene(model, x)
+    centre, span = _extent(base)
+    size_hint = span * 0.03
+    views = views or (["front", "side", "iso"] if mode_index else ["iso", "front"])
+    fig = plt.figure(figsize=(4.2 * len(views), 5.2))
+    title = f"{c.name} at equilibrium"
+    displaced = None
+    if mode_index is not None:
+        modes = model.modes()
+        mode = modes[mode_index - 1]
+        v = mode_displacement(model, mode)
+        scale = default_scale(model, v, span) if amplitude is None else amplitude
+        displaced = scene(model, x + scale * v)
+        from .tables import format_dominant
+
+        kind = format_dominant(mode.dominant(modes.coordinates, 0.3)[:3])
+        title = f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz  {kind}"
+    for k, view in enumerate(views):
+        ax = fig.add_subplot(1, len(views), k + 1, projection="3d")
+        if displaced is None:
+            _draw(ax, base, alpha=0.85, linewidth=1.0, labels=True, size_hint=size_hint)
+        else:
+            _draw(ax, base, alpha=0.18, linewidth=0.6, labels=False, size_hint=size_hint, faint=True)
+            _draw(ax, displaced, alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
+        elev, azim = VIEWS.get(view, (20, -60)) if isinstance(view, str) else view
+        ax.view_init(elev=elev, azim=azim)
+        _axes(ax, centre, span, c.frame)
+        ax.set_title(view if isinstance(view, str) else f"elev {elev}, azim {azim}", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    _save(fig, Path(path))
+    plt.close(fig)
+
+
+def animate(model, path: Path, mode_index: int, amplitude: float | None = None, frames: int = 24,
+            view=(22, -55)) -> None:
+    """An animated GIF of one mode oscillating (matplotlib's Pillow writer)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    c = model.compiled
+    x = model.equilibrium().x
+    base = scene(model, x)
+    centre, span = _extent(base)
+    size_hint = span * 0.03
+    modes = model.modes()
+    mode = modes[mode_index - 1]
+    v = mode_displacement(model, mode)
+    scale = default_scale(model, v, span) if amplitude is None else amplitude
+    fig = plt.figure(figsize=(5, 5.5))
+    ax = fig.add_subplot(projection="3d")
+
+    def frame(i):
+        ax.cla()
+        phase = np.sin(2 * np.pi * i / frames)
+        _draw(ax, base, alpha=0.15, linewidth=0.5, labels=False, size_hint=size_hint, faint=True)
+        _draw(ax, scene(model, x + phase * scale * v), alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
+        ax.view_init(*view)
+        _axes(ax, centre, span, c.frame)
+        ax.set_title(f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz", fontsize=9)
+        return []
+
+    anim = FuncAnimation(fig, frame, frames=frames, blit=False)
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp.gif")
+    anim.save(tmp, writer=PillowWriter(fps=12))
+    tmp.replace(path)
+    plt.close(fig)
