@@ -144,9 +144,12 @@ class WireStretch(Term):
         return (self.frame1, self.frame2)
 
     def _chord(self, ctx):
-        p1, p2 = self.ends()
-        d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
-        return d, sqrt(d @ d)
+        key = ("chord", id(self))
+        if key not in ctx.cache:  # energy, length and bending share one chord per evaluation
+            p1, p2 = self.ends()
+            d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
+            ctx.cache[key] = (d, sqrt(d @ d))
+        return ctx.cache[key]
 
     def _twist(self, ctx, d, length):
         _, r1 = self.frame1.pose(ctx)
@@ -226,6 +229,13 @@ class WireStretch(Term):
 
 def relative_pose(frame_a: Frame, frame_b: Frame, ctx: Context) -> Jet:
     """6-vector Δ = (R_Aᵀ(p_B − p_A), yaw, pitch, roll of R_Aᵀ R_B): the pose of B in A."""
+    key = ("relative pose", id(frame_a), id(frame_b))
+    if key not in ctx.cache:
+        ctx.cache[key] = _relative_pose(frame_a, frame_b, ctx)
+    return ctx.cache[key]
+
+
+def _relative_pose(frame_a: Frame, frame_b: Frame, ctx: Context) -> Jet:
     oa, ra = frame_a.pose(ctx)
     ob, rb = frame_b.pose(ctx)
     dp = ra.T @ (ob - oa)

@@ -100,18 +100,31 @@ def _constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
     col = {g: k for k, g in enumerate(free)}
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
+    loaded_index = {id(term): j for j, (term, _) in enumerate(loaded)}
+    flat_index: dict = {}
+    for m, (spring, slot) in enumerate(flat):
+        flat_index.setdefault(id(spring), []).append((m, slot))
+    targets = np.array([t for _, t in loaded])
+
     def evaluate(x):
-        energy, grad, hess = potential(terms, x, order)
-        lengths, jac = np.zeros(nl), []
-        for j, (term, target) in enumerate(loaded):
-            lengths[j], gl = term.length_gradient(Context(x, term.deps, order))
-            jac.append(gl)
-        deltas, djac = np.zeros(nfl), []
-        for m, (spring, slot) in enumerate(flat):
-            delta = relative_pose(spring.frame_a, spring.frame_b, Context(x, spring.deps, order))
-            deltas[m] = delta.val[slot]
-            djac.append(delta.grad[slot])
-        targets = np.array([t for _, t in loaded])
+        # one pass: each term's context also gives its chord length or strain, already computed
+        n = x.shape[0]
+        grad, hess = np.zeros(n), np.zeros((n, n))
+        lengths, jac = np.zeros(nl), [None] * nl
+        deltas, djac = np.zeros(nfl), [None] * nfl
+        shared: dict = {}
+        for term in terms:
+            idx = list(term.deps)
+            ctx = Context(x, idx, order, shared)
+            e = term.energy(ctx)
+            grad[idx] += e.grad
+            hess[np.ix_(idx, idx)] += e.hess
+            j = loaded_index.get(id(term))
+            if j is not None:
+                lengths[j], jac[j] = term.length_gradient(ctx)
+            for m, slot in flat_index.get(id(term), ()):
+                delta = relative_pose(term.frame_a, term.frame_b, ctx)
+                deltas[m], djac[m] = delta.val[slot], delta.grad[slot]
         res = np.r_[grad[free] / weight, (lengths - targets) / targets, deltas]
         return res, grad, hess, lengths, jac, djac
 
@@ -120,7 +133,7 @@ def _constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
         done_force = np.max(np.abs(grad[free]), initial=0.0) <= tol
         done_geometry = np.max(np.abs(res[nf:]), initial=0.0) <= 1e-14
         if done_force and done_geometry:
-            return x, it - 1
+            return x, grad, it - 1
         J = np.zeros((nf + nl + nfl, nf + nl + nfl))
         J[:nf, :nf] = hess[np.ix_(free, free)] / weight
         for j, (term, target) in enumerate(loaded):
@@ -170,10 +183,10 @@ def _constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
                 term.unstretched_length = base[1][j]
             for m, (spring, slot) in enumerate(flat):
                 spring.preload[slot] = base[2][m]
-            return x, it
+            return x, grad, it
         x = x_try
         res, grad, hess, lengths, jac, djac = trial
-    return x, MAX_NEWTON
+    return x, grad, MAX_NEWTON
 
 
 def solve_equilibrium(model) -> Equilibrium:
@@ -207,9 +220,9 @@ def solve_equilibrium(model) -> Equilibrium:
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - _shifts(term)) for term, length in loaded]
         if targets or flat:
-            x, its = _constrained_newton(terms, x, free, targets, flat, order, weight, tol)
+            x, grad, its = _constrained_newton(terms, x, free, targets, flat, order, weight, tol)
         else:
-            x, _, its = _newton(terms, x, free, order, tol)
+            x, grad, its = _newton(terms, x, free, order, tol)
         iterations += its
         updates = []
         for term in clamped:
@@ -233,7 +246,7 @@ def solve_equilibrium(model) -> Equilibrium:
             raise EquilibriumError(f"{model.file}: equilibrium did not converge: wire {term.name[5:]} is "
                                    f"{length:.9g} m long, its loaded length is {target:.9g} m")
 
-    _, grad, _ = potential(terms, x, order, hessian=False)
+    # grad: the gradient at x with the final unstretched lengths and preloads (from the solver)
     residual = np.zeros_like(grad)
     residual[free] = grad[free]
     if np.max(np.abs(residual), initial=0.0) > 1e-7 * weight:

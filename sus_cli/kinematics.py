@@ -165,6 +165,23 @@ class BodyFrame(Frame):
         rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
         return origin, rot
 
+    def point(self, ctx: Context, b) -> Jet:
+        """p = X + R b, built straight from the rotation's derivatives (no 3×3 jet products)."""
+        key = self.index6
+        if key not in ctx.shared:
+            ctx.shared[key] = rotation_derivatives(ctx.x[list(self.index6[3:])], ctx.order)
+        rot, d1, d2 = ctx.shared[key]
+        b = np.asarray(b, dtype=float)
+        n = ctx.n
+        pos = [ctx.loc[g] for g in self.index6[:3]]
+        ang = [ctx.loc[g] for g in self.index6[3:]]
+        grad = np.zeros((3, n))
+        grad[[0, 1, 2], pos] = 1.0
+        grad[:, ang] = np.einsum("ijs,j->is", d1, b)
+        hess = np.zeros((3, n, n))
+        hess[:, np.array(ang)[:, None], np.array(ang)[None, :]] = np.einsum("ijst,j->ist", d2, b)
+        return Jet(ctx.x[list(self.index6[:3])] + rot @ b, grad, hess)
+
 
 class FloatFrame(Frame):
     """A massless junction: a frame at ``anchor`` on a parent frame, with some DOFs free.
@@ -216,6 +233,10 @@ class OffsetFrame(Frame):
         o, r = self.base.pose(ctx)
         origin = o + r @ self.at
         return origin, (r if self.rot is None else r @ self.rot)
+
+    def point(self, ctx: Context, b) -> Jet:
+        local = self.at + (np.asarray(b, dtype=float) if self.rot is None else self.rot @ np.asarray(b, dtype=float))
+        return self.base.point(ctx, local)
 
 
 def angular_velocity_jacobian(rot: Jet) -> np.ndarray:

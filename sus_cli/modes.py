@@ -69,32 +69,31 @@ def add_losses(modes: Modes, mats, var_names_index=None) -> Modes:
     E_j = ½ vᵀ K_j v (bending parts: ½ vᵀ B_b v) and
     1/Q = Σ_j φ_j(f_mode) E_j / E + ω vᵀ G v / (vᵀ K v),  dilution = E / Σ_j E_j.
     """
-    solved = np.r_[mats.var, mats.float].astype(int)
-    n = mats.n
-    K = mats.K
-    for mode in modes.modes:
-        if mode.zero:
+    live = [m for m in modes.modes if not m.zero]
+    if not live:
+        return modes
+    n, K = mats.n, mats.K
+    V = np.zeros((n, len(live)))                    # shapes over all coordinates, one column per mode
+    V[mats.var] = np.array([m.shape for m in live]).T
+    if mats.float.size:
+        kff = mats.block(K, "float", "float")
+        kfv = mats.block(K, "float", "var")
+        V[mats.float] = -np.linalg.solve(kff, kfv @ V[mats.var])
+    stored = np.einsum("am,ab,bm->m", V, K, V)
+    f = np.array([m.frequency for m in live])
+    lossy = np.zeros(len(live))
+    inverse_q = np.zeros(len(live))
+    for part in mats.parts:
+        if part.loss is None:
             continue
-        v = np.zeros(n)
-        v[mats.var] = mode.shape
-        if mats.float.size:
-            kff = mats.block(K, "float", "float")
-            kfv = mats.block(K, "float", "var")
-            v[mats.float] = -np.linalg.solve(kff, kfv @ mode.shape)
-        stored = v[solved] @ K[np.ix_(solved, solved)] @ v[solved]
-        if stored <= 0:
+        Vp = V[part.idx]
+        e = np.einsum("am,ab,bm->m", Vp, part.local, Vp)
+        lossy += e
+        inverse_q += part.phi(f) * e
+    inverse_q += 2 * np.pi * f * np.einsum("am,ab,bm->m", V, mats.G, V)
+    for k, mode in enumerate(live):
+        if stored[k] <= 0:
             continue
-        lossy = 0.0
-        inverse_q = 0.0
-        f = np.array([mode.frequency])
-        for part in mats.parts:
-            if part.loss is None:
-                continue
-            e = v[part.idx] @ part.local @ v[part.idx]
-            lossy += e
-            inverse_q += float(part.phi(f)[0]) * e / stored
-        w = 2 * np.pi * mode.frequency
-        inverse_q += w * (v @ mats.G @ v) / stored
-        mode.q = 1.0 / inverse_q if inverse_q > 0 else None
-        mode.dilution = stored / lossy if lossy > 0 else None
+        mode.q = float(stored[k] / inverse_q[k]) if inverse_q[k] > 0 else None
+        mode.dilution = float(stored[k] / lossy[k]) if lossy[k] > 0 else None
     return modes

@@ -21,6 +21,8 @@ import yaml
 from .errors import ModelError
 
 Path_ = tuple  # a key path: str keys and int indices
+# libyaml's parser when PyYAML has it (same nodes and marks, several times faster)
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 _INT = re.compile(r"^[-+]?[0-9]+$")
 _FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
@@ -64,7 +66,7 @@ def format_path(path) -> str:
 
 def _scalar(node: yaml.ScalarNode):
     value = node.value
-    if node.style is not None:  # quoted or block scalar: keep as a string
+    if node.style:  # quoted or block scalar (plain is None, or "" with libyaml): keep as a string
         return value
     if node.tag == "tag:yaml.org,2002:null" or value in ("", "~", "null", "Null", "NULL"):
         return None
@@ -117,7 +119,7 @@ def _build(node, path, positions, file):
 def parse_yaml(text: str, file: str = "<string>") -> Source:
     """Parse YAML text into plain data with positions; syntax errors become ModelError."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=_LOADER)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or "syntax error"
