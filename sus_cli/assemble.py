@@ -81,6 +81,7 @@ class Matrices:
     float: np.ndarray
     param: np.ndarray
     dampers: list = None   # (name, group, idx, local G block, temperature)
+    magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
 
     @property
     def n(self) -> int:
@@ -132,12 +133,15 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
     terms = model.terms if terms is None else terms
     n = x.shape[0]
     K = np.zeros((n, n))
+    magnitude = np.zeros((n, n))
     parts: list[Part] = []
     shared: dict = {}
     for term in terms:
         idx = np.array(term.deps, dtype=int)
         ctx = Context(x, list(idx), model.order, shared)
-        K[np.ix_(idx, idx)] += term.energy(ctx).hess
+        hess = term.energy(ctx).hess
+        K[np.ix_(idx, idx)] += hess
+        magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
         losses = getattr(term, "losses", {}) or {}
         tension = term.tension(ctx) if hasattr(term, "tension") else 0.0
         blocks = [(part, "elastic", local) for part, local in term.elastic_parts(ctx)]
@@ -148,22 +152,26 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
             loss, context = losses.get(key, (None, None))
             if context is not None:
                 context = dataclasses.replace(context, tension=tension)
+            magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
             parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=getattr(term, "group", term.name),
                               part=part, kind=kind, idx=idx, local=local, loss=loss, context=context,
                               temperature=context.temperature if context is not None else model.temperature))
     M = np.zeros((n, n))
     for inertia in model.inertias:
         idx = list(inertia.deps)
-        M[np.ix_(idx, idx)] += inertia.local_matrix(Context(x, idx, model.order, shared))
+        local = inertia.local_matrix(Context(x, idx, model.order, shared))
+        M[np.ix_(idx, idx)] += local
+        magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
     G = np.zeros((n, n))
     dampers = []
     for damper in model.dampers:
         idx = np.array(damper.deps, dtype=int)
         local = damper.local_matrix(Context(x, list(idx), model.order, shared))
         G[np.ix_(idx, idx)] += local
+        magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
         dampers.append((damper.name, getattr(damper, "group", damper.name), idx, local,
                         getattr(damper, "temperature", model.temperature)))
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
-                    dampers=dampers)
+                    dampers=dampers, magnitude=magnitude)

@@ -44,10 +44,13 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     """
     f = np.asarray(f, dtype=float)
     w = 2 * np.pi * f
-    A = dyn.dynamic_matrix(f)
     o = output.vector[dyn.solved]
-    u = dyn.solve(A, np.broadcast_to(o, (f.size, o.size))[..., None])[..., 0]   # (F, ns)
-    ns = dyn.solved.size
+    sub = dyn.block_of(f, np.nonzero(o)[0])     # the block the output is in (all, if it spans several)
+    A = dyn.dynamic_matrix(f, sub)
+    u = dyn.solve(A, np.broadcast_to(o[sub], (f.size, sub.size))[..., None])[..., 0]   # (F, block)
+    ns = sub.size
+    where = np.full(dyn.solved.size, -1)
+    where[sub] = np.arange(sub.size)
 
     # merge the blocks of parts that share a label, a loss angle and a temperature
     merged: dict = {}
@@ -55,6 +58,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         if part.loss is None:
             continue
         q, _ = dyn._local(part)
+        q = np.where(q >= 0, where[np.maximum(q, 0)], -1)
         keep = q >= 0
         if not keep.any():
             continue
@@ -66,6 +70,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         merged[key][3][np.ix_(q[keep], q[keep])] += part.local[np.ix_(keep, keep)]
     for name, group, idx, local, temperature in dyn.mats.dampers or []:
         q = dyn._row[idx]
+        q = np.where(q >= 0, where[np.maximum(q, 0)], -1)
         keep = q >= 0
         label = name if group_by == "element" else group
         key = (label, "viscous", temperature)

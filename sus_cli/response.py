@@ -149,11 +149,15 @@ class Dynamics:
         self._loss_groups_cache = {key: out}
         return out
 
-    def dynamic_matrix(self, f: np.ndarray) -> np.ndarray:
-        """A(f) over the solved coordinates (vars and floats), shape (F, ns, ns), complex."""
+    def dynamic_matrix(self, f: np.ndarray, sub: np.ndarray | None = None) -> np.ndarray:
+        """A(f) over the solved coordinates (vars and floats), shape (F, ns, ns), complex.
+
+        ``sub`` (positions within the solved coordinates) restricts it to a block.
+        """
         f = np.asarray(f, dtype=float)
         w = 2 * np.pi * f
-        q = self.solved
+        q = self.solved if sub is None else self.solved[sub]
+        pos = np.arange(self.solved.size) if sub is None else sub
         K, M, G = (m[np.ix_(q, q)] for m in (self.mats.K, self.mats.M, self.mats.G))
         A = np.empty((f.size, q.size, q.size), dtype=complex)
         real, imag = A.real, A.imag  # views: fill in place, no complex temporaries
@@ -162,13 +166,64 @@ class Dynamics:
         groups = self.loss_groups(f)
         if groups:
             phis = np.array([g[0] for g in groups])                      # (groups, F)
-            blocks = np.array([g[1] for g in groups]).reshape(len(groups), -1)
+            blocks = np.array([g[1][np.ix_(pos, pos)] for g in groups]).reshape(len(groups), -1)
             imag[...] = (phis.T @ blocks).reshape(f.size, q.size, q.size)
         else:
             imag[...] = 0.0
         if G.any():
             imag += w[:, None, None] * G[None]
         return A
+
+    def blocks(self, f: np.ndarray) -> np.ndarray:
+        """Label of the independent block of each solved coordinate.
+
+        A symmetric suspension splits exactly into blocks (the quad's x/pitch, y/roll, yaw,
+        vertical): entries that vanish by symmetry come out as rounding noise of the terms
+        that cancel in them. An entry of K, M, G or of the losses' imaginary part (checked at
+        seven frequencies) counts as a coupling unless it is within 1e4 ulps of the sum, over
+        the terms that touch it, of each term's largest entry (a term's rounding scale);
+        dropping such an entry changes answers by about that much, and a model with a real
+        asymmetry stays one block (tested).
+        """
+        key = ("blocks", f.size, float(f[0]), float(f[-1]))
+        if key not in self._loss_groups_cache:
+            from scipy.sparse.csgraph import connected_components
+
+            q = self.solved
+            noise = 1e4 * np.finfo(float).eps * self.mats.magnitude[np.ix_(q, q)]
+            adjacency = np.zeros((q.size, q.size), dtype=bool)
+            for mat in (self.mats.K, self.mats.M, self.mats.G):
+                adjacency |= np.abs(mat[np.ix_(q, q)]) > noise
+            groups = self.loss_groups(f)
+            if groups:
+                # the imaginary part as it enters A: parts whose couplings cancel in the sum
+                # (four fibres, each with its own tension-dependent φ) cancel here too
+                picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
+                phis = np.array([g[0][picks] for g in groups])
+                imag = np.einsum("gs,gab->sab", phis, np.array([g[1] for g in groups]))
+                scale = np.max(phis, axis=0)[:, None, None] * noise[None]
+                adjacency |= np.any(np.abs(imag) > scale, axis=0)
+            self._loss_groups_cache[key] = connected_components(adjacency, directed=False)[1]
+        return self._loss_groups_cache[key]
+
+    def block_of(self, f, rows: np.ndarray) -> np.ndarray:
+        """Positions of the block that ``rows`` (positions in the solved coordinates) are in;
+        all of them if they span several blocks."""
+        labels = self.blocks(f)
+        hit = np.unique(labels[rows])
+        if hit.size > 1:
+            return np.arange(labels.size)
+        return np.nonzero(labels == hit[0])[0]
+
+    def solve_touched(self, f: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """x = A(f)⁻¹ rhs for rhs (F, ns, k), solving only the blocks the right-hand side reaches."""
+        rows = np.nonzero(np.any(rhs != 0, axis=(0, 2)))[0]
+        x = np.zeros(rhs.shape, dtype=complex)
+        labels = self.blocks(f)
+        for label in np.unique(labels[rows]):  # block by block: no cross-block rounding noise
+            sub = np.nonzero(labels == label)[0]
+            x[:, sub] = self.solve(self.dynamic_matrix(f, sub), rhs[:, sub])
+        return x
 
     def support_force(self, f: np.ndarray, s: np.ndarray) -> np.ndarray:
         """−A_qp(f) s: the generalised force on the solved coordinates of a support displacement s."""
@@ -192,13 +247,18 @@ class Dynamics:
     def transfer(self, inputs: list[Signal], outputs: list[Signal], f: np.ndarray) -> np.ndarray:
         """Responses, shape (F, outputs, inputs), complex; units output.unit / input.unit."""
         f = np.asarray(f, dtype=float)
-        A = self.dynamic_matrix(f)
         rhs = np.zeros((f.size, self.solved.size, len(inputs)), dtype=complex)
+        w = 2 * np.pi * f
         for k, sig in enumerate(inputs):
             if sig.kind == "displacement":
-                rhs[:, :, k] = self.support_force(f, sig.vector[self.param])
+                s = sig.vector[self.param]
+                force = self.support_force(f, s)
+                # rounding noise of the couplings to the support, as in blocks(): drop it
+                scale = self.mats.magnitude[np.ix_(self.solved, self.param)] @ np.abs(s)
+                noise = 1e4 * np.finfo(float).eps * scale[None, :] * (1 + w + w**2)[:, None]
+                rhs[:, :, k] = np.where(np.abs(force) > noise, force, 0.0)
             else:
                 rhs[:, :, k] = sig.vector[self.solved][None, :]
-        x = self.solve(A, rhs)
+        x = self.solve_touched(f, rhs)
         O = np.array([o.vector[self.solved] for o in outputs])  # (outputs, ns)
         return np.einsum("oa,fak->fok", O, x, optimize=True)

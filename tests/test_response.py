@@ -54,11 +54,16 @@ def test_full_solve_equals_schur_complement(quad):
         ground = -np.linalg.solve(D, kvp)
         force = np.linalg.inv(D)
         p = {n: i for i, n in enumerate(lossless.compiled.names[j] for j in mats.param)}
+        reference = {"x00": ground[:, p["x00"]], "yaw00": ground[:, p["yaw00"]], "x3": force[:, names.index("x3")]}
         for a, o in enumerate(("x3", "pitch2", "yaw3")):
-            i = names.index(o)
-            assert H[k, a, 0] == pytest.approx(ground[i, p["x00"]], rel=1e-7, abs=1e-14)
-            assert H[k, a, 1] == pytest.approx(ground[i, p["yaw00"]], rel=1e-7, abs=1e-14)
-            assert H[k, a, 2] == pytest.approx(force[i, names.index("x3")], rel=1e-7, abs=1e-16)
+            for b, inp in enumerate(("x00", "yaw00", "x3")):
+                ours, ref = H[k, a, b], reference[inp][names.index(o)]
+                if (o == "yaw3") != (inp == "yaw00"):
+                    # x/pitch and yaw do not couple in the symmetric quad: both are (near) zero;
+                    # the dense reference carries rounding noise of ~1e-13
+                    assert abs(ours) < 1e-12 and abs(ref) < 1e-12
+                else:
+                    assert ours == pytest.approx(ref, rel=1e-7), (fk, o, inp)
 
 
 def test_linear_combinations_are_linear(quad):
@@ -98,3 +103,35 @@ def test_bad_expressions_and_frequencies(quad):
         frequencies(1, 10, 0)
     with pytest.raises(UsageError, match="--fmin must be positive"):
         frequencies(0, 10, 10)
+
+
+def test_blocks_follow_the_symmetry():
+    """The symmetric quad splits into x/pitch, y/z/roll (with the blade tips) and yaw blocks;
+    1 mm of asymmetry in one fibre couples everything, and the block solve equals the full one."""
+    import copy
+
+    from sus_cli.api import Model, resolve_model_path
+    from sus_cli.compiler import compile_model
+    from sus_cli.source import read_yaml
+
+    f = np.logspace(0, 2, 30)
+    quad = Dynamics(sus_cli.load_model("quad"))
+    names = [quad.names[i] for i in quad.solved]
+    labels = quad.blocks(f)
+    assert len(set(labels)) == 3
+    assert {names[i] for i in np.nonzero(labels == labels[names.index("x3")])[0]} == \
+        {f"{d}{b}" for d in ("x", "pitch") for b in "0123"}
+
+    source = read_yaml(resolve_model_path("quad"))
+    data = copy.deepcopy(source.data)
+    fibre = next(w for w in data["wires"] if w["name"] == "fibre")
+    fibre["copies"] = {"+x+y": {"to": {"at": ["sl + 0.001", "n5", "d4"]}}}
+    source.data = data
+    tilted = Dynamics(Model(compile_model(source)))
+    assert len(set(tilted.blocks(f))) == 1
+    H = tilted.transfer([tilted.input("x00")], [tilted.output("yaw3")], f)[:, 0, 0]
+    A = tilted.dynamic_matrix(f)
+    rhs = tilted.support_force(f, tilted.input("x00").vector[tilted.param])
+    full = np.linalg.solve(A, rhs[..., None])[..., 0] @ tilted.output("yaw3").vector[tilted.solved]
+    assert np.allclose(H, full, rtol=1e-9)
+    assert np.max(np.abs(H)) > 1e-6  # the asymmetry makes x00 drive yaw3
