@@ -38,7 +38,7 @@ def _model_folders():
 def resolve_model_path(model: str | Path) -> Path:
     """A path to a YAML file, or the name of a bundled model (``quad``, ``toy``)."""
     path = Path(model)
-    if path.suffix in (".yaml", ".yml") or path.exists() or "/" in str(model):
+    if path.suffix in (".yaml", ".yml", ".json") or path.exists() or "/" in str(model):
         if not path.exists():
             raise ModelError("no such model file", file=str(model))
         return path
@@ -100,7 +100,12 @@ class Model:
 
 def load_model(model: str | Path = "quad", overrides: dict | None = None) -> Model:
     """Load a model file or bundled model; ``overrides`` replace parameter values or expressions."""
-    return Model(compile_model(read_yaml(resolve_model_path(model)), overrides), source=str(model))
+    path = resolve_model_path(model)
+    if path.suffix == ".json":  # a model saved by SUMCON (seed 002), see sus_cli/sumcon.py
+        from .sumcon import read_sumcon
+
+        return Model(compile_model(read_sumcon(path), overrides), source=str(model))
+    return Model(compile_model(read_yaml(path), overrides), source=str(model))
 
 
 def loads_model(text: str, overrides: dict | None = None, file: str = "<string>") -> Model:

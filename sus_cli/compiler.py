@@ -17,7 +17,7 @@ import numpy as np
 import pydantic
 
 from . import schema
-from .elements import Actuator, Damper, Gravity, Inertia, Spring, Term, WireStretch
+from .elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, Spring, Term, WireStretch
 from .losses import LossContext, Section, build_loss
 from .errors import ModelError
 from .kinematics import ORDER_LIGO, ORDER_VIRGO, BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
@@ -527,6 +527,20 @@ class _Compiler:
             dampers.append(damper)
 
         actuators = []
+        for k, ic in enumerate(m.inertial_couplings):
+            path = ("inertial_couplings", k)
+            frames = []
+            for j, body in enumerate(ic.between):
+                frame = self.frames.get(body)
+                if not isinstance(frame, BodyFrame):
+                    raise src.error(path + ("between", j), f"unknown body '{body}'" + self._bodies())
+                frames.append(frame)
+            direction = self.point(ic.direction, path + ("direction",))
+            if np.linalg.norm(direction) == 0:
+                raise src.error(path + ("direction",), "direction must not be zero")
+            inertias.append(InertialCoupling(ic.name, frames[0], frames[1], self.num(ic.mass, path + ("mass",)),
+                                             direction / np.linalg.norm(direction)))
+
         for c in expand("actuators", m.actuators, schema.Actuator, src, m.frame):
             a = c.item
             fa = self.end_frame(a.from_, c, "from")
@@ -682,7 +696,7 @@ class _Compiler:
         else:
             youngs = self.positive(material.youngs_modulus, mpath + ("youngs_modulus",), "youngs_modulus")
         shear = 0.0
-        if w.torsion:
+        if w.torsion and w.torsion_stiffness is None:
             if w.shear_modulus is not None:
                 shear = self.positive(w.shear_modulus, path + ("shear_modulus",), "shear_modulus")
             elif material is not None and material.shear_modulus is not None:
@@ -748,8 +762,17 @@ class _Compiler:
             moments = (np.pi * rn**4 / 4, np.pi * rn**4 / 4)   # the wire bends in its necks
             bending_section = Section("round", radius=rn)
         term = WireStretch(f"wire {c.name}", f1, p1, f2, p2, youngs, area, l0,
-                           shear, jt, jp, w.torsion, bending_ends, moments, width_axis, *neck,
-                           clamps[0], clamps[1])
+                           shear_modulus=shear, torsion_constant=jt, polar_moment=jp, torsion=w.torsion,
+                           bending_ends=bending_ends, bending_moments=moments, width_axis=width_axis,
+                           neck_area=neck[0], neck_length=neck[1], neck_torsion_constant=neck[2],
+                           clamp1=clamps[0], clamp2=clamps[1])
+        if w.stiffness is not None:
+            term.fixed_stiffness = self.positive(w.stiffness, path + ("stiffness",), "stiffness")
+        if w.torsion_stiffness is not None:
+            if not w.torsion:
+                raise src.error(path + ("torsion_stiffness",), "torsion_stiffness with torsion: false")
+            term.fixed_torsion_stiffness = self.positive(w.torsion_stiffness, path + ("torsion_stiffness",),
+                                                         "torsion_stiffness")
         term.group = f"wire {c.base}"
         loss = w.loss if w.loss is not None else (material.loss if material is not None else None)
         if isinstance(loss, schema.WireLoss):

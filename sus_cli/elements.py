@@ -100,6 +100,8 @@ class WireStretch(Term):
     bending_ends: tuple = ()        # which ends bend (loss only): subset of (1, 2)
     bending_moments: tuple = (0.0, 0.0)  # second moments of area (I about the width axis, the other), m⁴
     width_axis: np.ndarray | None = None  # ribbons: width direction in frame1's axes
+    fixed_stiffness: float | None = None          # N/m, as given (replaces E A / l0)
+    fixed_torsion_stiffness: float | None = None  # N m/rad, as given (replaces the whole torsion term)
     neck_area: float = 0.0          # cross-section of the thick ends (necks), m²; 0: no necks
     neck_length: float = 0.0        # length of each neck, m
     neck_torsion_constant: float = 0.0  # m⁴
@@ -129,12 +131,16 @@ class WireStretch(Term):
 
     @property
     def stiffness(self) -> float:
-        """Axial stiffness E A / l0 (necks in series if any), N/m."""
+        """Axial stiffness E A / l0 (necks in series if any), or as given; N/m."""
+        if self.fixed_stiffness is not None:
+            return self.fixed_stiffness
         return self.youngs_modulus / self.compliance
 
     @property
     def torsion_stiffness(self) -> float:
-        """G J / l0 (necks in series if any), N·m/rad, without the tension term."""
+        """G J / l0 (necks in series if any), N·m/rad, without the tension term; or as given."""
+        if self.fixed_torsion_stiffness is not None:
+            return self.fixed_torsion_stiffness
         c = self.unstretched_length / self.torsion_constant
         if self.neck_length:
             c += 2 * self.neck_length * (1 / self.neck_torsion_constant - 1 / self.torsion_constant)
@@ -166,7 +172,9 @@ class WireStretch(Term):
         if self.torsion:
             theta = self._twist(ctx, d, length)
             tension = stretch * k
-            kappa = tension * (self.polar_moment / self.area) / l0 + self.torsion_stiffness
+            kappa = self.torsion_stiffness
+            if self.fixed_torsion_stiffness is None:
+                kappa = kappa + tension * (self.polar_moment / self.area) / l0
             e = e + kappa * theta * theta * 0.5
         return e
 
@@ -315,6 +323,25 @@ class Actuator:
         # virtual work of equal and opposite forces ±F d at the two frame origins
         d = ra.val @ self.direction
         return (ob.grad - oa.grad).T @ d
+
+
+@dataclass(eq=False)
+class InertialCoupling:
+    """Kinetic energy c (d·ṗ_A)(d·ṗ_B) between two frame origins (a centre-of-percussion term)."""
+
+    name: str
+    frame_a: Frame
+    frame_b: Frame
+    mass: float           # c, kg
+    direction: np.ndarray  # unit, internal axes
+
+    def __post_init__(self):
+        self.deps = _deps(self.frame_a, self.frame_b)
+
+    def local_matrix(self, ctx) -> np.ndarray:
+        a = self.direction @ self.frame_a.pose(ctx)[0].grad
+        b = self.direction @ self.frame_b.pose(ctx)[0].grad
+        return self.mass * (np.outer(a, b) + np.outer(b, a))
 
 
 @dataclass(eq=False)

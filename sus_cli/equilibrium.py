@@ -140,7 +140,7 @@ def _constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
             # dT/dl0 = -k - T/(A c) with k = E/c, c the compliance (= l0/A without necks)
             k_ax = term.stiffness
             tension = k_ax * (lengths[j] - term.unstretched_length)
-            dT = -k_ax - tension / (term.area * term.compliance)
+            dT = -k_ax if term.fixed_stiffness is not None else -k_ax - tension / (term.area * term.compliance)
             for k, g in enumerate(term.deps):
                 if g in col:
                     J[col[g], nf + j] = dT * jac[j][k] / weight

@@ -190,6 +190,8 @@ class Wire(Mirrored):
     radius: Num | None = None
     ribbon: Ribbon | None = None
     neck: Neck | None = None        # round wires: thicker end sections (tapered fibres)
+    stiffness: Num | None = None         # N/m: the axial stiffness as given (instead of E A / l0)
+    torsion_stiffness: Num | None = None  # N m/rad: the torsion stiffness as given (no tension term)
     length: Length
     torsion: bool = True
     bending: Union[bool, Literal["from", "to"]] = True  # bending loss at these ends (no real stiffness)
@@ -255,6 +257,16 @@ class Actuator(Mirrored):
     direction: Vec3                    # force direction, in the 'from' frame
 
 
+class InertialCoupling(Base):
+    """A kinetic term c (d·v_A)(d·v_B) between the COMs of two bodies (a GAS filter's
+    centre of percussion: c = 10^(dB/20) F/g along its working direction)."""
+
+    name: str
+    between: Annotated[list[Id], Field(min_length=2, max_length=2)]
+    mass: Num                 # c, kg
+    direction: Vec3 = [0, 0, 1]
+
+
 class Model(Base):
     name: str
     description: str = ""
@@ -274,6 +286,7 @@ class Model(Base):
     springs: list[Spring] = []
     dampers: list[Damper] = []
     actuators: list[Actuator] = []
+    inertial_couplings: list[InertialCoupling] = []
     inputs: dict[str, str] = {}                  # named inputs: linear expressions of coordinates
     outputs: dict[str, str] = {}                 # named outputs
 

@@ -1,0 +1,94 @@
+"""Read a model saved by T. Sekiguchi's SUMCON/visUtil (seed 002), as plain JSON.
+
+The JSON holds SUMCON's bodies, wires, GAS filters and parameters (see
+shared/reference/kagra_typebp_pr3.json). This module turns it into sus's model data, so
+that every command runs on it (`sus modes kagra_typebp_pr3.json`), following SUMCON's
+conventions exactly:
+
+* the Virgo/KAGRA frame with SUMCON's rotation order (sus's `frame: virgo`);
+* a wire end is moved along its clamp direction by the bending length
+  λ = √(E π d⁴/64 / T) with the neck diameter d and the *nominal* tension T of the file,
+  and the unstretched length is L0 = L − 2λ;
+* the axial and torsion stiffnesses are the file's (k_stretch, k_torsion; the torsion acts
+  on the yaw difference, which is sus's twist about a vertical wire to first order);
+* a GAS filter is a massless float inside the clamp of its wire, free along its working
+  direction, with E = ½ k h² − F h (preload F, which need not equal the load);
+* its centre of percussion adds the kinetic term c·v_A·v_B, c = 10^(dB/20) F/g, between
+  the two bodies its wire joins.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ModelError
+from .source import Source
+
+AXES = {(1, 0, 0): "x", (0, 1, 0): "y", (0, 0, 1): "z"}
+
+
+def is_sumcon(data) -> bool:
+    return isinstance(data, dict) and "bodies" in data and "wires" in data and "gas_springs" in data
+
+
+def read_sumcon(path: Path) -> Source:
+    """A sus Source (model data without positions) from a SUMCON JSON file."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ModelError(f"cannot read SUMCON JSON: {exc}", file=str(path)) from None
+    if not is_sumcon(data):
+        raise ModelError("not a SUMCON model (needs bodies, wires and gas_springs)", file=str(path))
+    return Source(data=convert(data, Path(path).stem), file=str(path), positions={})
+
+
+def convert(d: dict, name: str) -> dict:
+    """SUMCON's saved model → sus model data."""
+    ground = next(b for b in d["bodies"] if b.get("is_ground"))
+    gid = ground["name"]
+    bodies = [{"id": b["name"], "mass": b["mass"], "inertia": b["inertia"], "position": b["init_position"]}
+              for b in d["bodies"] if not b.get("is_ground")]
+    gas_by_wire = {g["wire"]: g for g in d["gas_springs"]}
+    floats, springs, couplings, wires = [], [], [], []
+    g = d.get("g", 9.81)
+    for w in d["wires"]:
+        E = w["E_GPa"] * 1e9
+        lam = np.sqrt(E * np.pi * w["neck_diameter"] ** 4 / 64 / w["tension_T"])
+        p1 = (np.array(w["p1"]) + lam * np.array(w["clamp_dir1"])).tolist()
+        p2 = (np.array(w["p2"]) + lam * np.array(w["clamp_dir2"])).tolist()
+        ends = [{"body": w["body1"], "at": p1}, {"body": w["body2"], "at": p2}]
+        gas = gas_by_wire.get(w["index"])
+        if gas is not None:
+            side = gas["side"] - 1
+            axis = AXES.get(tuple(int(round(v)) for v in gas["direction"]))
+            if axis is None or not np.allclose(np.linalg.norm(gas["direction"]), 1):
+                raise ModelError(f"GAS {gas['name']}: only axis-aligned working directions are supported")
+            fid = gas["name"]
+            anchor = ends[side]
+            floats.append({"id": fid, "on": anchor["body"], "at": anchor["at"], "free": [axis]})
+            k6 = [0.0] * 6
+            f6 = [0.0] * 6
+            k6["xyz".index(axis)] = gas["k"]
+            f6["xyz".index(axis)] = gas["preload_F"]
+            springs.append({"name": fid, "from": dict(anchor), "to": {"float": fid}, "stiffness": k6, "preload": f6})
+            ends[side] = {"float": fid}
+            if gas.get("CoP_enabled"):
+                c = 10 ** (gas["CoP_dB"] / 20) * gas["preload_F"] / g
+                a, b = w["body1"], w["body2"]
+                if gid not in (a, b):  # with the ground it only couples to the support (M_pv)
+                    couplings.append({"name": f"{fid} percussion", "between": [a, b], "mass": c,
+                                      "direction": gas["direction"]})
+        for copy in range(int(w.get("copies", 1))):
+            wires.append({"name": w["name"] if w.get("copies", 1) == 1 else f"{w['name']}#{copy + 1}",
+                          "from": ends[0], "to": ends[1], "youngs_modulus": E, "radius": w["diameter"] / 2,
+                          "stiffness": w["k_stretch"], "torsion_stiffness": w["k_torsion"],
+                          "length": {"unstretched": w["length_L"] - 2 * lam}, "bending": False})
+    return {
+        "name": name, "description": "SUMCON model (" + d.get("source", {}).get("file", "JSON") + ")",
+        "frame": "virgo", "gravity": g, "support": {"id": gid},
+        "bodies": bodies, "floats": floats, "springs": springs, "wires": wires,
+        "inertial_couplings": couplings,
+    }
