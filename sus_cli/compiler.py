@@ -347,7 +347,7 @@ class _Compiler:
                     if key != "dlnE_dT" and key != "poisson_ratio" and values[key] < 0:
                         raise src.error(("materials", name, key), f"{key} must not be negative (got {values[key]:g})")
             self.materials[name] = values
-        for name, spec in m.losses.items():  # validate every named loss once, even if unused
+        for name in m.losses:  # validate every named loss once, even if unused
             self.build_loss(name, ("losses", name))
         g_vector = np.array([0.0, 0.0, -gravity])
 

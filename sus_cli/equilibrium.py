@@ -145,7 +145,7 @@ def _constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
                 if g in col:
                     J[col[g], nf + j] = dT * jac[j][k] / weight
                     J[nf + j, col[g]] = jac[j][k] / target
-        for m, (spring, slot) in enumerate(flat):
+        for m, (spring, _) in enumerate(flat):
             for k, g in enumerate(spring.deps):
                 if g in col:
                     J[col[g], nf + nl + m] = -djac[m][k] / weight

@@ -57,7 +57,7 @@ def rotation_derivatives(angles, order=ORDER_LIGO):
 
     def product(replace):
         out = np.eye(3)
-        for k, (slot, r, d, dd) in enumerate(factors):
+        for k, (_, r, d, dd) in enumerate(factors):
             out = out @ (r if k not in replace else (d if replace[k] == 1 else dd))
         return out
 

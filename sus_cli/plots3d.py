@@ -105,7 +105,7 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
 def _axes(ax, centre, span, frame):
     names = {"ligo": ("x", "y", "z"), "virgo": ("Z", "X", "Y")}[frame]
     half = span * 0.55
-    for setter, c, label in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, names):
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
     ax.set_xlabel(f"{names[0]} (m)", fontsize=7)
     ax.set_ylabel(f"{names[1]} (m)", fontsize=7)
@@ -143,6 +143,20 @@ def default_scale(model, v: np.ndarray, span: float) -> float:
     return 0.04 * span * eps / move if move > 0 else 0.0
 
 
+def _setup(model, mode_index: int | None, amplitude: float | None):
+    """Equilibrium scene, its centre and size, and (for a mode) the mode, shape and scale."""
+    x = model.equilibrium().x
+    base = scene(model, x)
+    centre, span = _extent(base)
+    mode = v = None
+    scale = 0.0
+    if mode_index is not None:
+        mode = model.modes()[mode_index - 1]
+        v = mode_displacement(model, mode)
+        scale = default_scale(model, v, span) if amplitude is None else amplitude
+    return x, base, centre, span, mode, v, scale
+
+
 def plot(model, path: Path, mode_index: int | None = None, amplitude: float | None = None,
          views: list[str] | None = None) -> None:
     """A picture of the model at equilibrium, or of one mode, from several viewpoints."""
@@ -154,23 +168,17 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     from .plots import _save
 
     c = model.compiled
-    x = model.equilibrium().x
-    base = scene(model, x)
-    centre, span = _extent(base)
+    x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
     views = views or (["front", "side", "iso"] if mode_index else ["iso", "front"])
     fig = plt.figure(figsize=(4.2 * len(views), 5.2))
     title = f"{c.name} at equilibrium"
     displaced = None
-    if mode_index is not None:
-        modes = model.modes()
-        mode = modes[mode_index - 1]
-        v = mode_displacement(model, mode)
-        scale = default_scale(model, v, span) if amplitude is None else amplitude
+    if mode is not None:
         displaced = scene(model, x + scale * v)
         from .tables import format_dominant
 
-        kind = format_dominant(mode.dominant(modes.coordinates, 0.3)[:3])
+        kind = format_dominant(mode.dominant(model.coordinates, 0.3)[:3])
         title = f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz  {kind}"
     for k, view in enumerate(views):
         ax = fig.add_subplot(1, len(views), k + 1, projection="3d")
@@ -199,14 +207,8 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     c = model.compiled
-    x = model.equilibrium().x
-    base = scene(model, x)
-    centre, span = _extent(base)
+    x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
-    modes = model.modes()
-    mode = modes[mode_index - 1]
-    v = mode_displacement(model, mode)
-    scale = default_scale(model, v, span) if amplitude is None else amplitude
     fig = plt.figure(figsize=(5, 5.5))
     ax = fig.add_subplot(projection="3d")
 

@@ -2,7 +2,6 @@
 
 import csv
 import json
-import textwrap
 
 import numpy as np
 import pytest
@@ -37,7 +36,8 @@ def test_tf_table_csv_and_plot(tmp_path):
     result = run("tf", TUTORIAL, "--in", "zU - zL", "--out", "zL", "--points", "40",
                  "--csv", csv_path, "--plot", png)
     assert result.exit_code == 0, result.output
-    rows = list(csv.reader(csv_path.open()))
+    with csv_path.open() as fh:
+        rows = list(csv.reader(fh))
     assert rows[0][0] == "frequency_Hz" and len(rows) == 41
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
 

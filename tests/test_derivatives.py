@@ -141,7 +141,7 @@ def test_mass_matrix_of_a_tilted_body_uses_the_equilibrium_angles():
     """)
     eq = m.equilibrium()
     i = m.compiled.index
-    yaw, pitch, roll = eq.x[i["yaw1"]], eq.x[i["pitch1"]], eq.x[i["roll1"]]
+    pitch, roll = eq.x[i["pitch1"]], eq.x[i["roll1"]]
     assert abs(pitch) > 0.1  # the off-centre attachment tilts the body
     E = np.array([[-np.sin(pitch), 0, 1], [np.cos(pitch) * np.sin(roll), np.cos(roll), 0],
                   [np.cos(pitch) * np.cos(roll), -np.sin(roll), 0]])
