@@ -17,8 +17,9 @@ import typer
 import typer.core
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
-                  help="Model the suspensions of gravitational-wave detectors: "
-                       "equilibrium, normal modes and more, from a YAML model.\n\n"
+                  help="Model the suspensions of gravitational-wave detectors from a YAML model: "
+                       "equilibrium, normal modes, transfer functions, thermal noise, 3-D pictures "
+                       "and state-space export.\n\n"
                        "Example: [bold]sus modes quad[/bold]")
 
 ModelArg = Annotated[str, typer.Argument(help="Model file (.yaml) or bundled model name (quad, toy).",
@@ -63,17 +64,32 @@ def _print_json(data):
     sys.stdout.write(json.dumps(data, indent=2) + "\n")
 
 
-@app.command(epilog="Example: sus modes quad --set m3=40 --threshold 0.3")
+@app.command(epilog="Example: sus modes quad --set m3=40 --threshold 0.3\n\n"
+                    "Example: sus modes quad --shape 1   (mode 1 per body and DOF)")
 def modes(model: ModelArg = "quad", set_: SetOpt = None,
           threshold: Annotated[float, typer.Option(help="Show coordinates with |amplitude| above this "
                                                         "in the type column.")] = 0.3,
+          shape: Annotated[Optional[int], typer.Option("--shape", help="Print mode N's shape as a "
+              "body × DOF table (seed 000's pretty[]).")] = None,
           json_: JsonOpt = False, debug: DebugOpt = False):
-    """Normal modes about the static equilibrium: frequency and dominant coordinates."""
+    """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
     from . import tables
 
     def job():
+        from .errors import UsageError
+
         loaded = _load(model, set_)
         result = loaded.modes()
+        if shape is not None:
+            if not 1 <= shape <= len(result):
+                raise UsageError(f"--shape must be between 1 and {len(result)} (got {shape})")
+            if json_:
+                _print_json(tables.shape_dict(loaded, result[shape - 1]))
+            else:
+                from rich.console import Console
+
+                Console().print(tables.shape_table(loaded, result[shape - 1]))
+            return
         if json_:
             _print_json(tables.modes_dict(loaded, result, threshold))
         else:

@@ -108,3 +108,30 @@ def summary(model) -> tuple[dict, list]:
         ("parameters", str(len(c.parameters))),
     ]
     return data, rows
+
+
+def shape_dict(model, mode) -> dict:
+    """One mode's shape per body and DOF (m and rad, unit 2-norm over the coordinates)."""
+    c = model.compiled
+    names = model.coordinates
+    rows = {}
+    for co, value in zip((c.coordinates[c.index[n]] for n in names), mode.shape):
+        rows.setdefault(co.owner, {})[co.dof] = float(value)
+    return {"model": model.name, "index": mode.index, "frequency": mode.frequency, "shape": rows}
+
+
+def shape_table(model, mode):
+    from rich.table import Table
+
+    data = shape_dict(model, mode)
+    dofs = {"ligo": ("x", "y", "z", "yaw", "pitch", "roll"), "virgo": ("x", "y", "z", "pitch", "yaw", "roll")}
+    table = Table(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm)")
+    table.add_column("body")
+    for dof in dofs[model.compiled.frame]:
+        table.add_column(dof, justify="right")
+    labels = {b.id: b.label or b.id for b in model.compiled.bodies}
+    for owner, values in data["shape"].items():
+        cells = [f"{values[d]:.6g}" if d in values and abs(values[d]) >= 1e-4 else
+                 ("0" if d in values else "") for d in dofs[model.compiled.frame]]
+        table.add_row(f"{owner} ({labels[owner]})" if owner in labels and labels[owner] != owner else owner, *cells)
+    return table

@@ -186,3 +186,16 @@ def test_unstable_equilibrium_is_reported(tmp_path):
     result = run("modes", write(tmp_path, text))
     assert result.exit_code == 1
     assert "unstable" in result.stderr and ("pitch1" in result.stderr or "x1" in result.stderr)
+
+
+def test_mode_shape_per_body():
+    modes = json.loads(run("modes", "quad", "--json").stdout)["modes"]
+    result = run("modes", "quad", "--shape", "2", "--json")
+    assert result.exit_code == 0
+    data = json.loads(result.stdout)
+    assert data["index"] == 2 and set(data["shape"]) == {"0", "1", "2", "3"}
+    assert data["shape"]["3"]["x"] == pytest.approx(modes[1]["shape"]["x3"])
+    table = run("modes", "quad", "--shape", "2")
+    assert "test mass" in table.stdout and "pitch" in table.stdout
+    bad = run("modes", "quad", "--shape", "0")
+    assert bad.exit_code == 1 and "--shape must be between 1 and 24" in bad.stderr
