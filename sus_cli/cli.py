@@ -167,7 +167,7 @@ def tf(model: ModelArg = "quad",
            "(displacement), a body coordinate (force/torque), an actuator or a linear combination "
            "('zIM - zIRM'). Repeatable.")] = None,
        outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output coordinate or linear "
-           "combination. Repeatable.")] = None,
+           "combination, or a reaction force on the support (F_x00 ...). Repeatable.")] = None,
        fmin: FminOpt = 0.01, fmax: FmaxOpt = 100.0, points: PointsOpt = 1000,
        set_: SetOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
        debug: DebugOpt = False):

@@ -42,6 +42,11 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     ``group_by`` is "group" (declared elements, mirrored copies summed, one entry per
     part: "wire fibre bending") or "element" (every copy and part on its own).
     """
+    if output.kind != "displacement":
+        from .errors import UsageError
+
+        raise UsageError(f"--out {output.label!r}: thermal noise is computed for coordinates, "
+                         "not for reaction forces")
     f = np.asarray(f, dtype=float)
     w = 2 * np.pi * f
     o = output.vector[dyn.solved]

@@ -103,13 +103,23 @@ class Dynamics:
         return Signal(text, vec, "force", _unit(dofs, True))
 
     def output(self, text: str) -> Signal:
+        """A coordinate output, or a reaction force on the support (``F_x00``: the force and
+        torque the suspension exerts on the support, N and N·m)."""
         c = self.compiled
         text = c.named_outputs.get(text, text)
-        coeffs = self._coords(text, {"var", "float"}, "--out")
+        reactions = {f"F_{c.names[i]}": c.names[i] for i in self.param}
+        names = [n for n, co in zip(self.names, c.coordinates) if co.kind in ("var", "float")]
+        coeffs = parse_linear(text, names + list(reactions), "--out")
+        kinds = {n in reactions for n in coeffs}
+        if kinds == {True, False}:
+            raise UsageError(f"--out {text!r} mixes coordinates and reaction forces")
         vec = np.zeros(len(self.names))
         for n, v in coeffs.items():
-            vec[c.index[n]] = v
-        return Signal(text, vec, "displacement", _unit([c.coordinates[c.index[n]].dof for n in coeffs], False))
+            vec[c.index[reactions.get(n, n)]] = v
+        dofs = [c.coordinates[c.index[reactions.get(n, n)]].dof for n in coeffs]
+        if kinds == {True}:
+            return Signal(text, vec, "reaction", _unit(dofs, True))
+        return Signal(text, vec, "displacement", _unit(dofs, False))
 
     # -- matrices ------------------------------------------------------------------
     def _local(self, part):
@@ -126,7 +136,7 @@ class Dynamics:
         return self._phi_cache[key]
 
     def loss_groups(self, f: np.ndarray):
-        """[(φ(f), block over solved×solved, block over solved×params)], parts of equal φ merged."""
+        """[(φ(f), blocks over solved×solved, solved×params, params×params)], equal φ merged."""
         key = (f.size, float(f[0]), float(f[-1]))
         if key in self._loss_groups_cache:
             return self._loss_groups_cache[key]
@@ -140,11 +150,12 @@ class Dynamics:
                 continue
             k = phi.tobytes()
             if k not in groups:
-                groups[k] = (phi, np.zeros((ns, ns)), np.zeros((ns, npar)))
+                groups[k] = (phi, np.zeros((ns, ns)), np.zeros((ns, npar)), np.zeros((npar, npar)))
             q, p = self._local(part)
             rq, cq, cp = q >= 0, q >= 0, p >= 0
             groups[k][1][np.ix_(q[rq], q[cq])] += part.local[np.ix_(rq, cq)]
             groups[k][2][np.ix_(q[rq], p[cp])] += part.local[np.ix_(rq, cp)]
+            groups[k][3][np.ix_(p[cp], p[cp])] += part.local[np.ix_(cp, cp)]
         out = list(groups.values())
         self._loss_groups_cache = {key: out}
         return out
@@ -231,8 +242,18 @@ class Dynamics:
         q, p = self.solved, self.param
         K, M, G = (m[np.ix_(q, p)] @ s for m in (self.mats.K, self.mats.M, self.mats.G))
         out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
-        for phi, _, block in self.loss_groups(f):
+        for phi, _, block, _ in self.loss_groups(f):
             out = out - 1j * phi[:, None] * (block @ s)[None]
+        return out
+
+    def support_stiffness(self, f: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """rᵀ A_ss(f) s over the support coordinates, shape (F,)."""
+        w = 2 * np.pi * np.asarray(f, dtype=float)
+        p = self.param
+        K, M, G = (r @ m[np.ix_(p, p)] @ s for m in (self.mats.K, self.mats.M, self.mats.G))
+        out = (K - w**2 * M + 1j * w * G).astype(complex)
+        for phi, _, _, block in self.loss_groups(f):
+            out = out + 1j * phi * (r @ block @ s)
         return out
 
     def solve(self, A: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -260,5 +281,16 @@ class Dynamics:
             else:
                 rhs[:, :, k] = sig.vector[self.solved][None, :]
         x = self.solve_touched(f, rhs)
-        O = np.array([o.vector[self.solved] for o in outputs])  # (outputs, ns)
-        return np.einsum("oa,fak->fok", O, x, optimize=True)
+        out = np.zeros((f.size, len(outputs), len(inputs)), dtype=complex)
+        for a, o in enumerate(outputs):
+            if o.kind != "reaction":
+                out[:, a, :] = np.einsum("a,fak->fk", o.vector[self.solved], x)
+                continue
+            # the force of the suspension on the support: F_s = −(A_sq x + A_ss s)
+            r = o.vector[self.param]
+            coupling = self.support_force(f, r)                  # −A_qs r = −(r A_sq)ᵀ
+            for k, sig in enumerate(inputs):
+                out[:, a, k] = np.einsum("fa,fa->f", coupling, x[:, :, k])
+                if sig.kind == "displacement":
+                    out[:, a, k] -= self.support_stiffness(f, r, sig.vector[self.param])
+        return out

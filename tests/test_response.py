@@ -135,3 +135,28 @@ def test_blocks_follow_the_symmetry():
     full = np.linalg.solve(A, rhs[..., None])[..., 0] @ tilted.output("yaw3").vector[tilted.solved]
     assert np.allclose(H, full, rtol=1e-9)
     assert np.max(np.abs(H)) > 1e-6  # the asymmetry makes x00 drive yaw3
+
+
+def test_reaction_force_on_the_support():
+    """F_x00: the force of the suspension on the support. Static limit: a force on the optic
+    reaches the support whole, and moving the support moves everything with it (no force);
+    at every frequency it equals the state-space model's reaction output (a second method)."""
+    quad = sus_cli.load_model("quad")
+    dyn = Dynamics(quad)
+    for part in dyn.mats.parts:
+        part.loss = None
+    low = np.array([1e-4])
+    H = dyn.transfer([dyn.input("x3"), dyn.input("x00")], [dyn.output("F_x00")], low)
+    assert H[0, 0, 0] == pytest.approx(1.0, rel=1e-6)
+    assert abs(H[0, 0, 1]) < 1e-3 * abs(dyn.mats.K[dyn.param[0], dyn.param[0]])
+    assert dyn.output("F_x00 - 2*F_pitch00").unit == "N|N·m"
+    ss = quad.state_space(damping="none", reaction_forces=True)
+    f = np.array([0.2, 0.7, 3.0, 20.0])
+    G = ss.frequency_response(f)
+    o = ss.outputs.index("F_x00")
+    H = dyn.transfer([dyn.input("x00"), dyn.input("x3")], [dyn.output("F_x00")], f)
+    ss_support = G[:, o, ss.inputs.index("x00")] + 2j * np.pi * f * G[:, o, ss.inputs.index("x00_dot")]
+    assert np.allclose(H[:, 0, 0], ss_support, rtol=1e-7)
+    assert np.allclose(H[:, 0, 1], G[:, o, ss.inputs.index("F_x3")], rtol=1e-7)
+    with pytest.raises(UsageError, match="mixes coordinates and reaction forces"):
+        dyn.output("x3 + F_x00")
