@@ -98,16 +98,20 @@ class Model:
         return ss.as_control()
 
 
-def load_model(model: str | Path = "quad", overrides: dict | None = None) -> Model:
-    """Load a model file or bundled model; ``overrides`` replace parameter values or expressions."""
+def load_model(model: str | Path = "quad", overrides: dict | None = None, without=()) -> Model:
+    """Load a model file or bundled model.
+
+    ``overrides`` replace parameter values or expressions; ``without`` switches terms off
+    for this run ("torsion", "bending", "losses", "dampers", "couplings").
+    """
     path = resolve_model_path(model)
     if path.suffix == ".json":  # a model saved by SUMCON (seed 002), see sus_cli/sumcon.py
         from .sumcon import read_sumcon
 
-        return Model(compile_model(read_sumcon(path), overrides), source=str(model))
-    return Model(compile_model(read_yaml(path), overrides), source=str(model))
+        return Model(compile_model(read_sumcon(path), overrides, without), source=str(model))
+    return Model(compile_model(read_yaml(path), overrides, without), source=str(model))
 
 
-def loads_model(text: str, overrides: dict | None = None, file: str = "<string>") -> Model:
+def loads_model(text: str, overrides: dict | None = None, file: str = "<string>", without=()) -> Model:
     """Load a model from YAML text (handy in tests and notebooks)."""
-    return Model(compile_model(parse_yaml(text, file=file), overrides))
+    return Model(compile_model(parse_yaml(text, file=file), overrides, without))

@@ -27,6 +27,9 @@ ModelArg = Annotated[str, typer.Argument(help="Model file (.yaml) or bundled mod
 SetOpt = Annotated[Optional[list[str]], typer.Option(
     "--set", metavar="NAME=VALUE", help="Override a parameter (repeatable); dependants are re-evaluated.")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object to stdout.")]
+WithoutOpt = Annotated[Optional[list[str]], typer.Option(
+    "--without", metavar="TERM", help="Switch off for this run: torsion, bending, losses, dampers or "
+                                      "couplings (repeatable).")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show a traceback on errors.")]
 
 
@@ -48,11 +51,11 @@ def _run(debug: bool, job):
         raise typer.Exit(1) from None
 
 
-def _load(model: str, sets):
+def _load(model: str, sets, without=None):
     from .api import load_model
     from .params import parse_assignments
 
-    loaded = load_model(model, overrides=parse_assignments(sets or []))
+    loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()))
     if loaded.compiled.unsupported:
         print(f"warning: {loaded.compiled.file}: no elastic path to the support for bodies "
               f"{', '.join(loaded.compiled.unsupported)}: held at nominal; their modes are zero (free) modes",
@@ -66,7 +69,7 @@ def _print_json(data):
 
 @app.command(epilog="Example: sus modes quad --set m3=40 --threshold 0.3\n\n"
                     "Example: sus modes quad --shape 1   (mode 1 per body and DOF)")
-def modes(model: ModelArg = "quad", set_: SetOpt = None,
+def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None,
           threshold: Annotated[float, typer.Option(help="Show coordinates with |amplitude| above this "
                                                         "in the type column.")] = 0.3,
           shape: Annotated[Optional[int], typer.Option("--shape", help="Print mode N's shape as a "
@@ -78,7 +81,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None,
     def job():
         from .errors import UsageError
 
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         result = loaded.modes()
         if shape is not None:
             if not 1 <= shape <= len(result):
@@ -101,12 +104,12 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None,
 
 
 @app.command(epilog="Example: sus equilibrium quad --json")
-def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
+def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
     """Static equilibrium: coordinates, float positions, wire tensions and residual forces."""
     from . import tables
 
     def job():
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         eq = loaded.equilibrium()
         if json_:
             _print_json(tables.equilibrium_dict(loaded, eq))
@@ -123,12 +126,12 @@ def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, json_: JsonOpt = 
 
 
 @app.command(epilog="Example: sus validate models/quad.yaml")
-def validate(model: ModelArg = "quad", set_: SetOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
+def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
     """Parse, validate and compile a model; print a one-screen summary or the error."""
     from . import tables
 
     def job():
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         data, rows = tables.summary(loaded)
         if json_:
             _print_json(data)
@@ -169,7 +172,7 @@ def tf(model: ModelArg = "quad",
        outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output coordinate or linear "
            "combination, or a reaction force on the support (F_x00 ...). Repeatable.")] = None,
        fmin: FminOpt = 0.01, fmax: FmaxOpt = 100.0, points: PointsOpt = 1000,
-       set_: SetOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
+       set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
        debug: DebugOpt = False):
     """Transfer functions from inputs to outputs, with every loss and damper (complex K(f))."""
     def job():
@@ -180,7 +183,7 @@ def tf(model: ModelArg = "quad",
             raise UsageError("give at least one --in and one --out (e.g. --in x00 --out x3)")
         _check_plot_path(plot)
         f = frequencies(fmin, fmax, points)
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         dyn = Dynamics(loaded)
         ins = [dyn.input(t) for t in inputs]
         outs = [dyn.output(t) for t in outputs]
@@ -225,7 +228,7 @@ def noise(model: ModelArg = "quad",
           strain: Annotated[bool, typer.Option("--strain", help="Scale to strain: sqrt(N) x / L.")] = False,
           arm_length: Annotated[float, typer.Option("--arm-length", help="Arm length L for --strain, m.")] = 3995.0,
           optics: Annotated[int, typer.Option("--optics", help="Number N of uncorrelated optics for --strain.")] = 4,
-          set_: SetOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
+          set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
           debug: DebugOpt = False):
     """Suspension thermal noise (fluctuation–dissipation) at an output, with a budget per element."""
     def job():
@@ -239,7 +242,7 @@ def noise(model: ModelArg = "quad",
             raise UsageError("--strain needs a positive --arm-length and --optics >= 1")
         _check_plot_path(plot)
         f = frequencies(fmin, fmax, points)
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         dyn = Dynamics(loaded)
         out = dyn.output(output)
         with _progress(f"thermal noise at {points} frequencies"):
@@ -370,12 +373,12 @@ def plot(model: ModelArg = "quad",
              "ELEV,AZIM in degrees; repeatable (default: several views).")] = None,
          animate: Annotated[Optional[Path], typer.Option("--animate", help="Also write an animated GIF of "
              "the mode oscillating.")] = None,
-         set_: SetOpt = None, debug: DebugOpt = False):
+         set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """3-D picture of a model at equilibrium, or of a mode shape (faint: equilibrium, solid: displaced)."""
     def job():
         from .errors import UsageError
 
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         n_modes = len(loaded.coordinates)
         if mode is not None and not 1 <= mode <= n_modes:
             raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
@@ -457,7 +460,7 @@ def export(model: ModelArg = "quad",
                "--damping-frequency (viscous), per mode keeping each mode's Q (modal), or none.")] = "viscous",
            damping_frequency: Annotated[float, typer.Option("--damping-frequency", help="Hz.")] = 1.0,
            force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
-           set_: SetOpt = None, debug: DebugOpt = False):
+           set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
     def job():
         from . import export as writers
@@ -470,7 +473,7 @@ def export(model: ModelArg = "quad",
         for option, value in (("--matlab", matlab), ("--mat", mat), ("--json", json_file), ("--npz", npz)):
             if value and not value.lower().endswith(EXPORT_FORMATS[option]):
                 raise UsageError(f"{option} {value}: the file name must end in {EXPORT_FORMATS[option]}")
-        loaded = _load(model, set_)
+        loaded = _load(model, set_, without)
         ss = build_state_space(loaded, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
                                reaction_forces=reaction_forces)
         stem = loaded.name.replace(" ", "_") + "_ss"

@@ -849,8 +849,34 @@ def unsupported_bodies(model: CompiledModel) -> list[str]:
     return [b.id for b in model.bodies if find(b.id) != root]
 
 
-def compile_model(source: Source, overrides: dict | None = None) -> CompiledModel:
-    """Validate and compile parsed YAML into a numeric model."""
+SWITCHES = ("torsion", "bending", "losses", "dampers", "couplings")
+
+
+def compile_model(source: Source, overrides: dict | None = None, without=()) -> CompiledModel:
+    """Validate and compile parsed YAML into a numeric model.
+
+    ``without`` switches terms off for this run (seed 000: bending "usually omitted for
+    speed"; comparing with the old MATLAB models needs torsion off): any of "torsion"
+    (wire torsion), "bending" (wire bending loss), "losses" (every loss), "dampers",
+    "couplings" (inertial couplings).
+    """
+    unknown = set(without) - set(SWITCHES)
+    if unknown:
+        raise ModelError(f"--without: unknown term {', '.join(sorted(unknown))!r} (choose from {', '.join(SWITCHES)})")
     model = validate(source)
     params = resolve_parameters(model.parameters, overrides, source)
-    return _Compiler(source, model, params).run()
+    compiled = _Compiler(source, model, params).run()
+    for term in compiled.terms:
+        if isinstance(term, WireStretch):
+            if "torsion" in without:
+                term.torsion = False
+                term.losses = {k: v for k, v in term.losses.items() if k != "torsion"}
+            if "bending" in without:
+                term.bending_ends = ()
+        if "losses" in without and getattr(term, "losses", None):
+            term.losses = {}
+    if "dampers" in without:
+        compiled.dampers = []
+    if "couplings" in without:
+        compiled.inertias = [i for i in compiled.inertias if not isinstance(i, InertialCoupling)]
+    return compiled

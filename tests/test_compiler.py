@@ -114,3 +114,32 @@ def test_ribbon_section_and_float_on_float():
     k = k_pend * 200 / (k_pend + 200)
     xmode = max(m.modes(), key=lambda o: abs(o.shape[m.coordinates.index("x1")]))
     assert xmode.frequency == pytest.approx(np.sqrt(k / 1.0) / (2 * np.pi), rel=1e-9)
+
+
+def test_switching_terms_off_for_a_run():
+    import copy
+
+    from sus_cli.api import Model, resolve_model_path
+    from sus_cli.compiler import compile_model
+    from sus_cli.source import read_yaml
+
+    # --without torsion equals writing torsion: false on every wire
+    source = read_yaml(resolve_model_path("quad"))
+    data = copy.deepcopy(source.data)
+    for wire in data["wires"]:
+        wire["torsion"] = False
+    source.data = data
+    by_hand = Model(compile_model(source)).modes().frequencies
+    switched = sus_cli.load_model("quad", without=("torsion",)).modes().frequencies
+    assert np.allclose(switched, by_hand, rtol=1e-12)
+    assert not np.allclose(switched, sus_cli.load_model("quad").modes().frequencies, rtol=1e-3)
+    # bending off raises the pendulum Q, losses off leaves none, dampers off leaves G = 0
+    names = sus_cli.load_model("quad").coordinates
+    def q_x(m):
+        return max(m.modes(), key=lambda o: abs(o.shape[names.index("x3")])).q
+    assert q_x(sus_cli.load_model("quad", without=("bending",))) > 10 * q_x(sus_cli.load_model("quad"))
+    assert all(m.q is None for m in sus_cli.load_model("quad", without=("losses",)).modes())
+    toy = sus_cli.load_model("toy", without=("dampers",))
+    assert not toy.equilibrium().matrices.G.any()
+    with pytest.raises(sus_cli.ModelError, match="unknown term 'torsio'"):
+        sus_cli.load_model("quad", without=("torsio",))
