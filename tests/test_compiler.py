@@ -132,7 +132,9 @@ def test_switching_terms_off_for_a_run():
     by_hand = Model(compile_model(source)).modes().frequencies
     switched = sus_cli.load_model("quad", without=("torsion",)).modes().frequencies
     assert np.allclose(switched, by_hand, rtol=1e-12)
-    assert not np.allclose(switched, sus_cli.load_model("quad").modes().frequencies, rtol=1e-3)
+    # the quad's yaw stiffness is mostly bifilar: torsion moves its yaw modes by ~2e-4
+    base = sus_cli.load_model("quad").modes().frequencies
+    assert 1e-5 < np.max(np.abs(switched / base - 1)) < 1e-2
     # bending off raises the pendulum Q, losses off leaves none, dampers off leaves G = 0
     names = sus_cli.load_model("quad").coordinates
     def q_x(m):
