@@ -61,3 +61,25 @@ def test_parse_assignments():
     assert parse_assignments(["m3=40", "l3 = 2*l2"]) == {"m3": 40.0, "l3": "2*l2"}
     with pytest.raises(ModelError):
         parse_assignments(["m3"])
+
+
+def test_extends_merges_and_reports_its_errors(tmp_path):
+    from sus_cli.source import read_yaml
+
+    base = tmp_path / "base.yaml"
+    base.write_text("name: base\nparameters:\n  a: 1\n  b: 2\nbodies: []\n")
+    child = tmp_path / "child.yaml"
+    child.write_text("extends: base.yaml\nname: child\nparameters:\n  b: 3\n")
+    src = read_yaml(child)
+    assert src.data["name"] == "child" and src.data["parameters"] == {"a": 1, "b": 3}
+    # errors point at the file each key came from
+    assert src.where(("parameters", "a"))[:2] == (str(base), 3)
+    assert src.where(("parameters", "b"))[:2] == (str(child), 4)
+    missing = tmp_path / "missing.yaml"
+    missing.write_text("extends: nowhere.yaml\nname: x\n")
+    with pytest.raises(ModelError, match=r"missing.yaml:1:1: extends: no such model to extend"):
+        read_yaml(missing)
+    loop = tmp_path / "loop.yaml"
+    loop.write_text("extends: loop.yaml\nname: x\n")
+    with pytest.raises(ModelError, match="goes round in a circle"):
+        read_yaml(loop)
