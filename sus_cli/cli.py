@@ -131,7 +131,17 @@ def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt 
     from . import tables
 
     def job():
-        loaded = _load(model, set_, without)
+        from .errors import ModelError
+
+        try:
+            loaded = _load(model, set_, without)
+        except ModelError as exc:
+            if not exc.others:
+                raise
+            # every schema error, one line each, in file order
+            for error in sorted([exc, *exc.others], key=lambda e: (e.line or 0, e.column or 0)):
+                print(f"error: {error}", file=sys.stderr)
+            raise typer.Exit(1) from None
         data, rows = tables.summary(loaded)
         if json_:
             _print_json(data)

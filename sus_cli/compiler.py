@@ -116,8 +116,19 @@ def validate(source: Source) -> schema.Model:
 
 
 def _pydantic_error(source: Source, exc: pydantic.ValidationError, prefix: tuple) -> ModelError:
-    err = exc.errors()[0]
-    # drop union-branch tags (e.g. 'float', 'str', 'list[...]') that are not real keys
+    """The first validation error as a ModelError; all of them ride along as ``.others``."""
+    errors = [_one_pydantic_error(source, err, prefix) for err in exc.errors()]
+    seen, unique = set(), []
+    for e in errors:  # a union reports one error per branch at the same key: keep the first
+        if (e.line, e.column, e.key) not in seen:
+            seen.add((e.line, e.column, e.key))
+            unique.append(e)
+    first = unique[0]
+    first.others = unique[1:]
+    return first
+
+
+def _one_pydantic_error(source: Source, err: dict, prefix: tuple) -> ModelError:    # drop union-branch tags (e.g. 'float', 'str', 'list[...]') that are not real keys
     loc = []
     node = _at(source.data, prefix)
     for part in err["loc"]:

@@ -26,6 +26,7 @@ class ModelError(SusError, ValueError):
         self.line = line
         self.column = column
         self.key = key
+        self.others: list[ModelError] = []  # further errors found in the same pass (sus validate lists them)
         super().__init__(self.__str__())
 
     def __str__(self) -> str:

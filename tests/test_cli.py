@@ -199,3 +199,16 @@ def test_mode_shape_per_body():
     assert "test mass" in table.stdout and "pitch" in table.stdout
     bad = run("modes", "quad", "--shape", "0")
     assert bad.exit_code == 1 and "--shape must be between 1 and 24" in bad.stderr
+
+
+def test_validate_lists_every_schema_error(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: bad\ncolour: red\nbodies:\n  - {id: 1, mass: [1], inertia: [1, 1, 1], position: [0, 0, 0]}\n"
+                    "  - {id: 2, inertia: [1, 1, 1], position: [0, 0, 0]}\n")
+    result = run("validate", path)
+    assert result.exit_code == 1
+    lines = result.stderr.strip().splitlines()
+    assert [ln.split(": ")[1].split(":")[1] for ln in lines] == ["2", "4", "5"]   # in file order
+    assert "unknown key 'colour'" in lines[0] and "missing required key 'mass'" in lines[2]
+    # other commands stop at the first
+    assert len(run("modes", path).stderr.strip().splitlines()) == 1
