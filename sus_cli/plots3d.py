@@ -222,8 +222,12 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
         ax.set_title(f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz", fontsize=9)
         return []
 
-    anim = FuncAnimation(fig, frame, frames=frames, blit=False)
+    frame(0)  # axes limits set before the animation draws anything
+    anim = FuncAnimation(fig, frame, frames=frames, init_func=lambda: frame(0), blit=False)
     tmp = Path(path).with_name(f".{Path(path).name}.tmp.gif")
-    anim.save(tmp, writer=PillowWriter(fps=12))
+    # mplot3d's projection can overflow on an intermediate draw (seen now and then in its
+    # proj3d.dot); the frames themselves are finite, so keep numpy quiet while saving
+    with np.errstate(over="ignore", invalid="ignore"):
+        anim.save(tmp, writer=PillowWriter(fps=12))
     tmp.replace(path)
     plt.close(fig)
