@@ -345,68 +345,93 @@ class _Compiler:
 
     def run(self) -> CompiledModel:
         m, src = self.model, self.source
-        gravity = self.positive(m.gravity, ("gravity",), "gravity")
+        self.gravity = self.positive(m.gravity, ("gravity",), "gravity")
+        self.g_vector = np.array([0.0, 0.0, -self.gravity])
         self.temperature = self.positive(m.temperature, ("temperature",), "temperature")
+        self.terms: list[Term] = []
+        self.inertias: list = []
+        self._materials()
+        # coordinates: bodies (vars) first, then floats and blade tips, then the support (params)
+        bodies = self._body_infos()
+        self.frames[m.support.id] = _Placeholder(m.support.id)  # floats may sit on the support
+        blade_copies = expand("blades", m.blades, schema.Blade, src, m.frame)
+        float_copies = expand("floats", m.floats, schema.Float, src, m.frame, key="id")
+        self.copies["blades"] = {c.name: c for c in blade_copies}
+        self.copies["floats"] = {c.name: c for c in float_copies}
+        self.blade_kind = {c.name: c.item.model or m.blade_model for c in blade_copies}
+        float_names = self._floats(float_copies, blade_copies)
+        float_names += self._full_blade_tips(blade_copies, bodies)
+        support = self._support()
+        for b in bodies:
+            self.terms.append(Gravity(f"gravity {b.id}", b.frame, b.mass, self.g_vector))
+            self.inertias.append(Inertia(b.id, b.frame, b.mass, b.inertia))
+        springs = [self._blade(c) for c in blade_copies]
+        springs += [self._spring(c) for c in expand("springs", m.springs, schema.Spring, src, m.frame)]
+        self.terms.extend(springs)
+        wires = [self.wire(c) for c in expand("wires", m.wires, schema.Wire, src, m.frame)]
+        self.terms.extend(w.term for w in wires)
+        dampers = [self._damper(c) for c in expand("dampers", m.dampers, schema.Damper, src, m.frame)]
+        self.inertias += [self._coupling(k, ic) for k, ic in enumerate(m.inertial_couplings)]
+        actuators = [self._actuator(c) for c in expand("actuators", m.actuators, schema.Actuator, src, m.frame)]
+        model = CompiledModel(
+            name=m.name, description=m.description, file=src.file, frame=m.frame, order=self.spec["order"],
+            parameters=self.params, gravity=self.gravity, coordinates=self.coordinates,
+            nominal=np.array(self.nominal), frames=self.frames, bodies=bodies, support=support,
+            terms=self.terms, wires=wires, springs=springs, blades=[c.name for c in blade_copies],
+            floats=float_names, dampers=dampers, inertias=self.inertias, actuators=actuators,
+            temperature=self.temperature, named_inputs=dict(m.inputs), named_outputs=dict(m.outputs))
+        model.unsupported = unsupported_bodies(model)
+        return model
+
+    def _materials(self):
+        """Material numbers by name, and every named loss checked once (even if unused)."""
         self.materials = {}
-        for name, mat in m.materials.items():
+        for name, mat in self.model.materials.items():
             values = {}
             for key in ("youngs_modulus", "shear_modulus", "poisson_ratio", "density", "specific_heat",
                         "thermal_conductivity", "thermal_expansion", "dlnE_dT", "loss_angle", "surface_loss_depth"):
                 value = getattr(mat, key)
                 if value is not None:
                     values[key] = self.num(value, ("materials", name, key))
-                    if key != "dlnE_dT" and key != "poisson_ratio" and values[key] < 0:
-                        raise src.error(("materials", name, key), f"{key} must not be negative (got {values[key]:g})")
+                    if key not in ("dlnE_dT", "poisson_ratio") and values[key] < 0:
+                        raise self.source.error(("materials", name, key),
+                                                f"{key} must not be negative (got {values[key]:g})")
             self.materials[name] = values
-        for name in m.losses:  # validate every named loss once, even if unused
+        for name in self.model.losses:
             self.build_loss(name, ("losses", name))
-        g_vector = np.array([0.0, 0.0, -gravity])
 
-        # bodies (vars) first, then floats, then the support (params)
+    def _body_infos(self) -> list[BodyInfo]:
         bodies: list[BodyInfo] = []
-        ids: dict[str, tuple] = {}
-        for i, b in enumerate(m.bodies):
+        for i, b in enumerate(self.model.bodies):
             path = ("bodies", i)
-            if b.id in ids or b.id == m.support.id:
-                raise src.error(path + ("id",), f"duplicate id '{b.id}'")
+            if b.id in self.frames or b.id == self.model.support.id:
+                raise self.source.error(path + ("id",), f"duplicate id '{b.id}'")
             mass = self.positive(b.mass, path + ("mass",), "mass")
             inertia = self.inertia(b.inertia, path + ("inertia",))
-            position = self.vec(b.position, path + ("position",))
-            frame = self.body_frame(b.id, "var", position)
-            ids[b.id] = path
+            frame = self.body_frame(b.id, "var", self.vec(b.position, path + ("position",)))
             self.frames[b.id] = frame
             bodies.append(BodyInfo(b.id, b.label, mass, inertia, frame, self.shape(b.shape, path + ("shape",))))
+        return bodies
 
-        support_position = self.vec(m.support.position, ("support", "position"))
-        pending_support = (m.support.id, support_position)
-        self.frames[m.support.id] = _Placeholder(m.support.id)
-
-        # floats and blade tips
-        float_copies = expand("floats", m.floats, schema.Float, src, m.frame, key="id")
-        blade_copies = expand("blades", m.blades, schema.Blade, src, m.frame)
-        self.copies["blades"] = {c.name: c for c in blade_copies}
-        self.copies["floats"] = {c.name: c for c in float_copies}
-        float_specs = []  # (name, parent id, anchor, free slots, path)
+    def _floats(self, float_copies, blade_copies) -> list[str]:
+        """Float frames: declared floats and the tips of xtra-lite and lite blades."""
+        src = self.source
+        specs = []  # (name, parent id, anchor, free DOF names, free slots, path)
         for c in float_copies:
             f = c.item
-            free_slots = []
+            slots = []
             for k, dof in enumerate(f.free):
                 slot = self.spec["perm"].index(self.spec["dofs"].index(dof))
-                if slot in free_slots:
+                if slot in slots:
                     raise src.error(c.path + ("free", k), f"DOF '{dof}' listed twice")
-                free_slots.append(slot)
-            float_specs.append((c.name, f.on, self.point(f.at, c.path + ("at",)), f.free, free_slots, c.path))
-        blade_kind = {}
+                slots.append(slot)
+            specs.append((c.name, f.on, self.point(f.at, c.path + ("at",)), f.free, slots, c.path))
+        vertical = self.spec["dofs"][self.spec["perm"][2]]
         for c in blade_copies:
-            b = c.item
-            kind = b.model or m.blade_model
-            blade_kind[c.name] = kind
-            if kind == "full":
-                continue  # a 6-DOF rigid body, made with the bodies below
-            float_specs.append((c.name, b.on, self.point(b.tip, c.path + ("tip",)),
-                                [self.spec["dofs"][self.spec["perm"][2]]], [2], c.path))
-        float_names = []
-        for name, parent, anchor, dofs, slots, path in float_specs:
+            if self.blade_kind[c.name] != "full":  # full tips are 6-DOF bodies
+                specs.append((c.name, c.item.on, self.point(c.item.tip, c.path + ("tip",)), [vertical], [2], c.path))
+        names = []
+        for name, parent, anchor, dofs, slots, path in specs:
             if name in self.frames:
                 raise src.error(path, f"duplicate id '{name}' (bodies, floats and blades share one namespace)")
             parent_frame = self.frames.get(parent)
@@ -414,162 +439,138 @@ class _Compiler:
                 raise src.error(path + ("on",), f"unknown body '{parent}'" + self._known())
             # a float's DOFs are ordered as in the model frame's coordinate order
             order = sorted(range(len(slots)), key=lambda k: self.spec["dofs"].index(dofs[k]))
-            coord_kind = "var" if blade_kind.get(name) == "lite" else "float"  # a lite tip has mass
-            idx = self.add_coords(name, coord_kind, [dofs[k] for k in order], [0.0] * len(slots))
-            free = {slots[k]: g for k, g in zip(order, idx)}
-            self.frames[name] = FloatFrame(name, parent_frame, anchor, free)
-            float_names.append(name)
+            kind = "var" if self.blade_kind.get(name) == "lite" else "float"  # a lite tip has mass
+            idx = self.add_coords(name, kind, [dofs[k] for k in order], [0.0] * len(slots))
+            self.frames[name] = FloatFrame(name, parent_frame, anchor, {slots[k]: g for k, g in zip(order, idx)})
+            names.append(name)
+        return names
 
-        # "full" blade tips: 6-DOF rigid bodies at the tip, nominal = host's nominal pose + tip
+    def _full_blade_tips(self, blade_copies, bodies) -> list[str]:
+        """'full' blade tips: 6-DOF rigid bodies at the tip; nominal = host's nominal pose + tip."""
+        src, m = self.source, self.model
+        names = []
         for c in blade_copies:
-            if blade_kind[c.name] != "full":
+            if self.blade_kind[c.name] != "full":
                 continue
             b = c.item
             if c.name in self.frames:
                 raise src.error(c.path, f"duplicate id '{c.name}'")
-            host = self.frames.get(b.on)
-            if host is None:
-                raise src.error(c.path + ("on",), f"unknown body '{b.on}'" + self._known())
-            host_pos = support_position if b.on == m.support.id else \
-                next((self.nominal_of(bb.frame) for bb in bodies if bb.id == b.on), None)
+            if b.on == m.support.id:
+                host_pos = self.vec(m.support.position, ("support", "position"))
+            else:
+                host_pos = next((self.nominal_of(bb.frame) for bb in bodies if bb.id == b.on), None)
             if host_pos is None:
-                raise src.error(c.path + ("on",), "a full blade must sit in a body or the support")
-            tip_world = host_pos + self.axes.T @ self.point(b.tip, c.path + ("tip",))
-            self.frames[c.name] = self.body_frame(c.name, "var", tip_world)
-            float_names.append(c.name)
+                raise src.error(c.path + ("on",), f"unknown body '{b.on}' (a full blade sits in a body or "
+                                                  "the support)" + self._known())
+            tip = host_pos + self.axes.T @ self.point(b.tip, c.path + ("tip",))
+            self.frames[c.name] = self.body_frame(c.name, "var", tip)
+            names.append(c.name)
+        return names
 
-        # the support: params
-        sid, spos = pending_support
-        support_frame = self.body_frame(sid, "param", spos)
-        placeholder = self.frames[sid]
-        self.frames[sid] = support_frame
+    def _support(self) -> BodyInfo:
+        """The support's coordinates (params, last) and frame, put under the floats on it."""
+        m = self.model
+        frame = self.body_frame(m.support.id, "param", self.vec(m.support.position, ("support", "position")))
+        placeholder = self.frames[m.support.id]
+        self.frames[m.support.id] = frame
         for fr in self.frames.values():
             if isinstance(fr, FloatFrame):
-                _replace_parent(fr, placeholder, support_frame)
-        support = BodyInfo(sid, m.support.label, 0.0, np.zeros((3, 3)), support_frame,
-                           self.shape(m.support.shape, ("support", "shape")), True)
+                _replace_parent(fr, placeholder, frame)
+        return BodyInfo(m.support.id, m.support.label, 0.0, np.zeros((3, 3)), frame,
+                        self.shape(m.support.shape, ("support", "shape")), True)
 
-        # terms
-        terms: list[Term] = []
-        inertias = []
-        for b in bodies:
-            terms.append(Gravity(f"gravity {b.id}", b.frame, b.mass, g_vector))
-            inertias.append(Inertia(b.id, b.frame, b.mass, b.inertia))
+    def _blade(self, c: Copy) -> Spring:
+        """A blade's spring (vertical k, other DOFs for full tips), tip mass and loss."""
+        b, src, kind = c.item, self.source, self.blade_kind[c.name]
+        k = self.positive(b.stiffness, c.path + ("stiffness",), "blade stiffness")
+        tip = self.frames[c.name]
+        kmat = np.zeros((6, 6))
+        if kind == "full":
+            if b.tip_stiffness is None:
+                raise src.error(c.path, "a full blade needs tip_stiffness (the tip's 6-DOF stiffness)")
+            kmat = self.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness")
+        kmat[2, :] = kmat[:, 2] = 0.0
+        kmat[2, 2] = k
+        preload = np.zeros(6)
+        flat: tuple = (2,) if kind != "full" else (0, 1, 2, 3, 4, 5)
+        if b.preload is not None:
+            preload[2] = self.num(b.preload, c.path + ("preload",))
+            flat = tuple(sl for sl in flat if sl != 2)
+        if kind in ("lite", "full"):
+            if b.tip_mass is None:
+                raise src.error(c.path, f"a {kind} blade needs tip_mass")
+            mass = self.positive(b.tip_mass, c.path + ("tip_mass",), "tip_mass")
+            inertia = np.zeros((3, 3))
+            if b.tip_inertia is not None:
+                inertia = self.inertia(b.tip_inertia, c.path + ("tip_inertia",))
+            elif kind == "full":
+                raise src.error(c.path, "a full blade needs tip_inertia")
+            self.terms.append(Gravity(f"gravity {c.name}", tip, mass, self.g_vector))
+            self.inertias.append(Inertia(c.name, tip, mass, inertia))
+        base = OffsetFrame(f"{c.name} base", self.frames[b.on], self.point(b.tip, c.path + ("tip",)))
+        spring = Spring(f"blade {c.name}", base, tip, kmat, preload, flat)
+        material = self.material(b.material, c.path + ("material",))
+        section = Section("none")
+        if b.thickness is not None:
+            section = Section("blade", thickness=self.positive(b.thickness, c.path + ("thickness",), "thickness"))
+        loss = b.loss if b.loss is not None else (self.model.materials[b.material].loss if b.material else None)
+        spring.group = f"blade {c.base}"
+        spring.losses = self.part_losses({"elastic": loss}, c, b.material, material, section, b.temperature)
+        return spring
 
-        springs: list[Spring] = []
-        for c in blade_copies:
-            b = c.item
-            kind = blade_kind[c.name]
-            k = self.positive(b.stiffness, c.path + ("stiffness",), "blade stiffness")
-            host = self.frames[b.on]
-            tip = self.frames[c.name]
-            tip_at = self.point(b.tip, c.path + ("tip",))
-            kmat = np.zeros((6, 6))
-            if kind == "full":
-                if b.tip_stiffness is None:
-                    raise src.error(c.path, "a full blade needs tip_stiffness (the tip's 6-DOF stiffness)")
-                kmat = self.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness")
-            kmat[2, :] = kmat[:, 2] = 0.0
-            kmat[2, 2] = k
-            preload = np.zeros(6)
-            flat: tuple = (2,) if kind != "full" else (0, 1, 2, 3, 4, 5)
-            if b.preload is not None:
-                preload[2] = self.num(b.preload, c.path + ("preload",))
-                flat = tuple(sl for sl in flat if sl != 2)
-            if kind in ("lite", "full"):
-                if b.tip_mass is None:
-                    raise src.error(c.path, f"a {kind} blade needs tip_mass")
-                mass = self.positive(b.tip_mass, c.path + ("tip_mass",), "tip_mass")
-                inertia = np.zeros((3, 3))
-                if b.tip_inertia is not None:
-                    inertia = self.inertia(b.tip_inertia, c.path + ("tip_inertia",))
-                elif kind == "full":
-                    raise src.error(c.path, "a full blade needs tip_inertia")
-                terms.append(Gravity(f"gravity {c.name}", tip, mass, g_vector))
-                inertias.append(Inertia(c.name, tip, mass, inertia))
-            spring = Spring(f"blade {c.name}", OffsetFrame(f"{c.name} base", host, tip_at), tip,
-                            kmat, preload, flat)
-            material = self.material(b.material, c.path + ("material",))
-            section = Section("none")
-            if b.thickness is not None:
-                section = Section("blade", thickness=self.positive(b.thickness, c.path + ("thickness",), "thickness"))
-            spring.group = f"blade {c.base}"
-            spring.losses = self.part_losses({"elastic": b.loss if b.loss is not None else
-                                              (m.materials[b.material].loss if b.material else None)},
-                                             c, b.material, material, section, b.temperature)
-            springs.append(spring)
+    def _spring(self, c: Copy) -> Spring:
+        s = c.item
+        fa = self.end_frame(s.from_, c, "from", allow_angles=True)
+        fb = self.end_frame(s.to, c, "to", allow_angles=True)
+        kmat = self.semidefinite(s.stiffness, c.path + ("stiffness",), "stiffness")
+        if s.preload == "flat":
+            preload, flat = np.zeros(6), self.flat_slots(s, c, fb)
+        else:
+            preload, flat = self.six_vector(s.preload, c.path + ("preload",)), ()
+        spring = Spring(f"spring {c.name}", fa, fb, kmat, preload, flat)
+        spring.group = f"spring {c.base}"
+        spring.losses = self.part_losses({"elastic": s.loss}, c, None, None, Section("none"), s.temperature)
+        return spring
 
-        for c in expand("springs", m.springs, schema.Spring, src, m.frame):
-            s = c.item
-            fa = self.end_frame(s.from_, c, "from", allow_angles=True)
-            fb = self.end_frame(s.to, c, "to", allow_angles=True)
-            kmat = self.six(s.stiffness, c.path + ("stiffness",), "stiffness")
-            if np.linalg.eigvalsh(kmat).min() < -1e-12 * max(1.0, np.abs(kmat).max()):
-                raise src.error(c.path + ("stiffness",), "stiffness matrix must be positive semi-definite")
-            flat = ()
-            if s.preload == "flat":
-                preload = np.zeros(6)
-                flat = self.flat_slots(s, c, fb)
-            else:
-                preload = self.six_vector(s.preload, c.path + ("preload",))
-            spring = Spring(f"spring {c.name}", fa, fb, kmat, preload, flat)
-            spring.group = f"spring {c.base}"
-            spring.losses = self.part_losses({"elastic": s.loss}, c, None, None, Section("none"), s.temperature)
-            springs.append(spring)
-        terms.extend(springs)
+    def _damper(self, c: Copy) -> Damper:
+        d = c.item
+        fa = self.end_frame(d.from_, c, "from", allow_angles=True)
+        fb = self.end_frame(d.to, c, "to", allow_angles=True)
+        damper = Damper(f"damper {c.name}", fa, fb, self.semidefinite(d.damping, c.path + ("damping",), "damping"))
+        damper.group = f"damper {c.base}"
+        damper.temperature = self.temperature if d.temperature is None else \
+            self.positive(d.temperature, c.path + ("temperature",), "temperature")
+        return damper
 
-        wires = []
-        for c in expand("wires", m.wires, schema.Wire, src, m.frame):
-            wires.append(self.wire(c))
-            terms.append(wires[-1].term)
+    def _coupling(self, k: int, ic) -> InertialCoupling:
+        path = ("inertial_couplings", k)
+        frames = []
+        for j, body in enumerate(ic.between):
+            frame = self.frames.get(body)
+            if not isinstance(frame, BodyFrame):
+                raise self.source.error(path + ("between", j), f"unknown body '{body}'" + self._bodies())
+            frames.append(frame)
+        return InertialCoupling(ic.name, frames[0], frames[1], self.num(ic.mass, path + ("mass",)),
+                                self.unit(ic.direction, path + ("direction",), "direction"))
 
-        dampers = []
-        for c in expand("dampers", m.dampers, schema.Damper, src, m.frame):
-            d = c.item
-            fa = self.end_frame(d.from_, c, "from", allow_angles=True)
-            fb = self.end_frame(d.to, c, "to", allow_angles=True)
-            gmat = self.six(d.damping, c.path + ("damping",), "damping")
-            if np.linalg.eigvalsh(gmat).min() < -1e-12 * max(1.0, np.abs(gmat).max()):
-                raise src.error(c.path + ("damping",), "damping must be non-negative")
-            damper = Damper(f"damper {c.name}", fa, fb, gmat)
-            damper.group = f"damper {c.base}"
-            damper.temperature = self.temperature if d.temperature is None else \
-                self.positive(d.temperature, c.path + ("temperature",), "temperature")
-            dampers.append(damper)
+    def _actuator(self, c: Copy) -> Actuator:
+        a = c.item
+        return Actuator(c.name, self.end_frame(a.from_, c, "from"), self.end_frame(a.to, c, "to"),
+                        self.unit(a.direction, c.path + ("direction",), "direction"))
 
-        actuators = []
-        for k, ic in enumerate(m.inertial_couplings):
-            path = ("inertial_couplings", k)
-            frames = []
-            for j, body in enumerate(ic.between):
-                frame = self.frames.get(body)
-                if not isinstance(frame, BodyFrame):
-                    raise src.error(path + ("between", j), f"unknown body '{body}'" + self._bodies())
-                frames.append(frame)
-            direction = self.point(ic.direction, path + ("direction",))
-            if np.linalg.norm(direction) == 0:
-                raise src.error(path + ("direction",), "direction must not be zero")
-            inertias.append(InertialCoupling(ic.name, frames[0], frames[1], self.num(ic.mass, path + ("mass",)),
-                                             direction / np.linalg.norm(direction)))
+    def unit(self, values, path, what) -> np.ndarray:
+        """A model-frame direction as a unit vector in internal axes."""
+        v = self.point(values, path)
+        if np.linalg.norm(v) == 0:
+            raise self.source.error(path, f"{what} must not be zero")
+        return v / np.linalg.norm(v)
 
-        for c in expand("actuators", m.actuators, schema.Actuator, src, m.frame):
-            a = c.item
-            fa = self.end_frame(a.from_, c, "from")
-            fb = self.end_frame(a.to, c, "to")
-            direction = self.point(a.direction, c.path + ("direction",))
-            if np.linalg.norm(direction) == 0:
-                raise src.error(c.path + ("direction",), "direction must not be zero")
-            actuators.append(Actuator(c.name, fa, fb, direction / np.linalg.norm(direction)))
-
-        model = CompiledModel(
-            name=m.name, description=m.description, file=src.file, frame=m.frame, order=self.spec["order"],
-            parameters=self.params, gravity=gravity, coordinates=self.coordinates,
-            nominal=np.array(self.nominal), frames=self.frames, bodies=bodies, support=support,
-            terms=terms, wires=wires, springs=springs, blades=[c.name for c in blade_copies],
-            floats=float_names, dampers=dampers, inertias=inertias, actuators=actuators,
-            temperature=self.temperature, named_inputs=dict(m.inputs), named_outputs=dict(m.outputs))
-        model.unsupported = unsupported_bodies(model)
-        return model
+    def semidefinite(self, values, path, what) -> np.ndarray:
+        """A 6×6 (or diagonal) stiffness or damping that must be positive semi-definite."""
+        mat = self.six(values, path, what)
+        if np.linalg.eigvalsh(mat).min() < -1e-12 * max(1.0, np.abs(mat).max()):
+            raise self.source.error(path, f"{what} matrix must be positive semi-definite")
+        return mat
 
     def _known(self) -> str:
         names = [k for k in self.frames]
@@ -734,10 +735,7 @@ class _Compiler:
             section = Section("ribbon", width=wd, thickness=th)
             moments = (wd * th**3 / 12, th * wd**3 / 12)
             if w.ribbon.width_axis is not None:
-                width_axis = self.point(w.ribbon.width_axis, path + ("ribbon", "width_axis"))
-                if np.linalg.norm(width_axis) == 0:
-                    raise src.error(path + ("ribbon", "width_axis"), "width_axis must not be zero")
-                width_axis = width_axis / np.linalg.norm(width_axis)
+                width_axis = self.unit(w.ribbon.width_axis, path + ("ribbon", "width_axis"), "width_axis")
         f1 = self.end_frame(w.from_, c, "from")
         f2 = self.end_frame(w.to, c, "to")
         clamps = []
@@ -745,10 +743,7 @@ class _Compiler:
             if end.clamp is None:
                 clamps.append(None)
                 continue
-            direction = self.point(end.clamp, path + (which, "clamp"))
-            if np.linalg.norm(direction) == 0:
-                raise src.error(path + (which, "clamp"), "clamp direction must not be zero")
-            clamps.append(direction / np.linalg.norm(direction))
+            clamps.append(self.unit(end.clamp, path + (which, "clamp"), "clamp direction"))
         # the clamp point is the end's 'at'; keep the end frames at the body and move points in the term
         p1, p2 = np.zeros(3), np.zeros(3)
         if clamps[0] is not None and isinstance(f1, OffsetFrame):
