@@ -77,10 +77,9 @@ def convert(d: dict, name: str) -> dict:
             ends[side] = {"float": fid}
             if gas.get("CoP_enabled"):
                 c = 10 ** (gas["CoP_dB"] / 20) * gas["preload_F"] / g
-                a, b = w["body1"], w["body2"]
-                if gid not in (a, b):  # with the ground it only couples to the support (M_pv)
-                    couplings.append({"name": f"{fid} percussion", "between": [a, b], "mass": c,
-                                      "direction": gas["direction"]})
+                # with the ground, it couples a body to the support only (M_pv: transfer functions)
+                couplings.append({"name": f"{fid} percussion", "between": [w["body1"], w["body2"]], "mass": c,
+                                  "direction": gas["direction"]})
         for copy in range(int(w.get("copies", 1))):
             wires.append({"name": w["name"] if w.get("copies", 1) == 1 else f"{w['name']}#{copy + 1}",
                           "from": ends[0], "to": ends[1], "youngs_modulus": E, "radius": w["diameter"] / 2,

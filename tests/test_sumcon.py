@@ -49,9 +49,13 @@ def test_reduced_matrices(kagra):
     # out as rounding noise of order 1e-13 of the largest stiffness
     assert np.allclose(keff, kref, rtol=1e-9, atol=1e-12 * np.abs(kref).max())
     assert np.allclose(mvv, mref, rtol=1e-12, atol=1e-10)  # Chop level; our angles are ~1e-12 rad, not 0
-    # the GAS2 centre of percussion couples F2 and IM inertially
+    # the GAS2 centre of percussion couples F2 and IM inertially, GAS1's couples F2 to the ground
     i, j = kagra.coordinates.index("yF2"), kagra.coordinates.index("yIM")
     assert mvv[i, j] == pytest.approx(0.05311, rel=1e-4)
+    mvp = mats.block(mats.M, "var", "param")
+    assert np.allclose(mvp, np.array(STORED["matMpv"]), rtol=1e-12, atol=1e-10)
+    params = [kagra.compiled.names[k] for k in mats.param]
+    assert mvp[i, params.index("yg")] == pytest.approx(0.165032, rel=1e-5)
 
 
 def test_cli_runs_on_the_json():
