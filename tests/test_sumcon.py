@@ -48,7 +48,10 @@ def test_reduced_matrices(kagra):
     # Mathematica's Chop[] zeroed |x| < 1e-10 in the stored matrices; sus's exact zeros come
     # out as rounding noise of order 1e-13 of the largest stiffness
     assert np.allclose(keff, kref, rtol=1e-9, atol=1e-12 * np.abs(kref).max())
-    assert np.allclose(mvv, mref, rtol=1e-12, atol=1e-10)  # Chop level; our angles are ~1e-12 rad, not 0
+    assert np.allclose(mvv, mref, rtol=1e-12, atol=1e-10)
+    # the support coupling that ground transfer functions use (C_xs(eff) of seed 001)
+    kpv_ref = np.array(STORED["matKpv_reduced"])
+    assert np.allclose(kvp, kpv_ref, rtol=1e-9, atol=1e-12 * np.abs(kref).max())  # Chop level; our angles are ~1e-12 rad, not 0
     # the GAS2 centre of percussion couples F2 and IM inertially, GAS1's couples F2 to the ground
     i, j = kagra.coordinates.index("yF2"), kagra.coordinates.index("yIM")
     assert mvv[i, j] == pytest.approx(0.05311, rel=1e-4)
