@@ -383,7 +383,10 @@ def plot(model: ModelArg = "quad",
              "ELEV,AZIM in degrees; repeatable (default: several views).")] = None,
          animate: Annotated[Optional[Path], typer.Option("--animate", help="Also write an animated GIF of "
              "the mode oscillating.")] = None,
-         set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
+         set_: SetOpt = None, without: WithoutOpt = None,
+         json_: Annotated[bool, typer.Option("--json", help="Print what was drawn (files, mode, "
+             "frequency, amplitude) as JSON.")] = False,
+         debug: DebugOpt = False):
     """3-D picture of a model at equilibrium, or of a mode shape (faint: equilibrium, solid: displaced)."""
     def job():
         from .errors import UsageError
@@ -402,12 +405,18 @@ def plot(model: ModelArg = "quad",
         from . import plots3d
 
         with _progress("drawing"):
-            plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views)
+            scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views)
         print(f"wrote {target}", file=sys.stderr)
         if animate is not None:
             with _progress("animating"):
                 plots3d.animate(loaded, animate, mode, amplitude=amplitude)
             print(f"wrote {animate}", file=sys.stderr)
+        if json_:
+            data = {"model": loaded.name, "files": [str(target)] + ([str(animate)] if animate else []),
+                    "mode": mode, "views": [v if isinstance(v, str) else list(v) for v in views] if views else None}
+            if mode is not None:
+                data.update(frequency=loaded.modes()[mode - 1].frequency, amplitude=scale)
+            _print_json(data)
 
     _run(debug, job)
 

@@ -158,8 +158,10 @@ def _setup(model, mode_index: int | None, amplitude: float | None):
 
 
 def plot(model, path: Path, mode_index: int | None = None, amplitude: float | None = None,
-         views: list[str] | None = None) -> None:
-    """A picture of the model at equilibrium, or of one mode, from several viewpoints."""
+         views: list[str] | None = None) -> float:
+    """A picture of the model at equilibrium, or of one mode, from several viewpoints.
+
+    Returns the scale the unit-norm mode shape was drawn with (0 without a mode)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -195,6 +197,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     fig.tight_layout()
     _save(fig, Path(path))
     plt.close(fig)
+    return float(scale)
 
 
 def animate(model, path: Path, mode_index: int, amplitude: float | None = None, frames: int = 24,

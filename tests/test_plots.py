@@ -58,3 +58,15 @@ def test_scene_geometry_matches_the_equilibrium():
     v = mode_displacement(quad, mode)
     _, span = _extent(sc)
     assert 0 < default_scale(quad, v, span) * np.abs(mode.shape).max() < 1
+
+
+def test_plot_json(tmp_path, monkeypatch):
+    import json
+
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["plot", "quad", "--mode", "2", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["files"] == ["quad_mode2.png"] and data["mode"] == 2
+    assert data["frequency"] == pytest.approx(sus_cli.load_model("quad").modes()[1].frequency)
+    assert data["amplitude"] > 0
