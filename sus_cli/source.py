@@ -147,10 +147,11 @@ def read_yaml(path: Path, _stack: tuple = ()) -> Source:
     if not isinstance(ref, str):
         raise source.error(("extends",), "extends names a model file (relative to this one) or a bundled model")
     base_path = Path(path).parent / ref
-    if not base_path.exists():
+    if not base_path.exists():  # a bundled model, by name or file name (quad, quad.yaml)
         from .api import bundled_models
 
-        base_path = bundled_models().get(ref, base_path)
+        bundled = bundled_models()
+        base_path = bundled.get(ref, bundled.get(Path(ref).stem, base_path))
     if not Path(base_path).exists():
         raise source.error(("extends",), f"no such model to extend: {ref}")
     key = Path(base_path).resolve()

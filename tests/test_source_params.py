@@ -83,3 +83,12 @@ def test_extends_merges_and_reports_its_errors(tmp_path):
     loop.write_text("extends: loop.yaml\nname: x\n")
     with pytest.raises(ModelError, match="goes round in a circle"):
         read_yaml(loop)
+
+
+def test_extends_falls_back_to_a_bundled_model(tmp_path):
+    from sus_cli.source import read_yaml
+
+    lonely = tmp_path / "my-lite.yaml"   # copied without quad.yaml next to it
+    lonely.write_text("extends: quad.yaml\nname: my-lite\nblade_model: lite\n")
+    src = read_yaml(lonely)
+    assert src.data["name"] == "my-lite" and len(src.data["wires"]) == 4
