@@ -74,6 +74,8 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
                                                         "in the type column.")] = 0.3,
           shape: Annotated[Optional[int], typer.Option("--shape", help="Print mode N's shape as a "
               "body × DOF table (seed 000's pretty[]).")] = None,
+          body_fixed: Annotated[bool, typer.Option("--body-fixed", help="With --shape: rotations about "
+              "each body's own axes (seed 001's e2ni) instead of Euler-angle increments.")] = False,
           json_: JsonOpt = False, debug: DebugOpt = False):
     """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
     from . import tables
@@ -87,11 +89,11 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
             if not 1 <= shape <= len(result):
                 raise UsageError(f"--shape must be between 1 and {len(result)} (got {shape})")
             if json_:
-                _print_json(tables.shape_dict(loaded, result[shape - 1]))
+                _print_json(tables.shape_dict(loaded, result[shape - 1], body_fixed))
             else:
                 from rich.console import Console
 
-                Console().print(tables.shape_table(loaded, result[shape - 1]))
+                Console().print(tables.shape_table(loaded, result[shape - 1], body_fixed))
             return
         if json_:
             _print_json(tables.modes_dict(loaded, result, threshold))

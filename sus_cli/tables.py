@@ -110,27 +110,54 @@ def summary(model) -> tuple[dict, list]:
     return data, rows
 
 
-def shape_dict(model, mode) -> dict:
-    """One mode's shape per body and DOF (m and rad, unit 2-norm over the coordinates)."""
+def shape_dict(model, mode, body_fixed: bool = False) -> dict:
+    """One mode's shape per body and DOF (m and rad, unit 2-norm over the coordinates).
+
+    ``body_fixed`` gives the rotations as small rotations about each body's own axes
+    (rx, ry, rz; seed 001's e2ni) instead of Euler-angle increments: they differ where the
+    equilibrium is tilted.
+    """
     c = model.compiled
     names = model.coordinates
     rows = {}
     for co, value in zip((c.coordinates[c.index[n]] for n in names), mode.shape):
         rows.setdefault(co.owner, {})[co.dof] = float(value)
-    return {"model": model.name, "index": mode.index, "frequency": mode.frequency, "shape": rows}
+    if body_fixed:
+        from .kinematics import Context, angular_velocity_jacobian
+
+        eq = model.equilibrium()
+        v = np.zeros(len(c.names))
+        v[c.indices("var")] = mode.shape
+        axes = {"ligo": ("x", "y", "z"), "virgo": ("z", "x", "y")}[c.frame]  # internal x, y, z in model names
+        for b in c.bodies:
+            idx = list(b.frame.deps)
+            _, rot = b.frame.pose(Context(eq.x, idx, c.order))
+            w = angular_velocity_jacobian(rot) @ v[idx]     # about the body's internal x, y, z
+            row = rows[b.id]
+            for dof in ("yaw", "pitch", "roll"):
+                row.pop(dof, None)
+            for k, axis in enumerate(axes):
+                row[f"r{axis}"] = float(w[k])
+    return {"model": model.name, "index": mode.index, "frequency": mode.frequency, "shape": rows,
+            "rotations": "body-fixed" if body_fixed else "euler"}
 
 
-def shape_table(model, mode):
+def shape_table(model, mode, body_fixed: bool = False):
     from rich.table import Table
 
-    data = shape_dict(model, mode)
+    data = shape_dict(model, mode, body_fixed)
     dofs = {"ligo": ("x", "y", "z", "yaw", "pitch", "roll"), "virgo": ("x", "y", "z", "pitch", "yaw", "roll")}
-    table = Table(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm)")
+    if body_fixed:
+        dofs = {"ligo": ("x", "y", "z", "rx", "ry", "rz"), "virgo": ("x", "y", "z", "rx", "ry", "rz")}
+    table = Table(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm"
+                        f"{'; rotations about body axes' if body_fixed else ''})")
     table.add_column("body")
     for dof in dofs[model.compiled.frame]:
         table.add_column(dof, justify="right")
     labels = {b.id: b.label or b.id for b in model.compiled.bodies}
     for owner, values in data["shape"].items():
+        if owner not in labels:
+            continue
         cells = [f"{values[d]:.6g}" if d in values and abs(values[d]) >= 1e-4 else
                  ("0" if d in values else "") for d in dofs[model.compiled.frame]]
         table.add_row(f"{owner} ({labels[owner]})" if owner in labels and labels[owner] != owner else owner, *cells)

@@ -149,3 +149,31 @@ def test_mass_matrix_of_a_tilted_body_uses_the_equilibrium_angles():
     M = eq.matrices.block(eq.matrices.M, "var", "var")
     assert np.allclose(M[3:, 3:], expected, rtol=1e-12)
     assert np.allclose(M[:3, :3], 2.0 * np.eye(3))
+
+
+def test_body_fixed_mode_shapes_use_the_equilibrium_tilt():
+    """At a tilted equilibrium a mode's Euler increments map to rotations about the body's
+    own axes by Barton's matrix E(pitch, roll) (seed 000; seed 001's e2ni)."""
+    from sus_cli.tables import shape_dict
+
+    m = model("""
+    name: tilted
+    bodies:
+      - {id: 1, mass: 2.0, inertia: [0.1, 0.2, 0.3], position: [0, 0, -0.5]}
+    wires:
+      - {name: w, from: {body: "00", at: [0, 0, 0]}, to: {body: 1, at: [0.03, 0.01, 0.05]},
+         youngs_modulus: 2e11, radius: 1e-4, length: {loaded: 0.45}, torsion: false}
+    """)
+    eq = m.equilibrium()
+    i = m.compiled.index
+    p, r = eq.x[i["pitch1"]], eq.x[i["roll1"]]
+    assert abs(p) > 0.1 and abs(r) > 0.05
+    E = np.array([[-np.sin(p), 0, 1], [np.cos(p) * np.sin(r), np.cos(r), 0], [np.cos(p) * np.cos(r), -np.sin(r), 0]])
+    for mode in m.modes():
+        if mode.zero:
+            continue
+        euler = shape_dict(m, mode)["shape"]["1"]
+        fixed = shape_dict(m, mode, body_fixed=True)["shape"]["1"]
+        expected = E @ np.array([euler["yaw"], euler["pitch"], euler["roll"]])
+        assert np.allclose([fixed["rx"], fixed["ry"], fixed["rz"]], expected, atol=1e-12)
+        assert fixed["x"] == euler["x"]
