@@ -150,3 +150,19 @@ def test_the_toy_is_vertical_in_y():
 def test_every_example_runs(path):
     m = sus_cli.load_model(path)
     assert all(mode.frequency > 0 for mode in m.modes())
+
+
+@pytest.mark.parametrize("name, offset", [("quad", (0.1, 0.0, 0.0)), ("quad", (0.0, 0.0, 0.1)),
+                                          ("triple", (0.03, -0.02, -0.05))])
+def test_a_poor_starting_guess_finds_the_same_equilibrium(name, offset):
+    """Bodies typed 5-10 cm off (the whole chain shifted, or too high: wires slack at the
+    start): the equilibrium search lands on the same equilibrium and modes."""
+    base = sus_cli.load_model(name)
+    source = read_yaml(resolve_model_path(name))
+    data = copy.deepcopy(source.data)
+    for body in data["bodies"]:
+        body["position"] = [f"({p}) + ({o})" for p, o in zip(body["position"], offset)]
+    source.data = data
+    moved = Model(compile_model(source))
+    assert np.allclose(moved.modes().frequencies, base.modes().frequencies, rtol=1e-9)
+    assert np.allclose(moved.equilibrium().x, base.equilibrium().x, atol=1e-9)
