@@ -130,15 +130,20 @@ def test_matrices_symmetric_and_schur_matches_full_solve(quad):
     assert np.allclose(scipy.linalg.solve(keff, -kvp_eff @ s), x_full, rtol=1e-8, atol=1e-15)
 
 
-def test_mass_matrix_of_a_tilted_body_uses_the_equilibrium_angles():
-    m = model("""
+def tilted_body(y=0.0):
+    """One body hung by one wire from a point off its COM: it tilts at equilibrium."""
+    return model(f"""
     name: tilted
     bodies:
-      - {id: 1, mass: 2.0, inertia: [0.1, 0.2, 0.3], position: [0, 0, -0.5]}
+      - {{id: 1, mass: 2.0, inertia: [0.1, 0.2, 0.3], position: [0, 0, -0.5]}}
     wires:
-      - {name: w, from: {body: "00", at: [0, 0, 0]}, to: {body: 1, at: [0.03, 0.0, 0.05]},
-         youngs_modulus: 2e11, radius: 1e-4, length: {loaded: 0.45}, torsion: false}
+      - {{name: w, from: {{body: "00", at: [0, 0, 0]}}, to: {{body: 1, at: [0.03, {y}, 0.05]}},
+         youngs_modulus: 2e11, radius: 1e-4, length: {{loaded: 0.45}}, torsion: false}}
     """)
+
+
+def test_mass_matrix_of_a_tilted_body_uses_the_equilibrium_angles():
+    m = tilted_body()
     eq = m.equilibrium()
     i = m.compiled.index
     pitch, roll = eq.x[i["pitch1"]], eq.x[i["roll1"]]
@@ -156,14 +161,7 @@ def test_body_fixed_mode_shapes_use_the_equilibrium_tilt():
     own axes by Barton's matrix E(pitch, roll) (seed 000; seed 001's e2ni)."""
     from sus_cli.tables import shape_dict
 
-    m = model("""
-    name: tilted
-    bodies:
-      - {id: 1, mass: 2.0, inertia: [0.1, 0.2, 0.3], position: [0, 0, -0.5]}
-    wires:
-      - {name: w, from: {body: "00", at: [0, 0, 0]}, to: {body: 1, at: [0.03, 0.01, 0.05]},
-         youngs_modulus: 2e11, radius: 1e-4, length: {loaded: 0.45}, torsion: false}
-    """)
+    m = tilted_body(y=0.01)
     eq = m.equilibrium()
     i = m.compiled.index
     p, r = eq.x[i["pitch1"]], eq.x[i["roll1"]]
