@@ -81,10 +81,10 @@ def _newton(terms, x, free, order, tol):
             t *= 0.5
         else:
             return x, grad, it
-        if np.max(np.abs(trial[free] - x[free])) < 1e-15 * max(1.0, np.max(np.abs(x))):
-            x, energy, grad, hess = trial, e2, g2, h2
-            return x, grad, it
+        tiny = np.max(np.abs(trial[free] - x[free])) < 1e-15 * max(1.0, np.max(np.abs(x)))
         x, energy, grad, hess = trial, e2, g2, h2
+        if tiny:  # the step no longer moves anything: rounding floor
+            return x, grad, it
     return x, grad, MAX_NEWTON
 
 

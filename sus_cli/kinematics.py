@@ -128,14 +128,18 @@ class Frame:
         return origin + rot @ np.asarray(b, dtype=float)
 
 
+def _derivatives(ctx: Context, angles, key=None):
+    """rotation_derivatives, shared by all terms evaluated at the same x when ``key`` is given."""
+    if key is None:
+        return rotation_derivatives(angles, ctx.order)
+    if key not in ctx.shared:
+        ctx.shared[key] = rotation_derivatives(angles, ctx.order)
+    return ctx.shared[key]
+
+
 def _rotation_jet(ctx: Context, angles, slots_to_globals: dict, key=None) -> Jet:
     """Jet of R(angles) whose derivatives are taken only for the given angle slots."""
-    if key is None:
-        rot, d1, d2 = rotation_derivatives(angles, ctx.order)
-    else:
-        if key not in ctx.shared:
-            ctx.shared[key] = rotation_derivatives(angles, ctx.order)
-        rot, d1, d2 = ctx.shared[key]
+    rot, d1, d2 = _derivatives(ctx, angles, key)
     n = ctx.n
     grad = np.zeros((3, 3, n))
     hess = np.zeros((3, 3, n, n))
@@ -167,10 +171,7 @@ class BodyFrame(Frame):
 
     def point(self, ctx: Context, b) -> Jet:
         """p = X + R b, built straight from the rotation's derivatives (no 3×3 jet products)."""
-        key = self.index6
-        if key not in ctx.shared:
-            ctx.shared[key] = rotation_derivatives(ctx.x[list(self.index6[3:])], ctx.order)
-        rot, d1, d2 = ctx.shared[key]
+        rot, d1, d2 = _derivatives(ctx, ctx.x[list(self.index6[3:])], self.index6)
         b = np.asarray(b, dtype=float)
         n = ctx.n
         pos = [ctx.loc[g] for g in self.index6[:3]]

@@ -70,8 +70,8 @@ class Dynamics:
         self._row[self.solved] = np.arange(self.solved.size)
         self._prow = np.full(len(self.names), -1)
         self._prow[self.param] = np.arange(self.param.size)
-        self._loss_groups_cache: dict = {}
-        self._phi_cache: dict = {}
+        self._grid = None         # the frequency grid the cache below belongs to
+        self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
 
     # -- signals -------------------------------------------------------------------
     def _coords(self, text: str, allowed: set, what: str) -> dict:
@@ -130,16 +130,24 @@ class Dynamics:
 
     def phi(self, part, f: np.ndarray) -> np.ndarray:
         """φ(f) of a part, computed once per frequency grid."""
-        key = (id(part), f.size, float(f[0]), float(f[-1]))
-        if key not in self._phi_cache:
-            self._phi_cache[key] = part.phi(f)
-        return self._phi_cache[key]
+        cache = self._for_grid(f)
+        key = ("phi", id(part))
+        if key not in cache:
+            cache[key] = part.phi(f)
+        return cache[key]
+
+    def _for_grid(self, f: np.ndarray) -> dict:
+        """The cache of quantities that depend on the frequency grid, reset when it changes."""
+        grid = (f.size, float(f[0]), float(f[-1]))
+        if grid != self._grid:
+            self._grid, self._cache = grid, {}
+        return self._cache
 
     def loss_groups(self, f: np.ndarray):
         """[(φ(f), blocks over solved×solved, solved×params, params×params)], equal φ merged."""
-        key = (f.size, float(f[0]), float(f[-1]))
-        if key in self._loss_groups_cache:
-            return self._loss_groups_cache[key]
+        cache = self._for_grid(f)
+        if "groups" in cache:
+            return cache["groups"]
         ns, npar = self.solved.size, self.param.size
         groups: dict = {}
         for part in self.mats.parts:
@@ -156,9 +164,8 @@ class Dynamics:
             groups[k][1][np.ix_(q[rq], q[cq])] += part.local[np.ix_(rq, cq)]
             groups[k][2][np.ix_(q[rq], p[cp])] += part.local[np.ix_(rq, cp)]
             groups[k][3][np.ix_(p[cp], p[cp])] += part.local[np.ix_(cp, cp)]
-        out = list(groups.values())
-        self._loss_groups_cache = {key: out}
-        return out
+        cache["groups"] = list(groups.values())
+        return cache["groups"]
 
     def dynamic_matrix(self, f: np.ndarray, sub: np.ndarray | None = None) -> np.ndarray:
         """A(f) over the solved coordinates (vars and floats), shape (F, ns, ns), complex.
@@ -196,8 +203,8 @@ class Dynamics:
         dropping such an entry changes answers by about that much, and a model with a real
         asymmetry stays one block (tested).
         """
-        key = ("blocks", f.size, float(f[0]), float(f[-1]))
-        if key not in self._loss_groups_cache:
+        cache = self._for_grid(f)
+        if "blocks" not in cache:
             from scipy.sparse.csgraph import connected_components
 
             q = self.solved
@@ -214,8 +221,8 @@ class Dynamics:
                 imag = np.einsum("gs,gab->sab", phis, np.array([g[1] for g in groups]))
                 scale = np.max(phis, axis=0)[:, None, None] * noise[None]
                 adjacency |= np.any(np.abs(imag) > scale, axis=0)
-            self._loss_groups_cache[key] = connected_components(adjacency, directed=False)[1]
-        return self._loss_groups_cache[key]
+            cache["blocks"] = connected_components(adjacency, directed=False)[1]
+        return cache["blocks"]
 
     def block_of(self, f, rows: np.ndarray) -> np.ndarray:
         """Positions of the block that ``rows`` (positions in the solved coordinates) are in;
