@@ -35,8 +35,8 @@ def main() -> None:
     from gwinc.suspension import suspQuad
 
     import sus_cli
-    from sus_cli.noise import thermal_noise
-    from sus_cli.response import Dynamics
+    from sus_cli.analysis.noise import thermal_noise
+    from sus_cli.analysis.response import Dynamics
 
     f = np.logspace(0, 3, 1000)
     sus = copy.deepcopy(gwinc.load_budget("aLIGO").ifo.Suspension)

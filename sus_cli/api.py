@@ -10,43 +10,13 @@
 from __future__ import annotations
 
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 
-from .compiler import CompiledModel, compile_model
-from .equilibrium import Equilibrium, solve_equilibrium
+from .model.compiler import CompiledModel, compile_model
+from .mechanics.equilibrium import Equilibrium, solve_equilibrium
 from .errors import ModelError
-from .modes import Modes, add_losses, normal_modes
-from .source import parse_yaml, read_yaml
-
-
-def bundled_models() -> dict[str, Path]:
-    """Bundled model names -> paths (the models/ folder shipped in the package)."""
-    out = {}
-    for folder in _model_folders():
-        for path in sorted(folder.glob("*.yaml")):
-            out.setdefault(path.stem, path)
-    return out
-
-
-def _model_folders():
-    packaged = Path(str(resources.files("sus_cli"))) / "models"
-    repo = Path(__file__).resolve().parent.parent / "models"  # a source checkout / editable install
-    return [p for p in (packaged, repo) if p.is_dir()]
-
-
-def resolve_model_path(model: str | Path) -> Path:
-    """A path to a YAML file, or the name of a bundled model (``quad``, ``toy``)."""
-    path = Path(model)
-    if path.suffix in (".yaml", ".yml", ".json") or path.exists() or "/" in str(model):
-        if not path.exists():
-            raise ModelError("no such model file", file=str(model))
-        return path
-    bundled = bundled_models()
-    if str(model) in bundled:
-        return bundled[str(model)]
-    raise ModelError(f"unknown model '{model}': not a file and not a bundled model "
-                     f"(bundled: {', '.join(bundled) or 'none'})")
+from .analysis.modes import Modes, add_losses, normal_modes
+from .model.files import bundled_models, parse_yaml, read_yaml, resolve_model_path
 
 
 class Model:
@@ -82,7 +52,7 @@ class Model:
     def state_space(self, inputs=None, outputs=None, *, damping="viscous", damping_frequency=1.0,
                     reaction_forces=False):
         """The state-space model (:class:`sus_cli.statespace.StateSpace`) with named signals."""
-        from .statespace import build_state_space
+        from .analysis.statespace import build_state_space
 
         return build_state_space(self, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
                                  reaction_forces=reaction_forces)
@@ -106,7 +76,7 @@ def load_model(model: str | Path = "quad", overrides: dict | None = None, withou
     """
     path = resolve_model_path(model)
     if path.suffix == ".json":  # a model saved by SUMCON (seed 002), see sus_cli/sumcon.py
-        from .sumcon import read_sumcon
+        from .model.sumcon import read_sumcon
 
         return Model(compile_model(read_sumcon(path), overrides, without), source=str(model))
     return Model(compile_model(read_yaml(path), overrides, without), source=str(model))

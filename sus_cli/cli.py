@@ -53,7 +53,7 @@ def _run(debug: bool, job):
 
 def _load(model: str, sets, without=None):
     from .api import load_model
-    from .params import parse_assignments
+    from .model.parameters import parse_assignments
 
     loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()))
     if loaded.compiled.unsupported:
@@ -78,7 +78,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
               "each body's own axes (seed 001's e2ni) instead of Euler-angle increments.")] = False,
           json_: JsonOpt = False, debug: DebugOpt = False):
     """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
-    from . import tables
+    from .report import tables
 
     def job():
         from .errors import UsageError
@@ -108,7 +108,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
 @app.command(epilog="Example: sus equilibrium quad --json")
 def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
     """Static equilibrium: coordinates, float positions, wire tensions and residual forces."""
-    from . import tables
+    from .report import tables
 
     def job():
         loaded = _load(model, set_, without)
@@ -130,7 +130,7 @@ def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutO
 @app.command(epilog="Example: sus validate models/quad.yaml")
 def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
     """Parse, validate and compile a model; print a one-screen summary or the error."""
-    from . import tables
+    from .report import tables
 
     def job():
         from .errors import ModelError
@@ -189,7 +189,7 @@ def tf(model: ModelArg = "quad",
     """Transfer functions from inputs to outputs, with every loss and damper (complex K(f))."""
     def job():
         from .errors import UsageError
-        from .response import Dynamics, frequencies
+        from .analysis.response import Dynamics, frequencies
 
         if not inputs or not outputs:
             raise UsageError("give at least one --in and one --out (e.g. --in x00 --out x3)")
@@ -212,7 +212,7 @@ def tf(model: ModelArg = "quad",
                 cols += [np.abs(r["value"]), np.degrees(np.angle(r["value"]))]
             _write_csv(csv, header, cols)
         if plot is not None:
-            from . import plots
+            from .report import plots
 
             plots.bode(plot, f, responses, f"{loaded.name}: transfer functions")
             print(f"wrote {plot}", file=sys.stderr)
@@ -245,8 +245,8 @@ def noise(model: ModelArg = "quad",
     """Suspension thermal noise (fluctuation–dissipation) at an output, with a budget per element."""
     def job():
         from .errors import UsageError
-        from .noise import thermal_noise
-        from .response import Dynamics, frequencies
+        from .analysis.noise import thermal_noise
+        from .analysis.response import Dynamics, frequencies
 
         if not output:
             raise UsageError("give the output with --out (e.g. --out x3)")
@@ -269,7 +269,7 @@ def noise(model: ModelArg = "quad",
             _write_csv(csv, ["frequency_Hz", f"total ({unit})"] + names,
                        [f, asd] + [contributions[n] for n in names])
         if plot is not None:
-            from . import plots
+            from .report import plots
 
             what = "strain" if strain else output
             plots.budget(plot, f, asd, contributions if budget else {}, unit,
@@ -404,7 +404,7 @@ def plot(model: ModelArg = "quad",
         views = [_view(v) for v in view] if view else None
         target = out or Path(f"{loaded.name}{'' if mode is None else f'_mode{mode}'}.png")
         _check_plot_path(target)
-        from . import plots3d
+        from .report import plots3d
 
         with _progress("drawing"):
             scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views)
@@ -425,7 +425,7 @@ def plot(model: ModelArg = "quad",
 
 def _view(text: str):
     from .errors import UsageError
-    from .plots3d import VIEWS
+    from .report.plots3d import VIEWS
 
     if text in VIEWS:
         return text
@@ -484,9 +484,9 @@ def export(model: ModelArg = "quad",
            set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
     def job():
-        from . import export as writers
+        from .report import export as writers
         from .errors import UsageError
-        from .statespace import build_state_space
+        from .analysis.statespace import build_state_space
 
         if matlab is None and mat is None and json_file is None and npz is None:
             raise UsageError("choose a format: --matlab [FILE.m], --mat [FILE.mat], --json [FILE.json] "

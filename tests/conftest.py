@@ -1,38 +1,13 @@
-"""Small analytic models shared by the tests (YAML text, so they exercise the loader too)."""
+"""Fixtures shared by the tests; the shared models and helpers live in ``helpers.py``."""
 
-import textwrap
+import sys
 from pathlib import Path
 
 import pytest
 
-import sus_cli
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # `import helpers` under any import mode
 
-G = 9.81
-TUTORIAL = str(Path(__file__).resolve().parents[1] / "docs" / "examples" / "tutorial.yaml")
-EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "docs" / "examples").glob("*.yaml"))
-STEEL = "{youngs_modulus: 2.0e11, shear_modulus: 8.0e10}"
-
-
-def model(text: str, **kw):
-    return sus_cli.loads_model(textwrap.dedent(text), **kw)
-
-
-def pendulum_yaml(length=1.0, mass=2.0, radius=2e-4, torsion="true", attach="[0, 0, 0]", inertia="[0.01, 0.01, 0.01]"):
-    return f"""
-    name: pendulum
-    parameters: {{L: {length}, m: {mass}, r: {radius}}}
-    materials: {{steel: {STEEL}}}
-    bodies:
-      - {{id: 1, mass: m, inertia: {inertia}, position: [0, 0, -L]}}
-    wires:
-      - name: w
-        from: {{body: "00"}}
-        to: {{body: 1, at: {attach}}}
-        material: steel
-        radius: r
-        length: {{unstretched: L}}
-        torsion: {torsion}
-    """
+import sus_cli  # noqa: E402
 
 
 @pytest.fixture

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import G, model
+from helpers import G, model
 
 
 def clamped(clamp_top="[0, 0, -1]", length=0.5, radius=3e-4, mass=1.0):

@@ -7,7 +7,7 @@ import textwrap
 import pytest
 from typer.testing import CliRunner
 
-from conftest import TUTORIAL
+from helpers import TUTORIAL
 from sus_cli.cli import app
 
 runner = CliRunner()

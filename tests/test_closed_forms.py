@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import G, model, pendulum_yaml
+from helpers import G, model, pendulum_yaml
 
 
 def freqs_of(m):

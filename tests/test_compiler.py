@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import sus_cli
-from conftest import model
+from helpers import model
 
 
 def test_mirrored_wires_find_mirrored_blades_and_copies_override():
@@ -120,8 +120,8 @@ def test_switching_terms_off_for_a_run():
     import copy
 
     from sus_cli.api import Model, resolve_model_path
-    from sus_cli.compiler import compile_model
-    from sus_cli.source import read_yaml
+    from sus_cli.model.compiler import compile_model
+    from sus_cli.model.files import read_yaml
 
     # --without torsion equals writing torsion: false on every wire
     source = read_yaml(resolve_model_path("quad"))

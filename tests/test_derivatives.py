@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from conftest import model
-from sus_cli import jet
-from sus_cli.elements import Gravity, Spring, WireStretch
-from sus_cli.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
+from helpers import model
+from sus_cli.mechanics import jet
+from sus_cli.mechanics.elements import Gravity, Spring, WireStretch
+from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
                                 angular_velocity_jacobian, euler_angles, rotation, rotation_derivatives)
 
 rng = np.random.default_rng(20261213)
@@ -159,7 +159,7 @@ def test_mass_matrix_of_a_tilted_body_uses_the_equilibrium_angles():
 def test_body_fixed_mode_shapes_use_the_equilibrium_tilt():
     """At a tilted equilibrium a mode's Euler increments map to rotations about the body's
     own axes by Barton's matrix E(pitch, roll) (seed 000; seed 001's e2ni)."""
-    from sus_cli.tables import shape_dict
+    from sus_cli.report.tables import shape_dict
 
     m = tilted_body(y=0.01)
     eq = m.equilibrium()

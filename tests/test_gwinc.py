@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import sus_cli
-from sus_cli.noise import K_BOLTZMANN, thermal_noise
-from sus_cli.response import Dynamics
+from sus_cli.analysis.noise import K_BOLTZMANN, thermal_noise
+from sus_cli.analysis.response import Dynamics
 
 gwinc = pytest.importorskip("gwinc")
 

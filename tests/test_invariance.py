@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import sus_cli
-from sus_cli.compiler import compile_model
-from sus_cli.source import read_yaml
+from sus_cli.model.compiler import compile_model
+from sus_cli.model.files import read_yaml
 from sus_cli.api import Model, resolve_model_path
-from conftest import EXAMPLES, TUTORIAL, model
+from helpers import EXAMPLES, TUTORIAL, model
 
 
 def translated(name: str, offset) -> Model:

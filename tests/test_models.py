@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import sus_cli
-from sus_cli.noise import thermal_noise
-from sus_cli.response import Dynamics
+from sus_cli.analysis.noise import thermal_noise
+from sus_cli.analysis.response import Dynamics
 
 BUNDLED = sorted(sus_cli.bundled_models())
 

@@ -3,40 +3,19 @@
 import numpy as np
 import pytest
 
-from conftest import G, model
-from sus_cli.noise import K_BOLTZMANN, thermal_noise
-from sus_cli.response import Dynamics
+from helpers import G, LOSSY_TEMPERATURE, lossy_pendulum, model
+from sus_cli.analysis.noise import K_BOLTZMANN, thermal_noise
+from sus_cli.analysis.response import Dynamics
 
-T0 = 290.0
+T0 = LOSSY_TEMPERATURE
 
 
-def pendulum(bending="from", phi=1e-3, radius=1e-4, length=0.5, mass=1.0):
-    return model(f"""
-    name: lossy pendulum
-    temperature: {T0}
-    materials:
-      steel: {{youngs_modulus: 2.0e11, loss_angle: {phi}}}
-    losses:
-      bend: {{structural: true}}
-    bodies:
-      - {{id: 1, mass: {mass}, inertia: [1e-3, 1e-3, 1e-3], position: [0, 0, -{length}]}}
-    wires:
-      - name: w
-        from: {{body: "00"}}
-        to: {{body: 1}}
-        material: steel
-        radius: {radius}
-        length: {{loaded: {length}}}
-        torsion: false
-        bending: {bending}
-        loss: {{bending: bend}}
-    """)
 
 
 def test_single_pendulum_noise_matches_the_closed_form():
     """Clamped at the top, point mass: φ_pend = φ_wire a/(2L), S = 4kT kφ/(ω[(k − mω²)² + (kφ)²])."""
     phi_w, r, L, m = 1e-3, 1e-4, 0.5, 1.0
-    sus = pendulum("from", phi_w, r, L, m)
+    sus = lossy_pendulum("from", phi_w, r, L, m)
     dyn = Dynamics(sus)
     f = np.logspace(-1, 2, 400)
     result = thermal_noise(dyn, dyn.output("x1"), f)
@@ -55,8 +34,8 @@ def test_single_pendulum_noise_matches_the_closed_form():
 
 def test_pendulum_bent_at_both_ends_has_twice_the_loss():
     """The mass does not tilt (wire at its COM, large inertia is irrelevant): φ = φ_wire a / L."""
-    sus_top = pendulum("from")
-    sus_both = pendulum("true")
+    sus_top = lossy_pendulum("from")
+    sus_both = lossy_pendulum("true")
     q_top = max(sus_top.modes(), key=lambda o: abs(o.shape[0])).q
     mode = max(sus_both.modes(), key=lambda o: abs(o.shape[sus_both.coordinates.index("x1")]))
     # at the lower end the clamp is fixed in the body; the body is free to pitch, but in the
@@ -83,7 +62,7 @@ def test_fdt_total_equals_minus_im_of_the_admittance(quad):
 
 def test_thermoelastic_parameters_of_an_aligo_fibre():
     """205 µm radius fused-silica fibre at the static stress of 39.6 kg on 4 fibres."""
-    from sus_cli.losses import Section, thermoelastic_parameters
+    from sus_cli.mechanics.losses import Section, thermoelastic_parameters
 
     silica = {"youngs_modulus": 7.2e10, "density": 2.2e3, "specific_heat": 772.0, "thermal_conductivity": 1.38,
               "thermal_expansion": 3.9e-7, "dlnE_dT": 1.52e-4}
@@ -108,7 +87,7 @@ def test_thermoelastic_parameters_of_an_aligo_fibre():
 
 def test_blade_thermoelastic_matches_pygwinc():
     gsus = pytest.importorskip("gwinc.suspension")
-    from sus_cli.losses import Section, thermoelastic_parameters
+    from sus_cli.mechanics.losses import Section, thermoelastic_parameters
 
     maraging = {"youngs_modulus": 187e9, "density": 7800.0, "specific_heat": 460.0, "thermal_conductivity": 20.0,
                 "thermal_expansion": 11e-6, "dlnE_dT": 0.0}

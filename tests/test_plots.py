@@ -6,7 +6,7 @@ from typer.testing import CliRunner
 
 import sus_cli
 from sus_cli.cli import app
-from sus_cli.plots3d import default_scale, mode_displacement, scene, _extent
+from sus_cli.report.plots3d import default_scale, mode_displacement, scene, _extent
 
 runner = CliRunner()
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import sus_cli
-from conftest import G, model, pendulum_yaml
+from helpers import G, model, pendulum_yaml
 from sus_cli.errors import UsageError
-from sus_cli.response import Dynamics, frequencies
+from sus_cli.analysis.response import Dynamics, frequencies
 
 
 def test_simple_pendulum_support_to_mass():
@@ -111,8 +111,8 @@ def test_blocks_follow_the_symmetry():
     import copy
 
     from sus_cli.api import Model, resolve_model_path
-    from sus_cli.compiler import compile_model
-    from sus_cli.source import read_yaml
+    from sus_cli.model.compiler import compile_model
+    from sus_cli.model.files import read_yaml
 
     f = np.logspace(0, 2, 30)
     quad = Dynamics(sus_cli.load_model("quad"))

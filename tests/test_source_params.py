@@ -3,8 +3,8 @@
 import pytest
 
 from sus_cli.errors import ModelError
-from sus_cli.params import evaluate, ExpressionError, resolve_parameters, parse_assignments
-from sus_cli.source import parse_yaml
+from sus_cli.model.parameters import evaluate, ExpressionError, resolve_parameters, parse_assignments
+from sus_cli.model.files import parse_yaml
 
 
 def test_numbers_in_any_notation_are_numbers():
@@ -64,7 +64,7 @@ def test_parse_assignments():
 
 
 def test_extends_merges_and_reports_its_errors(tmp_path):
-    from sus_cli.source import read_yaml
+    from sus_cli.model.files import read_yaml
 
     base = tmp_path / "base.yaml"
     base.write_text("name: base\nparameters:\n  a: 1\n  b: 2\nbodies: []\n")
@@ -86,7 +86,7 @@ def test_extends_merges_and_reports_its_errors(tmp_path):
 
 
 def test_extends_falls_back_to_a_bundled_model(tmp_path):
-    from sus_cli.source import read_yaml
+    from sus_cli.model.files import read_yaml
 
     lonely = tmp_path / "my-lite.yaml"   # copied without quad.yaml next to it
     lonely.write_text("extends: quad.yaml\nname: my-lite\nblade_model: lite\n")

@@ -12,7 +12,8 @@ from typer.testing import CliRunner
 
 import sus_cli
 from sus_cli.cli import app
-from sus_cli.response import Dynamics
+from sus_cli.analysis.response import Dynamics
+from helpers import lossy_pendulum
 
 runner = CliRunner()
 
@@ -56,9 +57,7 @@ def test_viscous_loss_scales_each_mode_by_f_mode_over_f():
     constant (structural) φ the loss φ f_mode/F, so its peak is F/f_mode times the exact one.
     (On the quad, whose wires also have thermoelastic loss ∝ f below ~70 Hz, the factor is
     smaller: that part of the loss is nearly viscous already.)"""
-    from test_noise import pendulum
-
-    sus = pendulum("from", phi=1e-3)
+    sus = lossy_pendulum("from", phi=1e-3)
     dyn = Dynamics(sus)
     mode = max(sus.modes(), key=lambda o: abs(o.shape[sus.coordinates.index("x1")]))
     f = np.array([mode.frequency])
@@ -168,7 +167,7 @@ def test_json_and_npz(tmp_path):
 def test_interrupted_write_keeps_the_old_file(tmp_path, monkeypatch):
     import os
 
-    from sus_cli import export
+    from sus_cli.report import export
 
     path = tmp_path / "quad.m"
     path.write_text("% a good old export\n")

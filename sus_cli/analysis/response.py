@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import UsageError
-from .linear import parse_linear
+from ..errors import UsageError
+from .signals import parse_linear
 
 ANGLES = ("yaw", "pitch", "roll")
 
@@ -83,7 +83,7 @@ class Dynamics:
         text = c.named_inputs.get(text, text)
         for act in c.actuators:
             if act.name == text:
-                from .kinematics import Context
+                from ..mechanics.kinematics import Context
 
                 ctx = Context(self.eq.x, list(act.deps), c.order)
                 vec = np.zeros(len(self.names))

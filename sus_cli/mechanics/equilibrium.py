@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .assemble import Matrices, linearise, potential
-from .errors import EquilibriumError
+from .linearise import Matrices, linearise, potential
+from ..errors import EquilibriumError
 from .elements import WireStretch, relative_pose
 from .kinematics import Context
 
@@ -282,7 +282,7 @@ def _find(terms, original):
 
 
 def _float_root(model, float_id):
-    from .compiler import _root
+    from ..model.compiler import _root
 
     return _root(model.frames[float_id])
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .kinematics import Context
+from ..mechanics.kinematics import Context
 
 VIEWS = {"front": (5, 0), "side": (5, -90), "top": (89, -90), "iso": (22, -55)}
 COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"]

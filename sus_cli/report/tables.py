@@ -123,7 +123,7 @@ def shape_dict(model, mode, body_fixed: bool = False) -> dict:
     for co, value in zip((c.coordinates[c.index[n]] for n in names), mode.shape):
         rows.setdefault(co.owner, {})[co.dof] = float(value)
     if body_fixed:
-        from .kinematics import Context, angular_velocity_jacobian
+        from ..mechanics.kinematics import Context, angular_velocity_jacobian
 
         eq = model.equilibrium()
         v = np.zeros(len(c.names))

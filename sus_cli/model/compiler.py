@@ -17,12 +17,12 @@ import numpy as np
 import pydantic
 
 from . import schema
-from .elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, Spring, Term, WireStretch
-from .losses import LossContext, Section, build_loss
-from .errors import ModelError
-from .kinematics import ORDER_LIGO, ORDER_VIRGO, BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
-from .params import ExpressionError, evaluate, resolve_parameters
-from .source import Source
+from ..mechanics.elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, Spring, Term, WireStretch
+from ..mechanics.losses import LossContext, Section, build_loss
+from ..errors import ModelError
+from ..mechanics.kinematics import ORDER_LIGO, ORDER_VIRGO, BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
+from .parameters import ExpressionError, evaluate, resolve_parameters
+from .files import Source
 
 # Model-frame DOF names in coordinate order, and the model index feeding each internal slot
 # (internal slots: x, y, z, yaw, pitch, roll in LIGO axes).
@@ -160,7 +160,7 @@ def _one_pydantic_error(source: Source, err: dict, prefix: tuple) -> ModelError:
                 message += f" (got {value!r})"
         path_for_pos = path
     file, line, column = source.where(path_for_pos)
-    from .source import format_path
+    from .files import format_path
 
     return ModelError(message, file=file, line=line, column=column, key=format_path(path))
 
@@ -820,7 +820,7 @@ def _replace_parent(frame: FloatFrame, old, new):
 
 
 def _nominal_length(term: WireStretch, x: np.ndarray, order) -> float:
-    from .kinematics import Context
+    from ..mechanics.kinematics import Context
 
     ctx = Context(x, term.deps, order)
     with np.errstate(divide="ignore", invalid="ignore"):

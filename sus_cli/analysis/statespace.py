@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from .errors import UsageError
+from ..errors import UsageError
 from .response import Dynamics
 
 ANGLES = ("yaw", "pitch", "roll")

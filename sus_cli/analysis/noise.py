@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SusError
+from ..errors import SusError
 from .response import Dynamics, Signal
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
@@ -43,7 +43,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     part: "wire fibre bending") or "element" (every copy and part on its own).
     """
     if output.kind != "displacement":
-        from .errors import UsageError
+        from ..errors import UsageError
 
         raise UsageError(f"--out {output.label!r}: thermal noise is computed for coordinates, "
                          "not for reaction forces")

@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ModelError
-from .source import Source
+from ..errors import ModelError
+from .files import Source
 
 AXES = {(1, 0, 0): "x", (0, 1, 0): "y", (0, 0, 1): "z"}
 

@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 import yaml
 
-from .errors import ModelError
+from ..errors import ModelError
 
 Path_ = tuple  # a key path: str keys and int indices
 # libyaml's parser when PyYAML has it (same nodes and marks, several times faster)
@@ -148,8 +149,6 @@ def read_yaml(path: Path, _stack: tuple = ()) -> Source:
         raise source.error(("extends",), "extends names a model file (relative to this one) or a bundled model")
     base_path = Path(path).parent / ref
     if not base_path.exists():  # a bundled model, by name or file name (quad, quad.yaml)
-        from .api import bundled_models
-
         bundled = bundled_models()
         base_path = bundled.get(ref, bundled.get(Path(ref).stem, base_path))
     if not Path(base_path).exists():
@@ -179,3 +178,32 @@ def _merge(base, child, path, positions, files, source):
         if p[:len(path)] == path:
             positions[p] = pos
     return child
+
+
+def bundled_models() -> dict[str, Path]:
+    """Bundled model names -> paths (the models/ folder shipped in the package)."""
+    out = {}
+    for folder in _model_folders():
+        for path in sorted(folder.glob("*.yaml")):
+            out.setdefault(path.stem, path)
+    return out
+
+
+def _model_folders():
+    packaged = Path(str(resources.files("sus_cli"))) / "models"
+    repo = Path(__file__).resolve().parents[2] / "models"  # a source checkout / editable install
+    return [p for p in (packaged, repo) if p.is_dir()]
+
+
+def resolve_model_path(model: str | Path) -> Path:
+    """A path to a YAML file, or the name of a bundled model (``quad``, ``toy``)."""
+    path = Path(model)
+    if path.suffix in (".yaml", ".yml", ".json") or path.exists() or "/" in str(model):
+        if not path.exists():
+            raise ModelError("no such model file", file=str(model))
+        return path
+    bundled = bundled_models()
+    if str(model) in bundled:
+        return bundled[str(model)]
+    raise ModelError(f"unknown model '{model}': not a file and not a bundled model "
+                     f"(bundled: {', '.join(bundled) or 'none'})")

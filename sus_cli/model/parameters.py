@@ -14,7 +14,7 @@ import math
 
 import simpleeval
 
-from .errors import ModelError
+from ..errors import ModelError
 
 FUNCTIONS = {
     "sqrt": math.sqrt, "sin": math.sin, "cos": math.cos, "tan": math.tan,

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import simpleeval
 
-from .errors import ModelError
+from ..errors import ModelError
 
 ZENER = 7.37e-2  # 1 / (4 q0²), C. Zener, Phys. Rev. 53, 90 (1938), eq. 12
 

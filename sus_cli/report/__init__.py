@@ -1,0 +1,1 @@
+"""Renderers: JSON contracts, rich tables, plots, 3-D pictures, state-space files, one atomic writer."""

@@ -1,0 +1,59 @@
+"""Small analytic models shared by the tests (YAML text, so they exercise the loader too)."""
+
+import textwrap
+from pathlib import Path
+
+import sus_cli
+
+G = 9.81
+TUTORIAL = str(Path(__file__).resolve().parents[1] / "docs" / "examples" / "tutorial.yaml")
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "docs" / "examples").glob("*.yaml"))
+STEEL = "{youngs_modulus: 2.0e11, shear_modulus: 8.0e10}"
+
+
+def model(text: str, **kw):
+    return sus_cli.loads_model(textwrap.dedent(text), **kw)
+
+
+def pendulum_yaml(length=1.0, mass=2.0, radius=2e-4, torsion="true", attach="[0, 0, 0]", inertia="[0.01, 0.01, 0.01]"):
+    return f"""
+    name: pendulum
+    parameters: {{L: {length}, m: {mass}, r: {radius}}}
+    materials: {{steel: {STEEL}}}
+    bodies:
+      - {{id: 1, mass: m, inertia: {inertia}, position: [0, 0, -L]}}
+    wires:
+      - name: w
+        from: {{body: "00"}}
+        to: {{body: 1, at: {attach}}}
+        material: steel
+        radius: r
+        length: {{unstretched: L}}
+        torsion: {torsion}
+    """
+
+
+LOSSY_TEMPERATURE = 290.0  # K
+
+def lossy_pendulum(bending="from", phi=1e-3, radius=1e-4, length=0.5, mass=1.0):
+    """A pendulum with a structural bending loss φ on one wire, at LOSSY_TEMPERATURE."""
+    return model(f"""
+    name: lossy pendulum
+    temperature: {LOSSY_TEMPERATURE}
+    materials:
+      steel: {{youngs_modulus: 2.0e11, loss_angle: {phi}}}
+    losses:
+      bend: {{structural: true}}
+    bodies:
+      - {{id: 1, mass: {mass}, inertia: [1e-3, 1e-3, 1e-3], position: [0, 0, -{length}]}}
+    wires:
+      - name: w
+        from: {{body: "00"}}
+        to: {{body: 1}}
+        material: steel
+        radius: {radius}
+        length: {{loaded: {length}}}
+        torsion: false
+        bending: {bending}
+        loss: {{bending: bend}}
+    """)
