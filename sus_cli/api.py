@@ -15,7 +15,7 @@ from pathlib import Path
 from .model.compiler import CompiledModel, compile_model
 from .mechanics.equilibrium import Equilibrium, solve_equilibrium
 from .errors import ModelError
-from .analysis.modes import Modes, add_losses, normal_modes
+from .analysis.modes import Modes, with_losses, normal_modes
 from .model.files import bundled_models, parse_yaml, read_yaml, resolve_model_path
 
 
@@ -47,7 +47,7 @@ class Model:
         """Normal modes about the equilibrium, sorted by frequency."""
         mats = self.equilibrium().matrices
         keff, _ = mats.effective()
-        return add_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates), mats)
+        return with_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates), mats)
 
     def state_space(self, inputs=None, outputs=None, *, damping="viscous", damping_frequency=1.0,
                     reaction_forces=False):

@@ -61,7 +61,40 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes
     return Modes(coordinates=list(names), modes=modes)
 
 
-def add_losses(modes: Modes, mats, var_names_index=None) -> Modes:
+@dataclass
+class EnergyFractions:
+    """Energies of mode shapes (one entry per shape), each shape with its floats relaxed.
+
+    stored      vᵀ K v, twice the stored energy (J per unit amplitude²)
+    lossy       Σ_j vᵀ K_j v over the lossy parts (bending parts: vᵀ B_b v)
+    dissipated  Σ_j φ_j(f) vᵀ K_j v: the structural energy lost per radian (× 2)
+    viscous     vᵀ G v (dampers), to be multiplied by ω
+    """
+
+    stored: np.ndarray
+    lossy: np.ndarray
+    dissipated: np.ndarray
+    viscous: np.ndarray
+
+
+def energy_fractions(mats, shapes: np.ndarray, f: np.ndarray) -> EnergyFractions:
+    """Energy bookkeeping of shapes over the vars (nv × k) at their frequencies f (k, Hz)."""
+    V = mats.extend(shapes)                         # over all coordinates, one column per shape
+    stored = np.einsum("am,ab,bm->m", V, mats.K, V)
+    lossy = np.zeros(V.shape[1])
+    dissipated = np.zeros(V.shape[1])
+    for part in mats.parts:
+        if part.loss is None:
+            continue
+        Vp = V[part.idx]
+        e = np.einsum("am,ab,bm->m", Vp, part.local, Vp)
+        lossy += e
+        dissipated += part.phi(f) * e
+    viscous = np.einsum("am,ab,bm->m", V, mats.G, V)
+    return EnergyFractions(stored, lossy, dissipated, viscous)
+
+
+def with_losses(modes: Modes, mats) -> Modes:
     """Q and dissipation dilution of each mode from the energy fractions of its shape.
 
     The shape over the vars is extended to the floats by their static relaxation
@@ -72,28 +105,12 @@ def add_losses(modes: Modes, mats, var_names_index=None) -> Modes:
     live = [m for m in modes.modes if not m.zero]
     if not live:
         return modes
-    n, K = mats.n, mats.K
-    V = np.zeros((n, len(live)))                    # shapes over all coordinates, one column per mode
-    V[mats.var] = np.array([m.shape for m in live]).T
-    if mats.float.size:
-        kff = mats.block(K, "float", "float")
-        kfv = mats.block(K, "float", "var")
-        V[mats.float] = -np.linalg.solve(kff, kfv @ V[mats.var])
-    stored = np.einsum("am,ab,bm->m", V, K, V)
     f = np.array([m.frequency for m in live])
-    lossy = np.zeros(len(live))
-    inverse_q = np.zeros(len(live))
-    for part in mats.parts:
-        if part.loss is None:
-            continue
-        Vp = V[part.idx]
-        e = np.einsum("am,ab,bm->m", Vp, part.local, Vp)
-        lossy += e
-        inverse_q += part.phi(f) * e
-    inverse_q += 2 * np.pi * f * np.einsum("am,ab,bm->m", V, mats.G, V)
+    e = energy_fractions(mats, np.array([m.shape for m in live]).T, f)
+    inverse_q = e.dissipated + 2 * np.pi * f * e.viscous
     for k, mode in enumerate(live):
-        if stored[k] <= 0:
+        if e.stored[k] <= 0:
             continue
-        mode.q = float(stored[k] / inverse_q[k]) if inverse_q[k] > 0 else None
-        mode.dilution = float(stored[k] / lossy[k]) if lossy[k] > 0 else None
+        mode.q = float(e.stored[k] / inverse_q[k]) if inverse_q[k] > 0 else None
+        mode.dilution = float(e.stored[k] / e.lossy[k]) if e.lossy[k] > 0 else None
     return modes

@@ -103,23 +103,56 @@ class Matrices:
     def block(self, mat, rows: str, cols: str) -> np.ndarray:
         return mat[np.ix_(getattr(self, rows), getattr(self, cols))]
 
-    def effective(self, mat=None):
-        """(K_eff over vars, K_vp_eff vars×params) after eliminating the floats.
+    def condensed(self, mat=None) -> np.ndarray:
+        """The floats eliminated: S = A_rr − A_rf A_ff⁻¹ A_fr over r = (vars | params).
 
-        K_eff = K_vv − K_vf K_ff⁻¹ K_fv and K_vp(eff) = K_vp − K_vf K_ff⁻¹ K_fp (seed 001).
-        ``mat`` defaults to the real stiffness; a complex K(f) works the same way.
+        This is the one Schur complement of the package (the static condensation of the
+        massless floats, "Suspension Modeling in Mathematica"): every analysis that works
+        without floats takes its blocks from here. ``mat`` defaults to the real stiffness;
+        a complex K(f) works the same way (A_ff is symmetric, not Hermitian).
         """
         mat = self.K if mat is None else mat
-        kvv = self.block(mat, "var", "var")
-        kvp = self.block(mat, "var", "param")
+        kept = np.r_[self.var, self.param].astype(int)
+        out = mat[np.ix_(kept, kept)]
         if self.float.size == 0:
-            return kvv, kvp
-        kvf = self.block(mat, "var", "float")
-        kff = self.block(mat, "float", "float")
-        kfp = self.block(mat, "float", "param")
-        sol = scipy.linalg.solve(kff, np.hstack([kvf.T, kfp]), assume_a="sym")
-        nv = kvv.shape[0]
-        return kvv - kvf @ sol[:, :nv], kvp - kvf @ sol[:, nv:]
+            return out
+        return out + mat[np.ix_(kept, self.float)] @ self.relaxation(mat)
+
+    def relaxation(self, mat=None) -> np.ndarray:
+        """R = −A_ff⁻¹ A_fr: how the floats follow the vars and params statically (nf × (nv + np)).
+
+        A displacement v over (vars | params) extends to the floats as R v; a generalised
+        force f over all coordinates condenses onto (vars | params) as f_r + Rᵀ f_f.
+        """
+        mat = self.K if mat is None else mat
+        kept = np.r_[self.var, self.param].astype(int)
+        if self.float.size == 0:
+            return np.zeros((0, kept.size), dtype=mat.dtype)
+        kff = mat[np.ix_(self.float, self.float)]
+        return -scipy.linalg.solve(kff, mat[np.ix_(self.float, kept)], assume_a="sym")
+
+    def effective(self, mat=None):
+        """(K_eff over vars, K_vp(eff) vars × params): the var rows of :meth:`condensed`."""
+        s = self.condensed(mat)
+        nv = self.var.size
+        return s[:nv, :nv], s[:nv, nv:]
+
+    def extend(self, shapes: np.ndarray, mat=None) -> np.ndarray:
+        """Shapes over the vars (nv or nv × k) → over all coordinates, floats relaxed, params 0."""
+        shapes = np.asarray(shapes)
+        out = np.zeros((self.n,) + shapes.shape[1:], dtype=np.result_type(shapes, float))
+        out[self.var] = shapes
+        if self.float.size:
+            out[self.float] = self.relaxation(mat)[:, :self.var.size] @ shapes
+        return out
+
+    def condense_force(self, force: np.ndarray, mat=None) -> np.ndarray:
+        """A generalised force over all coordinates → the equivalent force on the vars."""
+        force = np.asarray(force)
+        out = force[self.var]
+        if self.float.size:
+            out = out + self.relaxation(mat)[:, :self.var.size].T @ force[self.float]
+        return out
 
 
 def scatter(local: np.ndarray, idx, n: int) -> np.ndarray:

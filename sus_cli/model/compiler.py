@@ -20,22 +20,10 @@ from . import schema
 from ..mechanics.elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, Spring, Term, WireStretch
 from ..mechanics.losses import LossContext, Section, build_loss
 from ..errors import ModelError
-from ..mechanics.kinematics import ORDER_LIGO, ORDER_VIRGO, BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
+from .conventions import FRAMES
+from ..mechanics.kinematics import BodyFrame, FloatFrame, Frame, OffsetFrame, rotation
 from .parameters import ExpressionError, evaluate, resolve_parameters
 from .files import Source
-
-# Model-frame DOF names in coordinate order, and the model index feeding each internal slot
-# (internal slots: x, y, z, yaw, pitch, roll in LIGO axes).
-FRAMES = {
-    "ligo": {"dofs": ("x", "y", "z", "yaw", "pitch", "roll"), "perm": (0, 1, 2, 3, 4, 5),
-             "axes": np.eye(3), "order": ORDER_LIGO,
-             "angle_axis": {"yaw": "z", "pitch": "y", "roll": "x"}},
-    # Virgo/KAGRA: X transverse, Y vertical, Z longitudinal; internal x = Z, y = X, z = Y
-    "virgo": {"dofs": ("x", "y", "z", "pitch", "yaw", "roll"), "perm": (2, 0, 1, 4, 3, 5),
-              "axes": np.array([[0.0, 0, 1], [1, 0, 0], [0, 1, 0]]), "order": ORDER_VIRGO,
-              "angle_axis": {"pitch": "x", "yaw": "y", "roll": "z"}},
-}
-
 
 @dataclass
 class Coordinate:
@@ -192,11 +180,11 @@ def _six_signs(frame: str, axis: str) -> list[int]:
     """Sign of each model-order 6-vector component under the reflection axis -> -axis."""
     spec = FRAMES[frame]
     signs = []
-    for dof in spec["dofs"]:
+    for dof in spec.dofs:
         if dof in ("x", "y", "z"):
             signs.append(-1 if dof == axis else 1)
         else:  # a rotation about the reflected axis keeps its sign, the other two flip
-            signs.append(1 if spec["angle_axis"][dof] == axis else -1)
+            signs.append(1 if spec.angle_axis[dof] == axis else -1)
     return signs
 
 
@@ -258,7 +246,7 @@ def expand(section: str, items: list, cls, source: Source, frame: str, key: str 
                         for a in flipped:
                             ang = data[end]["angles"]  # yaw, pitch, roll in model naming order
                             names = ("yaw", "pitch", "roll")
-                            data[end]["angles"] = [v if FRAMES[frame]["angle_axis"][names[k]] == a else _neg(v)
+                            data[end]["angles"] = [v if FRAMES[frame].angle_axis[names[k]] == a else _neg(v)
                                                    for k, v in enumerate(ang)]
             for field_name in ("tip", "at"):
                 if field_name in data and isinstance(data[field_name], list):
@@ -288,7 +276,7 @@ class _Compiler:
         self.model = model
         self.params = params
         self.spec = FRAMES[model.frame]
-        self.axes = self.spec["axes"]
+        self.axes = self.spec.axes
         self.coordinates: list[Coordinate] = []
         self.nominal: list[float] = []
         self.frames: dict[str, Frame] = {}
@@ -316,7 +304,7 @@ class _Compiler:
 
     def six(self, values, path, what) -> np.ndarray:
         """A 6-vector or 6×6 matrix in model order -> internal slot order."""
-        perm = list(self.spec["perm"])
+        perm = list(self.spec.perm)
         if values and isinstance(values[0], list):
             mat = np.array([[self.num(v, path + (i, j)) for j, v in enumerate(row)] for i, row in enumerate(values)])
             if not np.allclose(mat, mat.T, rtol=1e-12, atol=0):
@@ -340,8 +328,8 @@ class _Compiler:
         return np.array(self.nominal[g0:g0 + 3])
 
     def body_frame(self, owner: str, kind: str, position) -> BodyFrame:
-        idx = self.add_coords(owner, kind, self.spec["dofs"], list(position) + [0.0, 0.0, 0.0])
-        return BodyFrame(owner, [idx[m] for m in self.spec["perm"]])
+        idx = self.add_coords(owner, kind, self.spec.dofs, list(position) + [0.0, 0.0, 0.0])
+        return BodyFrame(owner, [idx[m] for m in self.spec.perm])
 
     def run(self) -> CompiledModel:
         m, src = self.model, self.source
@@ -374,7 +362,7 @@ class _Compiler:
         self.inertias += [self._coupling(k, ic) for k, ic in enumerate(m.inertial_couplings)]
         actuators = [self._actuator(c) for c in expand("actuators", m.actuators, schema.Actuator, src, m.frame)]
         model = CompiledModel(
-            name=m.name, description=m.description, file=src.file, frame=m.frame, order=self.spec["order"],
+            name=m.name, description=m.description, file=src.file, frame=m.frame, order=self.spec.order,
             parameters=self.params, gravity=self.gravity, coordinates=self.coordinates,
             nominal=np.array(self.nominal), frames=self.frames, bodies=bodies, support=support,
             terms=self.terms, wires=wires, springs=springs, blades=[c.name for c in blade_copies],
@@ -421,12 +409,12 @@ class _Compiler:
             f = c.item
             slots = []
             for k, dof in enumerate(f.free):
-                slot = self.spec["perm"].index(self.spec["dofs"].index(dof))
+                slot = self.spec.perm.index(self.spec.dofs.index(dof))
                 if slot in slots:
                     raise src.error(c.path + ("free", k), f"DOF '{dof}' listed twice")
                 slots.append(slot)
             specs.append((c.name, f.on, self.point(f.at, c.path + ("at",)), f.free, slots, c.path))
-        vertical = self.spec["dofs"][self.spec["perm"][2]]
+        vertical = self.spec.dofs[self.spec.perm[2]]
         for c in blade_copies:
             if self.blade_kind[c.name] != "full":  # full tips are 6-DOF bodies
                 specs.append((c.name, c.item.on, self.point(c.item.tip, c.path + ("tip",)), [vertical], [2], c.path))
@@ -438,7 +426,7 @@ class _Compiler:
             if parent_frame is None:
                 raise src.error(path + ("on",), f"unknown body '{parent}'" + self._known())
             # a float's DOFs are ordered as in the model frame's coordinate order
-            order = sorted(range(len(slots)), key=lambda k: self.spec["dofs"].index(dofs[k]))
+            order = sorted(range(len(slots)), key=lambda k: self.spec.dofs.index(dofs[k]))
             kind = "var" if self.blade_kind.get(name) == "lite" else "float"  # a lite tip has mass
             idx = self.add_coords(name, kind, [dofs[k] for k in order], [0.0] * len(slots))
             self.frames[name] = FloatFrame(name, parent_frame, anchor, {slots[k]: g for k, g in zip(order, idx)})
@@ -634,7 +622,7 @@ class _Compiler:
 
     def six_vector(self, values, path) -> np.ndarray:
         v = self.vec(values, path)
-        return v[list(self.spec["perm"])]
+        return v[list(self.spec.perm)]
 
     def end_frame(self, end: schema.End, c: Copy, which: str, allow_angles=False) -> Frame:
         path = c.path + (which,)
@@ -651,7 +639,7 @@ class _Compiler:
             if not allow_angles:
                 raise self.source.error(path + ("angles",), "angles are only meaningful for springs and dampers")
             ang_model = self.vec(end.angles, path + ("angles",))  # yaw, pitch, roll
-            rot = rotation(ang_model, self.spec["order"])
+            rot = rotation(ang_model, self.spec.order)
         if not at.any() and rot is None:
             return base
         return OffsetFrame(f"{target}@{list(at)}", base, at, rot)
@@ -796,7 +784,7 @@ class _Compiler:
             term.losses["bending"] = (loss, dataclasses.replace(ctx, section=bending_section))
         if w.neck is not None and 2 * neck[1] >= l0:
             raise src.error(path + ("neck", "length"), "the two necks are longer than the wire")
-        nominal_length = _nominal_length(term, np.array(self.nominal), self.spec["order"])
+        nominal_length = _nominal_length(term, np.array(self.nominal), self.spec.order)
         if nominal_length < 1e-9:
             raise src.error(path, "wire has zero length: its two ends coincide in the nominal geometry")
         return WireInfo(c.name, term, loaded, nominal_length)

@@ -119,14 +119,7 @@ def _axes(ax, centre, span, frame):
 
 def mode_displacement(model, mode) -> np.ndarray:
     """The mode shape over all coordinates: vars from the shape, floats relaxed statically."""
-    mats = model.equilibrium().matrices
-    v = np.zeros(mats.n)
-    v[mats.var] = mode.shape
-    if mats.float.size:
-        kff = mats.block(mats.K, "float", "float")
-        kfv = mats.block(mats.K, "float", "var")
-        v[mats.float] = -np.linalg.solve(kff, kfv @ mode.shape)
-    return v
+    return model.equilibrium().matrices.extend(mode.shape)
 
 
 def default_scale(model, v: np.ndarray, span: float) -> float:
