@@ -1,13 +1,25 @@
 """The `sus` command line: thin typer commands over the sus_cli API.
 
-Results go to stdout, diagnostics to stderr, so ``--json`` output pipes cleanly.
-Every user error is one line on stderr and exit code 1 (``--debug`` shows the
-traceback).
+Options -> library calls -> renderers (report/tables.py for people, report/json.py for
+``--json``, report/plots*.py and report/export.py for files). Results go to stdout,
+diagnostics to stderr, so ``--json`` and ``--csv -`` pipe cleanly. Every user error is
+one line ``error: ...`` on stderr and exit code 1 (``--debug`` shows the traceback).
+
+Flag names, the same in every command (README.md, "Flags"):
+
+* signals: ``--in`` (input) and ``--out`` (output) — tf, noise, export;
+* files: ``--plot FILE`` (tf, noise), ``--csv FILE`` ('-' = stdout; modes, equilibrium,
+  tf, noise), ``-o/--output FILE`` (plot, export), ``--animate FILE.gif`` (plot);
+  ``--force`` overwrites an existing file (every command that writes one);
+* ``--json``: always a flag, one JSON object to stdout.
+
+Old spellings (export ``--inputs/--outputs/--matlab/--mat/--npz/--json FILE``, plot
+``--out FILE``) still work for one release and print a one-line note on stderr.
 """
 
 from __future__ import annotations
 
-import json
+import re
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -16,14 +28,38 @@ import numpy as np
 import typer
 import typer.core
 
+
+def _bundled_names() -> str:
+    from .model.files import bundled_models
+
+    return ", ".join(bundled_models())
+
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
                   help="Model the suspensions of gravitational-wave detectors from a YAML model: "
                        "equilibrium, normal modes, transfer functions, thermal noise, 3-D pictures "
                        "and state-space export.\n\n"
-                       "Example: [bold]sus modes quad[/bold]")
+                       f"Bundled models: {_bundled_names()}.\n\n"
+                       "Example: sus modes quad")
 
-ModelArg = Annotated[str, typer.Argument(help="Model file (.yaml) or bundled model name (quad, toy).",
-                                         show_default=True)]
+
+def _version(value: bool):
+    if value:
+        from . import __version__
+
+        print(f"sus {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True,
+                                                          help="Print the version and exit.")] = None):
+    pass
+
+
+ModelArg = Annotated[str, typer.Argument(
+    help=f"Model file (.yaml, or .json saved by SUMCON) or bundled model name: {_bundled_names()}.",
+    show_default=True)]
 SetOpt = Annotated[Optional[list[str]], typer.Option(
     "--set", metavar="NAME=VALUE", help="Override a parameter (repeatable); dependants are re-evaluated.")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object to stdout.")]
@@ -31,12 +67,46 @@ WithoutOpt = Annotated[Optional[list[str]], typer.Option(
     "--without", metavar="TERM", help="Switch off for this run: torsion, bending, losses, dampers or "
                                       "couplings (repeatable).")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show a traceback on errors.")]
+ForceOpt = Annotated[bool, typer.Option("--force", help="Overwrite files that exist.")]
+CsvOpt = Annotated[Optional[str], typer.Option("--csv", metavar="FILE",
+                                               help="Write the table as CSV (units in the header); '-' for stdout.")]
+PlotOpt = Annotated[Optional[Path], typer.Option("--plot", metavar="FILE", help="Write a plot (.png, .pdf or .svg).")]
+FminOpt = Annotated[float, typer.Option("--fmin", help="Lowest frequency, Hz.")]
+FmaxOpt = Annotated[float, typer.Option("--fmax", help="Highest frequency, Hz.")]
+PointsOpt = Annotated[int, typer.Option("--points", help="Number of log-spaced frequencies.")]
 
 
 def _stderr():
     from rich.console import Console
 
     return Console(stderr=True)
+
+
+def _note(text: str):
+    print(text, file=sys.stderr)
+
+
+def _deprecated(old: str, new: str):
+    _note(f"note: {old} is deprecated and will be removed in the next release: use {new}")
+
+
+# Library messages name what was wrong ("input 'x9' ...", "fmin must be ..."); the CLI
+# says which flag that was. Only whole words at the start of a message are translated.
+_FLAGS = {"input": "--in", "inputs": "--in", "output": "--out", "outputs": "--out", "fmin": "--fmin",
+          "fmax": "--fmax", "points": "--points", "damping": "--damping",
+          "damping_frequency": "--damping-frequency", "damping-frequency": "--damping-frequency"}
+_OLD_FLAGS = {"--inputs": "--in", "--outputs": "--out"}
+
+
+def _message(text: str) -> str:
+    for old, new in _OLD_FLAGS.items():
+        text = re.sub(rf"(?<![\w-]){re.escape(old)}(?![\w-])", new, text)
+    m = re.match(r"(\w[\w-]*)\b", text)
+    if m and m.group(1) in _FLAGS and not text.startswith(_FLAGS[m.group(1)]):
+        text = _FLAGS[m.group(1)] + text[m.end():]
+    for word in ("fmin", "fmax"):
+        text = re.sub(rf"(?<![\w-]){word}\b", f"--{word}", text)
+    return text
 
 
 def _run(debug: bool, job):
@@ -47,90 +117,149 @@ def _run(debug: bool, job):
     except SusError as exc:
         if debug:
             raise
-        print(f"error: {exc}", file=sys.stderr)
+        _note(f"error: {_message(str(exc))}")
         raise typer.Exit(1) from None
 
 
-def _load(model: str, sets, without=None):
+def _load(model: str, sets, without=None, temperature=None):
     from .api import load_model
     from .model.parameters import parse_assignments
 
-    loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()))
+    extra = {} if temperature is None else {"temperature": temperature}
+    loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()), **extra)
+    for warning in getattr(loaded.compiled, "warnings", ()):
+        _note(f"warning: {warning}")
     if loaded.compiled.unsupported:
-        print(f"warning: {loaded.compiled.file}: no elastic path to the support for bodies "
-              f"{', '.join(loaded.compiled.unsupported)}: held at nominal; their modes are zero (free) modes",
-              file=sys.stderr)
+        _note(f"warning: {loaded.compiled.file}: no elastic path to the support for bodies "
+              f"{', '.join(loaded.compiled.unsupported)}: held at nominal; their modes are zero (free) modes")
     return loaded
 
 
 def _print_json(data):
+    import json
+
     sys.stdout.write(json.dumps(data, indent=2) + "\n")
 
 
+def _print(renderable):
+    from rich.console import Console
+
+    Console().print(renderable)
+
+
+def _check_files(force: bool, *paths):
+    """Refuse a target that exists (without --force) or cannot be written, before any work."""
+    from .report.files import check_writable
+
+    for path in paths:
+        if path is not None and str(path) != "-":
+            check_writable(Path(path), force)
+
+
+def _check_plot_path(path, option="--plot"):
+    from .errors import UsageError
+
+    if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise UsageError(f"{option} {path}: use a .png, .pdf or .svg file name")
+
+
+def _one_stdout(json_: bool, csv):
+    from .errors import UsageError
+
+    if json_ and csv == "-":
+        raise UsageError("--json and --csv - both print to stdout: choose one")
+
+
+def _write_csv(target: str, table, force: bool):
+    from .report import tables
+    from .report.files import write_atomic
+
+    text = tables.csv_text(*table)
+    if target == "-":
+        sys.stdout.write(text)
+        return
+    write_atomic(Path(target), text, force=force)
+    _note(f"wrote {target}")
+
+
+def _show(json_: bool, csv, data, table):
+    """Stdout gets exactly one of: the JSON (--json), the CSV (--csv -) or the table."""
+    if json_:
+        _print_json(data())
+    elif csv != "-":
+        table()
+
+
 @app.command(epilog="Example: sus modes quad --set m3=40 --threshold 0.3\n\n"
-                    "Example: sus modes quad --shape 1   (mode 1 per body and DOF)")
+                    "Example: sus modes quad --shape 1   # mode 1 per body and DOF\n\n"
+                    "Example: sus modes quad --csv modes.csv")
 def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None,
           threshold: Annotated[float, typer.Option(help="Show coordinates with |amplitude| above this "
                                                         "in the type column.")] = 0.3,
           shape: Annotated[Optional[int], typer.Option("--shape", help="Print mode N's shape as a "
-              "body × DOF table (seed 000's pretty[]).")] = None,
+              "body × DOF table (as in Barton's Mathematica toolkit, pretty[]).")] = None,
           body_fixed: Annotated[bool, typer.Option("--body-fixed", help="With --shape: rotations about "
-              "each body's own axes (seed 001's e2ni) instead of Euler-angle increments.")] = False,
-          json_: JsonOpt = False, debug: DebugOpt = False):
+              "each body's own axes (as in Barton's Mathematica toolkit, e2ni) instead of Euler-angle "
+              "increments.")] = False,
+          json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
-    from .report import tables
+    from .report import json as contracts, tables
 
     def job():
         from .errors import UsageError
 
+        _one_stdout(json_, csv)
+        if csv is not None and shape is not None:
+            raise UsageError("--csv writes the table of all modes: leave out --shape")
+        _check_files(force, csv)
         loaded = _load(model, set_, without)
         result = loaded.modes()
         if shape is not None:
             if not 1 <= shape <= len(result):
                 raise UsageError(f"--shape must be between 1 and {len(result)} (got {shape})")
-            if json_:
-                _print_json(tables.shape_dict(loaded, result[shape - 1], body_fixed))
-            else:
-                from rich.console import Console
-
-                Console().print(tables.shape_table(loaded, result[shape - 1], body_fixed))
+            mode = result[shape - 1]
+            _show(json_, None, lambda: contracts.shape_dict(loaded, mode, body_fixed),
+                  lambda: _print(tables.shape_table(loaded, mode, body_fixed)))
             return
-        if json_:
-            _print_json(tables.modes_dict(loaded, result, threshold))
-        else:
-            from rich.console import Console
-
-            Console().print(tables.modes_table(loaded, result, threshold))
+        if csv is not None:
+            _write_csv(csv, tables.modes_csv(loaded, result), force)
+        _show(json_, csv, lambda: contracts.modes_dict(loaded, result, threshold),
+              lambda: _print(tables.modes_table(loaded, result, threshold)))
 
     _run(debug, job)
 
 
-@app.command(epilog="Example: sus equilibrium quad --json")
-def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
+@app.command(epilog="Example: sus equilibrium quad --json\n\n"
+                    "Example: sus equilibrium quad --csv -   # one row per coordinate, to stdout")
+def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None,
+                json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Static equilibrium: coordinates, float positions, wire tensions and residual forces."""
-    from .report import tables
+    from .report import json as contracts, tables
 
     def job():
+        _one_stdout(json_, csv)
+        _check_files(force, csv)
         loaded = _load(model, set_, without)
         eq = loaded.equilibrium()
-        if json_:
-            _print_json(tables.equilibrium_dict(loaded, eq))
-        else:
-            from rich.console import Console
+        if csv is not None:
+            _write_csv(csv, tables.equilibrium_csv(loaded, eq), force)
 
-            console = Console()
+        def table():
             parts, footer = tables.equilibrium_tables(loaded, eq)
             for part in parts:
-                console.print(part)
-            console.print(footer)
+                _print(part)
+            _print(footer)
+
+        _show(json_, csv, lambda: contracts.equilibrium_dict(loaded, eq), table)
 
     _run(debug, job)
 
 
-@app.command(epilog="Example: sus validate models/quad.yaml")
-def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, debug: DebugOpt = False):
+@app.command(epilog="Example: sus validate docs/examples/tutorial.yaml")
+def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False,
+             debug: DebugOpt = False):
     """Parse, validate and compile a model; print a one-screen summary or the error."""
-    from .report import tables
+    from .report import json as contracts, tables
 
     def job():
         from .errors import ModelError
@@ -142,58 +271,37 @@ def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt 
                 raise
             # every schema error, one line each, in file order
             for error in sorted([exc, *exc.others], key=lambda e: (e.line or 0, e.column or 0)):
-                print(f"error: {error}", file=sys.stderr)
+                _note(f"error: {error}")
             raise typer.Exit(1) from None
-        data, rows = tables.summary(loaded)
-        if json_:
-            _print_json(data)
-            return
-        from rich.console import Console
-        from rich.table import Table
-
-        table = Table(title=f"{data['model']} ({data['file']}): valid", show_header=False)
-        table.add_column(style="bold")
-        table.add_column()
-        for key, value in rows:
-            table.add_row(key, value)
-        Console().print(table)
+        _show(json_, None, lambda: contracts.summary_dict(loaded), lambda: _print(tables.summary_table(loaded)))
 
     _run(debug, job)
 
 
-FminOpt = Annotated[float, typer.Option("--fmin", help="Lowest frequency, Hz.")]
-FmaxOpt = Annotated[float, typer.Option("--fmax", help="Highest frequency, Hz.")]
-PointsOpt = Annotated[int, typer.Option("--points", help="Number of log-spaced frequencies.")]
-CsvOpt = Annotated[Optional[Path], typer.Option("--csv", help="Write one row per frequency to this CSV file.")]
-PlotOpt = Annotated[Optional[Path], typer.Option("--plot", help="Write a plot (.png or .pdf).")]
-
-
-def _check_plot_path(path):
-    from .errors import UsageError
-
-    if path is not None and path.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise UsageError(f"--plot {path}: use a .png, .pdf or .svg file name")
-
-
 @app.command(epilog="Example: sus tf quad --in x00 --out x3 --plot tf.png\n\n"
-                    "Example: sus tf toy --in 'zU - zL' --out zL --out pitchL --json")
+                    "Example: sus tf toy --in 'zIM - zIRM' --out zTM --out pitchTM --json\n\n"
+                    "Example: sus tf quad --in F_x3 --out x3 --csv tf.csv")
 def tf(model: ModelArg = "quad",
        inputs: Annotated[Optional[list[str]], typer.Option("--in", help="Input: a support coordinate "
-           "(displacement), a body coordinate (force/torque), an actuator or a linear combination "
-           "('zIM - zIRM'). Repeatable.")] = None,
+           "(displacement), a force on a body coordinate (F_x3, or just x3), an actuator or a linear "
+           "combination ('zIM - zIRM'). Repeatable.")] = None,
        outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output coordinate or linear "
            "combination, or a reaction force on the support (F_x00 ...). Repeatable.")] = None,
        fmin: FminOpt = 0.01, fmax: FmaxOpt = 100.0, points: PointsOpt = 1000,
-       set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
-       debug: DebugOpt = False):
+       set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None,
+       plot: PlotOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Transfer functions from inputs to outputs, with every loss and damper (complex K(f))."""
+    from .report import json as contracts, tables
+
     def job():
         from .errors import UsageError
         from .analysis.response import Dynamics, frequencies
 
         if not inputs or not outputs:
             raise UsageError("give at least one --in and one --out (e.g. --in x00 --out x3)")
+        _one_stdout(json_, csv)
         _check_plot_path(plot)
+        _check_files(force, csv, plot)
         f = frequencies(fmin, fmax, points)
         loaded = _load(model, set_, without)
         dyn = Dynamics(loaded)
@@ -203,32 +311,26 @@ def tf(model: ModelArg = "quad",
             H = dyn.transfer(ins, outs, f)
         responses = [{"input": i.label, "output": o.label, "unit": f"{o.unit}/{i.unit}",
                       "value": H[:, a, b]} for b, i in enumerate(ins) for a, o in enumerate(outs)]
+        for r in responses:
+            if not np.any(r["value"]):
+                _note(f"warning: {r['input']} → {r['output']} is zero at every frequency: this input "
+                      "does not reach this output in the model")
         if csv is not None:
-            header = ["frequency_Hz"]
-            cols = [f]
-            for r in responses:
-                name = f"{r['input']}->{r['output']}"
-                header += [f"{name} magnitude ({r['unit']})", f"{name} phase (deg)"]
-                cols += [np.abs(r["value"]), np.degrees(np.angle(r["value"]))]
-            _write_csv(csv, header, cols)
+            _write_csv(csv, tables.tf_csv(f, responses), force)
         if plot is not None:
             from .report import plots
 
-            plots.bode(plot, f, responses, f"{loaded.name}: transfer functions")
-            print(f"wrote {plot}", file=sys.stderr)
-        if json_:
-            _print_json({"model": loaded.name, "frequency": f.tolist(), "responses": [
-                {"input": r["input"], "output": r["output"], "unit": r["unit"],
-                 "magnitude": np.abs(r["value"]).tolist(), "phase": np.degrees(np.angle(r["value"])).tolist(),
-                 "real": r["value"].real.tolist(), "imag": r["value"].imag.tolist()} for r in responses]})
-        elif csv is None and plot is None:
-            _print_tf_table(loaded, f, responses)
+            plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
+            _note(f"wrote {plot}")
+        _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
+              lambda: _print_tf_table(loaded, f, responses))
 
     _run(debug, job)
 
 
 @app.command(epilog="Example: sus noise quad --out x3 --budget --plot noise.png\n\n"
-                    "Example: sus noise quad --out x3 --strain --arm-length 3995 --optics 4 --json")
+                    "Example: sus noise quad --out x3 --strain --arm-length 3995 --optics 4 --json\n\n"
+                    "Example: sus noise quad --out x3 --temperature 123")
 def noise(model: ModelArg = "quad",
           output: Annotated[Optional[str], typer.Option("--out", help="Output coordinate or linear "
               "combination (e.g. x3).")] = None,
@@ -240,9 +342,13 @@ def noise(model: ModelArg = "quad",
           strain: Annotated[bool, typer.Option("--strain", help="Scale to strain: sqrt(N) x / L.")] = False,
           arm_length: Annotated[float, typer.Option("--arm-length", help="Arm length L for --strain, m.")] = 3995.0,
           optics: Annotated[int, typer.Option("--optics", help="Number N of uncorrelated optics for --strain.")] = 4,
-          set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None, plot: PlotOpt = None,
-          debug: DebugOpt = False):
+          temperature: Annotated[Optional[float], typer.Option("--temperature", metavar="K", help="Temperature "
+              "of the model and every element, K (default: the model's).")] = None,
+          set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None,
+          plot: PlotOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Suspension thermal noise (fluctuation–dissipation) at an output, with a budget per element."""
+    from .report import json as contracts, tables
+
     def job():
         from .errors import UsageError
         from .analysis.noise import thermal_noise
@@ -252,37 +358,38 @@ def noise(model: ModelArg = "quad",
             raise UsageError("give the output with --out (e.g. --out x3)")
         if strain and not (arm_length > 0 and optics >= 1):
             raise UsageError("--strain needs a positive --arm-length and --optics >= 1")
+        if temperature is not None and not temperature > 0:
+            raise UsageError(f"--temperature must be positive, K (got {temperature:g})")
+        _one_stdout(json_, csv)
         _check_plot_path(plot)
+        _check_files(force, csv, plot)
         f = frequencies(fmin, fmax, points)
-        loaded = _load(model, set_, without)
+        loaded = _load(model, set_, without, temperature=temperature)
         dyn = Dynamics(loaded)
         out = dyn.output(output)
         with _progress(f"thermal noise at {points} frequencies"):
             result = thermal_noise(dyn, out, f, group_by="element" if by_element else "group")
+        if not result.contributions or not np.any(result.psd):
+            _note(f"warning: {loaded.name} has no losses, so its thermal noise is zero (declare losses "
+                  "and attach them to elements: docs/model-format.md, 'Losses')")
         scale2 = optics / arm_length**2 if strain else 1.0
         unit = "1/sqrt(Hz)" if strain else f"{out.unit}/sqrt(Hz)"
         asd = np.sqrt(result.psd * scale2)
         contributions = {k: np.sqrt(v * scale2) for k, v in result.contributions.items()}
-        temps = sorted(set(result.temperatures.values()))
+        shown = contributions if budget else {}
+        temps = list(result.temperatures.values())
+        what = (f"strain for {optics} optics, {arm_length:g} m arms, from {output}" if strain else output)
         if csv is not None:
-            names = list(contributions) if budget else []
-            _write_csv(csv, ["frequency_Hz", f"total ({unit})"] + names,
-                       [f, asd] + [contributions[n] for n in names])
+            _write_csv(csv, tables.noise_csv(f, asd, shown, unit), force)
         if plot is not None:
             from .report import plots
 
-            what = "strain" if strain else output
-            plots.budget(plot, f, asd, contributions if budget else {}, unit,
-                         f"{loaded.name}: suspension thermal noise, {what}")
-            print(f"wrote {plot}", file=sys.stderr)
-        if json_:
-            data = {"model": loaded.name, "output": output, "frequency": f.tolist(), "asd": asd.tolist(),
-                    "unit": unit, "temperature": temps[0] if len(temps) == 1 else temps}
-            if budget:
-                data["contributions"] = {k: v.tolist() for k, v in contributions.items()}
-            _print_json(data)
-        elif csv is None and plot is None:
-            _print_noise_table(loaded, f, asd, contributions if budget else {}, unit)
+            plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}", force=force)
+            _note(f"wrote {plot}")
+        _show(json_, csv,
+              lambda: contracts.noise_dict(loaded, output, f, asd, unit, temps, shown if budget else None,
+                                           {"arm_length": arm_length, "optics": optics} if strain else None),
+              lambda: _print_noise_table(loaded, f, asd, shown, unit, what, temps))
 
     _run(debug, job)
 
@@ -307,21 +414,6 @@ def _progress(description):
     return _Spinner()
 
 
-def _write_csv(path, header, columns):
-    """Write atomically (temp file + rename)."""
-    import csv as csvlib
-    import os
-
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w", newline="") as fh:
-        writer = csvlib.writer(fh)
-        writer.writerow(header)
-        for row in zip(*columns):
-            writer.writerow([f"{v:.10g}" for v in row])
-    os.replace(tmp, path)
-    print(f"wrote {path}", file=sys.stderr)
-
-
 def _decades(f):
     """Indices of frequencies near each decade (and the ends), for a compact table."""
     marks = 10.0 ** np.arange(np.floor(np.log10(f[0])), np.ceil(np.log10(f[-1])) + 1)
@@ -335,7 +427,6 @@ def _decades(f):
 
 
 def _print_tf_table(loaded, f, responses):
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
@@ -348,16 +439,17 @@ def _print_tf_table(loaded, f, responses):
         for r in responses:
             row += [f"{abs(r['value'][i]):.4g}", f"{np.degrees(np.angle(r['value'][i])):.1f}"]
         table.add_row(*row)
-    Console().print(table)
+    _print(table)
 
 
-def _print_noise_table(loaded, f, asd, contributions, unit):
-    from rich.console import Console
+def _print_noise_table(loaded, f, asd, contributions, unit, what, temps):
     from rich.table import Table
 
-    table = Table(title=f"Suspension thermal noise of {loaded.name}, ASD in {unit}")
+    temps = sorted(set(temps))
+    at = f", {temps[0]:g} K" if len(temps) == 1 else (f", {min(temps):g}–{max(temps):g} K" if temps else "")
+    table = Table(title=f"Suspension thermal noise of {loaded.name} at {what}{at}: ASD in {unit}")
     table.add_column("f (Hz)", justify="right")
-    table.add_column("total", justify="right", style="bold")
+    table.add_column(f"total ({unit})", justify="right", style="bold")
     # the contributions that matter most somewhere in the band
     share = {k: np.max(v / np.maximum(asd, 1e-300)) for k, v in contributions.items()}
     ranked = sorted(contributions, key=lambda k: -share[k])[:4]
@@ -365,60 +457,67 @@ def _print_noise_table(loaded, f, asd, contributions, unit):
         table.add_column(name, justify="right")
     for i in _decades(f):
         table.add_row(f"{f[i]:.4g}", f"{asd[i]:.3g}", *[f"{contributions[n][i]:.3g}" for n in ranked])
-    Console().print(table)
+    _print(table)
     if len(contributions) > len(ranked):
-        print(f"({len(contributions) - len(ranked)} smaller contributions not shown; --json lists all)",
-              file=sys.stderr)
+        _note(f"({len(contributions) - len(ranked)} smaller contributions not shown; --json lists all)")
 
 
-@app.command(epilog="Example: sus plot quad --mode 1 --out mode1.png\n\n"
-                    "Example: sus plot toy   (the model at equilibrium, labelled)\n\n"
+@app.command(epilog="Example: sus plot quad --mode 1 -o mode1.png\n\n"
+                    "Example: sus plot toy   # the model at equilibrium, labelled: writes toy.png\n\n"
                     "Example: sus plot quad --mode 3 --animate mode3.gif")
 def plot(model: ModelArg = "quad",
          mode: Annotated[Optional[int], typer.Option("--mode", help="Mode number (as in `sus modes`); "
              "without it, the model at equilibrium.")] = None,
          amplitude: Annotated[Optional[float], typer.Option("--amplitude", help="Scale of the unit-norm "
              "mode shape (m, rad); default: the body point that moves most moves 4 % of the model's size.")] = None,
-         out: Annotated[Optional[Path], typer.Option("--out", help="Picture file (.png, .pdf, .svg); default "
-             "<model>.png or <model>_mode<N>.png here.")] = None,
+         output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE", help="Picture file "
+             "(.png, .pdf, .svg); default <model>.png or <model>_mode<N>.png here.")] = None,
+         old_out: Annotated[Optional[Path], typer.Option("--out", hidden=True)] = None,
          view: Annotated[Optional[list[str]], typer.Option("--view", help="front, side, top, iso or "
              "ELEV,AZIM in degrees; repeatable (default: several views).")] = None,
-         animate: Annotated[Optional[Path], typer.Option("--animate", help="Also write an animated GIF of "
-             "the mode oscillating.")] = None,
+         animate: Annotated[Optional[Path], typer.Option("--animate", metavar="FILE.gif", help="Also write "
+             "an animated GIF of the mode oscillating.")] = None,
          set_: SetOpt = None, without: WithoutOpt = None,
          json_: Annotated[bool, typer.Option("--json", help="Print what was drawn (files, mode, "
              "frequency, amplitude) as JSON.")] = False,
-         debug: DebugOpt = False):
+         force: ForceOpt = False, debug: DebugOpt = False):
     """3-D picture of a model at equilibrium, or of a mode shape (faint: equilibrium, solid: displaced)."""
+    from .report import json as contracts
+
     def job():
         from .errors import UsageError
 
-        loaded = _load(model, set_, without)
-        n_modes = len(loaded.coordinates)
-        if mode is not None and not 1 <= mode <= n_modes:
-            raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
+        target = output
+        if old_out is not None:
+            _deprecated("sus plot --out FILE", "-o/--output FILE")
+            if output is not None:
+                raise UsageError("give the picture file once, with -o/--output")
+            target = old_out
         if animate is not None and mode is None:
             raise UsageError("--animate needs --mode")
         if animate is not None and animate.suffix.lower() != ".gif":
             raise UsageError(f"--animate {animate}: use a .gif file name")
+        _check_plot_path(target, "--output")
         views = [_view(v) for v in view] if view else None
-        target = out or Path(f"{loaded.name}{'' if mode is None else f'_mode{mode}'}.png")
-        _check_plot_path(target)
+        loaded = _load(model, set_, without)
+        n_modes = len(loaded.coordinates)
+        if mode is not None and not 1 <= mode <= n_modes:
+            raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
+        target = target or Path(f"{loaded.name.replace(' ', '_')}{'' if mode is None else f'_mode{mode}'}.png")
+        _check_files(force, target, animate)
         from .report import plots3d
 
         with _progress("drawing"):
-            scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views)
-        print(f"wrote {target}", file=sys.stderr)
+            scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
+        _note(f"wrote {target}")
         if animate is not None:
             with _progress("animating"):
-                plots3d.animate(loaded, animate, mode, amplitude=amplitude)
-            print(f"wrote {animate}", file=sys.stderr)
+                plots3d.animate(loaded, animate, mode, amplitude=amplitude, force=force)
+            _note(f"wrote {animate}")
         if json_:
-            data = {"model": loaded.name, "files": [str(target)] + ([str(animate)] if animate else []),
-                    "mode": mode, "views": [v if isinstance(v, str) else list(v) for v in views] if views else None}
-            if mode is not None:
-                data.update(frequency=loaded.modes()[mode - 1].frequency, amplitude=scale)
-            _print_json(data)
+            files = [target] + ([animate] if animate else [])
+            freq = loaded.modes()[mode - 1].frequency if mode is not None else None
+            _print_json(contracts.plot_dict(loaded, files, mode, views, freq, scale))
 
     _run(debug, job)
 
@@ -436,51 +535,66 @@ def _view(text: str):
     return (elev, azim)
 
 
-EXPORT_FORMATS = {"--matlab": ".m", "--mat": ".mat", "--json": ".json", "--npz": ".npz"}
+EXPORT_FORMATS = {"matlab": ".m", "mat": ".mat", "json": ".json", "npz": ".npz"}
+_OLD_EXPORT = {"--matlab": "matlab", "--mat": "mat", "--npz": "npz"}
 
 
 class _ExportCommand(typer.core.TyperCommand):
-    """Lets --matlab, --mat, --json and --npz go without a file name.
+    """Keeps the old file options of ``sus export`` working for one release.
 
-    Such an option takes the next argument as its file only if it ends in the format's
-    extension (so `sus export quad --matlab` and `sus export --matlab quad.m` both work);
-    otherwise the model's default name is used (quad_ss.m, ...). A bare --json prints to stdout.
+    ``--matlab [FILE.m]``, ``--mat [FILE.mat]``, ``--npz [FILE.npz]`` and ``--json FILE.json``
+    took an optional file name (the next argument, if it ends in the format's extension).
+    They become the hidden ``--old-format FORMAT=FILE`` (noted as deprecated when run); a
+    bare ``--json`` is the print-to-stdout flag, as everywhere.
     """
 
     def parse_args(self, ctx, args):
-        out = []
-        for i, arg in enumerate(args):
-            out.append(arg)
-            if arg in EXPORT_FORMATS:
-                nxt = args[i + 1] if i + 1 < len(args) else None
-                if nxt is None or not nxt.lower().endswith(EXPORT_FORMATS[arg]):
-                    out.append("")
+        out, i = [], 0
+        while i < len(args):
+            arg = args[i]
+            nxt = args[i + 1] if i + 1 < len(args) else None
+            fmt = _OLD_EXPORT.get(arg) or ("json" if arg == "--json" else None)
+            if fmt is None:
+                out.append(arg)
+            elif nxt is not None and nxt.lower().endswith(EXPORT_FORMATS[fmt]):
+                out += ["--old-format", f"{arg}={nxt}"]
+                i += 1
+            elif fmt == "json":
+                out.append(arg)
+            else:
+                out += ["--old-format", f"{arg}="]
+            i += 1
         return super().parse_args(ctx, out)
 
 
 @app.command(cls=_ExportCommand,
-             epilog="Example: sus export --matlab   (writes quad_ss.m here)\n\n"
-                    "Example: sus export quad --mat quad.mat --inputs x00 --inputs F_x0 --outputs x3\n\n"
+             epilog="Example: sus export --format matlab   # writes quad_ss.m here\n\n"
+                    "Example: sus export quad -o quad.mat --in x00 --in F_x3 --out x3\n\n"
                     "Example: sus export toy --json > toy_ss.json")
 def export(model: ModelArg = "quad",
-           matlab: Annotated[Optional[str], typer.Option("--matlab", metavar="[FILE.m]",
-               help="MATLAB/Octave script defining A, B, C, D and sys = ss(...).")] = None,
-           mat: Annotated[Optional[str], typer.Option("--mat", metavar="[FILE.mat]",
-               help="MATLAB .mat file (scipy.io.savemat) with the matrices, names, equilibrium and modes.")] = None,
-           json_file: Annotated[Optional[str], typer.Option("--json", metavar="[FILE.json]",
-               help="The same as JSON (to stdout without a file name).")] = None,
-           npz: Annotated[Optional[str], typer.Option("--npz", metavar="[FILE.npz]",
-               help="The same as a numpy .npz archive.")] = None,
-           inputs: Annotated[Optional[list[str]], typer.Option("--inputs", help="Inputs (default: all "
-               "support coordinates, their velocities, forces on all body coordinates, actuators). Repeatable.")] = None,
-           outputs: Annotated[Optional[list[str]], typer.Option("--outputs", help="Outputs (default: all "
+           output: Annotated[Optional[list[str]], typer.Option("-o", "--output", metavar="FILE",
+               help="Write to FILE, in the format of its extension: .m (MATLAB/Octave script defining A, B, "
+                    "C, D and sys = ss(...)), .mat (scipy.io.savemat: matrices, names, equilibrium, modes), "
+                    ".json or .npz. Repeatable.")] = None,
+           formats: Annotated[Optional[list[str]], typer.Option("--format", metavar="FORMAT",
+               help="Write FORMAT (matlab, mat, json, npz) to the default file <model>_ss.<ext> here. "
+                    "Repeatable.")] = None,
+           json_: Annotated[bool, typer.Option("--json", help="Print the state space as one JSON object "
+               "to stdout.")] = False,
+           inputs: Annotated[Optional[list[str]], typer.Option("--in", help="Input (default: all support "
+               "coordinates, their velocities, forces on all body coordinates (F_x3 ...), actuators). "
+               "Repeatable.")] = None,
+           outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output (default: all "
                "body coordinates). Repeatable.")] = None,
+           old_inputs: Annotated[Optional[list[str]], typer.Option("--inputs", hidden=True)] = None,
+           old_outputs: Annotated[Optional[list[str]], typer.Option("--outputs", hidden=True)] = None,
+           old_format: Annotated[Optional[list[str]], typer.Option("--old-format", hidden=True)] = None,
            reaction_forces: Annotated[bool, typer.Option("--reaction-forces", help="Add the forces of the "
                "suspension on the support as outputs (F_x00 ...).")] = False,
            damping: Annotated[str, typer.Option("--damping", help="Structural loss as viscous damping at "
                "--damping-frequency (viscous), per mode keeping each mode's Q (modal), or none.")] = "viscous",
            damping_frequency: Annotated[float, typer.Option("--damping-frequency", help="Hz.")] = 1.0,
-           force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
+           force: ForceOpt = False,
            set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
     def job():
@@ -488,29 +602,47 @@ def export(model: ModelArg = "quad",
         from .errors import UsageError
         from .analysis.statespace import build_state_space
 
-        if matlab is None and mat is None and json_file is None and npz is None:
-            raise UsageError("choose a format: --matlab [FILE.m], --mat [FILE.mat], --json [FILE.json] "
-                             "or --npz [FILE.npz]")
-        for option, value in (("--matlab", matlab), ("--mat", mat), ("--json", json_file), ("--npz", npz)):
-            if value and not value.lower().endswith(EXPORT_FORMATS[option]):
-                raise UsageError(f"{option} {value}: the file name must end in {EXPORT_FORMATS[option]}")
+        ins, outs = list(inputs or []), list(outputs or [])
+        if old_inputs:
+            _deprecated("sus export --inputs", "--in")
+            ins += old_inputs
+        if old_outputs:
+            _deprecated("sus export --outputs", "--out")
+            outs += old_outputs
+        files = [(Path(p), None) for p in output or []]
+        named = list(formats or [])
+        for item in old_format or []:
+            option, _, value = item.partition("=")
+            fmt = _OLD_EXPORT.get(option, "json")
+            _deprecated(f"sus export {option} [FILE]", f"-o FILE{EXPORT_FORMATS[fmt]} or --format {fmt}")
+            if value:
+                files.append((Path(value), None))
+            else:
+                named.append(fmt)
+        for fmt in named:
+            if fmt not in EXPORT_FORMATS:
+                raise UsageError(f"--format {fmt}: choose matlab, mat, json or npz")
+        by_ext = {ext: fmt for fmt, ext in EXPORT_FORMATS.items()}
+        for path, _ in files:
+            if path.suffix.lower() not in by_ext:
+                raise UsageError(f"--output {path}: the file name must end in .m, .mat, .json or .npz")
+        if not files and not named and not json_:
+            raise UsageError("choose where to: -o FILE (.m, .mat, .json or .npz), --format matlab|mat|json|npz "
+                             "(default file names) or --json (to stdout)")
         loaded = _load(model, set_, without)
-        ss = build_state_space(loaded, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
-                               reaction_forces=reaction_forces)
-        stem = loaded.name.replace(" ", "_") + "_ss"
-        jobs = [(matlab, ".m", writers.write_matlab), (mat, ".mat", writers.write_mat),
-                (npz, ".npz", writers.write_npz)]
-        if json_file == "":
+        stem = (writers.default_stem(loaded.name) if hasattr(writers, "default_stem")
+                else re.sub(r"\W", "_", loaded.name) + "_ss")
+        files += [(Path(stem + EXPORT_FORMATS[fmt]), None) for fmt in named]
+        _check_files(force, *(p for p, _ in files))
+        ss = build_state_space(loaded, ins or None, outs or None, damping=damping,
+                               damping_frequency=damping_frequency, reaction_forces=reaction_forces)
+        writer = {"matlab": writers.write_matlab, "mat": writers.write_mat, "json": writers.write_json,
+                  "npz": writers.write_npz}
+        if json_:
             _print_json(writers.state_space_dict(ss, loaded))
-        elif json_file is not None:
-            jobs.append((json_file, ".json", writers.write_json))
-        for value, ext, writer in jobs:
-            if value is None:
-                continue
-            path = Path(value or stem + ext)
-            writer(path, ss, loaded, force=force)
-            print(f"wrote {path}: {ss.A.shape[0]} states, {len(ss.inputs)} inputs, {len(ss.outputs)} outputs",
-                  file=sys.stderr)
+        for path, _ in files:
+            writer[by_ext[path.suffix.lower()]](path, ss, loaded, force=force)
+            _note(f"wrote {path}: {ss.A.shape[0]} states, {len(ss.inputs)} inputs, {len(ss.outputs)} outputs")
 
     _run(debug, job)
 

@@ -1,26 +1,15 @@
-"""Renderers: rich tables for people, plain dicts for --json."""
+"""Renderers for people: rich tables (the --json dicts are in report/json.py), and the
+rows of --csv tables (units in the header)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import json as contracts
+
 
 def format_dominant(dominant) -> str:
     return "  ".join(f"{name}({amp:+.3f})" for name, amp in dominant)
-
-
-def modes_dict(model, modes, threshold: float) -> dict:
-    names = modes.coordinates
-    return {
-        "model": model.name,
-        "coordinates": names,
-        "modes": [
-            {"index": m.index, "frequency": m.frequency, "zero": bool(m.zero), "q": m.q, "dilution": m.dilution,
-             "dominant": [{"coordinate": c, "amplitude": a} for c, a in m.dominant(names, threshold)],
-             "shape": {c: float(v) for c, v in zip(names, m.shape)}}
-            for m in modes.modes
-        ],
-    }
 
 
 def modes_table(model, modes, threshold: float):
@@ -33,7 +22,7 @@ def modes_table(model, modes, threshold: float):
     if lossy:
         table.add_column("Q", justify="right")
         table.add_column("dilution", justify="right")
-    table.add_column(f"type (|amplitude| ≥ {threshold:g})")
+    table.add_column(f"type (|amplitude| ≥ {threshold:g}; unit-norm shape, m and rad)")
     for m in modes.modes:
         freq = "0 (free)" if m.zero else f"{m.frequency:.6g}"
         extra = []
@@ -43,25 +32,10 @@ def modes_table(model, modes, threshold: float):
     return table
 
 
-def equilibrium_dict(model, eq) -> dict:
-    c = model.compiled
-    return {
-        "model": model.name,
-        "coordinates": {c.names[i]: float(eq.x[i]) for i in c.indices("var")},
-        "floats": {c.names[i]: float(eq.x[i]) for i in c.indices("float")},
-        "tensions": dict(eq.tensions),
-        "unstretched_lengths": dict(eq.unstretched),
-        "residual": eq.max_residual,
-        "residuals": {c.names[i]: float(eq.residual[i]) for i in np.r_[c.indices("var"), c.indices("float")]},
-        "held": list(eq.held),
-    }
-
-
 def equilibrium_tables(model, eq):
     from rich.table import Table
 
     c = model.compiled
-    data = equilibrium_dict(model, eq)
     coords = Table(title=f"Equilibrium of {model.name}")
     coords.add_column("coordinate")
     coords.add_column("value", justify="right")
@@ -80,21 +54,16 @@ def equilibrium_tables(model, eq):
     wires.add_column("unstretched (m)", justify="right")
     for name, t in eq.tensions.items():
         wires.add_row(name, f"{t:.6g}", f"{eq.lengths[name]:.9g}", f"{eq.unstretched[name]:.9g}")
-    return [coords, wires], f"largest residual force/torque: {data['residual']:.3g}"
+    return [coords, wires], f"largest residual force/torque: {eq.max_residual:.3g} N or N·m"
 
 
-def summary(model) -> tuple[dict, list]:
+def summary_table(model):
+    """`sus validate`: a one-screen summary of the compiled model."""
+    from rich.table import Table
+
     c = model.compiled
-    counts = {kind: int(c.indices(kind).size) for kind in ("var", "float", "param")}
-    data = {
-        "model": c.name, "file": c.file, "frame": c.frame, "description": c.description,
-        "bodies": [b.id for b in c.bodies], "support": c.support.id,
-        "wires": [w.name for w in c.wires], "blades": list(c.blades),
-        "springs": [s.name for s in c.springs if not s.name.startswith("blade ")],
-        "floats": list(c.floats), "dampers": [d.name for d in c.dampers],
-        "coordinates": counts, "parameters": len(c.parameters),
-        "unsupported": list(c.unsupported),
-    }
+    data = contracts.summary_dict(model)
+    counts = data["coordinates"]
     rows = [
         ("frame", c.frame),
         ("bodies", f"{len(c.bodies)}: " + ", ".join(f"{b.id}" + (f" ({b.label})" if b.label else "") for b in c.bodies)),
@@ -107,45 +76,18 @@ def summary(model) -> tuple[dict, list]:
         ("coordinates", f"{counts['var']} vars, {counts['float']} floats, {counts['param']} params"),
         ("parameters", str(len(c.parameters))),
     ]
-    return data, rows
-
-
-def shape_dict(model, mode, body_fixed: bool = False) -> dict:
-    """One mode's shape per body and DOF (m and rad, unit 2-norm over the coordinates).
-
-    ``body_fixed`` gives the rotations as small rotations about each body's own axes
-    (rx, ry, rz; seed 001's e2ni) instead of Euler-angle increments: they differ where the
-    equilibrium is tilted.
-    """
-    c = model.compiled
-    names = model.coordinates
-    rows = {}
-    for co, value in zip((c.coordinates[c.index[n]] for n in names), mode.shape):
-        rows.setdefault(co.owner, {})[co.dof] = float(value)
-    if body_fixed:
-        from ..mechanics.kinematics import Context, angular_velocity_jacobian
-
-        eq = model.equilibrium()
-        v = np.zeros(len(c.names))
-        v[c.indices("var")] = mode.shape
-        axes = {"ligo": ("x", "y", "z"), "virgo": ("z", "x", "y")}[c.frame]  # internal x, y, z in model names
-        for b in c.bodies:
-            idx = list(b.frame.deps)
-            _, rot = b.frame.pose(Context(eq.x, idx, c.order))
-            w = angular_velocity_jacobian(rot) @ v[idx]     # about the body's internal x, y, z
-            row = rows[b.id]
-            for dof in ("yaw", "pitch", "roll"):
-                row.pop(dof, None)
-            for k, axis in enumerate(axes):
-                row[f"r{axis}"] = float(w[k])
-    return {"model": model.name, "index": mode.index, "frequency": mode.frequency, "shape": rows,
-            "rotations": "body-fixed" if body_fixed else "euler"}
+    table = Table(title=f"{data['model']} ({data['file']}): valid", show_header=False)
+    table.add_column(style="bold")
+    table.add_column()
+    for key, value in rows:
+        table.add_row(key, value)
+    return table
 
 
 def shape_table(model, mode, body_fixed: bool = False):
     from rich.table import Table
 
-    data = shape_dict(model, mode, body_fixed)
+    data = contracts.shape_dict(model, mode, body_fixed)
     dofs = {"ligo": ("x", "y", "z", "yaw", "pitch", "roll"), "virgo": ("x", "y", "z", "pitch", "yaw", "roll")}
     if body_fixed:
         dofs = {"ligo": ("x", "y", "z", "rx", "ry", "rz"), "virgo": ("x", "y", "z", "rx", "ry", "rz")}
@@ -162,3 +104,63 @@ def shape_table(model, mode, body_fixed: bool = False):
                  ("0" if d in values else "") for d in dofs[model.compiled.frame]]
         table.add_row(f"{owner} ({labels[owner]})" if owner in labels and labels[owner] != owner else owner, *cells)
     return table
+
+
+# --- plain tables for --csv: (header, rows), one unit per column in the header -----------
+
+def _angle(co) -> bool:
+    return co.dof in ("yaw", "pitch", "roll")
+
+
+def modes_csv(model, modes):
+    """One row per mode: index, frequency, Q, dilution, then the unit-norm shape."""
+    c = model.compiled
+    names = modes.coordinates
+    header = ["mode", "frequency (Hz)", "zero", "Q", "dilution"] + [
+        f"{n} ({'rad' if _angle(c.coordinates[c.index[n]]) else 'm'})" for n in names]
+    rows = [[m.index, m.frequency, int(bool(m.zero)), "" if m.q is None else m.q,
+             "" if m.dilution is None else m.dilution, *m.shape] for m in modes.modes]
+    return header, rows
+
+
+def equilibrium_csv(model, eq):
+    """One row per coordinate (vars, then floats): value, nominal, residual."""
+    c = model.compiled
+    header = ["coordinate", "kind", "value", "unit", "nominal", "residual", "residual unit"]
+    rows = []
+    for kind in ("var", "float"):
+        for i in c.indices(kind):
+            co = c.coordinates[i]
+            rows.append([co.name, kind, eq.x[i], "rad" if _angle(co) else "m", c.nominal[i], eq.residual[i],
+                         "N·m" if _angle(co) else "N"])
+    return header, rows
+
+
+def tf_csv(f, responses):
+    """One row per frequency: magnitude and phase of every response."""
+    header = ["frequency (Hz)"]
+    cols = [f]
+    for r in responses:
+        name = f"{r['input']}->{r['output']}"
+        header += [f"{name} magnitude ({r['unit']})", f"{name} phase (deg)"]
+        cols += [np.abs(r["value"]), np.degrees(np.angle(r["value"]))]
+    return header, list(zip(*cols))
+
+
+def noise_csv(f, asd, contributions, unit):
+    """One row per frequency: the total ASD and each contribution shown."""
+    names = list(contributions)
+    header = ["frequency (Hz)", f"total ({unit})"] + [f"{n} ({unit})" for n in names]
+    return header, list(zip(f, asd, *[contributions[n] for n in names]))
+
+
+def csv_text(header, rows) -> str:
+    import csv
+    import io
+
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else v for v in row])
+    return buf.getvalue()
