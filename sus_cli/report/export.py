@@ -10,33 +10,60 @@ from __future__ import annotations
 
 import io
 import json
-import os
+import re
+import unicodedata
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
-from ..errors import UsageError
+from .files import write_atomic
 
 
-def _atomic_write(path: Path, data: bytes, force: bool) -> Path:
-    path = Path(path)
-    if path.exists() and not force:
-        raise UsageError(f"{path} exists: use --force to overwrite it")
-    if not path.parent.exists():
-        raise UsageError(f"{path}: no such directory {path.parent}")
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+_KEYWORDS = frozenset(
+    "break case catch classdef continue else elseif end for function global if otherwise "
+    "parfor persistent return spmd switch try while".split())
+_NAME_MAX = 63  # MATLAB's namelengthmax
+
+
+def matlab_name(text: str) -> str:
+    """``text`` as a valid MATLAB identifier (script, function or variable name).
+
+    Letters, digits and underscores only, starting with a letter, at most 63 characters,
+    not a keyword: every other character becomes ``_`` ("quad-lite" -> "quad_lite"), a
+    name that does not start with a letter gets an ``m`` in front ("3dof" -> "m3dof"),
+    a keyword gets a trailing ``_`` ("end" -> "end_").
+    """
+    name = re.sub(r"[^A-Za-z0-9_]", "_", str(text))
+    if not name or not ("a" <= name[0].lower() <= "z"):
+        name = "m" + name
+    name = name[:_NAME_MAX]
+    if name in _KEYWORDS:
+        name += "_"
+    return name
+
+
+def default_stem(model_name: str) -> str:
+    """Default export file name without suffix: ``<model>_ss`` as a MATLAB identifier.
+
+    MATLAB can ``run`` a script only if its file name is a valid identifier, so
+    ``quad-lite`` gives ``quad_lite_ss`` (``quad_lite_ss.m``, ``quad_lite_ss.mat``, ...).
+    """
+    return matlab_name(f"{model_name}_ss")
+
+
+def _inert(text) -> str:
+    """Text on one line: control characters (newlines above all) become spaces.
+
+    A newline in a comment or a string of the .m script would end it, and what follows
+    would run as a MATLAB statement; this keeps model-supplied text inert."""
+    return "".join(" " if unicodedata.category(ch) in ("Cc", "Zl", "Zp") else ch for ch in str(text))
+
+
+def _atomic_write(path, data: bytes, force: bool) -> Path:
+    """Deprecated: kept only until tests/test_statespace.py calls files.write_atomic."""
+    return write_atomic(path, data, force=force)
 
 
 def _content(ss, model) -> dict:
@@ -69,7 +96,7 @@ def _matrix(name: str, mat: np.ndarray) -> str:
 
 
 def _cell(name: str, items) -> str:
-    quoted = ["'" + str(s).replace("'", "''") + "'" for s in items]
+    quoted = ["'" + _inert(s).replace("'", "''") + "'" for s in items]
     return f"{name} = {{" + "; ".join(quoted) + "};\n"
 
 
@@ -77,8 +104,8 @@ def matlab_script(ss, model) -> str:
     """A MATLAB script (also valid GNU Octave with the control package) defining sys."""
     d = _content(ss, model)
     out = [
-        f"% State-space model of '{d['model']}' ({d['description']})\n",
-        f"% written by {d['generator']}; regenerate with: sus export {model.source} --matlab\n",
+        f"% State-space model of '{_inert(d['model'])}' ({_inert(d['description'])})\n",
+        f"% written by {_inert(d['generator'])}; regenerate with: sus export {_inert(model.source)} --matlab\n",
         "% states x = (q, q_dot) over the body coordinates (floats eliminated)\n",
         "% inputs: support displacements s, support velocities s_dot (named *_dot), then forces\n",
         "% outputs: coordinates (and support reaction forces F_*, if exported)\n",
@@ -95,11 +122,11 @@ def matlab_script(ss, model) -> str:
     return "".join(out)
 
 
-def write_matlab(path, ss, model, force=False) -> Path:
-    return _atomic_write(path, matlab_script(ss, model).encode(), force)
+def write_matlab(path, ss, model, *, force: bool = False) -> Path:
+    return write_atomic(path, matlab_script(ss, model), force=force)
 
 
-def write_mat(path, ss, model, force=False) -> Path:
+def write_mat(path, ss, model, *, force: bool = False) -> Path:
     """scipy.io.savemat (MATLAB 5 format, readable by MATLAB 7+ and scipy.io.loadmat)."""
     import scipy.io
 
@@ -116,7 +143,7 @@ def write_mat(path, ss, model, force=False) -> Path:
     # the 116-byte text header carries a creation time: make it deterministic
     header = f"MATLAB 5.0 MAT-file, written by {d['generator']}".encode().ljust(116, b" ")
     raw[:116] = header[:116]
-    return _atomic_write(path, bytes(raw), force)
+    return write_atomic(path, bytes(raw), force=force)
 
 
 def state_space_dict(ss, model) -> dict:
@@ -126,11 +153,11 @@ def state_space_dict(ss, model) -> dict:
     return out
 
 
-def write_json(path, ss, model, force=False) -> Path:
-    return _atomic_write(path, (json.dumps(state_space_dict(ss, model), indent=1) + "\n").encode(), force)
+def write_json(path, ss, model, *, force: bool = False) -> Path:
+    return write_atomic(path, json.dumps(state_space_dict(ss, model), indent=1) + "\n", force=force)
 
 
-def write_npz(path, ss, model, force=False) -> Path:
+def write_npz(path, ss, model, *, force: bool = False) -> Path:
     """numpy .npz with fixed zip timestamps (np.savez would stamp the current time)."""
     d = _content(ss, model)
     buf = io.BytesIO()
@@ -143,4 +170,4 @@ def write_npz(path, ss, model, force=False) -> Path:
             np.lib.format.write_array(member, np.asanyarray(arr), allow_pickle=False)
             info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
             zf.writestr(info, member.getvalue())
-    return _atomic_write(path, buf.getvalue(), force)
+    return write_atomic(path, buf.getvalue(), force=force)
