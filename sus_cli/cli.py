@@ -182,6 +182,16 @@ def _write_csv(target: str, table, force: bool):
     _note(f"wrote {target}")
 
 
+def _write(writer, *args, force: bool, **kw):
+    """Call a report writer with ``force=`` (the plot writers take it once report/ has it;
+    the target was already checked by ``_check_files``)."""
+    import inspect
+
+    if "force" in inspect.signature(writer).parameters:
+        kw["force"] = force
+    return writer(*args, **kw)
+
+
 def _show(json_: bool, csv, data, table):
     """Stdout gets exactly one of: the JSON (--json), the CSV (--csv -) or the table."""
     if json_:
@@ -320,7 +330,7 @@ def tf(model: ModelArg = "quad",
         if plot is not None:
             from .report import plots
 
-            plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
+            _write(plots.bode, plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
         _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
               lambda: _print_tf_table(loaded, f, responses))
@@ -384,7 +394,8 @@ def noise(model: ModelArg = "quad",
         if plot is not None:
             from .report import plots
 
-            plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}", force=force)
+            _write(plots.budget, plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
+                   force=force)
             _note(f"wrote {plot}")
         _show(json_, csv,
               lambda: contracts.noise_dict(loaded, output, f, asd, unit, temps, shown if budget else None,
@@ -508,11 +519,12 @@ def plot(model: ModelArg = "quad",
         from .report import plots3d
 
         with _progress("drawing"):
-            scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
+            scale = _write(plots3d.plot, loaded, target, mode_index=mode, amplitude=amplitude, views=views,
+                           force=force)
         _note(f"wrote {target}")
         if animate is not None:
             with _progress("animating"):
-                plots3d.animate(loaded, animate, mode, amplitude=amplitude, force=force)
+                _write(plots3d.animate, loaded, animate, mode, amplitude=amplitude, force=force)
             _note(f"wrote {animate}")
         if json_:
             files = [target] + ([animate] if animate else [])
@@ -627,11 +639,10 @@ def export(model: ModelArg = "quad",
             if path.suffix.lower() not in by_ext:
                 raise UsageError(f"--output {path}: the file name must end in .m, .mat, .json or .npz")
         if not files and not named and not json_:
-            raise UsageError("choose where to: -o FILE (.m, .mat, .json or .npz), --format matlab|mat|json|npz "
+            raise UsageError("choose a format: -o FILE (.m, .mat, .json or .npz), --format matlab|mat|json|npz "
                              "(default file names) or --json (to stdout)")
         loaded = _load(model, set_, without)
-        stem = (writers.default_stem(loaded.name) if hasattr(writers, "default_stem")
-                else re.sub(r"\W", "_", loaded.name) + "_ss")
+        stem = writers.default_stem(loaded.name)
         files += [(Path(stem + EXPORT_FORMATS[fmt]), None) for fmt in named]
         _check_files(force, *(p for p, _ in files))
         ss = build_state_space(loaded, ins or None, outs or None, damping=damping,

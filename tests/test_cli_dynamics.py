@@ -38,7 +38,7 @@ def test_tf_table_csv_and_plot(tmp_path):
     assert result.exit_code == 0, result.output
     with csv_path.open() as fh:
         rows = list(csv.reader(fh))
-    assert rows[0][0] == "frequency_Hz" and len(rows) == 41
+    assert rows[0][0] == "frequency (Hz)" and len(rows) == 41
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
 
 
