@@ -3,13 +3,14 @@
 # Variant: xtra-lite blades (each blade tip is a massless float that moves along the
 # z axis of the body it is clamped in), wires with stretch and torsion, bending loss at
 # every flexure point. quad-lite.yaml and quad-full.yaml extend this file with the
-# seeds' other two blade models (massive tips with one DOF; 6-DOF tip bodies).
-# Losses and thermal data: pygwinc's aLIGO model (gwinc/ifo/aLIGO/ifo.yaml) as listed in
-# shared/reference/quad_v14.md: C70 steel wires (bulk + thermoelastic), fused-silica
+# other two blade models of Barton's Mathematica toolkit (massive tips with one DOF;
+# 6-DOF tip bodies).
+# Losses and thermal data: pygwinc's aLIGO model (gwinc/ifo/aLIGO/ifo.yaml): C70 steel wires (bulk + thermoelastic), fused-silica
 # fibres (bulk + surface + thermoelastic), maraging-steel blades (bulk + thermoelastic),
-# all at 290 K. Young's moduli stay the v14 ones (2.2e11, 7e10), as the reference says.
+# all at 290 K. Young's moduli stay the v14 ones (2.2e11, 7e10), as in quadopt.m.
 # Sources: the public MATLAB design script quadopt.m (QUAD v14) of the Torrie/Strain/
-# Barton models, as summarised in shared/reference/quad_v14.md; steel shear modulus
+# Barton models (M. Barton, "Suspension Dynamics Modeling for (TAMA and) LIGO and KAGRA";
+# LIGO-T020205); steel shear modulus
 # 8.0e10 Pa and fused-silica Poisson ratio 0.17 are handbook values (not in v14).
 # Geometry: the d's are heights of the effective flexure points from the COM planes,
 # so wire ends are declared at the flexure points and the wire lengths are the loaded

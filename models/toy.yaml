@@ -1,4 +1,5 @@
-# toy: a KAGRA-style payload after seed 002 (Sekiguchi's toy110426), in the Virgo/KAGRA
+# toy: a KAGRA-style payload after Sekiguchi's toy110426 example (T. Sekiguchi, "Suspension
+# Model Usage Notes", SUMCON/visUtil), in the Virgo/KAGRA
 # frame: X transverse, Y vertical (up), Z longitudinal (beam); pitch about X, yaw about Y,
 # roll about Z, rotation R = Rz(roll) Ry(yaw) Rx(pitch) as in SUMCON.
 #
@@ -9,11 +10,11 @@
 # wires around IM. Magnet (eddy-current) dampers act between IRM and IM; coil-magnet
 # actuators on RM push TM. Every wire end is a clamp: the flexure points lie
 # lambda = sqrt(E I / T) beyond the clamps, with the tensions found at equilibrium
-# (seed 002's "effective bending point compensation"); the wires have thicker necks.
+# (SUMCON's "effective bending point compensation"); the wires have thicker necks.
 #
 # Variant: xtra-lite (massless GAS tip), no centre-of-percussion term. Numbers: masses,
 # inertias, wire diameters, necks, Young's moduli and the GAS stiffness are rounded from the
-# KAGRA Type-Bp PR3 payload saved by SUMCON (shared/reference/kagra_typebp_pr3.json:
+# KAGRA Type-Bp PR3 payload saved by SUMCON (tests/data/kagra_typebp_pr3.json:
 # IM 31.1 kg, IR 8.9 kg, RM 12.2 kg, TM 10.2 kg); the geometry is simplified (the upper
 # filter F2 and the bottom filter stage are left out) and the damping coefficients are made
 # up, of the size of KAGRA's magnet dampers.

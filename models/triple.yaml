@@ -1,4 +1,5 @@
-# GEO-style triple pendulum of seed 001: 3 masses, 6 blade springs, 10 wires
+# GEO-style triple pendulum of M. Barton, "Suspension Modeling in Mathematica": 3 masses,
+# 6 blade springs, 10 wires
 # (2 blades and 2 wires to the upper mass, 4 blades and 4 wires to the intermediate mass,
 # 4 wires to the optic). Variant: xtra-lite blades, wires with stretch and torsion.
 #
@@ -6,7 +7,7 @@
 # aLIGO small triple suspensions (HSTS): three ~2.9 kg masses (the optic a 150 mm x 75 mm
 # fused-silica disc, 2200 kg/m^3 -> 2.92 kg), ~1 m overall; C70 steel wires at 36-65 % of
 # the stress of the quad's wires (quad: 7.1e8 Pa top, 7.2e8 Pa UIM; here 4.2e8, 3.7e8,
-# 3.9e8 Pa); blades tuned, as in quad_v14, to uncoupled frequencies of 2.5 Hz (top) and
+# 3.9e8 Pa); blades tuned, as in QUAD v14, to uncoupled frequencies of 2.5 Hz (top) and
 # 2.7 Hz (intermediate) with k = (2 pi f)^2 m / n for n blades sharing the mass m below;
 # flexure points 1 mm from the COM planes as in the v14 quad; materials and losses as in
 # models/quad.yaml (pygwinc's aLIGO data). Every number below is one of these choices or
