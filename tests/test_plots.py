@@ -70,3 +70,104 @@ def test_plot_json(tmp_path, monkeypatch):
     assert data["files"] == ["quad_mode2.png"] and data["mode"] == 2
     assert data["frequency"] == pytest.approx(sus_cli.load_model("quad").modes()[1].frequency)
     assert data["amplitude"] > 0
+
+
+# --- Bode plots and budgets, drawn directly -------------------------------------------
+
+def _lines(fig_axes):
+    return [line for line in fig_axes.get_lines()]
+
+
+@pytest.fixture
+def captured(monkeypatch):
+    """The figures plots.py saves (kept open for inspection)."""
+    from sus_cli.report import plots
+
+    figs = []
+    real = plots.save_figure
+
+    def keep(fig, path, **kw):
+        figs.append(fig)
+        return real(fig, path, **kw)
+
+    monkeypatch.setattr(plots, "save_figure", keep)
+    return figs
+
+
+def test_bode_units_unwrapped_phase_and_zero_curves(tmp_path, captured):
+    from sus_cli.report import plots
+
+    f = np.logspace(-1, 1, 200)
+    s = 2j * np.pi * f
+    w0 = 2 * np.pi
+    h = (w0**2 / (s**2 + 0.5 * w0 * s + w0**2)) ** 3  # three pole pairs: phase to -540°
+    responses = [{"input": "a", "output": "b", "unit": "m/m", "value": h},
+                 {"input": "a", "output": "c", "unit": "m/m", "value": np.zeros_like(h)}]
+    path = plots.bode(tmp_path / "bode.png", f, responses, "test")
+    assert path.read_bytes()[:4] == b"\x89PNG"
+    ax_mag, ax_ph = captured[0].axes
+    assert ax_mag.get_ylabel() == "magnitude (m/m)"
+    assert len(ax_mag.get_lines()) == 1 and len(ax_mag.get_legend().get_texts()) == 1
+    assert any("identically zero" in t.get_text() and "a → c" in t.get_text() for t in ax_mag.texts)
+    phase = ax_ph.get_lines()[0].get_ydata()
+    assert phase[-1] == pytest.approx(-540, abs=15) and np.all(np.abs(np.diff(phase)) < 90)
+    lo, hi = ax_ph.get_ylim()
+    assert lo <= phase.min() and hi >= phase.max() and hi - lo < 900
+    assert all(t % 90 == 0 for t in ax_ph.get_yticks())
+
+
+def test_bode_mixed_units_and_all_zero(tmp_path, captured):
+    from sus_cli.report import plots
+
+    f = np.logspace(-1, 1, 50)
+    one = np.ones_like(f, dtype=complex)
+    plots.bode(tmp_path / "a.png", f, [{"input": "a", "output": "b", "unit": "m/m", "value": one},
+                                       {"input": "a", "output": "p", "unit": "rad/m", "value": -one}], "t")
+    assert "legend" in captured[0].axes[0].get_ylabel()
+    plots.bode(tmp_path / "z.png", f, [{"input": "a", "output": "b", "unit": "m/m", "value": 0 * one}], "t")
+    ax = captured[1].axes[0]
+    assert not ax.get_lines() and any("identically zero" in t.get_text() for t in ax.texts)
+
+
+def test_budget_others_style_range_and_hidden_contributions(tmp_path, captured):
+    from sus_cli.report import plots
+
+    f = np.logspace(0, 3, 100)
+    parts = {f"c{k}": 1e-18 / f * (k + 1) for k in range(10)}
+    parts["tiny"] = 1e-40 * np.ones_like(f)  # far below the visible range
+    total = np.sqrt(sum(a**2 for a in parts.values()))
+    plots.budget(tmp_path / "b.png", f, total, parts, "m/sqrt(Hz)", "budget", top=8)
+    ax = captured[0].axes[0]
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    others = next(line for name, line in lines.items() if "others" in name)
+    assert others.get_label().startswith("3 others") and others.get_linestyle() == "--"
+    colours = [line.get_color() for name, line in lines.items() if name.startswith("c")]
+    assert len(colours) == 8 and others.get_color() not in colours and len(set(colours)) == 8
+    assert "tiny" not in lines
+    lo, hi = ax.get_ylim()
+    assert lo == pytest.approx(total.min() * 1e-3) and total.max() < hi < 10 * total.max()
+
+
+def test_plot_writers_refuse_to_overwrite(tmp_path):
+    from sus_cli.errors import UsageError
+    from sus_cli.report import plots, plots3d
+
+    f = np.logspace(0, 1, 10)
+    path = tmp_path / "p.png"
+    path.write_bytes(b"old")
+    r = [{"input": "a", "output": "b", "unit": "m/m", "value": np.ones(10, dtype=complex)}]
+    toy = sus_cli.load_model("toy")
+    for write in (lambda **kw: plots.bode(path, f, r, "t", **kw),
+                  lambda **kw: plots.budget(path, f, np.ones(10), {}, "m", "t", **kw),
+                  lambda **kw: plots3d.plot(toy, path, **kw)):
+        with pytest.raises(UsageError, match="use --force"):
+            write()
+        assert path.read_bytes() == b"old"
+        write(force=True)
+        assert path.read_bytes()[:4] == b"\x89PNG"
+        path.write_bytes(b"old")
+    gif = tmp_path / "m.gif"
+    gif.write_bytes(b"old")
+    with pytest.raises(UsageError, match="use --force"):
+        plots3d.animate(toy, gif, 1, frames=2)
+    assert gif.read_bytes() == b"old"

@@ -1,10 +1,17 @@
-"""3-D pictures of a model at equilibrium and of its mode shapes (seed 000/002 ``eigenplot``).
+"""3-D pictures of a model at equilibrium and of its mode shapes.
 
 Bodies are drawn from their shapes (box, cylinder, truncated cone; a small cube when a
-body has none), wires as lines between their flexure points, blade tips and floats as
-dots. A mode picture shows the equilibrium faint and the displaced model solid, from
-several viewpoints. Axes are labelled in the model's frame (LIGO x, y, z or Virgo X, Y, Z);
-the vertical is up in both.
+body has none), wires as lines between their flexure points, floats and blade tips as
+dots, and blades as thin tapered plates ending at their tips. A model file gives a
+blade's tip but not its root, so the plate is schematic: it lies in the host's
+horizontal plane and runs from the tip towards the host's vertical axis, its root moving
+with the host and its tip with the tip frame, so a mode's blade deflection shows.
+
+A mode picture shows the equilibrium faint and the displaced model solid, from several
+viewpoints. Axes are labelled in the model's own frame, lower case as its coordinates
+are named (``model.conventions.FRAMES[frame].axis_names``: x, y, z for LIGO; z, x, y
+for Virgo/KAGRA along the internal x, y, z); the vertical is up in both. Every picture is
+written atomically, and an existing file is refused unless ``force``.
 """
 
 from __future__ import annotations
@@ -13,9 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..mechanics.kinematics import Context
+from ..mechanics.kinematics import Context, OffsetFrame
+from ..model.conventions import FRAMES
+from .files import check_writable, write_atomic
 
 VIEWS = {"front": (5, 0), "side": (5, -90), "top": (89, -90), "iso": (22, -55)}
+BLADE_COLOUR = "#4d4d4d"
 COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
 
 
@@ -46,7 +56,41 @@ def scene(model, x: np.ndarray) -> dict:
         origin, _ = _pose(c.frames[name], x, c.order)
         floats.append(origin)
     support, _ = _pose(c.support.frame, x, c.order)
-    return {"bodies": bodies, "wires": wires, "floats": floats, "support": support}
+    return {"bodies": bodies, "wires": wires, "floats": floats, "support": support,
+            "blades": [_blade_plate(root, tip, x, c.order) for root, tip in _blades(model)]}
+
+
+def _blades(model) -> list[tuple]:
+    """(root, tip) frames of each blade: the root an OffsetFrame on the host, at the tip's rest point.
+
+    Blades are the springs whose tip frame (``frame_b``) is one of the frames the compiled
+    model lists in ``blades`` (the blade names are the tip frames' ids), so the spring
+    names are not parsed."""
+    c = model.compiled
+    tips = {id(c.frames[name]) for name in getattr(c, "blades", ()) if name in c.frames}
+    return [(s.frame_a, s.frame_b) for s in c.springs
+            if id(s.frame_b) in tips and isinstance(s.frame_a, OffsetFrame)]
+
+
+def _blade_plate(root: OffsetFrame, tip, x, order) -> np.ndarray:
+    """A tapered plate (triangle: root edge, tip point) in world coordinates.
+
+    In the host's axes the plate lies horizontal, from the tip's rest point towards the
+    host's vertical axis (along the host's x when the tip is on that axis); its length is
+    half the tip's distance from the axis, at least 4 cm, and its root is as wide as a
+    third of its length."""
+    at = root.at
+    radial = np.array([at[0], at[1], 0.0])
+    r = float(np.linalg.norm(radial))
+    u = radial / r if r > 1e-9 else np.array([1.0, 0.0, 0.0])
+    length = max(0.5 * r, 0.04)
+    n = np.array([-u[1], u[0], 0.0])
+    corners_local = [at - length * u + length / 6 * n, at - length * u - length / 6 * n]
+    ctx = Context(x, list(root.base.deps), order)
+    o, rot = root.base.pose(ctx)
+    corners = [o.val + rot.val @ p for p in corners_local]
+    tip_point, _ = _pose(tip, x, order)
+    return np.array([corners[0], corners[1], tip_point])
 
 
 def _faces(shape, origin, rot, size_hint):
@@ -80,6 +124,28 @@ def _extent(sc) -> tuple[np.ndarray, float]:
     return (lo + hi) / 2, max(np.max(hi - lo), 1e-3)
 
 
+def _label_anchors(bodies, size_hint) -> list[tuple[np.ndarray, str]]:
+    """Where each body's label goes: beside it on the +y side (internal transverse axis).
+
+    Bodies whose centres nearly coincide (a mass inside its recoil mass) are one group:
+    their labels share the indent of the widest and are stacked downwards."""
+    groups: list[list[dict]] = []
+    for b in bodies:
+        for g in groups:
+            if np.linalg.norm(b["origin"] - g[0]["origin"]) < 3 * size_hint:
+                g.append(b)
+                break
+        else:
+            groups.append([b])
+    out = []
+    for g in groups:
+        reach = max(max(np.max(np.abs(p - b["origin"])) for p in _faces(b["shape"], b["origin"], b["rot"], size_hint))
+                    for b in g)
+        for k, b in enumerate(g):
+            out.append((g[0]["origin"] + np.array([0, 1.2 * reach, -2.2 * k * size_hint]), b["label"]))
+    return out
+
+
 def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -92,9 +158,19 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
             ax.add_collection3d(coll, autolim=False)
         except TypeError:  # pragma: no cover - matplotlib < 3.9
             ax.add_collection3d(coll)
-        if labels:  # beside the body, on the +y side (LIGO transverse)
-            reach = max(np.max(np.abs(p - b["origin"])) for p in polys) if polys else size_hint
-            ax.text(*(b["origin"] + np.array([0, 1.2 * reach, 0])), b["label"], fontsize=7, ha="left")
+    if labels:
+        for anchor, text in _label_anchors(sc["bodies"], size_hint):
+            ax.text(*anchor, text, fontsize=7, ha="left", zorder=1000)
+    for plate in sc.get("blades", []):
+        colour = "#aaaaaa" if faint else BLADE_COLOUR
+        coll = Poly3DCollection([plate], facecolor=colour, edgecolor=colour, linewidth=0.4, alpha=alpha)
+        try:
+            ax.add_collection3d(coll, autolim=False)
+        except TypeError:  # pragma: no cover - matplotlib < 3.9
+            ax.add_collection3d(coll)
+        root_mid = (plate[0] + plate[1]) / 2  # a thick centre line: seen edge-on, a plate vanishes
+        ax.plot(*np.array([root_mid, plate[2]]).T, color=colour, lw=2.6 * linewidth, alpha=alpha,
+                solid_capstyle="butt")
     for p1, p2 in sc["wires"]:
         ax.plot(*np.array([p1, p2]).T, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
     if sc["floats"]:
@@ -102,14 +178,29 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
         ax.scatter(*f.T, s=6 if faint else 10, color="#999999" if faint else "#d62728", alpha=alpha, depthshade=False)
 
 
-def _axes(ax, centre, span, frame):
-    names = {"ligo": ("x", "y", "z"), "virgo": ("Z", "X", "Y")}[frame]
+def _axes(ax, centre, span, frame, elev=None, azim=None):
+    """Limits, labels (model-frame names) and ticks; the axis pointing at the viewer gets no tick labels.
+
+    Seen end-on (front, side and top views), an axis is foreshortened to a few pixels and
+    its tick labels would pile up on each other."""
+    from matplotlib.ticker import MaxNLocator, NullFormatter
+
+    names = FRAMES[frame].axis_names
     half = span * 0.55
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
-    ax.set_xlabel(f"{names[0]} (m)", fontsize=7)
-    ax.set_ylabel(f"{names[1]} (m)", fontsize=7)
-    ax.set_zlabel(f"{names[2]} (m)", fontsize=7)
+    axes = (ax.xaxis, ax.yaxis, ax.zaxis)
+    if elev is None:
+        elev, azim = ax.elev, ax.azim
+    e, a = np.radians(elev), np.radians(azim)
+    towards_viewer = np.abs([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    for k, (axis, setter) in enumerate(zip(axes, (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel))):
+        axis.set_major_locator(MaxNLocator(5))
+        if towards_viewer[k] > 0.9:
+            axis.set_major_formatter(NullFormatter())
+            setter(f"{names[k]} (towards viewer)" if k < 2 else "", fontsize=6, labelpad=-8)
+        else:
+            setter(f"{names[k]} (m)", fontsize=7)
     ax.tick_params(labelsize=6)
     try:
         ax.set_box_aspect((1, 1, 1))
@@ -151,17 +242,20 @@ def _setup(model, mode_index: int | None, amplitude: float | None):
 
 
 def plot(model, path: Path, mode_index: int | None = None, amplitude: float | None = None,
-         views: list[str] | None = None) -> float:
+         views: list[str] | None = None, *, force: bool = False) -> float:
     """A picture of the model at equilibrium, or of one mode, from several viewpoints.
 
-    Returns the scale the unit-norm mode shape was drawn with (0 without a mode)."""
+    Bodies are labelled in every view of an equilibrium picture and in the first view of
+    a mode picture. Returns the scale the unit-norm mode shape was drawn with (0 without
+    a mode)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .plots import _save
+    from .plots import save_figure
 
+    path = check_writable(path, force)
     c = model.compiled
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
@@ -181,21 +275,24 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
             _draw(ax, base, alpha=0.85, linewidth=1.0, labels=True, size_hint=size_hint)
         else:
             _draw(ax, base, alpha=0.18, linewidth=0.6, labels=False, size_hint=size_hint, faint=True)
-            _draw(ax, displaced, alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
+            _draw(ax, displaced, alpha=0.9, linewidth=1.0, labels=k == 0, size_hint=size_hint)
         elev, azim = VIEWS.get(view, (20, -60)) if isinstance(view, str) else view
         ax.view_init(elev=elev, azim=azim)
-        _axes(ax, centre, span, c.frame)
+        _axes(ax, centre, span, c.frame, elev, azim)
         ax.set_title(view if isinstance(view, str) else f"elev {elev}, azim {azim}", fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    _save(fig, Path(path))
-    plt.close(fig)
+    try:
+        save_figure(fig, path, force=force)
+    finally:
+        plt.close(fig)
     return float(scale)
 
 
 def animate(model, path: Path, mode_index: int, amplitude: float | None = None, frames: int = 24,
-            view=(22, -55)) -> None:
-    """An animated GIF of one mode oscillating (matplotlib's Pillow writer)."""
+            view=(22, -55), *, force: bool = False) -> Path:
+    """An animated GIF of one mode oscillating (matplotlib's Pillow writer), written atomically."""
+    path = check_writable(path, force)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -214,16 +311,20 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
         _draw(ax, base, alpha=0.15, linewidth=0.5, labels=False, size_hint=size_hint, faint=True)
         _draw(ax, scene(model, x + phase * scale * v), alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
         ax.view_init(*view)
-        _axes(ax, centre, span, c.frame)
+        _axes(ax, centre, span, c.frame, *view)
         ax.set_title(f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz", fontsize=9)
         return []
 
     frame(0)  # axes limits set before the animation draws anything
     anim = FuncAnimation(fig, frame, frames=frames, init_func=lambda: frame(0), blit=False)
-    tmp = Path(path).with_name(f".{Path(path).name}.tmp.gif")
-    # mplot3d's projection can overflow on an intermediate draw (seen now and then in its
-    # proj3d.dot); the frames themselves are finite, so keep numpy quiet while saving
-    with np.errstate(over="ignore", invalid="ignore"):
-        anim.save(tmp, writer=PillowWriter(fps=12))
-    tmp.replace(path)
-    plt.close(fig)
+
+    def save(tmp):
+        # mplot3d's projection can overflow on an intermediate draw (seen now and then in its
+        # proj3d.dot); the frames themselves are finite, so keep numpy quiet while saving
+        with np.errstate(over="ignore", invalid="ignore"):
+            anim.save(tmp, writer=PillowWriter(fps=12))
+
+    try:
+        return write_atomic(path, save, force=force)
+    finally:
+        plt.close(fig)
