@@ -182,16 +182,6 @@ def _write_csv(target: str, table, force: bool):
     _note(f"wrote {target}")
 
 
-def _write(writer, *args, force: bool, **kw):
-    """Call a report writer with ``force=`` (the plot writers take it once report/ has it;
-    the target was already checked by ``_check_files``)."""
-    import inspect
-
-    if "force" in inspect.signature(writer).parameters:
-        kw["force"] = force
-    return writer(*args, **kw)
-
-
 def _show(json_: bool, csv, data, table):
     """Stdout gets exactly one of: the JSON (--json), the CSV (--csv -) or the table."""
     if json_:
@@ -330,7 +320,7 @@ def tf(model: ModelArg = "quad",
         if plot is not None:
             from .report import plots
 
-            _write(plots.bode, plot, f, responses, f"{loaded.name}: transfer functions", force=force)
+            plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
         _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
               lambda: _print_tf_table(loaded, f, responses))
@@ -394,8 +384,8 @@ def noise(model: ModelArg = "quad",
         if plot is not None:
             from .report import plots
 
-            _write(plots.budget, plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
-                   force=force)
+            plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
+                         force=force)
             _note(f"wrote {plot}")
         _show(json_, csv,
               lambda: contracts.noise_dict(loaded, output, f, asd, unit, temps, shown if budget else None,
@@ -519,12 +509,11 @@ def plot(model: ModelArg = "quad",
         from .report import plots3d
 
         with _progress("drawing"):
-            scale = _write(plots3d.plot, loaded, target, mode_index=mode, amplitude=amplitude, views=views,
-                           force=force)
+            scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
         _note(f"wrote {target}")
         if animate is not None:
             with _progress("animating"):
-                _write(plots3d.animate, loaded, animate, mode, amplitude=amplitude, force=force)
+                plots3d.animate(loaded, animate, mode, amplitude=amplitude, force=force)
             _note(f"wrote {animate}")
         if json_:
             files = [target] + ([animate] if animate else [])

@@ -212,3 +212,150 @@ def test_validate_lists_every_schema_error(tmp_path):
     assert "unknown key 'colour'" in lines[0] and "missing required key 'mass'" in lines[2]
     # other commands stop at the first
     assert len(run("modes", path).stderr.strip().splitlines()) == 1
+
+
+# --- one set of flag names, --force, --csv, --version, help ------------------------------
+
+def test_version_and_bundled_models_in_help():
+    import sus_cli
+    from sus_cli.model.files import bundled_models
+
+    result = run("--version")
+    assert result.exit_code == 0 and result.stdout.strip() == f"sus {sus_cli.__version__}"
+    for command in ("modes", "tf", "export"):
+        text = " ".join(run(command, "--help").stdout.split())
+        for name in bundled_models():
+            assert name in text, (command, name)
+
+
+def test_every_command_help_has_an_example():
+    import typer.main
+
+    for name, command in typer.main.get_command(app).commands.items():
+        assert "Example: sus " in (command.epilog or ""), name
+        assert run(name, "--help").exit_code == 0
+
+
+@pytest.mark.parametrize("args", [
+    ["modes", "quad", "--csv", "-"],
+    ["equilibrium", "quad", "--csv", "-"],
+])
+def test_csv_to_stdout_with_units(args):
+    import csv
+    import io
+
+    result = run(*args)
+    assert result.exit_code == 0, result.output
+    rows = list(csv.reader(io.StringIO(result.stdout)))
+    header = rows[0]
+    if args[0] == "modes":
+        assert header[:2] == ["mode", "frequency (Hz)"] and "x3 (m)" in header and "pitch3 (rad)" in header
+        assert len(rows) == 1 + 24
+    else:
+        assert header == ["coordinate", "kind", "value", "unit", "nominal", "residual", "residual unit"]
+        assert len(rows) == 1 + 24 + 6 and {r[3] for r in rows[1:]} == {"m", "rad"}
+
+
+def test_csv_file_and_force(tmp_path):
+    target = tmp_path / "modes.csv"
+    target.write_text("mine\n")
+    result = run("modes", "quad", "--csv", target)
+    assert result.exit_code == 1 and result.stderr.strip().splitlines() == [
+        f"error: {target} exists: use --force to overwrite it"]
+    assert target.read_text() == "mine\n" and result.stdout == ""   # refused before any work
+    result = run("modes", "quad", "--csv", target, "--force")
+    assert result.exit_code == 0 and target.read_text().startswith("mode,frequency (Hz)")
+    assert "Normal modes of quad" in result.stdout      # a file does not hide the table
+
+
+@pytest.mark.parametrize("args, name", [
+    (["tf", "quad", "--in", "x00", "--out", "x3", "--points", "5", "--csv"], "tf.csv"),
+    (["tf", "quad", "--in", "x00", "--out", "x3", "--points", "5", "--plot"], "tf.png"),
+    (["noise", "quad", "--out", "x3", "--points", "5", "--plot"], "noise.png"),
+    (["noise", "quad", "--out", "x3", "--points", "5", "--csv"], "noise.csv"),
+    (["plot", "toy", "-o"], "toy.png"),
+    (["export", "toy", "-o"], "toy.m"),
+    (["equilibrium", "toy", "--csv"], "eq.csv"),
+])
+def test_every_writer_refuses_an_existing_file_unless_force(tmp_path, args, name):
+    target = tmp_path / name
+    target.write_bytes(b"mine")
+    result = run(*args, target)
+    assert result.exit_code == 1 and "exists: use --force" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and target.read_bytes() == b"mine"
+    result = run(*args, target, "--force")
+    assert result.exit_code == 0, result.output
+    assert target.stat().st_size > 100 and f"wrote {target}" in result.stderr
+
+
+def test_missing_directory_is_refused_before_work(tmp_path):
+    result = run("tf", "quad", "--in", "x00", "--out", "x3", "--plot", tmp_path / "no" / "tf.png")
+    assert result.exit_code == 1 and "no such directory" in result.stderr
+
+
+def test_json_and_csv_to_stdout_conflict():
+    result = run("modes", "quad", "--json", "--csv", "-")
+    assert result.exit_code == 1 and "choose one" in result.stderr
+
+
+def test_export_new_flags(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = run("export", "quad-lite", "--format", "matlab", "-o", "q.npz", "--in", "x00", "--in", "F_x3",
+                 "--out", "x3")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "quad_lite_ss.m").stat().st_size > 0 and (tmp_path / "q.npz").stat().st_size > 0
+    assert "2 inputs, 1 outputs" in result.stderr and "deprecated" not in result.stderr
+    data = json.loads(run("export", "toy", "--json", "--in", "zIM", "--out", "zTM").stdout)
+    assert data["InputName"] == ["zIM"] and data["OutputName"] == ["zTM"]
+    bad = run("export", "quad", "--in", "F_x9", "-o", "x.m")
+    assert bad.exit_code == 1 and "--in" in bad.stderr and "unknown coordinate" in bad.stderr
+    assert not (tmp_path / "x.m").exists()
+    assert "--format fancy" in run("export", "quad", "--format", "fancy").stderr
+    assert ".m, .mat, .json or .npz" in run("export", "quad", "-o", "quad.txt").stderr
+
+
+@pytest.mark.parametrize("args, note, files", [
+    (["export", "quad", "--matlab"], "sus export --matlab [FILE] is deprecated", ["quad_ss.m"]),
+    (["export", "quad", "--mat", "a.mat", "--npz"], "--npz [FILE] is deprecated", ["a.mat", "quad_ss.npz"]),
+    (["export", "quad", "--json", "s.json"], "--json [FILE] is deprecated", ["s.json"]),
+    (["export", "quad", "--matlab", "--inputs", "x00", "--outputs", "x3"], "--inputs is deprecated", ["quad_ss.m"]),
+    (["plot", "toy", "--out", "t.png"], "sus plot --out FILE is deprecated", ["t.png"]),
+])
+def test_old_spellings_still_work_with_a_note(tmp_path, monkeypatch, args, note, files):
+    monkeypatch.chdir(tmp_path)
+    result = run(*args)
+    assert result.exit_code == 0, result.output
+    assert note in result.stderr and "next release" in result.stderr
+    for name in files:
+        assert (tmp_path / name).stat().st_size > 0
+
+
+def test_bare_json_prints_the_state_space_with_old_outputs():
+    result = run("export", "toy", "--json", "--outputs", "zTM")
+    assert result.exit_code == 0 and json.loads(result.stdout)["OutputName"] == ["zTM"]
+    assert "--outputs is deprecated" in result.stderr
+
+
+def test_units_on_printed_numbers():
+    eq = run("equilibrium", "quad").stdout
+    assert re.search(r"largest residual force/torque: \S+ N or N·m", eq)
+    assert "unit" in eq and "tension (N)" in " ".join(eq.split())
+
+
+def test_library_messages_name_the_flag():
+    from sus_cli.cli import _message
+
+    assert _message("input 'x9': unknown coordinate 'x9'") == "--in 'x9': unknown coordinate 'x9'"
+    assert _message("output 'x9': unknown coordinate") == "--out 'x9': unknown coordinate"
+    assert _message("fmin must be below fmax (got 10 >= 1)") == "--fmin must be below --fmax (got 10 >= 1)"
+    assert _message("--inputs 'x': a support input") == "--in 'x': a support input"
+    assert _message("models/x.yaml:3:1: input") == "models/x.yaml:3:1: input"
+
+
+def test_missing_file_falls_back_to_the_bundled_model_with_a_warning(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = run("modes", "quad.yaml")
+    assert result.exit_code == 0, result.output
+    assert "Normal modes of quad" in result.stdout
+    warnings = [ln for ln in result.stderr.splitlines() if ln.startswith("warning: ")]
+    assert any("quad.yaml" in ln and "bundled" in ln for ln in warnings), result.stderr

@@ -112,3 +112,57 @@ def test_bad_losses(tmp_path, old, new, message):
     assert result.exit_code == 1, result.output
     assert message in result.stderr, result.stderr
     assert str(path) in result.stderr
+
+
+def test_tf_warns_about_a_response_that_is_zero_everywhere():
+    result = run("tf", "toy", "--in", "yIM - yIRM", "--out", "zTM", "--points", "20")
+    assert result.exit_code == 0
+    assert "warning: yIM - yIRM → zTM is zero at every frequency" in result.stderr
+    result = run("tf", "toy", "--in", "zIM - zIRM", "--out", "zTM", "--points", "20")
+    assert result.exit_code == 0 and "warning" not in result.stderr
+
+
+def test_tf_table_has_units():
+    out = " ".join(run("tf", "quad", "--in", "x00", "--out", "pitch3", "--points", "20").stdout.split())
+    assert "f (Hz)" in out and "(rad/m)" in out and "phase (°)" in out
+
+
+LOSSLESS = """\
+name: lossless
+bodies:
+  - {id: 1, mass: 1, inertia: [0.01, 0.01, 0.01], position: [0, 0, -0.5]}
+wires:
+  - {name: w, from: {body: "00"}, to: {body: 1}, youngs_modulus: 2e11, radius: 1e-4,
+     length: {loaded: 0.5}, torsion: false}
+"""
+
+
+def test_noise_warns_when_the_model_has_no_losses(tmp_path):
+    path = tmp_path / "lossless.yaml"
+    path.write_text(LOSSLESS)
+    result = run("noise", path, "--out", "x1", "--points", "5", "--json")
+    assert result.exit_code == 0, result.output
+    assert "warning: lossless has no losses" in result.stderr
+    assert json.loads(result.stdout)["asd"] == [0.0] * 5
+    assert "no losses" in run("noise", "quad", "--out", "x3", "--points", "5", "--without", "losses").stderr
+    assert "warning" not in run("noise", "quad", "--out", "x3", "--points", "5").stderr
+
+
+def test_noise_strain_states_arm_length_and_optics(tmp_path):
+    data = json.loads(run("noise", "--out", "x3", "--points", "5", "--strain", "--arm-length", "3000",
+                          "--optics", "2", "--json").stdout)
+    assert data["strain"] is True and data["arm_length"] == 3000 and data["optics"] == 2
+    table = " ".join(run("noise", "--out", "x3", "--points", "5", "--strain", "--arm-length", "3000",
+                         "--optics", "2").stdout.split())
+    assert "strain for 2 optics, 3000 m arms" in table and "1/sqrt(Hz)" in table
+    plain = " ".join(run("noise", "--out", "x3", "--points", "5").stdout.split())
+    assert "290 K" in plain and "m/sqrt(Hz)" in plain and "strain" not in plain
+
+
+def test_noise_temperature():
+    a = json.loads(run("noise", "--out", "x3", "--points", "5", "--json").stdout)
+    b = json.loads(run("noise", "--out", "x3", "--points", "5", "--json", "--temperature", "72.5").stdout)
+    assert b["temperature"] == 72.5
+    assert np.allclose(np.array(b["asd"]) ** 2, np.array(a["asd"]) ** 2 * 72.5 / a["temperature"], rtol=1e-10)
+    bad = run("noise", "--out", "x3", "--temperature", "-1")
+    assert bad.exit_code == 1 and "--temperature must be positive" in bad.stderr
