@@ -35,7 +35,33 @@ def _bundled_names() -> str:
     return ", ".join(bundled_models())
 
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
+class _Group(typer.core.TyperGroup):
+    """Command-line mistakes (an unknown option, a missing value, a bad number) are one line
+    ``error: ...`` and exit code 1, like every other user error."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        from typer import _click
+
+        args = sys.argv[1:] if args is None else list(args)
+        if not standalone_mode or not args:      # `sus` alone prints the help
+            return super().main(args=args, prog_name=prog_name, complete_var=complete_var,
+                                standalone_mode=standalone_mode, **extra)
+        try:
+            rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
+                              standalone_mode=False, **extra)
+        except _click.exceptions.NoArgsIsHelpError:
+            raise
+        except _click.exceptions.UsageError as exc:
+            name = next((a for a in args if a in self.commands), None)
+            _note(f"error: {exc.format_message()} (see sus {name + ' ' if name else ''}--help)")
+            sys.exit(1)
+        except _click.exceptions.ClickException as exc:
+            _note(f"error: {exc.format_message()}")
+            sys.exit(1)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
                   help="Model the suspensions of gravitational-wave detectors from a YAML model: "
                        "equilibrium, normal modes, transfer functions, thermal noise, 3-D pictures "
                        "and state-space export.\n\n"

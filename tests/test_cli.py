@@ -359,3 +359,16 @@ def test_missing_file_falls_back_to_the_bundled_model_with_a_warning(tmp_path, m
     assert "Normal modes of quad" in result.stdout
     warnings = [ln for ln in result.stderr.splitlines() if ln.startswith("warning: ")]
     assert any("quad.yaml" in ln and "bundled" in ln for ln in warnings), result.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["modes", "quad", "--bogus"], "No such option: --bogus (see sus modes --help)"),
+    (["tf", "quad", "--points", "abc"], "Invalid value for '--points'"),
+    (["plot", "quad", "--mode"], "Option '--mode' requires an argument. (see sus plot --help)"),
+    (["bogus"], "No such command 'bogus'"),
+])
+def test_command_line_mistakes_are_one_line(args, message):
+    result = run(*args)
+    assert result.exit_code == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], result.stderr
