@@ -2,9 +2,12 @@
 
 >>> import sus_cli
 >>> quad = sus_cli.load_model("quad", overrides={"m3": 40.0})
->>> eq = quad.equilibrium()
->>> eq.tensions["fibre.+x+y"]            # N
->>> [m.frequency for m in quad.modes()]  # Hz
+>>> quad.equilibrium().tensions["fibre.+x+y"]          # N
+>>> [m.frequency for m in quad.modes()]                # Hz
+>>> tf = quad.transfer("x00", "x3", fmin=0.1, fmax=100)
+>>> tf["x3", "x00"]                                    # complex, m/m
+>>> quad.noise("x3").asd                               # m/√Hz
+>>> sys = quad.system(inputs=["x00"], outputs=["x3"])  # python-control StateSpace
 """
 
 from __future__ import annotations
@@ -12,15 +15,19 @@ from __future__ import annotations
 from functools import cached_property
 from pathlib import Path
 
-from .model.compiler import CompiledModel, compile_model
+import numpy as np
+
+from .analysis.modes import Modes, normal_modes, with_losses
+from .errors import UsageError
 from .mechanics.equilibrium import Equilibrium, solve_equilibrium
-from .errors import ModelError
-from .analysis.modes import Modes, with_losses, normal_modes
-from .model.files import bundled_models, parse_yaml, read_yaml, resolve_model_path
+from .model.compiled import CompiledModel
+from .model.compiler import compile_model
+from .model.files import locate_model, parse_yaml, read_yaml
+from .model.plausibility import stress_warnings
 
 
 class Model:
-    """A compiled suspension model with lazily computed equilibrium and modes."""
+    """A compiled suspension model with lazily computed equilibrium, modes and dynamics."""
 
     def __init__(self, compiled: CompiledModel, source: str | None = None):
         self.compiled = compiled
@@ -31,9 +38,22 @@ class Model:
         return self.compiled.name
 
     @property
-    def coordinates(self) -> list[str]:
-        """Names of the vars (mode coordinates), in matrix order."""
+    def var_names(self) -> list[str]:
+        """Names of the vars (the coordinates of modes and state space), in matrix order."""
         return [self.compiled.names[i] for i in self.compiled.indices("var")]
+
+    @property
+    def coordinates(self) -> list[str]:
+        """The same as :attr:`var_names` (the older spelling)."""
+        return self.var_names
+
+    @property
+    def warnings(self) -> list[str]:
+        """Plausibility warnings and notes; wire stresses are checked once the equilibrium is known."""
+        out = list(self.compiled.warnings)
+        if "_equilibrium" in self.__dict__:
+            out += stress_warnings(self.compiled, self._equilibrium.tensions, self.compiled.materials)
+        return out
 
     @cached_property
     def _equilibrium(self) -> Equilibrium:
@@ -44,44 +64,96 @@ class Model:
         return self._equilibrium
 
     def modes(self) -> Modes:
-        """Normal modes about the equilibrium, sorted by frequency."""
+        """Normal modes about the equilibrium, sorted by frequency, with Q and dilution."""
         mats = self.equilibrium().matrices
         keff, _ = mats.effective()
-        return with_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.coordinates), mats)
+        return with_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.var_names), mats)
+
+    @cached_property
+    def dynamics(self):
+        """The frequency-domain dynamics (:class:`sus_cli.analysis.response.Dynamics`)."""
+        from .analysis.response import Dynamics
+
+        return Dynamics(self)
+
+    def transfer(self, inputs, outputs, f=None, *, fmin: float = 0.01, fmax: float = 100.0, points: int = 1000):
+        """Transfer functions (:class:`~sus_cli.analysis.response.FrequencyResponse`) from inputs to outputs.
+
+        ``inputs`` and ``outputs`` are signal names or lists of them (``"x00"``, ``"F_x3"``,
+        ``"zIM - zIRM"``, ``"F_x00"``); ``f`` is an array of frequencies in Hz, or log-spaced
+        from ``fmin`` to ``fmax``. Exact: every loss and damper, complex K(f).
+        """
+        from .analysis.response import FrequencyResponse, frequencies
+
+        dyn = self.dynamics
+        ins = [dyn.input(t) for t in _names(inputs)]
+        outs = [dyn.output(t) for t in _names(outputs)]
+        f = frequencies(fmin, fmax, points) if f is None else np.atleast_1d(np.asarray(f, dtype=float))
+        return FrequencyResponse(f, dyn.transfer(ins, outs, f), ins, outs)
+
+    def noise(self, output: str, f=None, *, fmin: float = 1.0, fmax: float = 1000.0, points: int = 1000,
+              group_by: str = "group"):
+        """Suspension thermal noise of ``output`` (:class:`~sus_cli.analysis.noise.Noise`: psd, asd,
+        contributions per element), by fluctuation–dissipation."""
+        from .analysis.noise import thermal_noise
+        from .analysis.response import frequencies
+
+        dyn = self.dynamics
+        f = frequencies(fmin, fmax, points) if f is None else np.atleast_1d(np.asarray(f, dtype=float))
+        return thermal_noise(dyn, dyn.output(output), f, group_by=group_by)
 
     def state_space(self, inputs=None, outputs=None, *, damping="viscous", damping_frequency=1.0,
                     reaction_forces=False):
-        """The state-space model (:class:`sus_cli.statespace.StateSpace`) with named signals."""
+        """The state-space model (:class:`sus_cli.analysis.statespace.StateSpace`) with named signals."""
         from .analysis.statespace import build_state_space
 
         return build_state_space(self, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
                                  reaction_forces=reaction_forces)
 
     def system(self, *args, **kwargs):
-        """A python-control StateSpace if python-control is installed, else the (A, B, C, D) tuple
-        that scipy.signal.StateSpace takes. Arguments as for :meth:`state_space`."""
-        ss = self.state_space(*args, **kwargs)
-        try:
-            import control  # noqa: F401
-        except ImportError:
-            return ss.as_scipy()
-        return ss.as_control()
+        """A python-control ``StateSpace`` with named states, inputs and outputs.
+
+        Needs python-control (``pip install 'sus-cli[control]'``); arguments as for
+        :meth:`state_space`, whose result also has ``as_scipy()`` and the matrices.
+        """
+        return self.state_space(*args, **kwargs).as_control()
+
+    def plot_mode(self, mode: int | None, path, *, amplitude: float | None = None, views=None, force: bool = False):
+        """Write a 3-D picture of mode ``mode`` (1-based, as in :meth:`modes`), or of the model at
+        equilibrium for ``None``; returns the scale the unit-norm shape was drawn with."""
+        from .report import plots3d
+
+        if mode is not None and not 1 <= mode <= len(self.var_names):
+            raise UsageError(f"mode must be between 1 and {len(self.var_names)} (got {mode})")
+        return plots3d.plot(self, Path(path), mode_index=mode, amplitude=amplitude, views=views, force=force)
 
 
-def load_model(model: str | Path = "quad", overrides: dict | None = None, without=()) -> Model:
+def _names(signals) -> list[str]:
+    return [signals] if isinstance(signals, str) else list(signals)
+
+
+def load_model(model: str | Path = "quad", overrides: dict | None = None, without=(),
+               temperature: float | None = None) -> Model:
     """Load a model file or bundled model.
 
     ``overrides`` replace parameter values or expressions; ``without`` switches terms off
-    for this run ("torsion", "bending", "losses", "dampers", "couplings").
+    for this run ("torsion", "bending", "losses", "dampers", "couplings"); ``temperature``
+    (K) replaces the model's and every element's temperature (cryogenic studies).
     """
-    path = resolve_model_path(model)
-    if path.suffix == ".json":  # a model saved by SUMCON (seed 002), see sus_cli/sumcon.py
+    path, note = locate_model(model)
+    if path.suffix == ".json":  # a model saved by SUMCON, see sus_cli/model/sumcon.py
         from .model.sumcon import read_sumcon
 
-        return Model(compile_model(read_sumcon(path), overrides, without), source=str(model))
-    return Model(compile_model(read_yaml(path), overrides, without), source=str(model))
+        source = read_sumcon(path)
+    else:
+        source = read_yaml(path)
+    compiled = compile_model(source, overrides, without, temperature)
+    if note:
+        compiled.warnings.insert(0, note)
+    return Model(compiled, source=str(model))
 
 
-def loads_model(text: str, overrides: dict | None = None, file: str = "<string>", without=()) -> Model:
+def loads_model(text: str, overrides: dict | None = None, file: str = "<string>", without=(),
+                temperature: float | None = None) -> Model:
     """Load a model from YAML text (handy in tests and notebooks)."""
-    return Model(compile_model(parse_yaml(text, file=file), overrides, without))
+    return Model(compile_model(parse_yaml(text, file=file), overrides, without, temperature))

@@ -119,7 +119,9 @@ def test_ribbon_section_and_float_on_float():
 def test_switching_terms_off_for_a_run():
     import copy
 
-    from sus_cli.api import Model, resolve_model_path
+    from sus_cli.api import Model
+
+    from sus_cli.model.files import resolve_model_path
     from sus_cli.model.compiler import compile_model
     from sus_cli.model.files import read_yaml
 

@@ -6,7 +6,8 @@ import scipy.linalg
 
 from helpers import model
 from sus_cli.mechanics import jet
-from sus_cli.mechanics.elements import Gravity, Spring, WireStretch
+from sus_cli.mechanics.elements import Gravity, Spring
+from sus_cli.mechanics.wire import Wire
 from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
                                 angular_velocity_jacobian, euler_angles, rotation, rotation_derivatives)
 
@@ -46,7 +47,7 @@ def frames(order):
 @pytest.mark.parametrize("order", [ORDER_LIGO, ORDER_VIRGO])
 def test_wire_hessian_matches_finite_differences(order):
     b1, b2, tip, x = frames(order)
-    wire = WireStretch("w", tip, np.array([0.003, 0, 0]), b2, np.array([0.01, 0.05, 0.02]),
+    wire = Wire("w", tip, np.array([0.003, 0, 0]), b2, np.array([0.01, 0.05, 0.02]),
                        2e11, 1e-7, 0.45, 8e10, 1e-14, 1e-14, True)
     fd_check(wire, x, order)
 

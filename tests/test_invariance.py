@@ -8,7 +8,8 @@ import pytest
 import sus_cli
 from sus_cli.model.compiler import compile_model
 from sus_cli.model.files import read_yaml
-from sus_cli.api import Model, resolve_model_path
+from sus_cli.api import Model
+from sus_cli.model.files import resolve_model_path
 from helpers import EXAMPLES, TUTORIAL, model
 
 

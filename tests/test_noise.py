@@ -62,7 +62,8 @@ def test_fdt_total_equals_minus_im_of_the_admittance(quad):
 
 def test_thermoelastic_parameters_of_an_aligo_fibre():
     """205 µm radius fused-silica fibre at the static stress of 39.6 kg on 4 fibres."""
-    from sus_cli.mechanics.losses import Section, thermoelastic_parameters
+    from sus_cli.mechanics.losses import thermoelastic_parameters
+    from sus_cli.mechanics.sections import Section
 
     silica = {"youngs_modulus": 7.2e10, "density": 2.2e3, "specific_heat": 772.0, "thermal_conductivity": 1.38,
               "thermal_expansion": 3.9e-7, "dlnE_dT": 1.52e-4}
@@ -87,7 +88,8 @@ def test_thermoelastic_parameters_of_an_aligo_fibre():
 
 def test_blade_thermoelastic_matches_pygwinc():
     gsus = pytest.importorskip("gwinc.suspension")
-    from sus_cli.mechanics.losses import Section, thermoelastic_parameters
+    from sus_cli.mechanics.losses import thermoelastic_parameters
+    from sus_cli.mechanics.sections import Section
 
     maraging = {"youngs_modulus": 187e9, "density": 7800.0, "specific_heat": 460.0, "thermal_conductivity": 20.0,
                 "thermal_expansion": 11e-6, "dlnE_dT": 0.0}

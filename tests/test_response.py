@@ -97,12 +97,31 @@ def test_bad_expressions_and_frequencies(quad):
         dyn.output("x3*x2")
     with pytest.raises(UsageError, match="mixes support coordinates"):
         dyn.input("x00 + x3")
-    with pytest.raises(UsageError, match="below --fmax"):
+    with pytest.raises(UsageError, match="fmin must be below fmax"):
         frequencies(10, 1, 100)
-    with pytest.raises(UsageError, match="--points must be positive"):
+    with pytest.raises(UsageError, match="points must be positive"):
         frequencies(1, 10, 0)
-    with pytest.raises(UsageError, match="--fmin must be positive"):
+    with pytest.raises(UsageError, match="fmin must be positive"):
         frequencies(0, 10, 10)
+    # the library speaks of its own arguments, never of command-line flags
+    for call in (lambda: frequencies(0, 10, 10), lambda: dyn.input("x9"), lambda: dyn.output("x9")):
+        with pytest.raises(UsageError) as info:
+            call()
+        assert "--" not in str(info.value)
+
+
+def test_force_inputs_have_one_name_everywhere(quad):
+    """``F_x3`` and ``x3`` are the same force input; a combination of them adds up."""
+    dyn = Dynamics(quad)
+    f = np.array([0.5, 3.0])
+    plain = dyn.transfer([dyn.input("x3")], [dyn.output("x3")], f)
+    named = dyn.transfer([dyn.input("F_x3")], [dyn.output("x3")], f)
+    assert np.array_equal(plain, named)
+    both = dyn.transfer([dyn.input("F_x3 + 2*F_pitch3")], [dyn.output("x3")], f)
+    parts = dyn.transfer([dyn.input("x3"), dyn.input("pitch3")], [dyn.output("x3")], f)
+    assert np.allclose(both[:, 0, 0], parts[:, 0, 0] + 2 * parts[:, 0, 1], rtol=1e-12)
+    with pytest.raises(UsageError, match="unknown coordinate"):
+        dyn.input("F_x00")   # a support coordinate is a displacement input, not a force
 
 
 def test_blocks_follow_the_symmetry():
@@ -110,7 +129,9 @@ def test_blocks_follow_the_symmetry():
     1 mm of asymmetry in one fibre couples everything, and the block solve equals the full one."""
     import copy
 
-    from sus_cli.api import Model, resolve_model_path
+    from sus_cli.api import Model
+
+    from sus_cli.model.files import resolve_model_path
     from sus_cli.model.compiler import compile_model
     from sus_cli.model.files import read_yaml
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -20,17 +20,33 @@ class Mode:
     zero: bool                 # a free (rigid-body) mode
     q: float | None = None          # quality factor from all losses at the mode frequency
     dilution: float | None = None   # stored energy / energy in lossy parts (dissipation dilution)
+    names: list[str] = field(default_factory=list, repr=False)  # the coordinates ``shape`` is over
 
-    def dominant(self, names, threshold: float = 0.3) -> list[tuple[str, float]]:
-        """Coordinates whose normalised amplitude exceeds ``threshold``, largest first."""
+    def dominant(self, threshold: float = 0.3, names=None) -> list[tuple[str, float]]:
+        """(coordinate, amplitude) whose |amplitude| is at least ``threshold``, largest first.
+
+        (Older code passed the coordinate names first: ``dominant(names, 0.3)`` still works.)
+        """
+        if isinstance(threshold, (list, tuple)):   # the old signature dominant(names, threshold)
+            threshold, names = (0.3 if names is None else names), threshold
+        names = self.names if names is None else names
         order = np.argsort(-np.abs(self.shape), kind="stable")
         return [(names[i], float(self.shape[i])) for i in order if abs(self.shape[i]) >= threshold]
+
+    def amplitude(self, coordinate: str) -> float:
+        """The shape's amplitude on one coordinate (m or rad, unit-norm shape)."""
+        return float(self.shape[self.names.index(coordinate)])
 
 
 @dataclass
 class Modes:
-    coordinates: list[str]
+    names: list[str]       # the coordinates (vars) the shapes are over, in matrix order
     modes: list[Mode]
+
+    @property
+    def coordinates(self) -> list[str]:
+        """The same as :attr:`names` (the older spelling)."""
+        return self.names
 
     @property
     def frequencies(self) -> np.ndarray:
@@ -57,8 +73,8 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes
             shape = -shape
         freq = 0.0 if zero else float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
         modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
-                          shape=shape, zero=zero))
-    return Modes(coordinates=list(names), modes=modes)
+                          shape=shape, zero=zero, names=list(names)))
+    return Modes(names=list(names), modes=modes)
 
 
 @dataclass

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import SusError
+from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
@@ -43,9 +43,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     part: "wire fibre bending") or "element" (every copy and part on its own).
     """
     if output.kind != "displacement":
-        from ..errors import UsageError
-
-        raise UsageError(f"--out {output.label!r}: thermal noise is computed for coordinates, "
+        raise UsageError(f"output {output.label!r}: thermal noise is computed for coordinates, "
                          "not for reaction forces")
     f = np.asarray(f, dtype=float)
     w = 2 * np.pi * f
@@ -59,29 +57,26 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
 
     # merge the blocks of parts that share a label, a loss angle and a temperature
     merged: dict = {}
+
+    def add(key, label, phi, temperature, idx, local):
+        q = dyn.positions(idx)[0]
+        q = np.where(q >= 0, where[np.maximum(q, 0)], -1)   # positions within the output's block
+        keep = q >= 0
+        if not keep.any():
+            return
+        if key not in merged:
+            merged[key] = (label, phi, temperature, np.zeros((ns, ns)))
+        merged[key][3][np.ix_(q[keep], q[keep])] += local[np.ix_(keep, keep)]
+
     for part in dyn.mats.parts:
         if part.loss is None:
             continue
-        q, _ = dyn._local(part)
-        q = np.where(q >= 0, where[np.maximum(q, 0)], -1)
-        keep = q >= 0
-        if not keep.any():
-            continue
         phi = dyn.phi(part, f)
-        label = part.tag if group_by == "element" else f"{part.group} {_part_family(part.part)}"
-        key = (label, phi.tobytes(), part.temperature)
-        if key not in merged:
-            merged[key] = (label, phi, part.temperature, np.zeros((ns, ns)))
-        merged[key][3][np.ix_(q[keep], q[keep])] += part.local[np.ix_(keep, keep)]
-    for name, group, idx, local, temperature in dyn.mats.dampers or []:
-        q = dyn._row[idx]
-        q = np.where(q >= 0, where[np.maximum(q, 0)], -1)
-        keep = q >= 0
-        label = name if group_by == "element" else group
-        key = (label, "viscous", temperature)
-        if key not in merged:
-            merged[key] = (label, None, temperature, np.zeros((ns, ns)))
-        merged[key][3][np.ix_(q[keep], q[keep])] += local[np.ix_(keep, keep)]
+        label = part.tag if group_by == "element" else f"{part.group} {part.family}"
+        add((label, phi.tobytes(), part.temperature), label, phi, part.temperature, part.idx, part.local)
+    for damper in dyn.mats.dampers:
+        label = damper.element if group_by == "element" else damper.group
+        add((label, "viscous", damper.temperature), label, None, damper.temperature, damper.idx, damper.local)
 
     contributions: dict[str, np.ndarray] = {}
     temperatures: dict[str, float] = {}
@@ -97,10 +92,6 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     for psd in contributions.values():
         total = total + psd
     return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
-
-
-def _part_family(part: str) -> str:
-    return "bending" if part.startswith("bending") else part
 
 
 def _check(dissipation: np.ndarray, tag: str) -> None:

@@ -14,44 +14,22 @@ its direction between two frames. Outputs are linear combinations of coordinates
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import UsageError
-from .signals import parse_linear
-
-ANGLES = ("yaw", "pitch", "roll")
-
-
-@dataclass
-class Signal:
-    """An input or output: a vector over all coordinates and what it means."""
-
-    label: str
-    vector: np.ndarray    # over all coordinates
-    kind: str             # "displacement" (support input or output) or "force"
-    unit: str             # m, rad, N, N·m
+from .signals import Signal, input_signal, output_signal
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
     """Log-spaced frequencies in Hz, checked."""
     if not (fmin > 0 and np.isfinite(fmin)):
-        raise UsageError(f"--fmin must be positive (got {fmin:g})")
+        raise UsageError(f"fmin must be positive (got {fmin:g} Hz)")
     if not fmax > fmin:
-        raise UsageError(f"--fmin must be below --fmax (got {fmin:g} >= {fmax:g})")
+        raise UsageError(f"fmin must be below fmax (got {fmin:g} Hz >= {fmax:g} Hz)")
     if points < 1:
-        raise UsageError(f"--points must be positive (got {points})")
+        raise UsageError(f"points must be positive (got {points})")
     return np.logspace(np.log10(fmin), np.log10(fmax), points)
-
-
-def _unit(dofs, force: bool) -> str:
-    angular = {d in ANGLES for d in dofs}
-    if angular == {True}:
-        return "N·m" if force else "rad"
-    if angular == {False}:
-        return "N" if force else "m"
-    return "N|N·m" if force else "m|rad"
 
 
 class Dynamics:
@@ -66,67 +44,27 @@ class Dynamics:
         self.names = c.names
         self.solved = np.r_[mats.var, mats.float].astype(int)
         self.param = mats.param
-        self._row = np.full(len(self.names), -1)
-        self._row[self.solved] = np.arange(self.solved.size)
-        self._prow = np.full(len(self.names), -1)
-        self._prow[self.param] = np.arange(self.param.size)
+        self._solved_row = np.full(len(self.names), -1)
+        self._solved_row[self.solved] = np.arange(self.solved.size)
+        self._param_row = np.full(len(self.names), -1)
+        self._param_row[self.param] = np.arange(self.param.size)
         self._grid = None         # the frequency grid the cache below belongs to
         self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
 
     # -- signals -------------------------------------------------------------------
-    def _coords(self, text: str, allowed: set, what: str) -> dict:
-        names = [n for n, co in zip(self.names, self.compiled.coordinates) if co.kind in allowed]
-        return parse_linear(text, names, what)
-
     def input(self, text: str) -> Signal:
-        c = self.compiled
-        text = c.named_inputs.get(text, text)
-        for act in c.actuators:
-            if act.name == text:
-                from ..mechanics.kinematics import Context
-
-                ctx = Context(self.eq.x, list(act.deps), c.order)
-                vec = np.zeros(len(self.names))
-                vec[list(act.deps)] = act.generalised_force(ctx)
-                return Signal(text, vec, "force", "N")
-        coeffs = self._coords(text, {"var", "float", "param"}, "--in")
-        kinds = {c.coordinates[c.index[n]].kind for n in coeffs}
-        if "param" in kinds and kinds != {"param"}:
-            raise UsageError(f"--in {text!r} mixes support coordinates (displacement inputs) with body "
-                             f"coordinates (force inputs)")
-        vec = np.zeros(len(self.names))
-        for n, v in coeffs.items():
-            vec[c.index[n]] = v
-        dofs = [c.coordinates[c.index[n]].dof for n in coeffs]
-        if kinds == {"param"}:
-            return Signal(text, vec, "displacement", _unit(dofs, False))
-        return Signal(text, vec, "force", _unit(dofs, True))
+        """An input by name (see :mod:`sus_cli.analysis.signals`)."""
+        return input_signal(self.compiled, self.eq.x, text)
 
     def output(self, text: str) -> Signal:
-        """A coordinate output, or a reaction force on the support (``F_x00``: the force and
-        torque the suspension exerts on the support, N and N·m)."""
-        c = self.compiled
-        text = c.named_outputs.get(text, text)
-        reactions = {f"F_{c.names[i]}": c.names[i] for i in self.param}
-        names = [n for n, co in zip(self.names, c.coordinates) if co.kind in ("var", "float")]
-        coeffs = parse_linear(text, names + list(reactions), "--out")
-        kinds = {n in reactions for n in coeffs}
-        if kinds == {True, False}:
-            raise UsageError(f"--out {text!r} mixes coordinates and reaction forces")
-        vec = np.zeros(len(self.names))
-        for n, v in coeffs.items():
-            vec[c.index[reactions.get(n, n)]] = v
-        dofs = [c.coordinates[c.index[reactions.get(n, n)]].dof for n in coeffs]
-        if kinds == {True}:
-            return Signal(text, vec, "reaction", _unit(dofs, True))
-        return Signal(text, vec, "displacement", _unit(dofs, False))
+        """An output by name (see :mod:`sus_cli.analysis.signals`)."""
+        return output_signal(self.compiled, text)
 
     # -- matrices ------------------------------------------------------------------
-    def _local(self, part):
-        """Rows/columns of a part's block within the solved coordinates and within the params."""
-        q = self._row[part.idx]
-        p = self._prow[part.idx]
-        return q, p
+    def positions(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions of global coordinates ``idx`` within the solved coordinates and within the
+        params (−1 where a coordinate is not one of them)."""
+        return self._solved_row[idx], self._param_row[idx]
 
     def phi(self, part, f: np.ndarray) -> np.ndarray:
         """φ(f) of a part, computed once per frequency grid."""
@@ -159,7 +97,7 @@ class Dynamics:
             k = phi.tobytes()
             if k not in groups:
                 groups[k] = (phi, np.zeros((ns, ns)), np.zeros((ns, npar)), np.zeros((npar, npar)))
-            q, p = self._local(part)
+            q, p = self.positions(part.idx)
             rq, cq, cp = q >= 0, q >= 0, p >= 0
             groups[k][1][np.ix_(q[rq], q[cq])] += part.local[np.ix_(rq, cq)]
             groups[k][2][np.ix_(q[rq], p[cp])] += part.local[np.ix_(rq, cp)]
@@ -301,3 +239,46 @@ class Dynamics:
                 if sig.kind == "displacement":
                     out[:, a, k] -= self.support_stiffness(f, r, sig.vector[self.param])
         return out
+
+
+class FrequencyResponse:
+    """Transfer functions with named signals (like python-control's frequency responses).
+
+    ``response["x3", "x00"]`` is the complex response from input x00 to output x3 over
+    ``frequency`` (Hz), in ``response.unit("x3", "x00")`` (e.g. m/m); ``data`` has shape
+    (frequencies, outputs, inputs).
+    """
+
+    def __init__(self, frequency: np.ndarray, data: np.ndarray, inputs: list[Signal], outputs: list[Signal]):
+        self.frequency = np.asarray(frequency, dtype=float)
+        self.data = data
+        self.inputs = [s.label for s in inputs]
+        self.outputs = [s.label for s in outputs]
+        self._units = {(o.label, i.label): f"{o.unit}/{i.unit}" for o in outputs for i in inputs}
+
+    def __getitem__(self, key) -> np.ndarray:
+        output, input_ = key
+        return self.data[:, self._position(self.outputs, output, "output"), self._position(self.inputs, input_, "input")]
+
+    def unit(self, output: str, input_: str) -> str:
+        return self._units[(output, input_)]
+
+    def magnitude(self, output: str, input_: str) -> np.ndarray:
+        return np.abs(self[output, input_])
+
+    def phase(self, output: str, input_: str, unwrap: bool = True) -> np.ndarray:
+        """Phase in degrees, unwrapped over frequency unless ``unwrap`` is False."""
+        angle = np.angle(self[output, input_])
+        return np.degrees(np.unwrap(angle) if unwrap else angle)
+
+    @staticmethod
+    def _position(labels, key, what) -> int:
+        if isinstance(key, int):
+            return key
+        if key not in labels:
+            raise UsageError(f"no {what} {key!r} in this response ({what}s: {', '.join(labels)})")
+        return labels.index(key)
+
+    def __repr__(self) -> str:
+        return (f"FrequencyResponse({len(self.outputs)} outputs × {len(self.inputs)} inputs, "
+                f"{self.frequency.size} frequencies {self.frequency[0]:g}–{self.frequency[-1]:g} Hz)")

@@ -6,23 +6,29 @@ reports its *elastic parts*: the Hessian of the material stiffness alone
 (``k ∇l ∇lᵀ`` for a wire's stretch, ``(GJ/l0) ∇θ ∇θᵀ`` for its torsion,
 ``JΔᵀ K JΔ`` for a spring). These carry the loss of their element; the rest of
 the Hessian (gravity, tension or preload times the curvature of the geometry)
-is lossless. This is the seeds' "recompute with the tension zeroed" split, done
+is lossless. This is the dissipation-dilution split of Barton's "Suspension Dynamics
+Modeling for (TAMA and) LIGO and KAGRA" ("recompute with the tension zeroed"), done
 analytically.
+
+Every element declares what it is through the :class:`Term` protocol (energy, elastic
+parts, bending parts, tension, the frames it connects) and real fields (``group``,
+``losses``); nothing is inferred from names.
 
 Units: SI. Energies in J, lengths in m, forces in N.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .jet import Jet, cross, sqrt, stack
+from .jet import Jet, stack
 from .kinematics import Context, Frame, euler_angles
 
 
-def _deps(*frames: Frame) -> tuple[int, ...]:
+def frame_deps(*frames: Frame) -> tuple[int, ...]:
+    """The global coordinate indices the poses of ``frames`` depend on, in first-seen order."""
     out: list[int] = []
     for f in frames:
         for g in f.deps:
@@ -31,19 +37,22 @@ def _deps(*frames: Frame) -> tuple[int, ...]:
     return tuple(out)
 
 
+@dataclass(eq=False, kw_only=True)
 class Term:
-    """A potential-energy term depending on a few coordinates.
+    """A potential-energy term depending on a few coordinates (the protocol every term follows).
 
+    ``group`` names the declared element (mirrored copies share it: ``wire fibre``);
     ``losses`` maps a part name ("stretch", "torsion", "bending", "elastic") to its
-    :class:`~sus_cli.losses.Loss` and :class:`~sus_cli.losses.LossContext`, set by the
-    compiler; ``group`` names the declared element (mirrored copies share it).
+    (:class:`~sus_cli.mechanics.losses.Loss`, :class:`~sus_cli.mechanics.losses.LossContext`);
+    a part without an entry is lossless.
     """
 
-    name: str
-    kind: str
-    deps: tuple[int, ...]
-    losses: dict = {}
     group: str = ""
+    losses: dict = field(default_factory=dict)
+
+
+    kind = "term"        # what the term is: "gravity", "wire", "spring"
+    deps: tuple = ()     # global coordinate indices the term depends on
 
     def energy(self, ctx: Context) -> Jet:
         raise NotImplementedError
@@ -51,6 +60,14 @@ class Term:
     def elastic_parts(self, ctx: Context) -> list[tuple[str, np.ndarray]]:
         """(part name, local Hessian) of each lossy material stiffness in this term."""
         return []
+
+    def bending_parts(self, ctx: Context, tension: float) -> list[tuple[str, np.ndarray]]:
+        """(part name, local matrix) of loss-only bending terms (wires through flexure points)."""
+        return []
+
+    def tension(self, ctx: Context) -> float:
+        """Static tension, N (wires; 0 for other terms)."""
+        return 0.0
 
     def owners(self) -> tuple[Frame, ...]:
         """Frames this term connects (for the elastic-path check)."""
@@ -69,170 +86,11 @@ class Gravity(Term):
     kind = "gravity"
 
     def __post_init__(self):
-        self.deps = _deps(self.frame)
+        self.deps = frame_deps(self.frame)
 
     def energy(self, ctx):
         origin, _ = self.frame.pose(ctx)
         return (origin @ (-self.mass * self.g_vector))
-
-
-@dataclass(eq=False)
-class WireStretch(Term):
-    """A massless wire between two frame points: stretch, and torsion about its chord.
-
-    stretch: ½ k (l − l0)², k = E A / l0, l = |p2 − p1|, tension T = k (l − l0).
-    torsion: ½ (G J + T J_p / A) / l0 · Δθ², Δθ = u · vee(skew(R2 R1ᵀ)), the relative
-    twist of the end frames about the wire direction u (zero in the nominal pose).
-    """
-
-    name: str
-    frame1: Frame
-    point1: np.ndarray
-    frame2: Frame
-    point2: np.ndarray
-    youngs_modulus: float       # Pa
-    area: float                 # m²
-    unstretched_length: float   # m
-    shear_modulus: float = 0.0  # Pa
-    torsion_constant: float = 0.0   # J, m⁴
-    polar_moment: float = 0.0       # J_p, m⁴
-    torsion: bool = True
-    bending_ends: tuple = ()        # which ends bend (loss only): subset of (1, 2)
-    bending_moments: tuple = (0.0, 0.0)  # second moments of area (I about the width axis, the other), m⁴
-    width_axis: np.ndarray | None = None  # ribbons: width direction in frame1's axes
-    fixed_stiffness: float | None = None          # N/m, as given (replaces E A / l0)
-    fixed_torsion_stiffness: float | None = None  # N m/rad, as given (replaces the whole torsion term)
-    neck_area: float = 0.0          # cross-section of the thick ends (necks), m²; 0: no necks
-    neck_length: float = 0.0        # length of each neck, m
-    neck_torsion_constant: float = 0.0  # m⁴
-    clamp1: np.ndarray | None = None  # unit clamp direction in frame1 (None: 'point1' is a flexure point)
-    clamp2: np.ndarray | None = None
-    shift1: float = 0.0             # flexure point shift a = sqrt(E I / T) along the clamp, m
-    shift2: float = 0.0
-
-    kind = "wire"
-
-    def __post_init__(self):
-        self.deps = _deps(self.frame1, self.frame2)
-
-    def ends(self):
-        """The two points the wire acts between (flexure points), in their frames."""
-        p1 = self.point1 if self.clamp1 is None else self.point1 + self.shift1 * self.clamp1
-        p2 = self.point2 if self.clamp2 is None else self.point2 + self.shift2 * self.clamp2
-        return p1, p2
-
-    @property
-    def compliance(self) -> float:
-        """l0/A, or (l0 − 2 l_n)/A + 2 l_n/A_n with necks (1/m): axial stiffness = E / compliance."""
-        c = self.unstretched_length / self.area
-        if self.neck_length:
-            c += 2 * self.neck_length * (1 / self.neck_area - 1 / self.area)
-        return c
-
-    @property
-    def stiffness(self) -> float:
-        """Axial stiffness E A / l0 (necks in series if any), or as given; N/m."""
-        if self.fixed_stiffness is not None:
-            return self.fixed_stiffness
-        return self.youngs_modulus / self.compliance
-
-    @property
-    def torsion_stiffness(self) -> float:
-        """G J / l0 (necks in series if any), N·m/rad, without the tension term; or as given."""
-        if self.fixed_torsion_stiffness is not None:
-            return self.fixed_torsion_stiffness
-        c = self.unstretched_length / self.torsion_constant
-        if self.neck_length:
-            c += 2 * self.neck_length * (1 / self.neck_torsion_constant - 1 / self.torsion_constant)
-        return self.shear_modulus / c
-
-    def owners(self):
-        return (self.frame1, self.frame2)
-
-    def _chord(self, ctx):
-        key = ("chord", id(self))
-        if key not in ctx.cache:  # energy, length and bending share one chord per evaluation
-            p1, p2 = self.ends()
-            d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
-            ctx.cache[key] = (d, sqrt(d @ d))
-        return ctx.cache[key]
-
-    def _twist(self, ctx, d, length):
-        _, r1 = self.frame1.pose(ctx)
-        _, r2 = self.frame2.pose(ctx)
-        q = r2 @ r1.T
-        v = stack([q[2, 1] - q[1, 2], q[0, 2] - q[2, 0], q[1, 0] - q[0, 1]], ctx.n) * 0.5
-        return (d @ v) / length
-
-    def energy(self, ctx):
-        d, length = self._chord(ctx)
-        k, l0 = self.stiffness, self.unstretched_length
-        stretch = length - l0
-        e = stretch * stretch * (0.5 * k)
-        if self.torsion:
-            theta = self._twist(ctx, d, length)
-            tension = stretch * k
-            kappa = self.torsion_stiffness
-            if self.fixed_torsion_stiffness is None:
-                kappa = kappa + tension * (self.polar_moment / self.area) / l0
-            e = e + kappa * theta * theta * 0.5
-        return e
-
-    def elastic_parts(self, ctx):
-        d, length = self._chord(ctx)
-        gl = length.grad
-        parts = [("stretch", self.stiffness * np.outer(gl, gl))]
-        if self.torsion:
-            gt = self._twist(ctx, d, length).grad
-            parts.append(("torsion", self.torsion_stiffness * np.outer(gt, gt)))
-        return parts
-
-    def bending_parts(self, ctx, tension: float) -> list[tuple[str, np.ndarray]]:
-        """Loss-only bending matrices B_b: the Hessian of ¼ √(T E I) θ² at each bending end.
-
-        θ is the change of the angle between the chord and the clamp direction; the clamp
-        is the given direction, or the static chord (fixed in the end's frame) at a given
-        flexure point. The static bend's prestress is lossless and left out. For a ribbon
-        each principal axis has its own √(T E I_k).
-        """
-        if not self.bending_ends or tension <= 0:
-            return []
-        d, length = self._chord(ctx)
-        u = d / length
-        out = []
-        for end in self.bending_ends:
-            frame = self.frame1 if end == 1 else self.frame2
-            clamp = self.clamp1 if end == 1 else self.clamp2
-            _, rot = frame.pose(ctx)
-            if clamp is None:
-                clamp = rot.val.T @ u.val  # the static chord, fixed in the end's frame
-            c = rot @ clamp
-            jac = cross(c, u).grad  # 3 × n: rotation vector of the chord relative to the clamp
-            c0 = c.val
-            _, rot1 = self.frame1.pose(ctx)
-            width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
-            e1 = width - (width @ c0) * c0
-            if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
-                e1 = np.cross(c0, [0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0])
-            e1 /= np.linalg.norm(e1)
-            e2 = np.cross(c0, e1)
-            mat = np.zeros((ctx.n, ctx.n))
-            for axis, moment in zip((e1, e2), self.bending_moments):
-                j = axis @ jac
-                mat += 0.5 * np.sqrt(tension * self.youngs_modulus * moment) * np.outer(j, j)
-            out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
-        return out
-
-    def length(self, ctx) -> float:
-        return float(self._chord(ctx)[1].val)
-
-    def length_gradient(self, ctx) -> tuple[float, np.ndarray]:
-        """Chord length (m) and its gradient over ``deps``."""
-        _, length = self._chord(ctx)
-        return float(length.val), length.grad
-
-    def tension(self, ctx) -> float:
-        return self.stiffness * (self.length(ctx) - self.unstretched_length)
 
 
 def relative_pose(frame_a: Frame, frame_b: Frame, ctx: Context) -> Jet:
@@ -267,11 +125,12 @@ class Spring(Term):
     stiffness_matrix: np.ndarray   # 6×6, internal slot order
     preload: np.ndarray            # 6
     flat_slots: tuple = ()
+    blade: bool = False            # a blade spring (frame_a at the blade's root, frame_b its tip)
 
     kind = "spring"
 
     def __post_init__(self):
-        self.deps = _deps(self.frame_a, self.frame_b)
+        self.deps = frame_deps(self.frame_a, self.frame_b)
 
     def owners(self):
         return (self.frame_a, self.frame_b)
@@ -293,11 +152,13 @@ class Damper:
     frame_a: Frame
     frame_b: Frame
     damping_matrix: np.ndarray  # 6×6, internal slot order
+    group: str = ""             # the declared element (mirrored copies share it)
+    temperature: float = 290.0  # K, for its thermal noise
 
     kind = "damper"
 
     def __post_init__(self):
-        self.deps = _deps(self.frame_a, self.frame_b)
+        self.deps = frame_deps(self.frame_a, self.frame_b)
 
     def local_matrix(self, ctx) -> np.ndarray:
         jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
@@ -314,7 +175,7 @@ class Actuator:
     direction: np.ndarray
 
     def __post_init__(self):
-        self.deps = _deps(self.frame_a, self.frame_b)
+        self.deps = frame_deps(self.frame_a, self.frame_b)
 
     def generalised_force(self, ctx) -> np.ndarray:
         """Generalised force (over ``deps``) of a unit actuator force: ∂/∂q of d·(p_b − p_a)."""
@@ -336,7 +197,7 @@ class InertialCoupling:
     direction: np.ndarray  # unit, internal axes
 
     def __post_init__(self):
-        self.deps = _deps(self.frame_a, self.frame_b)
+        self.deps = frame_deps(self.frame_a, self.frame_b)
 
     def local_matrix(self, ctx) -> np.ndarray:
         a = self.direction @ self.frame_a.pose(ctx)[0].grad
@@ -354,7 +215,7 @@ class Inertia:
     inertia: np.ndarray    # 3×3, kg·m², internal axes
 
     def __post_init__(self):
-        self.deps = _deps(self.frame)
+        self.deps = frame_deps(self.frame)
 
     def local_matrix(self, ctx) -> np.ndarray:
         from .kinematics import angular_velocity_jacobian

@@ -8,8 +8,7 @@ Hessian with respect to ``n`` local variables::
     hess : shape S + (n, n)
 
 Energy terms are written once as ordinary array expressions of jets, and their
-first and second derivatives come out exact to rounding error. DESIGN.md
-explains why this matters: yaw stiffnesses are ~1e-3 N·m/rad while the total
+first and second derivatives come out exact to rounding error. This matters: yaw stiffnesses are ~1e-3 N·m/rad while the total
 potential is ~1e3 J, so finite differences of the potential are useless, while
 finite differences of an exact gradient make a good *test* of the Hessian.
 
@@ -268,11 +267,6 @@ def stack(items, n: int) -> Jet:
     items = [it if isinstance(it, Jet) else Jet.constant(it, n) for it in items]
     return Jet(np.stack([it.val for it in items]), np.stack([it.grad for it in items]),
                np.stack([it.hess for it in items]))
-
-
-def dot(a, b) -> Jet:
-    """Inner product of two 3-vectors (jets or arrays)."""
-    return matmul(a, b)
 
 
 def cross(a: Jet, b: Jet) -> Jet:

@@ -4,7 +4,7 @@ Body coordinates are the COM position and three angles. Internally the axes are
 LIGO's (x longitudinal, y transverse, z up) and the angle slots are yaw (about
 z), pitch (about y), roll (about x). The rotation order is a property of the
 model's frame: LIGO uses R = Rz(yaw)·Ry(pitch)·Rx(roll); the Virgo/KAGRA frame
-of seed 002 uses R = Rz_V(roll)·Ry_V(yaw)·Rx_V(pitch), which in LIGO axes is
+of T. Sekiguchi's SUMCON ("Suspension Model Usage Notes") uses R = Rz_V(roll)·Ry_V(yaw)·Rx_V(pitch), which in LIGO axes is
 Rx(roll)·Rz(yaw)·Ry(pitch). A body point b (body frame, from the COM) is at
 p = X + R·b.
 """
@@ -16,7 +16,6 @@ import numpy as np
 from .jet import Jet
 
 YAW, PITCH, ROLL = 0, 1, 2
-ANGLE_AXIS = {YAW: 2, PITCH: 1, ROLL: 0}
 # rotation orders as (axis, angle slot) from left to right
 ORDER_LIGO = ((2, YAW), (1, PITCH), (0, ROLL))
 ORDER_VIRGO = ((0, ROLL), (2, YAW), (1, PITCH))
@@ -244,3 +243,10 @@ def angular_velocity_jacobian(rot: Jet) -> np.ndarray:
     """Body-frame angular velocity per unit coordinate rate, 3×n: vee(Rᵀ ∂R/∂q)."""
     w = np.einsum("ji,jkn->ikn", rot.val, rot.grad)  # Rᵀ dR, skew per column
     return np.stack([w[2, 1], w[0, 2], w[1, 0]])
+
+
+def root_frame(frame: Frame) -> Frame:
+    """The body (or support) frame a float or offset frame ultimately hangs on."""
+    while isinstance(frame, (FloatFrame, OffsetFrame)):
+        frame = frame.parent if isinstance(frame, FloatFrame) else frame.base
+    return frame

@@ -3,13 +3,16 @@
 K_master is the exact Hessian of the total potential at a point, assembled
 term by term. Each lossy elastic part is kept under its tag
 (``wire UIM.+x-y/stretch``); ``K_lossless = K − Σ parts`` holds gravity and the
-tension/preload × geometry terms (seed 000, "Dissipation Dilution").
+tension/preload × geometry terms (the "Dissipation Dilution" split of Barton's
+"Suspension Dynamics Modeling for (TAMA and) LIGO and KAGRA").
+
+:meth:`Matrices.condensed` is the one place where the massless floats are eliminated.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -47,6 +50,7 @@ class Part:
     group: str          # "wire fibre" (the declared element; mirrored copies share it)
     part: str           # "stretch", "torsion", "bending upper", "elastic", ...
     kind: str           # "elastic" or "bending"
+    family: str         # the part's loss entry: "stretch", "torsion", "bending" or "elastic"
     idx: np.ndarray     # global coordinate indices of the block
     local: np.ndarray   # the block, N/m ...
     loss: object = None      # sus_cli.losses.Loss, or None (lossless: not in the budget)
@@ -60,6 +64,17 @@ class Part:
         if self.loss is None:
             return np.zeros(np.shape(f))
         return self.loss.phi(np.asarray(f, dtype=float), self.context)
+
+
+@dataclass
+class DamperPart:
+    """One damper's block of the damping matrix G (N·s/m, N·m·s/rad) and its temperature."""
+
+    element: str          # "damper IRM-IM"
+    group: str            # the declared element (mirrored copies share it)
+    idx: np.ndarray       # global coordinate indices of the block
+    local: np.ndarray
+    temperature: float    # K
 
 
 @dataclass
@@ -80,7 +95,7 @@ class Matrices:
     var: np.ndarray
     float: np.ndarray
     param: np.ndarray
-    dampers: list = None   # (name, group, idx, local G block, temperature)
+    dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
 
     @property
@@ -101,7 +116,8 @@ class Matrices:
         return out
 
     def block(self, mat, rows: str, cols: str) -> np.ndarray:
-        return mat[np.ix_(getattr(self, rows), getattr(self, cols))]
+        sets = {"var": self.var, "float": self.float, "param": self.param}
+        return mat[np.ix_(sets[rows], sets[cols])]
 
     def condensed(self, mat=None) -> np.ndarray:
         """The floats eliminated: S = A_rr − A_rf A_ff⁻¹ A_fr over r = (vars | params).
@@ -175,19 +191,17 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
         hess = term.energy(ctx).hess
         K[np.ix_(idx, idx)] += hess
         magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
-        losses = getattr(term, "losses", {}) or {}
-        tension = term.tension(ctx) if hasattr(term, "tension") else 0.0
-        blocks = [(part, "elastic", local) for part, local in term.elastic_parts(ctx)]
-        if hasattr(term, "bending_parts"):
-            blocks += [(part, "bending", local) for part, local in term.bending_parts(ctx, tension)]
-        for part, kind, local in blocks:
-            key = "bending" if kind == "bending" else part
-            loss, context = losses.get(key, (None, None))
+        tension = term.tension(ctx)
+        blocks = [(part, "elastic", part, local) for part, local in term.elastic_parts(ctx)]
+        blocks += [(part, "bending", "bending", local) for part, local in term.bending_parts(ctx, tension)]
+        for part, kind, family, local in blocks:
+            loss, context = term.losses.get(family, (None, None))
             if context is not None:
                 context = dataclasses.replace(context, tension=tension)
             magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
-            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=getattr(term, "group", term.name),
-                              part=part, kind=kind, idx=idx, local=local, loss=loss, context=context,
+            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
+                              part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
+                              context=context,
                               temperature=context.temperature if context is not None else model.temperature))
     M = np.zeros((n, n))
     for inertia in model.inertias:
@@ -202,8 +216,7 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
         local = damper.local_matrix(Context(x, list(idx), model.order, shared))
         G[np.ix_(idx, idx)] += local
         magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
-        dampers.append((damper.name, getattr(damper, "group", damper.name), idx, local,
-                        getattr(damper, "temperature", model.temperature)))
+        dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),

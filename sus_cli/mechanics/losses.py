@@ -2,7 +2,8 @@
 
 A loss is attached to an element part (a wire's stretch, torsion or bending, a
 blade, a spring). The real part of the modulus is held constant (the small-loss
-form of Kramers–Kronig in the seeds): an elastic stiffness k becomes k (1 + i φ(f)).
+form of Kramers–Kronig, as in Barton's
+"Suspension Dynamics Modeling for (TAMA and) LIGO and KAGRA"): an elastic stiffness k becomes k (1 + i φ(f)).
 
 Models (pygwinc's ``suspension.py`` uses the same formulas):
 
@@ -30,6 +31,7 @@ import numpy as np
 import simpleeval
 
 from ..errors import ModelError
+from .sections import Section
 
 ZENER = 7.37e-2  # 1 / (4 q0²), C. Zener, Phys. Rev. 53, 90 (1938), eq. 12
 
@@ -41,26 +43,10 @@ NUMPY_FUNCTIONS = {
 
 
 @dataclass
-class Section:
-    """Cross-section of the element a loss acts on."""
-
-    kind: str                 # "round", "ribbon", "blade" or "none"
-    radius: float = 0.0       # m (round)
-    width: float = 0.0        # m (ribbon)
-    thickness: float = 0.0    # m (ribbon, blade)
-
-    @property
-    def area(self) -> float:
-        if self.kind == "round":
-            return np.pi * self.radius**2
-        return self.width * self.thickness
-
-
-@dataclass
 class LossContext:
     """What an element-dependent loss needs to know about its element."""
 
-    part: str                  # "stretch", "torsion", "bending", "spring"
+    part: str                  # "stretch", "torsion", "bending" or "elastic" (springs, blades)
     material: dict | None      # resolved numbers: youngs_modulus, density, ...
     material_name: str | None
     section: Section

@@ -21,7 +21,6 @@ import yaml
 
 from ..errors import ModelError
 
-Path_ = tuple  # a key path: str keys and int indices
 # libyaml's parser when PyYAML has it (same nodes and marks, several times faster)
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
@@ -195,15 +194,29 @@ def _model_folders():
     return [p for p in (packaged, repo) if p.is_dir()]
 
 
-def resolve_model_path(model: str | Path) -> Path:
-    """A path to a YAML file, or the name of a bundled model (``quad``, ``toy``)."""
+def locate_model(model: str | Path) -> tuple[Path, str | None]:
+    """(path, note) of a YAML file, or of a bundled model given by name (``quad``, ``toy``).
+
+    A missing ``quad.yaml`` (no directory part) that names a bundled model resolves to that
+    bundled model, with a note saying so (``note`` is None otherwise).
+    """
     path = Path(model)
-    if path.suffix in (".yaml", ".yml", ".json") or path.exists() or "/" in str(model):
-        if not path.exists():
-            raise ModelError("no such model file", file=str(model))
-        return path
+    text = str(model)
     bundled = bundled_models()
-    if str(model) in bundled:
-        return bundled[str(model)]
+    if path.exists():
+        return path, None
+    if path.suffix in (".yaml", ".yml") and "/" not in text and path.stem in bundled:
+        return bundled[path.stem], (f"no file {text} here: using the bundled model '{path.stem}'")
+    if path.suffix in (".yaml", ".yml", ".json") or "/" in text:
+        hint = f" (a bundled model '{path.stem}' exists: name it without the path)" if path.stem in bundled else \
+            f" (bundled models: {', '.join(bundled)})"
+        raise ModelError("no such model file" + hint, file=text)
+    if text in bundled:
+        return bundled[text], None
     raise ModelError(f"unknown model '{model}': not a file and not a bundled model "
                      f"(bundled: {', '.join(bundled) or 'none'})")
+
+
+def resolve_model_path(model: str | Path) -> Path:
+    """The path of a model file or bundled model (see :func:`locate_model`)."""
+    return locate_model(model)[0]

@@ -78,7 +78,7 @@ def resolve_parameters(parameters: dict, overrides: dict | None, source) -> dict
     for name, value in (overrides or {}).items():
         if name not in exprs:
             known = ", ".join(sorted(exprs)) or "none"
-            raise ModelError(f"--set names unknown parameter '{name}' (parameters: {known})", file=source.file)
+            raise ModelError(f"override of unknown parameter '{name}' (parameters: {known})", file=source.file)
         exprs[name] = value
     overridden = set(overrides or {})
 
@@ -120,7 +120,7 @@ def resolve_parameters(parameters: dict, overrides: dict | None, source) -> dict
 
 def _param_error(source, name, overridden, message):
     if name in overridden:
-        return ModelError(f"--set {name}: {message}", file=source.file)
+        return ModelError(f"override {name}: {message}", file=source.file)
     return source.error(("parameters", name), message)
 
 
@@ -131,7 +131,7 @@ def parse_assignments(items: list[str]) -> dict[str, object]:
         name, sep, value = item.partition("=")
         name, value = name.strip(), value.strip()
         if not sep or not name.isidentifier() or not value:
-            raise ModelError(f"--set expects NAME=VALUE, got {item!r}")
+            raise ModelError(f"expected NAME=VALUE, got {item!r}")
         try:
             out[name] = float(value)
         except ValueError:

@@ -78,11 +78,12 @@ class Material(Base):
     dlnE_dT: Num | None = None                 # 1/K, temperature coefficient of Young's modulus
     loss_angle: Num | None = None              # bulk structural φ
     surface_loss_depth: Num | None = None      # m, Gretarsson & Harry's d_s
+    breaking_strength: Num | None = None       # Pa, ultimate tensile strength (a warning above it)
     loss: Union[LossRef, WireLoss, None] = None  # default loss of elements made of this material
 
 
 class Shape(Base):
-    """For pictures only (seed 002's Cuboid, x/y/zCylinder, TruncatedCone)."""
+    """For pictures only (SUMCON's Cuboid, x/y/zCylinder, TruncatedCone)."""
 
     box: Vec3 | None = None                     # full side lengths along the body axes
     cylinder: "CylinderShape | None" = None
@@ -249,7 +250,7 @@ class Damper(Mirrored):
 
 
 class Actuator(Mirrored):
-    """A force between two points along a direction (seed 002 actuatorlist): coil-magnet pairs."""
+    """A force between two points along a direction (SUMCON's actuatorlist): coil-magnet pairs."""
 
     name: str
     from_: End = Field(alias="from")   # the reaction side
@@ -267,14 +268,14 @@ class InertialCoupling(Base):
     direction: Vec3 = [0, 0, 1]
 
 
-class Model(Base):
+class ModelFile(Base):
     name: str
     description: str = ""
     frame: Literal["ligo", "virgo"] = "ligo"
     gravity: Num = 9.81
     temperature: Num = 290.0                    # K, default for every lossy element
     blade_model: Literal["xtra-lite", "lite", "full"] = "xtra-lite"
-    extends: str | None = None                  # handled by the loader (source.py)
+    extends: str | None = None                  # handled by the loader (model/files.py)
     parameters: dict[str, Num] = {}
     materials: dict[str, Material] = {}
     losses: dict[str, LossSpec] = {}

@@ -1,0 +1,191 @@
+"""A massless wire between two frame points: stretch, torsion about its chord, bending loss.
+
+The wire acts between its two flexure points. At a clamp end the flexure point lies
+a = √(E I / T) beyond the clamp point along the clamp direction (the shift is set by the
+equilibrium from the tension); at a given flexure point the clamp is the static chord.
+Bending adds only loss (see :meth:`Wire.bending_parts`): the flexure geometry already holds
+the real bending stiffness √(T E I) θ.
+
+Units: SI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .elements import Term, frame_deps
+from .jet import cross, sqrt, stack
+from .kinematics import Frame
+
+
+@dataclass(eq=False)
+class Wire(Term):
+    """A massless wire between two frame points: stretch, torsion about its chord, bending loss.
+
+    stretch: ½ k (l − l0)², k = E A / l0, l = |p2 − p1|, tension T = k (l − l0).
+    torsion: ½ (G J + T J_p / A) / l0 · Δθ², Δθ = u · vee(skew(R2 R1ᵀ)), the relative
+    twist of the end frames about the wire direction u (zero in the nominal pose).
+    """
+
+    name: str
+    frame1: Frame
+    point1: np.ndarray
+    frame2: Frame
+    point2: np.ndarray
+    youngs_modulus: float       # Pa
+    area: float                 # m²
+    unstretched_length: float   # m
+    shear_modulus: float = 0.0  # Pa
+    torsion_constant: float = 0.0   # J, m⁴
+    polar_moment: float = 0.0       # J_p, m⁴
+    torsion: bool = True
+    bending_ends: tuple = ()        # which ends bend (loss only): subset of (1, 2)
+    bending_moments: tuple = (0.0, 0.0)  # second moments of area (I about the width axis, the other), m⁴
+    width_axis: np.ndarray | None = None  # ribbons: width direction in frame1's axes
+    fixed_stiffness: float | None = None          # N/m, as given (replaces E A / l0)
+    fixed_torsion_stiffness: float | None = None  # N m/rad, as given (replaces the whole torsion term)
+    neck_area: float = 0.0          # cross-section of the thick ends (necks), m²; 0: no necks
+    neck_length: float = 0.0        # length of each neck, m
+    neck_torsion_constant: float = 0.0  # m⁴
+    clamp1: np.ndarray | None = None  # unit clamp direction in frame1 (None: 'point1' is a flexure point)
+    clamp2: np.ndarray | None = None
+    shift1: float = 0.0             # flexure point shift a = sqrt(E I / T) along the clamp, m
+    shift2: float = 0.0
+
+    kind = "wire"
+
+    def __post_init__(self):
+        self.deps = frame_deps(self.frame1, self.frame2)
+
+    def ends(self):
+        """The two points the wire acts between (flexure points), in their frames."""
+        p1 = self.point1 if self.clamp1 is None else self.point1 + self.shift1 * self.clamp1
+        p2 = self.point2 if self.clamp2 is None else self.point2 + self.shift2 * self.clamp2
+        return p1, p2
+
+    @property
+    def compliance(self) -> float:
+        """l0/A, or (l0 − 2 l_n)/A + 2 l_n/A_n with necks (1/m): axial stiffness = E / compliance."""
+        c = self.unstretched_length / self.area
+        if self.neck_length:
+            c += 2 * self.neck_length * (1 / self.neck_area - 1 / self.area)
+        return c
+
+    @property
+    def stiffness(self) -> float:
+        """Axial stiffness E A / l0 (necks in series if any), or as given; N/m."""
+        if self.fixed_stiffness is not None:
+            return self.fixed_stiffness
+        return self.youngs_modulus / self.compliance
+
+    @property
+    def torsion_stiffness(self) -> float:
+        """G J / l0 (necks in series if any), N·m/rad, without the tension term; or as given."""
+        if self.fixed_torsion_stiffness is not None:
+            return self.fixed_torsion_stiffness
+        c = self.unstretched_length / self.torsion_constant
+        if self.neck_length:
+            c += 2 * self.neck_length * (1 / self.neck_torsion_constant - 1 / self.torsion_constant)
+        return self.shear_modulus / c
+
+    def owners(self):
+        return (self.frame1, self.frame2)
+
+    def _chord(self, ctx):
+        key = ("chord", id(self))
+        if key not in ctx.cache:  # energy, length and bending share one chord per evaluation
+            p1, p2 = self.ends()
+            d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
+            ctx.cache[key] = (d, sqrt(d @ d))
+        return ctx.cache[key]
+
+    def _twist(self, ctx, d, length):
+        _, r1 = self.frame1.pose(ctx)
+        _, r2 = self.frame2.pose(ctx)
+        q = r2 @ r1.T
+        v = stack([q[2, 1] - q[1, 2], q[0, 2] - q[2, 0], q[1, 0] - q[0, 1]], ctx.n) * 0.5
+        return (d @ v) / length
+
+    def energy(self, ctx):
+        d, length = self._chord(ctx)
+        k, l0 = self.stiffness, self.unstretched_length
+        stretch = length - l0
+        e = stretch * stretch * (0.5 * k)
+        if self.torsion:
+            theta = self._twist(ctx, d, length)
+            tension = stretch * k
+            kappa = self.torsion_stiffness
+            if self.fixed_torsion_stiffness is None:
+                kappa = kappa + tension * (self.polar_moment / self.area) / l0
+            e = e + kappa * theta * theta * 0.5
+        return e
+
+    def elastic_parts(self, ctx):
+        d, length = self._chord(ctx)
+        gl = length.grad
+        parts = [("stretch", self.stiffness * np.outer(gl, gl))]
+        if self.torsion:
+            gt = self._twist(ctx, d, length).grad
+            parts.append(("torsion", self.torsion_stiffness * np.outer(gt, gt)))
+        return parts
+
+    def bending_parts(self, ctx, tension: float) -> list[tuple[str, np.ndarray]]:
+        """Loss-only bending matrices B_b: the Hessian of ¼ √(T E I) θ² at each bending end.
+
+        θ is the change of the angle between the chord and the clamp direction; the clamp
+        is the given direction, or the static chord (fixed in the end's frame) at a given
+        flexure point. The static bend's prestress is lossless and left out. For a ribbon
+        each principal axis has its own √(T E I_k).
+        """
+        if not self.bending_ends or tension <= 0:
+            return []
+        d, length = self._chord(ctx)
+        u = d / length
+        out = []
+        for end in self.bending_ends:
+            frame = self.frame1 if end == 1 else self.frame2
+            clamp = self.clamp1 if end == 1 else self.clamp2
+            _, rot = frame.pose(ctx)
+            if clamp is None:
+                clamp = rot.val.T @ u.val  # the static chord, fixed in the end's frame
+            c = rot @ clamp
+            jac = cross(c, u).grad  # 3 × n: rotation vector of the chord relative to the clamp
+            c0 = c.val
+            _, rot1 = self.frame1.pose(ctx)
+            width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
+            e1 = width - (width @ c0) * c0
+            if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
+                e1 = np.cross(c0, [0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0])
+            e1 /= np.linalg.norm(e1)
+            e2 = np.cross(c0, e1)
+            mat = np.zeros((ctx.n, ctx.n))
+            for axis, moment in zip((e1, e2), self.bending_moments):
+                j = axis @ jac
+                mat += 0.5 * np.sqrt(tension * self.youngs_modulus * moment) * np.outer(j, j)
+            out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
+        return out
+
+    def length(self, ctx) -> float:
+        return float(self._chord(ctx)[1].val)
+
+    def length_gradient(self, ctx) -> tuple[float, np.ndarray]:
+        """Chord length (m) and its gradient over ``deps``."""
+        _, length = self._chord(ctx)
+        return float(length.val), length.grad
+
+    def tension(self, ctx) -> float:
+        """T = k (l − l0), N."""
+        return self.stiffness * (self.length(ctx) - self.unstretched_length)
+
+    def flexure_shift(self, tension: float) -> float:
+        """a = √(E I_min / T): how far beyond a clamp the wire's flexure point lies, m."""
+        return float(np.sqrt(self.youngs_modulus * min(self.bending_moments) / tension))
+
+    @property
+    def clamp_shift(self) -> float:
+        """Sum of the flexure shifts at the clamped ends (m): loaded length between clamps = chord + this."""
+        return (self.shift1 if self.clamp1 is not None else 0.0) + (self.shift2 if self.clamp2 is not None else 0.0)
+
+

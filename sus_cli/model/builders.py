@@ -1,0 +1,127 @@
+"""One builder per element kind: bodies, blades, springs, dampers, inertial couplings, actuators.
+
+Each builder turns one validated (and mirrored) element into its mechanics object, with
+its losses and temperature; switches of a run (``without``) are decided here, so a
+compiled term is never changed afterwards. Wires have their own module
+(:mod:`sus_cli.model.wires`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mechanics.elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, Spring
+from ..mechanics.kinematics import FloatFrame, Frame, OffsetFrame
+from ..mechanics.sections import Section
+from . import schema
+from .compiled import BodyInfo
+from .materials import Materials
+from .mirroring import Copy
+from .quantities import Quantities
+from .topology import Topology
+
+
+def body_terms(body: BodyInfo, g_vector: np.ndarray) -> tuple[Gravity, Inertia]:
+    """The weight and the kinetic energy of a rigid body."""
+    return (Gravity(f"gravity {body.id}", body.frame, body.mass, g_vector),
+            Inertia(body.id, body.frame, body.mass, body.inertia))
+
+
+def blade(c: Copy, kind: str, topo: Topology, mats: Materials, g_vector) -> tuple[Spring, list, list]:
+    """A blade's spring (vertical k; all six DOFs for full tips), and its tip's weight and inertia.
+
+    Returns (spring, [Gravity], [Inertia]): a lite or full tip has mass, an xtra-lite one none.
+    """
+    b, q = c.item, topo.q
+    k = q.positive(b.stiffness, c.path + ("stiffness",), "blade stiffness")
+    tip = topo.frames[c.name]
+    kmat = np.zeros((6, 6))
+    if kind == "full":
+        if b.tip_stiffness is None:
+            raise q.error(c.path, "a full blade needs tip_stiffness (the tip's 6-DOF stiffness)")
+        kmat = q.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness")
+    kmat[2, :] = kmat[:, 2] = 0.0
+    kmat[2, 2] = k
+    preload = np.zeros(6)
+    flat: tuple = (2,) if kind != "full" else (0, 1, 2, 3, 4, 5)
+    if b.preload is not None:
+        preload[2] = q.num(b.preload, c.path + ("preload",))
+        flat = tuple(sl for sl in flat if sl != 2)
+    weights, inertias = [], []
+    if kind in ("lite", "full"):
+        if b.tip_mass is None:
+            raise q.error(c.path, f"a {kind} blade needs tip_mass")
+        mass = q.positive(b.tip_mass, c.path + ("tip_mass",), "tip_mass")
+        inertia = np.zeros((3, 3))
+        if b.tip_inertia is not None:
+            inertia = q.inertia(b.tip_inertia, c.path + ("tip_inertia",))
+        elif kind == "full":
+            raise q.error(c.path, "a full blade needs tip_inertia")
+        weights.append(Gravity(f"gravity {c.name}", tip, mass, g_vector))
+        inertias.append(Inertia(c.name, tip, mass, inertia))
+    root = OffsetFrame(f"{c.name} base", topo.frames[b.on], q.point(b.tip, c.path + ("tip",)))
+    mats.get(b.material, c.path + ("material",))
+    section = Section("none")
+    if b.thickness is not None:
+        section = Section("blade", thickness=q.positive(b.thickness, c.path + ("thickness",), "thickness"))
+    loss = b.loss if b.loss is not None else mats.declared_loss(b.material)
+    spring = Spring(f"blade {c.name}", root, tip, kmat, preload, flat, blade=True, group=f"blade {c.base}",
+                    losses=mats.part_losses({"elastic": loss}, c, b.material, section, b.temperature))
+    return spring, weights, inertias
+
+
+def spring(c: Copy, topo: Topology, mats: Materials) -> Spring:
+    """A 6-DOF spring between two frames, with a given preload or one that keeps it flat."""
+    s, q = c.item, topo.q
+    fa = topo.end_frame(s.from_, c, "from", allow_angles=True)
+    fb = topo.end_frame(s.to, c, "to", allow_angles=True)
+    kmat = q.semidefinite(s.stiffness, c.path + ("stiffness",), "stiffness")
+    if s.preload == "flat":
+        preload, flat = np.zeros(6), _flat_slots(s, c, fb, topo)
+    else:
+        preload, flat = q.six_vector(s.preload, c.path + ("preload",)), ()
+    return Spring(f"spring {c.name}", fa, fb, kmat, preload, flat, group=f"spring {c.base}",
+                  losses=mats.part_losses({"elastic": s.loss}, c, None, Section("none"), s.temperature))
+
+
+def _flat_slots(s: schema.Spring, c: Copy, fb: Frame, topo: Topology) -> tuple:
+    """Preload components that the equilibrium sets so that the spring sits at Δ = 0.
+
+    All six, unless frame B is a float hanging from frame A's point: then only the
+    float's free DOFs (the others are zero by construction).
+    """
+    q = topo.q
+    if isinstance(fb, FloatFrame) and s.to.angles is None and not any(
+            q.num(v, c.path + ("to", "at", i)) for i, v in enumerate(s.to.at)):
+        fa = topo.frames.get(s.from_.target)
+        if s.from_.kind != "body" or fa is not fb.parent or s.from_.angles is not None or \
+                not np.allclose(q.point(s.from_.at, c.path + ("from", "at")), fb.anchor):
+            raise q.error(c.path + ("preload",), "preload 'flat' on a float needs 'from' to be "
+                                                 "the float's own anchor point")
+        return tuple(sorted(fb.free))
+    return (0, 1, 2, 3, 4, 5)
+
+
+def damper(c: Copy, topo: Topology, mats: Materials) -> Damper:
+    """A viscous damper between two frames, at its own temperature for its thermal noise."""
+    d, q = c.item, topo.q
+    fa = topo.end_frame(d.from_, c, "from", allow_angles=True)
+    fb = topo.end_frame(d.to, c, "to", allow_angles=True)
+    return Damper(f"damper {c.name}", fa, fb, q.semidefinite(d.damping, c.path + ("damping",), "damping"),
+                  group=f"damper {c.base}",
+                  temperature=mats.element_temperature(d.temperature, c.path + ("temperature",)))
+
+
+def inertial_coupling(k: int, ic: schema.InertialCoupling, topo: Topology) -> InertialCoupling:
+    """A centre-of-percussion kinetic term c (d·ṗ_A)(d·ṗ_B) between two bodies."""
+    q, path = topo.q, ("inertial_couplings", k)
+    frames = [topo.body(body, path + ("between", j)) for j, body in enumerate(ic.between)]
+    return InertialCoupling(ic.name, frames[0], frames[1], q.num(ic.mass, path + ("mass",)),
+                            q.unit(ic.direction, path + ("direction",), "direction"))
+
+
+def actuator(c: Copy, topo: Topology) -> Actuator:
+    """A unit force along a direction between two frames (a coil-magnet pair)."""
+    a = c.item
+    return Actuator(c.name, topo.end_frame(a.from_, c, "from"), topo.end_frame(a.to, c, "to"),
+                    topo.q.unit(a.direction, c.path + ("direction",), "direction"))
