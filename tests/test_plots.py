@@ -6,6 +6,7 @@ from typer.testing import CliRunner
 
 import sus_cli
 from sus_cli.cli import app
+from sus_cli.mechanics.kinematics import Context
 from sus_cli.report.plots3d import default_scale, mode_displacement, scene, _extent
 
 runner = CliRunner()
@@ -171,3 +172,37 @@ def test_plot_writers_refuse_to_overwrite(tmp_path):
     with pytest.raises(UsageError, match="use --force"):
         plots3d.animate(toy, gif, 1, frames=2)
     assert gif.read_bytes() == b"old"
+
+
+@pytest.mark.parametrize("name, count", [("quad", 6), ("quad-lite", 6), ("quad-full", 6), ("triple", 6), ("toy", 0)])
+def test_blades_are_found_and_drawn_at_their_tips(name, count):
+    from sus_cli.report.plots3d import _blades
+
+    model = sus_cli.load_model(name)
+    blades = _blades(model)
+    assert len(blades) == count == len(model.compiled.blades)
+    sc = scene(model, model.equilibrium().x)
+    assert len(sc["blades"]) == count
+    x = model.equilibrium().x
+    for (root, tip), plate in zip(blades, sc["blades"]):
+        # the plate ends at the blade's tip frame; its root edge is level with it (flat under load)
+        ctx = Context(x, list(tip.deps), model.compiled.order)
+        assert plate.shape == (3, 3) and np.allclose(plate[2], tip.pose(ctx)[0].val)
+        assert plate[0][2] == pytest.approx(plate[2][2], abs=1e-6)
+
+
+def test_axis_names_follow_the_model_frame():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sus_cli.report.plots3d import _axes
+
+    fig = plt.figure()
+    ax = fig.add_subplot(projection="3d")
+    _axes(ax, np.zeros(3), 1.0, "virgo", 22, -55)
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("z (m)", "x (m)", "y (m)")
+    _axes(ax, np.zeros(3), 1.0, "ligo", 5, 0)  # front: x points at the viewer
+    assert "towards viewer" in ax.get_xlabel() and ax.get_ylabel() == "y (m)"
+    plt.close(fig)
