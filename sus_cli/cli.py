@@ -120,7 +120,8 @@ def _deprecated(old: str, new: str):
 # says which flag that was. Only whole words at the start of a message are translated.
 _FLAGS = {"input": "--in", "inputs": "--in", "output": "--out", "outputs": "--out", "fmin": "--fmin",
           "fmax": "--fmax", "points": "--points", "damping": "--damping",
-          "damping_frequency": "--damping-frequency", "damping-frequency": "--damping-frequency"}
+          "damping_frequency": "--damping-frequency", "damping-frequency": "--damping-frequency",
+          "without": "--without", "temperature": "--temperature"}
 _OLD_FLAGS = {"--inputs": "--in", "--outputs": "--out"}
 
 
@@ -130,6 +131,8 @@ def _message(text: str) -> str:
     m = re.match(r"(\w[\w-]*)\b", text)
     if m and m.group(1) in _FLAGS and not text.startswith(_FLAGS[m.group(1)]):
         text = _FLAGS[m.group(1)] + text[m.end():]
+    text = re.sub(r"\boverride of unknown parameter\b", "--set names unknown parameter", text)
+    text = re.sub(r"^expected NAME=VALUE", "--set expects NAME=VALUE", text)
     for word in ("fmin", "fmax"):
         text = re.sub(rf"(?<![\w-]){word}\b", f"--{word}", text)
     return text

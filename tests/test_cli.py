@@ -304,9 +304,9 @@ def test_export_new_flags(tmp_path, monkeypatch):
                  "--out", "x3")
     assert result.exit_code == 0, result.output
     assert (tmp_path / "quad_lite_ss.m").stat().st_size > 0 and (tmp_path / "q.npz").stat().st_size > 0
-    assert "2 inputs, 1 outputs" in result.stderr and "deprecated" not in result.stderr
+    assert "4 inputs, 1 outputs" in result.stderr and "deprecated" not in result.stderr   # x00 and x00_dot
     data = json.loads(run("export", "toy", "--json", "--in", "zIM", "--out", "zTM").stdout)
-    assert data["InputName"] == ["zIM"] and data["OutputName"] == ["zTM"]
+    assert data["InputName"] == ["F_zIM"] and data["OutputName"] == ["zTM"]
     bad = run("export", "quad", "--in", "F_x9", "-o", "x.m")
     assert bad.exit_code == 1 and "--in" in bad.stderr and "unknown coordinate" in bad.stderr
     assert not (tmp_path / "x.m").exists()
@@ -350,6 +350,9 @@ def test_library_messages_name_the_flag():
     assert _message("fmin must be below fmax (got 10 >= 1)") == "--fmin must be below --fmax (got 10 >= 1)"
     assert _message("--inputs 'x': a support input") == "--in 'x': a support input"
     assert _message("models/x.yaml:3:1: input") == "models/x.yaml:3:1: input"
+    assert _message("without: unknown term 'x'") == "--without: unknown term 'x'"
+    assert _message("q.yaml: override of unknown parameter 'n'") == "q.yaml: --set names unknown parameter 'n'"
+    assert _message("expected NAME=VALUE, got 'm3'") == "--set expects NAME=VALUE, got 'm3'"
 
 
 def test_missing_file_falls_back_to_the_bundled_model_with_a_warning(tmp_path, monkeypatch):

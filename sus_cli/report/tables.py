@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import json as contracts
+from .json import shape_dict  # noqa: F401  (old location, still imported by tests/test_derivatives.py)
 
 
 def format_dominant(dominant) -> str:
