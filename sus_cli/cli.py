@@ -138,11 +138,19 @@ def _message(text: str) -> str:
     return text
 
 
+_LOADED: list = []   # the models this command loaded, for warnings found later (wire stresses)
+
+
 def _run(debug: bool, job):
     from .errors import SusError
 
+    _LOADED.clear()
     try:
-        return job()
+        job()
+        for loaded, shown in _LOADED:
+            for warning in loaded.warnings:
+                if warning not in shown:
+                    _note(f"warning: {warning}")
     except SusError as exc:
         if debug:
             raise
@@ -154,10 +162,11 @@ def _load(model: str, sets, without=None, temperature=None):
     from .api import load_model
     from .model.parameters import parse_assignments
 
-    extra = {} if temperature is None else {"temperature": temperature}
-    loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()), **extra)
-    for warning in getattr(loaded.compiled, "warnings", ()):
+    loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()),
+                        temperature=temperature)
+    for warning in loaded.compiled.warnings:
         _note(f"warning: {warning}")
+    _LOADED.append((loaded, list(loaded.compiled.warnings)))
     if loaded.compiled.unsupported:
         _note(f"warning: {loaded.compiled.file}: no elastic path to the support for bodies "
               f"{', '.join(loaded.compiled.unsupported)}: held at nominal; their modes are zero (free) modes")

@@ -375,3 +375,9 @@ def test_command_line_mistakes_are_one_line(args, message):
     assert result.exit_code == 1
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], result.stderr
+
+
+def test_warnings_found_at_equilibrium_are_shown():
+    result = run("modes", "quad", "--set", "r3=1e-5")
+    assert result.exit_code == 0
+    assert any(ln.startswith("warning: ") and "breaking strength" in ln for ln in result.stderr.splitlines())

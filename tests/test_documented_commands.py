@@ -123,3 +123,13 @@ def test_documented_command_runs(where, line, tmp_path, monkeypatch):
         assert path.stat().st_size > 0, f"{where}: {line} wrote an empty {path.name}"
         assert not path.name.startswith("."), f"{where}: {line} left a temporary file {path.name}"
     assert len(result.stdout.strip()) > 20 or written, f"{where}: {line} printed nothing and wrote nothing"
+
+
+def test_readme_python_example_runs(tmp_path, monkeypatch):
+    """README's "From Python" block runs as written (it writes mode1.png here)."""
+    monkeypatch.chdir(tmp_path)
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## From Python"):]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    exec(compile(code, "README.md (From Python)", "exec"), {})
+    assert (tmp_path / "mode1.png").stat().st_size > 0
