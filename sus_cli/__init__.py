@@ -17,8 +17,8 @@ The lower-level pieces are re-exported too: :class:`Dynamics`, :func:`frequencie
 from .api import Model, load_model, loads_model
 from .errors import EquilibriumError, ModelError, SusError, UsageError
 from .model.files import bundled_models
+from .version import __version__
 
-__version__ = "0.1.0"
 __all__ = ["Model", "load_model", "loads_model", "bundled_models", "Dynamics", "frequencies", "thermal_noise",
            "SusError", "ModelError", "EquilibriumError", "UsageError", "__version__"]
 

@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 import sus_cli
 from sus_cli.cli import app
 from sus_cli.mechanics.kinematics import Context
-from sus_cli.report.plots3d import default_scale, mode_displacement, scene, _extent
+from sus_cli.report.plots3d import default_scale, mode_displacement, scene, extent
 
 runner = CliRunner()
 
@@ -57,7 +57,7 @@ def test_scene_geometry_matches_the_equilibrium():
     # the default amplitude moves the fastest body point by 4 % of the model's size
     mode = quad.modes()[0]
     v = mode_displacement(quad, mode)
-    _, span = _extent(sc)
+    _, span = extent(sc)
     assert 0 < default_scale(quad, v, span) * np.abs(mode.shape).max() < 1
 
 
@@ -176,15 +176,15 @@ def test_plot_writers_refuse_to_overwrite(tmp_path):
 
 @pytest.mark.parametrize("name, count", [("quad", 6), ("quad-lite", 6), ("quad-full", 6), ("triple", 6), ("toy", 0)])
 def test_blades_are_found_and_drawn_at_their_tips(name, count):
-    from sus_cli.report.plots3d import _blades
+    from sus_cli.report.plots3d import blades
 
     model = sus_cli.load_model(name)
-    blades = _blades(model)
-    assert len(blades) == count == len(model.compiled.blades)
+    found = blades(model)
+    assert len(found) == count == len(model.compiled.blades)
     sc = scene(model, model.equilibrium().x)
     assert len(sc["blades"]) == count
     x = model.equilibrium().x
-    for (root, tip), plate in zip(blades, sc["blades"]):
+    for (root, tip), plate in zip(found, sc["blades"]):
         # the plate ends at the blade's tip frame; its root edge is level with it (flat under load)
         ctx = Context(x, list(tip.deps), model.compiled.order)
         assert plate.shape == (3, 3) and np.allclose(plate[2], tip.pose(ctx)[0].val)
@@ -197,12 +197,12 @@ def test_axis_names_follow_the_model_frame():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sus_cli.report.plots3d import _axes
+    from sus_cli.report.plots3d import label_axes
 
     fig = plt.figure()
     ax = fig.add_subplot(projection="3d")
-    _axes(ax, np.zeros(3), 1.0, "virgo", 22, -55)
+    label_axes(ax, np.zeros(3), 1.0, "virgo", 22, -55)
     assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("z (m)", "x (m)", "y (m)")
-    _axes(ax, np.zeros(3), 1.0, "ligo", 5, 0)  # front: x points at the viewer
+    label_axes(ax, np.zeros(3), 1.0, "ligo", 5, 0)  # front: x points at the viewer
     assert "towards viewer" in ax.get_xlabel() and ax.get_ylabel() == "y (m)"
     plt.close(fig)

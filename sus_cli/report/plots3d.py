@@ -44,9 +44,9 @@ def scene(model, x: np.ndarray) -> dict:
         bodies.append({"id": b.id, "label": b.label or b.id, "origin": origin, "rot": rot, "shape": b.shape,
                        "colour": COLOURS[k % len(COLOURS)]})
     wires = []
-    terms = {t.name: t for t in model.equilibrium().terms}
+    eq = model.equilibrium()
     for w in c.wires:
-        t = terms[w.term.name]
+        t = eq.solved(w.term)   # the wire with its solved flexure shifts
         p1, p2 = t.ends()
         o1, r1 = _pose(t.frame1, x, c.order)
         o2, r2 = _pose(t.frame2, x, c.order)
@@ -57,19 +57,13 @@ def scene(model, x: np.ndarray) -> dict:
         floats.append(origin)
     support, _ = _pose(c.support.frame, x, c.order)
     return {"bodies": bodies, "wires": wires, "floats": floats, "support": support,
-            "blades": [_blade_plate(root, tip, x, c.order) for root, tip in _blades(model)]}
+            "blades": [_blade_plate(root, tip, x, c.order) for root, tip in blades(model)]}
 
 
-def _blades(model) -> list[tuple]:
-    """(root, tip) frames of each blade: the root an OffsetFrame on the host, at the tip's rest point.
-
-    Blades are the springs whose tip frame (``frame_b``) is one of the frames the compiled
-    model lists in ``blades`` (the blade names are the tip frames' ids), so the spring
-    names are not parsed."""
-    c = model.compiled
-    tips = {id(c.frames[name]) for name in getattr(c, "blades", ()) if name in c.frames}
-    return [(s.frame_a, s.frame_b) for s in c.springs
-            if id(s.frame_b) in tips and isinstance(s.frame_a, OffsetFrame)]
+def blades(model) -> list[tuple]:
+    """(root, tip) frames of each blade spring: the root an OffsetFrame on the host, at the tip's rest point."""
+    return [(s.frame_a, s.frame_b) for s in model.compiled.springs
+            if s.blade and isinstance(s.frame_a, OffsetFrame)]
 
 
 def _blade_plate(root: OffsetFrame, tip, x, order) -> np.ndarray:
@@ -117,7 +111,7 @@ def _faces(shape, origin, rot, size_hint):
     return sides + [r1, r2]
 
 
-def _extent(sc) -> tuple[np.ndarray, float]:
+def extent(sc) -> tuple[np.ndarray, float]:
     pts = [b["origin"] for b in sc["bodies"]] + [p for w in sc["wires"] for p in w] + [sc["support"]]
     pts = np.array(pts)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -178,7 +172,7 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
         ax.scatter(*f.T, s=6 if faint else 10, color="#999999" if faint else "#d62728", alpha=alpha, depthshade=False)
 
 
-def _axes(ax, centre, span, frame, elev=None, azim=None):
+def label_axes(ax, centre, span, frame, elev=None, azim=None):
     """Limits, labels (model-frame names) and ticks; the axis pointing at the viewer gets no tick labels.
 
     Seen end-on (front, side and top views), an axis is foreshortened to a few pixels and
@@ -231,7 +225,7 @@ def _setup(model, mode_index: int | None, amplitude: float | None):
     """Equilibrium scene, its centre and size, and (for a mode) the mode, shape and scale."""
     x = model.equilibrium().x
     base = scene(model, x)
-    centre, span = _extent(base)
+    centre, span = extent(base)
     mode = v = None
     scale = 0.0
     if mode_index is not None:
@@ -278,7 +272,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
             _draw(ax, displaced, alpha=0.9, linewidth=1.0, labels=k == 0, size_hint=size_hint)
         elev, azim = VIEWS.get(view, (20, -60)) if isinstance(view, str) else view
         ax.view_init(elev=elev, azim=azim)
-        _axes(ax, centre, span, c.frame, elev, azim)
+        label_axes(ax, centre, span, c.frame, elev, azim)
         ax.set_title(view if isinstance(view, str) else f"elev {elev}, azim {azim}", fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
@@ -311,7 +305,7 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
         _draw(ax, base, alpha=0.15, linewidth=0.5, labels=False, size_hint=size_hint, faint=True)
         _draw(ax, scene(model, x + phase * scale * v), alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
         ax.view_init(*view)
-        _axes(ax, centre, span, c.frame, *view)
+        label_axes(ax, centre, span, c.frame, *view)
         ax.set_title(f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz", fontsize=9)
         return []
 
