@@ -104,11 +104,6 @@ class Context:
         self.order = order
         self.cache: dict = {}
 
-    def scalar(self, g: int) -> Jet:
-        grad = np.zeros(self.n)
-        grad[self.loc[g]] = 1.0
-        return Jet(np.asarray(self.x[g], dtype=float), grad, np.zeros((self.n, self.n)))
-
 
 class Frame:
     """A coordinate frame whose pose is a function of some coordinates."""

@@ -103,11 +103,6 @@ class Matrices:
         return self.K.shape[0]
 
     @property
-    def elastic(self) -> dict:
-        """{tag: dense matrix} of the lossy elastic parts of K."""
-        return {p.tag: p.dense(self.n) for p in self.parts if p.kind == "elastic"}
-
-    @property
     def K_lossless(self) -> np.ndarray:
         out = self.K.copy()
         for p in self.parts:

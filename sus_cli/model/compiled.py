@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..mechanics.elements import Actuator, Damper, Inertia, Spring, Term
+from ..mechanics.elements import Actuator, Damper, Spring, Term
 from ..mechanics.kinematics import BodyFrame, Frame
 from ..mechanics.wire import Wire
 
@@ -86,7 +86,3 @@ class CompiledModel:
     @property
     def index(self) -> dict[str, int]:
         return {c.name: i for i, c in enumerate(self.coordinates)}
-
-    @property
-    def masses(self) -> list[Inertia]:
-        return [i for i in self.inertias if isinstance(i, Inertia)]

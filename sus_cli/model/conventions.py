@@ -55,7 +55,3 @@ FRAMES = {
                         np.array([[0.0, 0, 1], [1, 0, 0], [0, 1, 0]]), ORDER_VIRGO,
                         {"pitch": "x", "yaw": "y", "roll": "z"}),
 }
-
-
-def is_angle(dof: str) -> bool:
-    return dof in ANGLES

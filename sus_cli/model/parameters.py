@@ -4,7 +4,7 @@ Parameters are numbers or expressions of other parameters and math functions
 (``m3: pi * r3**2 * t3 * rho_silica``). Expressions are evaluated with
 simpleeval (never Python ``eval`` of file content), in dependency order, so a
 ``--set`` override re-evaluates everything that depends on the overridden name,
-as the seeds' calculation notebook overrides default values.
+as the calculation notebook of Barton's Mathematica toolkit overrides default values.
 """
 
 from __future__ import annotations

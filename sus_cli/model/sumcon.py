@@ -1,7 +1,7 @@
-"""Read a model saved by T. Sekiguchi's SUMCON/visUtil (seed 002), as plain JSON.
+"""Read a model saved by T. Sekiguchi's SUMCON/visUtil ("Suspension Model Usage Notes"), as plain JSON.
 
 The JSON holds SUMCON's bodies, wires, GAS filters and parameters (see
-shared/reference/kagra_typebp_pr3.json). This module turns it into sus's model data, so
+tests/data/kagra_typebp_pr3.json in the source tree). This module turns it into sus's model data, so
 that every command runs on it (`sus modes kagra_typebp_pr3.json`), following SUMCON's
 conventions exactly:
 
