@@ -35,8 +35,10 @@ def pendulum_yaml(length=1.0, mass=2.0, radius=2e-4, torsion="true", attach="[0,
 
 LOSSY_TEMPERATURE = 290.0  # K
 
-def lossy_pendulum(bending="from", phi=1e-3, radius=1e-4, length=0.5, mass=1.0):
-    """A pendulum with a structural bending loss φ on one wire, at LOSSY_TEMPERATURE."""
+def lossy_pendulum(bending="from", phi=1e-3, radius=1e-4, length=0.5, mass=1.0, wire_temperature=None, **load):
+    """A pendulum with a structural bending loss φ on one wire, at LOSSY_TEMPERATURE
+    (or the wire at its own ``wire_temperature``); ``load`` goes to loads_model."""
+    own = f"\n        temperature: {wire_temperature}" if wire_temperature is not None else ""
     return model(f"""
     name: lossy pendulum
     temperature: {LOSSY_TEMPERATURE}
@@ -55,5 +57,5 @@ def lossy_pendulum(bending="from", phi=1e-3, radius=1e-4, length=0.5, mass=1.0):
         length: {{loaded: {length}}}
         torsion: false
         bending: {bending}
-        loss: {{bending: bend}}
-    """)
+        loss: {{bending: bend}}{own}
+    """, **load)

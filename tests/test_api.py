@@ -1,8 +1,6 @@
 """The Python interface: Model methods agree with the lower-level calls, and the model-level
 options (temperature override, plausibility warnings, bundled-model fallback) do what they say."""
 
-import textwrap
-
 import numpy as np
 import pytest
 
@@ -47,27 +45,7 @@ def test_temperature_override_scales_the_noise_of_a_structural_loss():
     """Fluctuation–dissipation: with a temperature-independent φ the PSD is ∝ T; Q is unchanged."""
     f = np.array([1.0, 10.0])
     warm = lossy_pendulum("from")
-    cold = sus_cli.loads_model(textwrap.dedent(f"""
-    name: lossy pendulum
-    temperature: {LOSSY_TEMPERATURE}
-    materials:
-      steel: {{youngs_modulus: 2.0e11, loss_angle: 1e-3}}
-    losses:
-      bend: {{structural: true}}
-    bodies:
-      - {{id: 1, mass: 1.0, inertia: [1e-3, 1e-3, 1e-3], position: [0, 0, -0.5]}}
-    wires:
-      - name: w
-        from: {{body: "00"}}
-        to: {{body: 1}}
-        material: steel
-        radius: 1e-4
-        length: {{loaded: 0.5}}
-        torsion: false
-        bending: from
-        loss: {{bending: bend}}
-        temperature: 100
-    """), temperature=20.0)
+    cold = lossy_pendulum("from", wire_temperature=100, temperature=20.0)
     assert cold.compiled.temperature == 20.0
     ratio = cold.noise("x1", f).psd / warm.noise("x1", f).psd
     assert np.allclose(ratio, 20.0 / LOSSY_TEMPERATURE, rtol=1e-12)   # the wire's own 100 K is overridden too
