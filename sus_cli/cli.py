@@ -71,7 +71,7 @@ app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_m
 
 def _version(value: bool):
     if value:
-        from . import __version__
+        from .version import __version__
 
         print(f"sus {__version__}")
         raise typer.Exit()
@@ -125,7 +125,8 @@ _FLAGS = {"input": "--in", "inputs": "--in", "output": "--out", "outputs": "--ou
 _OLD_FLAGS = {"--inputs": "--in", "--outputs": "--out"}
 
 
-def _message(text: str) -> str:
+def flag_names(text: str) -> str:
+    """A library message with the names of the flags that set what it names."""
     for old, new in _OLD_FLAGS.items():
         text = re.sub(rf"(?<![\w-]){re.escape(old)}(?![\w-])", new, text)
     m = re.match(r"(\w[\w-]*)\b", text)
@@ -154,7 +155,7 @@ def _run(debug: bool, job):
     except SusError as exc:
         if debug:
             raise
-        _note(f"error: {_message(str(exc))}")
+        _note(f"error: {flag_names(str(exc))}")
         raise typer.Exit(1) from None
 
 

@@ -343,16 +343,16 @@ def test_units_on_printed_numbers():
 
 
 def test_library_messages_name_the_flag():
-    from sus_cli.cli import _message
+    from sus_cli.cli import flag_names
 
-    assert _message("input 'x9': unknown coordinate 'x9'") == "--in 'x9': unknown coordinate 'x9'"
-    assert _message("output 'x9': unknown coordinate") == "--out 'x9': unknown coordinate"
-    assert _message("fmin must be below fmax (got 10 >= 1)") == "--fmin must be below --fmax (got 10 >= 1)"
-    assert _message("--inputs 'x': a support input") == "--in 'x': a support input"
-    assert _message("models/x.yaml:3:1: input") == "models/x.yaml:3:1: input"
-    assert _message("without: unknown term 'x'") == "--without: unknown term 'x'"
-    assert _message("q.yaml: override of unknown parameter 'n'") == "q.yaml: --set names unknown parameter 'n'"
-    assert _message("expected NAME=VALUE, got 'm3'") == "--set expects NAME=VALUE, got 'm3'"
+    assert flag_names("input 'x9': unknown coordinate 'x9'") == "--in 'x9': unknown coordinate 'x9'"
+    assert flag_names("output 'x9': unknown coordinate") == "--out 'x9': unknown coordinate"
+    assert flag_names("fmin must be below fmax (got 10 >= 1)") == "--fmin must be below --fmax (got 10 >= 1)"
+    assert flag_names("--inputs 'x': a support input") == "--in 'x': a support input"
+    assert flag_names("models/x.yaml:3:1: input") == "models/x.yaml:3:1: input"
+    assert flag_names("without: unknown term 'x'") == "--without: unknown term 'x'"
+    assert flag_names("q.yaml: override of unknown parameter 'n'") == "q.yaml: --set names unknown parameter 'n'"
+    assert flag_names("expected NAME=VALUE, got 'm3'") == "--set expects NAME=VALUE, got 'm3'"
 
 
 def test_missing_file_falls_back_to_the_bundled_model_with_a_warning(tmp_path, monkeypatch):
@@ -378,6 +378,6 @@ def test_command_line_mistakes_are_one_line(args, message):
 
 
 def test_warnings_found_at_equilibrium_are_shown():
-    result = run("modes", "quad", "--set", "r3=1e-5")
+    result = run("modes", "quad", "--set", "r3=5e-5")
     assert result.exit_code == 0
     assert any(ln.startswith("warning: ") and "breaking strength" in ln for ln in result.stderr.splitlines())
