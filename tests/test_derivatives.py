@@ -159,8 +159,8 @@ def test_mass_matrix_of_a_tilted_body_uses_the_equilibrium_angles():
 
 def test_body_fixed_mode_shapes_use_the_equilibrium_tilt():
     """At a tilted equilibrium a mode's Euler increments map to rotations about the body's
-    own axes by Barton's matrix E(pitch, roll) (seed 000; seed 001's e2ni)."""
-    from sus_cli.report.tables import shape_dict
+    own axes by Barton's matrix E(pitch, roll) ("Suspension Dynamics Modeling for (TAMA and) LIGO and KAGRA"; e2ni in Barton's Mathematica toolkit)."""
+    from sus_cli.report.json import shape_dict
 
     m = tilted_body(y=0.01)
     eq = m.equilibrium()

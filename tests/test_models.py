@@ -68,7 +68,7 @@ def test_triple_mode_families():
     assert families(m, groups) == {"longitudinal/pitch": 6, "transverse/roll": 6, "yaw": 3, "vertical": 3}
 
 
-def test_toy_mode_table_in_the_seed_style():
+def test_toy_mode_table_in_the_style_of_sumcon():
     from typer.testing import CliRunner
 
     from sus_cli.cli import app

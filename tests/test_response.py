@@ -35,7 +35,7 @@ def test_quad_support_to_optic_falls_as_f_to_the_minus_8(quad):
 
 
 def test_full_solve_equals_schur_complement(quad):
-    """The batched vars+floats solve against seed 002's H_force and H_ground built from K_eff."""
+    """The batched vars+floats solve against SUMCON's H_force and H_ground built from K_eff."""
     lossless = sus_cli.load_model("quad")
     dyn = Dynamics(lossless)
     for part in dyn.mats.parts:

@@ -1,4 +1,4 @@
-"""A KAGRA Type-Bp payload saved by SUMCON (seed 002's tool): sus loads it and reproduces
+"""A KAGRA Type-Bp payload saved by SUMCON (T. Sekiguchi, "Suspension Model Usage Notes"): sus loads it and reproduces
 SUMCON's stored equilibrium, reduced matrices and all 36 eigenfrequencies."""
 
 import json
@@ -49,7 +49,7 @@ def test_reduced_matrices(kagra):
     # out as rounding noise of order 1e-13 of the largest stiffness
     assert np.allclose(keff, kref, rtol=1e-9, atol=1e-12 * np.abs(kref).max())
     assert np.allclose(mvv, mref, rtol=1e-12, atol=1e-10)
-    # the support coupling that ground transfer functions use (C_xs(eff) of seed 001)
+    # the support coupling that ground transfer functions use (C_xs(eff) of "Suspension Modeling in Mathematica")
     kpv_ref = np.array(STORED["matKpv_reduced"])
     assert np.allclose(kvp, kpv_ref, rtol=1e-9, atol=1e-12 * np.abs(kref).max())  # Chop level; our angles are ~1e-12 rad, not 0
     # the GAS2 centre of percussion couples F2 and IM inertially, GAS1's couples F2 to the ground

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.conventions import FRAMES
+
 
 def modes_dict(model, modes, threshold: float) -> dict:
     """`sus modes --json`: every mode, sorted by frequency, with its unit-norm shape."""
@@ -42,7 +44,7 @@ def shape_dict(model, mode, body_fixed: bool = False) -> dict:
         eq = model.equilibrium()
         v = np.zeros(len(c.names))
         v[c.indices("var")] = mode.shape
-        axes = {"ligo": ("x", "y", "z"), "virgo": ("z", "x", "y")}[c.frame]  # internal x, y, z in model names
+        axes = FRAMES[c.frame].axis_names  # the internal x, y, z axes in the model's names
         for b in c.bodies:
             idx = list(b.frame.deps)
             _, rot = b.frame.pose(Context(eq.x, idx, c.order))
@@ -78,7 +80,7 @@ def summary_dict(model) -> dict:
         "model": c.name, "file": c.file, "frame": c.frame, "description": c.description,
         "bodies": [b.id for b in c.bodies], "support": c.support.id,
         "wires": [w.name for w in c.wires], "blades": list(c.blades),
-        "springs": [s.name for s in c.springs if not s.name.startswith("blade ")],
+        "springs": [s.name for s in c.springs if not s.blade],
         "floats": list(c.floats), "dampers": [d.name for d in c.dampers],
         "coordinates": {kind: int(c.indices(kind).size) for kind in ("var", "float", "param")},
         "parameters": len(c.parameters),

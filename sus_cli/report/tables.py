@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.conventions import FRAMES
+
 from . import json as contracts
-from .json import shape_dict  # noqa: F401  (old location, still imported by tests/test_derivatives.py)
 
 
 def format_dominant(dominant) -> str:
@@ -89,7 +90,7 @@ def shape_table(model, mode, body_fixed: bool = False):
     from rich.table import Table
 
     data = contracts.shape_dict(model, mode, body_fixed)
-    dofs = {"ligo": ("x", "y", "z", "yaw", "pitch", "roll"), "virgo": ("x", "y", "z", "pitch", "yaw", "roll")}
+    dofs = {name: frame.dofs for name, frame in FRAMES.items()}
     if body_fixed:
         dofs = {"ligo": ("x", "y", "z", "rx", "ry", "rz"), "virgo": ("x", "y", "z", "rx", "ry", "rz")}
     table = Table(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm"
