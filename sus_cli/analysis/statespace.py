@@ -1,26 +1,45 @@
-"""State-space models: x = (q, q̇) over the vars, floats eliminated.
+"""State-space models: the floats eliminated, every support input a true displacement.
 
-Equations of motion (seed 002, floats eliminated by Schur complement):
+Second-order form over the body coordinates (vars) q, the massless floats eliminated by
+the package's one Schur complement (:meth:`Matrices.condensed`), support displacements s:
 
-    M q̈ + G_vv q̇ + K_eff q = f − K_vp(eff) s − G_vp ṡ − M_vp s̈
+    M q̈ + G q̇ + K q = f − K_s s − G_s ṡ − M_s s̈
 
-Inputs u = (s, ṡ, f): support displacements *and* velocities (the dampers and the
-structural-loss approximation couple to ṡ, seed 000's u = (s, ṡ, f)), then forces and
-torques on the vars and actuators. If the model has an inertial coupling to the support
-(M_vp ≠ 0, e.g. a centre-of-percussion term), support accelerations s̈ are inputs too.
-Outputs y = selected coordinates, and optionally the reaction forces on the support.
+K = Re K_eff(F) and K_s = Re K_vp(eff)(F) at the damping frequency F; G holds the dampers
+(exact) plus the structural loss as viscous damping (``viscous`` or ``modal``, below);
+G_s the dampers to the support plus the support coupling's loss at F, Im K_vp(eff)(F)/(2πF);
+M_s = M_vp the inertial coupling to the support (a centre-of-percussion term).
+
+The terms in ṡ and s̈ are absorbed by the standard change of state variables, so that the
+input is the displacement s alone (a = M⁻¹M_s, B1 = G a − G_s, B0 = K a − K_s):
+
+    z = q + a s,   y = ż − M⁻¹B1 s
+    ż = y + M⁻¹B1 s
+    ẏ = −M⁻¹K z − M⁻¹G y + M⁻¹(B0 − G M⁻¹B1) s + M⁻¹ f
+    q = z − a s                                        (a feed-through D)
+
+Without support inputs (or without G_s and M_s) z = q and y = q̇. A state that differs is
+named with a trailing ``~`` (``x1~``, ``x1_dot~``); :attr:`StateSpace.position_shift` (a)
+and :attr:`StateSpace.velocity_shift` (M⁻¹B1) give the shifts.
+
+Reaction forces on the support, F = −K_pv q − G_pv q̇ − M_pv q̈ − K_pp s − G_pp ṡ − M_pp s̈,
+are written in the new states. A damper to the support (or the viscous loss
+approximation) makes F grow as ṡ, an inertial coupling as s̈: no proper state space has
+that. Those feed-throughs are then extra inputs ``x00_dot`` / ``x00_ddot`` that reach only
+the reaction-force outputs (zero B columns): the reaction to a sinusoidal support motion is
+G(x00) + iω G(x00_dot) − ω² G(x00_ddot). Coordinate outputs never need them.
 
 Structural loss has no exact real state-space form. Two approximations:
 
-* ``viscous`` (seed 002): K(f) is evaluated at one damping frequency F and its imaginary
-  part becomes viscous damping Im K_eff(F) / (2πF); each mode's loss is then scaled by
-  f_mode / F (exact at F, too little damping below it, too much above);
+* ``viscous``: K(f) is evaluated at the damping frequency F and its imaginary part becomes
+  viscous damping Im K_eff(F) / (2πF); a mode with constant φ then gets the loss
+  φ f_mode / F (exact at F, too little damping below it, too much above);
 * ``modal``: each mode keeps its own Q: G = M Φ diag(ω_i / Q_i) Φᵀ M with Φ the
-  mass-normalised modes; couplings to the support use Im K_vp(eff)(f_i) per mode is not
-  possible, so the support coupling's loss is taken at F as in ``viscous``.
+  mass-normalised modes and 1/Q_i from the modal energy fractions
+  (:func:`sus_cli.analysis.modes.energy_fractions`, the dampers excluded: they are in G
+  exactly). The support coupling's loss is still taken at F as in ``viscous``.
 
-Dampers enter exactly (G). A damper on a float would make the float a first-order state;
-that is refused with a clear message.
+A damper on a float would make the float a first-order state; that is refused.
 """
 
 from __future__ import annotations
@@ -31,9 +50,11 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import UsageError
+from .modes import energy_fractions
 from .response import Dynamics
 
-ANGLES = ("yaw", "pitch", "roll")
+# a shift or feed-through coefficient below this fraction of the terms it is made of is rounding
+ROUNDING = 1e-10
 
 
 @dataclass
@@ -47,7 +68,7 @@ class StateSpace:
     states: list[str]
     inputs: list[str]
     outputs: list[str]
-    # second-order form M q̈ + G q̇ + K q = F_s s + F_v ṡ + F_a s̈ + F_f f
+    # second-order form M q̈ + G q̇ + K q = f − K_s s − G_s ṡ − M_s s̈ over the vars
     M: np.ndarray = None
     K: np.ndarray = None          # real part used in A
     G: np.ndarray = None          # total viscous damping used in A
@@ -57,6 +78,9 @@ class StateSpace:
     supports: list[str] = field(default_factory=list)
     damping: str = "viscous"
     damping_frequency: float = 1.0
+    # z = q + position_shift s, y = ż − velocity_shift s over the selected support inputs
+    position_shift: np.ndarray = None   # vars × support inputs, M⁻¹ M_s
+    velocity_shift: np.ndarray = None   # vars × support inputs, M⁻¹ (G M⁻¹ M_s − G_s)
 
     def frequency_response(self, f: np.ndarray) -> np.ndarray:
         """C (iω − A)⁻¹ B + D, shape (F, outputs, inputs)."""
@@ -69,8 +93,11 @@ class StateSpace:
 
     def as_control(self):
         """A python-control StateSpace with names (needs the optional 'control' package)."""
-        import control
-
+        try:
+            import control
+        except ImportError as exc:
+            raise UsageError("a python-control system needs the python-control package: "
+                             "pip install 'sus-cli[control]' (or use as_scipy())") from exc
         return control.ss(self.A, self.B, self.C, self.D, states=self.states, inputs=self.inputs,
                           outputs=self.outputs)
 
@@ -82,158 +109,170 @@ class StateSpace:
 def build_state_space(model, inputs: list[str] | None = None, outputs: list[str] | None = None, *,
                       damping: str = "viscous", damping_frequency: float = 1.0,
                       reaction_forces: bool = False) -> StateSpace:
-    """State-space model of a loaded model (a :class:`sus_cli.Model`)."""
+    """State-space model of a loaded model (a :class:`sus_cli.Model`).
+
+    ``inputs``: support coordinates (displacements), body coordinates (forces), actuators
+    or linear combinations; default all supports, forces on all body coordinates and the
+    actuators. ``outputs``: body coordinates, linear combinations, or reaction forces
+    ``F_x00``; default all body coordinates. ``reaction_forces`` adds F_<support> for
+    every support coordinate.
+    """
     if damping not in ("viscous", "modal", "none"):
-        raise UsageError(f"--damping must be viscous, modal or none (got {damping!r})")
+        raise UsageError(f"damping must be viscous, modal or none (got {damping!r})")
     if not damping_frequency > 0:
-        raise UsageError(f"--damping-frequency must be positive (got {damping_frequency:g})")
+        raise UsageError(f"damping_frequency must be positive (got {damping_frequency:g} Hz)")
     dyn = Dynamics(model)
     mats = dyn.mats
     c = model.compiled
     names = c.names
     var, flo, par = mats.var, mats.float, mats.param
-    if mats.float.size and np.any(mats.G[np.ix_(flo, flo)]) or np.any(mats.G[np.ix_(var, flo)]):
+    if flo.size and np.any(mats.G[flo, :]):
         raise UsageError("a damper acts on a float: the float would be a first-order state, which the "
-                         "state-space export does not support")
+                         "state-space model does not support")
 
-    # complex stiffness at the damping frequency, floats eliminated
+    # complex stiffness at the damping frequency, floats eliminated (vars | params)
     F = np.array([damping_frequency])
     kc = mats.K.astype(complex)
     if damping != "none":
         for part in mats.parts:
             if part.loss is not None:
                 kc[np.ix_(part.idx, part.idx)] += 1j * dyn.phi(part, F)[0] * part.local
-    keff_c, kvp_c = mats.effective(kc)
-    M = mats.block(mats.M, "var", "var")
-    Mvp = mats.block(mats.M, "var", "param")
-    Gvv = mats.block(mats.G, "var", "var")
-    Gvp = mats.block(mats.G, "var", "param")
+    nv = var.size
+    cond = mats.condensed(kc)
+    keff_c, kvp_c, kpp_c = cond[:nv, :nv], cond[:nv, nv:], cond[nv:, nv:]
+    M, Ms, Mpp = (mats.block(mats.M, "var", "var"), mats.block(mats.M, "var", "param"),
+                  mats.block(mats.M, "param", "param"))
+    Gvv, Gvp, Gpp = (mats.block(mats.G, "var", "var"), mats.block(mats.G, "var", "param"),
+                     mats.block(mats.G, "param", "param"))
     K = keff_c.real
     wF = 2 * np.pi * damping_frequency
     if damping == "viscous":
         G = Gvv + keff_c.imag / wF
     elif damping == "modal":
-        G = Gvv + _modal_damping(dyn, K, M)
+        G = Gvv + _modal_damping(mats, K, M)
     else:
         G = Gvv.copy()
-    Gs = Gvp + kvp_c.imag / wF  # support coupling's loss as viscous at F
-    Ks = kvp_c.real
+    Ks, Gs = kvp_c.real, Gvp + kvp_c.imag / wF      # support coupling, its loss as viscous at F
+    Kss, Gss = kpp_c.real, Gpp + kpp_c.imag / wF
 
-    nv = var.size
     coords = [names[i] for i in var]
     supports = [names[i] for i in par]
 
-    # inputs
-    force_inputs: list[tuple[str, np.ndarray]] = []
-    sel_supports = list(supports)
+    # inputs: selected supports (displacements), then generalised forces
+    forces: list[tuple[str, np.ndarray]] = []
+    sidx = list(range(len(supports)))
     if inputs:
-        sel_supports = []
+        sidx = []
         for text in inputs:
             sig = dyn.input(text)
             if sig.kind == "displacement":
                 coeffs = sig.vector[par]
-                if np.count_nonzero(coeffs) != 1 or coeffs[np.nonzero(coeffs)[0][0]] != 1:
-                    raise UsageError(f"--inputs {text!r}: a support input must be one support coordinate")
-                sel_supports.append(supports[int(np.nonzero(coeffs)[0][0])])
+                hit = np.nonzero(coeffs)[0]
+                if hit.size != 1 or coeffs[hit[0]] != 1:
+                    raise UsageError(f"input {text!r}: a support input must be one support coordinate")
+                sidx.append(int(hit[0]))
             else:
-                force_inputs.append((_force_name(text), sig.vector))
+                forces.append((_force_name(text), sig.vector))
     else:
         for i in var:
-            force_inputs.append((f"F_{names[i]}", np.eye(len(names))[i]))
+            forces.append((f"F_{names[i]}", np.eye(len(names))[i]))
         for act in c.actuators:
-            sig = dyn.input(act.name)
-            force_inputs.append((act.name, sig.vector))
-    sidx = [supports.index(s) for s in sel_supports]
-    accel = bool(np.any(Mvp)) and bool(sidx)
+            forces.append((act.name, dyn.input(act.name).vector))
+    ns = len(sidx)
 
     Minv = scipy.linalg.inv(M)
+    a = Minv @ Ms[:, sidx]                 # z = q + a s
+    B1 = G @ a - Gs[:, sidx]
+    B0 = K @ a - Ks[:, sidx]
+    b1 = Minv @ B1                         # y = ż − b1 s
     A = np.block([[np.zeros((nv, nv)), np.eye(nv)], [-Minv @ K, -Minv @ G]])
-    cols = []
-    in_names = []
-    for k in sidx:
-        cols.append(np.r_[np.zeros(nv), -Minv @ Ks[:, k]])
-        in_names.append(supports[k])
-    for k in sidx:
-        cols.append(np.r_[np.zeros(nv), -Minv @ Gs[:, k]])
-        in_names.append(f"{supports[k]}_dot")
-    if accel:
-        for k in sidx:
-            cols.append(np.r_[np.zeros(nv), -Minv @ Mvp[:, k]])
-            in_names.append(f"{supports[k]}_ddot")
-    for name, vec in force_inputs:
-        fvec = vec[var] - mats.block(mats.K, "var", "float") @ scipy.linalg.solve(
-            mats.block(mats.K, "float", "float"), vec[flo]) if flo.size else vec[var]
-        cols.append(np.r_[np.zeros(nv), Minv @ fvec])
-        in_names.append(name)
-    B = np.array(cols).T if cols else np.zeros((2 * nv, 0))
+    fvec = np.array([mats.condense_force(vec) for _, vec in forces]).reshape(len(forces), nv).T
+    B = np.block([[b1, np.zeros((nv, len(forces)))], [Minv @ (B0 - G @ b1), Minv @ fvec]])
+    Dq = np.c_[-a, np.zeros((nv, len(forces)))]      # q = [I 0] x + Dq u
+    # the params' share of a force on a float (the floats' static relaxation)
+    relax = mats.relaxation()
+    fpar = (relax[:, nv:].T @ np.array([vec[flo] for _, vec in forces]).reshape(len(forces), flo.size).T
+            if flo.size else np.zeros((par.size, len(forces))))
 
     # outputs
-    rows, drows, out_names = [], [], []
-    selected = outputs or coords
-    for text in selected:
+    rows, drows, vrows, arows, out_names = [], [], [], [], []
+
+    def reaction(r, label):
+        """F·r = −(K_pv q + G_pv q̇ + M_pv q̈ + K_pp s + G_pp ṡ + M_pp s̈)·r (+ float forces)."""
+        kr, gr, mr = Ks @ r, Gs @ r, Ms @ r
+        rows.append(-kr @ np.c_[np.eye(nv), np.zeros((nv, nv))] - gr @ A[:nv] - mr @ A[nv:])
+        d = -kr @ Dq - gr @ B[:nv] - mr @ B[nv:]
+        d[:ns] -= r @ Kss[:, sidx]
+        d[ns:] += r @ fpar
+        drows.append(d)
+        v = gr @ a - mr @ b1 - r @ Gss[:, sidx]
+        vscale = np.abs(gr) @ np.abs(a) + np.abs(mr) @ np.abs(b1) + np.abs(r) @ np.abs(Gss[:, sidx])
+        vrows.append(np.where(np.abs(v) > ROUNDING * vscale, v, 0.0))
+        acc = mr @ a - r @ Mpp[:, sidx]
+        ascale = np.abs(mr) @ np.abs(a) + np.abs(r) @ np.abs(Mpp[:, sidx])
+        arows.append(np.where(np.abs(acc) > ROUNDING * ascale, acc, 0.0))
+        out_names.append(label)
+
+    for text in outputs or coords:
         sig = dyn.output(text)
+        if sig.kind == "reaction":
+            reaction(sig.vector[par], text)
+            continue
         if np.any(sig.vector[flo]):
-            raise UsageError(f"--outputs {text!r}: float coordinates are eliminated in the state space")
-        rows.append(np.r_[sig.vector[var], np.zeros(nv)])
-        drows.append(np.zeros(B.shape[1]))
+            raise UsageError(f"output {text!r}: float coordinates are eliminated in the state space")
+        cq = sig.vector[var]
+        rows.append(np.r_[cq, np.zeros(nv)])
+        drows.append(cq @ Dq)
+        vrows.append(np.zeros(ns))
+        arows.append(np.zeros(ns))
         out_names.append(text)
     if reaction_forces:
-        # force of the suspension on the support: −∂V/∂s = −(K_pv q + K_pp s) − G_pv q̇ − G_pp ṡ
-        kpp = _support_stiffness(mats, kc)
-        gpp = mats.block(mats.G, "param", "param")
         for k, sname in enumerate(supports):
-            rows.append(np.r_[-Ks.T[k], -Gs.T[k]])
-            d = np.zeros(B.shape[1])
-            for j, kk in enumerate(sidx):
-                d[j] = -kpp.real[k, kk]
-                d[len(sidx) + j] = -gpp[k, kk] - kpp.imag[k, kk] / wF
-            drows.append(d)
-            out_names.append(f"F_{sname}")
-    C = np.array(rows)
-    D = np.array(drows)
-    states = coords + [f"{n}_dot" for n in coords]
+            if f"F_{sname}" not in out_names:
+                reaction(np.eye(par.size)[k], f"F_{sname}")
+    C = np.array(rows).reshape(len(rows), 2 * nv)
+    D = np.array(drows).reshape(len(rows), B.shape[1])
+    in_names = [supports[k] for k in sidx] + [name for name, _ in forces]
+
+    # feed-through of ṡ and s̈ into reaction forces: extra inputs, only where they are needed
+    Vd = np.array(vrows).reshape(len(rows), ns)
+    Ad = np.array(arows).reshape(len(rows), ns)
+    for mat, suffix in ((Vd, "_dot"), (Ad, "_ddot")):
+        for j, k in enumerate(sidx):
+            if np.any(mat[:, j]):
+                B = np.c_[B, np.zeros(2 * nv)]
+                D = np.c_[D, mat[:, j]]
+                in_names.append(supports[k] + suffix)
+
+    # state names: a trailing ~ marks a state shifted by the support input
+    pscale = np.abs(a).max(initial=0.0)
+    vscale = np.abs(b1).max(initial=0.0)
+    zshift = np.any(np.abs(a) > ROUNDING * pscale, axis=1) if ns else np.zeros(nv, bool)
+    yshift = zshift | (np.any(np.abs(b1) > ROUNDING * vscale, axis=1) if ns else np.zeros(nv, bool))
+    states = ([n + ("~" if s else "") for n, s in zip(coords, zshift)]
+              + [f"{n}_dot" + ("~" if s else "") for n, s in zip(coords, yshift)])
     return StateSpace(A=A, B=B, C=C, D=D, states=states, inputs=in_names, outputs=out_names,
                       M=M, K=K, G=G, K_eff=keff_c, K_vp_eff=kvp_c, coordinates=coords, supports=supports,
-                      damping=damping, damping_frequency=damping_frequency)
+                      damping=damping, damping_frequency=damping_frequency,
+                      position_shift=a, velocity_shift=b1)
 
 
 def _force_name(text: str) -> str:
     return f"F_{text}" if text.replace("_", "").isalnum() or "." in text else f"F[{text}]"
 
 
-def _support_stiffness(mats, kc):
-    """S_eff = S − C_sq Q⁻¹ C_qs over the params (complex)."""
-    par, flo = mats.param, mats.float
-    kpp = kc[np.ix_(par, par)]
-    if flo.size:
-        kpf = kc[np.ix_(par, flo)]
-        kff = kc[np.ix_(flo, flo)]
-        kpp = kpp - kpf @ np.linalg.solve(kff, kpf.T)
-    return kpp
-
-
-def _modal_damping(dyn, K, M):
+def _modal_damping(mats, K, M):
     """G = M Φ diag(ω_i/Q_i) Φᵀ M, Φ mass-normalised, each mode with the Q of its own losses.
 
     1/Q_i = Σ_j φ_j(f_i) E_j / E from the energy fractions of mode i (floats relaxed), the
     dampers excluded (they enter G exactly).
     """
-    mats = dyn.mats
     w2, phi = scipy.linalg.eigh(K, M)
-    n = mats.n
-    kff = mats.block(mats.K, "float", "float")
-    kfv = mats.block(mats.K, "float", "var")
     rates = np.zeros(w2.size)
-    for k in range(w2.size):
-        if w2[k] <= 0:
-            continue
-        f = np.array([np.sqrt(w2[k]) / (2 * np.pi)])
-        v = np.zeros(n)
-        v[mats.var] = phi[:, k]
-        if mats.float.size:
-            v[mats.float] = -np.linalg.solve(kff, kfv @ phi[:, k])
-        stored = v @ mats.K @ v
-        loss = sum(part.phi(f)[0] * (v[part.idx] @ part.local @ v[part.idx])
-                   for part in mats.parts if part.loss is not None)
-        rates[k] = np.sqrt(w2[k]) * loss / stored if stored > 0 else 0.0
+    live = np.nonzero(w2 > 0)[0]
+    if live.size:
+        w = np.sqrt(w2[live])
+        e = energy_fractions(mats, phi[:, live], w / (2 * np.pi))
+        ok = e.stored > 0
+        rates[live[ok]] = w[ok] * e.dissipated[ok] / e.stored[ok]
     return M @ phi @ np.diag(rates) @ phi.T @ M
