@@ -14,6 +14,11 @@ import sus_cli
 from sus_cli.cli import app
 from sus_cli.analysis.response import Dynamics
 from helpers import lossy_pendulum
+from pathlib import Path
+
+ROOT = Path(__file__).parent.parent
+TUTORIAL = ROOT / "docs" / "examples" / "tutorial.yaml"
+KAGRA = Path(__file__).parent / "data" / "kagra_typebp_pr3.json"
 
 runner = CliRunner()
 
@@ -34,11 +39,140 @@ def test_eigenvalues_are_the_modes(quad_model):
 
 
 def response(ss, f, inp, out):
+    """One column of the frequency response. A support input is a displacement: its column
+    alone is the response, except for a reaction force, whose ṡ and s̈ feed-through (a damper
+    to the support, an inertial coupling) are the extra inputs x00_dot, x00_ddot."""
     G = ss.frequency_response(f)
     o = ss.outputs.index(out)
-    if f"{inp}_dot" in ss.inputs:  # a support displacement: u = (s, s_dot) = (1, iω)
-        return G[:, o, ss.inputs.index(inp)] + 2j * np.pi * f * G[:, o, ss.inputs.index(f"{inp}_dot")]
-    return G[:, o, ss.inputs.index(inp)]
+    w = 2j * np.pi * f
+    column = G[:, o, ss.inputs.index(inp)]
+    for suffix, factor in (("_dot", w), ("_ddot", w**2)):
+        if inp + suffix in ss.inputs:
+            if not out.startswith("F_"):
+                assert not np.any(G[:, o, ss.inputs.index(inp + suffix)]), "derivative inputs reach only reactions"
+            column = column + factor * G[:, o, ss.inputs.index(inp + suffix)]
+    return column
+
+
+def exact(model, f, inputs, outputs):
+    dyn = Dynamics(model)
+    return dyn.transfer([dyn.input(i) for i in inputs], [dyn.output(o) for o in outputs], f)
+
+
+def dense(model, f, inputs, outputs):
+    """The exact response by one dense solve of (K + i Σ φ_j K_j − ω² M + iωG) over vars and floats,
+    a support displacement entering as −A_qs s: no block splitting, no rounding-noise filter."""
+    dyn = Dynamics(model)
+    mats = dyn.mats
+    q, p = dyn.solved, mats.param
+    w = 2 * np.pi * f
+    A = (mats.K[None] - w[:, None, None] ** 2 * mats.M[None] + 1j * w[:, None, None] * mats.G[None]).astype(complex)
+    for part in mats.parts:
+        if part.loss is not None:
+            A[:, part.idx[:, None], part.idx[None, :]] += 1j * part.phi(f)[:, None, None] * part.local[None]
+    rhs = np.stack([-(A[:, q][:, :, p] @ dyn.input(i).vector[p]) for i in inputs], axis=-1)
+    x = np.linalg.solve(A[:, q][:, :, q], rhs)
+    return np.einsum("oa,fak->fok", np.array([dyn.output(o).vector[q] for o in outputs]), x)
+
+
+def column_error(ss, model, f, inp, outputs, reference=exact):
+    """max |SS − exact| over the outputs, relative to the largest exact response of that input
+    (entries zero by symmetry are rounding noise in both)."""
+    ex = reference(model, f, [inp], outputs)[:, :, 0]
+    got = np.array([response(ss, f, inp if inp in ss.inputs else f"F_{inp}", o) for o in outputs]).T
+    return np.max(np.abs(got - ex)) / np.max(np.abs(ex))
+
+
+@pytest.fixture(scope="module")
+def tutorial_lossless():
+    return sus_cli.load_model(TUTORIAL, without=("losses",))
+
+
+@pytest.fixture(scope="module")
+def kagra():
+    return sus_cli.load_model(KAGRA, without=("losses",))
+
+
+def test_support_input_is_a_displacement_with_a_damper(tutorial_lossless):
+    """The tutorial's eddy-current damper acts between the support and the upper mass, so the
+    support couples through G_s ṡ: the displacement column alone must be the whole response
+    (with the old (s, ṡ) inputs, sys('xL', 'x00') missed the damper's share)."""
+    m = tutorial_lossless
+    ss = m.state_space(damping="none")
+    assert not any(i.endswith("_dot") for i in ss.inputs)
+    assert "xU_dot~" in ss.states and "xU" in ss.states   # y = ż − M⁻¹B1 s: not a velocity
+    f = np.logspace(-1, 2, 80)
+    for support in ss.supports:
+        assert column_error(ss, m, f, support, ss.coordinates) < 1e-9, support
+    # pointwise where it matters: the damper's band and above
+    for out in ("xU", "xL"):
+        ex = exact(m, f, ["x00"], [out])[:, 0, 0]
+        assert np.max(np.abs(response(ss, f, "x00", out) / ex - 1)) < 1e-9
+    # and a selected model gives the same column
+    sel = m.state_space(inputs=["x00"], outputs=["xL"], damping="none")
+    assert sel.inputs == ["x00"] and sel.D.shape == (1, 1)
+    assert np.allclose(sel.frequency_response(f)[:, 0, 0], response(ss, f, "x00", "xL"), rtol=1e-10)
+
+
+@pytest.mark.parametrize("F", [0.7, 3.0])
+def test_viscous_loss_is_exact_at_the_damping_frequency(F):
+    """At f = F the viscous approximation iω Im K(F)/(2πF) is i Im K(F): the SS response is the
+    exact one there, for support inputs (damper and lossy couplings to the support), forces and
+    reaction forces."""
+    m = sus_cli.load_model(TUTORIAL)
+    ss = m.state_space(damping="viscous", damping_frequency=F, reaction_forces=True)
+    f = np.array([F])
+    reactions = [o for o in ss.outputs if o.startswith("F_")]
+    for inp in ("x00", "z00", "pitch00", "xL", "zU"):
+        assert column_error(ss, m, f, inp, ss.coordinates) < 1e-8, inp
+        assert column_error(ss, m, f, inp, reactions) < 1e-8, inp
+    assert "x00_dot" in ss.inputs   # the damper and the loss make F_x00 grow as ṡ
+
+
+def test_kagra_centre_of_percussion_support_input(kagra):
+    """The KAGRA Type-Bp payload has GAS centre-of-percussion terms: M_s ≠ 0 to the ground, so
+    z = q + M⁻¹M_s s differs from q and the output needs the feed-through −M⁻¹M_s s."""
+    ss = kagra.state_space(damping="none")
+    assert np.any(ss.position_shift) and any(s.endswith("~") and "_dot" not in s for s in ss.states)
+    assert not any(i.endswith("dot") for i in ss.inputs)
+    f = np.logspace(-1, 2, 60)
+    for support in ss.supports:
+        assert column_error(ss, kagra, f, support, ss.coordinates, reference=dense) < 1e-8, support
+    for support in ("xg", "yg", "zg"):
+        assert column_error(ss, kagra, f, support, ss.coordinates) < 1e-8, support
+    for inp, out in (("xg", "xTM"), ("yg", "yTM"), ("zg", "zTM")):
+        ex = exact(kagra, f, [inp], [out])[:, 0, 0]
+        assert np.max(np.abs(response(ss, f, inp, out) / ex - 1)) < 1e-8, (inp, out)
+
+
+@pytest.mark.parametrize("which", ["tutorial", "kagra"])
+def test_reaction_forces_follow_the_exact_response(which, tutorial_lossless, kagra):
+    m = tutorial_lossless if which == "tutorial" else kagra
+    ss = m.state_space(damping="none", reaction_forces=True)
+    reactions = [f"F_{s}" for s in ss.supports]
+    assert ss.outputs[-len(reactions):] == reactions
+    extra = [i for i in ss.inputs if i.endswith("dot")]
+    # the damper to the support feeds ṡ through, the KAGRA GAS inertia s̈
+    assert ("x00_dot" in extra) if which == "tutorial" else ("yg_ddot" in extra)
+    assert not np.any(ss.B[:, [ss.inputs.index(i) for i in extra]])
+    f = np.logspace(-1, 2, 60)
+    for inp in ss.supports + ss.coordinates:
+        assert column_error(ss, m, f, inp, reactions) < 1e-8, inp
+    # an output selected as F_<support> is the same row
+    sel = m.state_space(outputs=[reactions[0]], damping="none")
+    assert sel.outputs == [reactions[0]]
+    i = sel.inputs.index(ss.supports[0])
+    assert np.allclose(sel.frequency_response(f)[:, 0, i],
+                       ss.frequency_response(f)[:, ss.outputs.index(reactions[0]), ss.inputs.index(ss.supports[0])])
+
+
+def test_as_control_without_python_control(quad_model, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "control", None)
+    ss = quad_model.state_space(inputs=["x00"], outputs=["x3"])
+    with pytest.raises(sus_cli.errors.UsageError, match=r"pip install 'sus-cli\[control\]'"):
+        ss.as_control()
 
 
 def test_low_loss_response_equals_sus_tf(quad_model):
@@ -91,9 +225,9 @@ def test_reaction_forces_are_newtons_third_law(quad_model):
 
 def test_selected_inputs_and_outputs(quad_model):
     ss = quad_model.state_space(inputs=["x00", "x3", "zIM" if False else "z1"], outputs=["x3", "pitch3 - pitch2"])
-    assert ss.inputs == ["x00", "x00_dot", "F_x3", "F_z1"]
+    assert ss.inputs == ["x00", "F_x3", "F_z1"]   # a support input is a displacement, no x00_dot
     assert ss.outputs == ["x3", "pitch3 - pitch2"]
-    assert ss.B.shape == (48, 4) and ss.C.shape == (2, 48)
+    assert ss.B.shape == (48, 3) and ss.C.shape == (2, 48)
 
 
 def test_mat_round_trip(tmp_path, quad_model):
@@ -186,7 +320,7 @@ def test_python_control_and_scipy(quad_model):
     control = pytest.importorskip("control")
     sys = quad_model.system(inputs=["x00"], outputs=["x3"])
     assert isinstance(sys, control.StateSpace)
-    assert sys.input_labels == ["x00", "x00_dot"] and sys.output_labels == ["x3"]
+    assert sys.input_labels == ["x00"] and sys.output_labels == ["x3"]
     A, B, C, D = quad_model.state_space(inputs=["x00"], outputs=["x3"]).as_scipy()
     import scipy.signal
 
@@ -195,7 +329,7 @@ def test_python_control_and_scipy(quad_model):
 
 @pytest.mark.parametrize("args, message", [
     (["export", "quad"], "choose a format"),
-    (["export", "quad", "--mat", "--damping", "fancy"], "--damping must be"),
+    (["export", "quad", "--mat", "--damping", "fancy"], "damping must be viscous, modal or none"),
     (["export", "quad", "--mat", "--damping-frequency", "0"], "must be positive"),
     (["export", "quad", "--mat", "--outputs", "x9"], "unknown coordinate 'x9'"),
 ])
