@@ -339,3 +339,23 @@ def test_bad_export_options(args, message, tmp_path, monkeypatch):
     assert result.exit_code == 1
     assert message in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(shutil.which("octave-cli") is None, reason="GNU Octave is not installed")
+def test_octave_bode_of_the_support_column_is_sus_tf(tmp_path):
+    """The documented recipe bode(sys('xL', 'x00')) on the exported script, evaluated by Octave's
+    freqresp, equals the exact TF (sus tf --in x00 --out xL) on the tutorial, whose damper acts
+    between the support and the upper mass (lossless, so the state space is exact)."""
+    path = tmp_path / "tutorial_ss.m"
+    result = runner.invoke(app, ["export", str(TUTORIAL), "--matlab", str(path), "--without", "losses",
+                                 "--damping", "none"])
+    assert result.exit_code == 0, result.output
+    f = np.array([0.5, 2.0, 10.0, 100.0])
+    script = (f"run('{path}'); h = squeeze(freqresp(sys('xL', 'x00'), 2*pi*[{' '.join(map(str, f))}])); "
+              "printf('%.17g %.17g\\n', [real(h(:)) imag(h(:))].');")
+    out = subprocess.run(["octave-cli", "--no-window-system", "--eval", script], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    values = [complex(float(a), float(b)) for a, b in (line.split() for line in out.stdout.strip().splitlines())]
+    ex = exact(sus_cli.load_model(TUTORIAL, without=("losses",)), f, ["x00"], ["xL"])[:, 0, 0]
+    assert np.max(np.abs(np.array(values) / ex - 1)) < 1e-9
