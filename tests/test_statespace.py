@@ -126,7 +126,8 @@ def test_viscous_loss_is_exact_at_the_damping_frequency(F):
     for inp in ("x00", "z00", "pitch00", "xL", "zU"):
         assert column_error(ss, m, f, inp, ss.coordinates) < 1e-8, inp
         assert column_error(ss, m, f, inp, reactions) < 1e-8, inp
-    assert "x00_dot" in ss.inputs   # the damper and the loss make F_x00 grow as ṡ
+    # the damper and the loss make F_x00 grow as ṡ
+    assert np.any(ss.D[ss.outputs.index("F_x00"), ss.inputs.index("x00_dot")])
 
 
 def test_kagra_centre_of_percussion_support_input(kagra):
@@ -152,9 +153,12 @@ def test_reaction_forces_follow_the_exact_response(which, tutorial_lossless, kag
     reactions = [f"F_{s}" for s in ss.supports]
     assert ss.outputs[-len(reactions):] == reactions
     extra = [i for i in ss.inputs if i.endswith("dot")]
-    # the damper to the support feeds ṡ through, the KAGRA GAS inertia s̈
-    assert ("x00_dot" in extra) if which == "tutorial" else ("yg_ddot" in extra)
+    assert extra == [f"{s}_dot" for s in ss.supports] + [f"{s}_ddot" for s in ss.supports]
     assert not np.any(ss.B[:, [ss.inputs.index(i) for i in extra]])
+    assert not np.any(ss.D[:-len(reactions), [ss.inputs.index(i) for i in extra]])
+    # the damper to the support feeds ṡ through, the KAGRA GAS inertia s̈
+    key = "x00_dot" if which == "tutorial" else "yg_ddot"
+    assert np.any(ss.D[-len(reactions):, ss.inputs.index(key)])
     f = np.logspace(-1, 2, 60)
     for inp in ss.supports + ss.coordinates:
         assert column_error(ss, m, f, inp, reactions) < 1e-8, inp

@@ -25,8 +25,9 @@ and :attr:`StateSpace.velocity_shift` (M⁻¹B1) give the shifts.
 Reaction forces on the support, F = −K_pv q − G_pv q̇ − M_pv q̈ − K_pp s − G_pp ṡ − M_pp s̈,
 are written in the new states. A damper to the support (or the viscous loss
 approximation) makes F grow as ṡ, an inertial coupling as s̈: no proper state space has
-that. Those feed-throughs are then extra inputs ``x00_dot`` / ``x00_ddot`` that reach only
-the reaction-force outputs (zero B columns): the reaction to a sinusoidal support motion is
+that. Whenever a reaction force is an output, those feed-throughs are extra inputs
+``x00_dot`` / ``x00_ddot`` (after the others, zero columns where the model has no such term)
+that reach only the reaction-force outputs (zero B columns): the reaction to a sinusoidal support motion is
 G(x00) + iω G(x00_dot) − ω² G(x00_ddot). Coordinate outputs never need them.
 
 Structural loss has no exact real state-space form. Two approximations:
@@ -212,7 +213,9 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
         ascale = np.abs(mr) @ np.abs(a) + np.abs(r) @ np.abs(Mpp[:, sidx])
         arows.append(np.where(np.abs(acc) > ROUNDING * ascale, acc, 0.0))
         out_names.append(label)
+        reaction_names.append(label)
 
+    reaction_names: list[str] = []
     for text in outputs or coords:
         sig = dyn.output(text)
         if sig.kind == "reaction":
@@ -234,15 +237,14 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     D = np.array(drows).reshape(len(rows), B.shape[1])
     in_names = [supports[k] for k in sidx] + [name for name, _ in forces]
 
-    # feed-through of ṡ and s̈ into reaction forces: extra inputs, only where they are needed
-    Vd = np.array(vrows).reshape(len(rows), ns)
-    Ad = np.array(arows).reshape(len(rows), ns)
-    for mat, suffix in ((Vd, "_dot"), (Ad, "_ddot")):
-        for j, k in enumerate(sidx):
-            if np.any(mat[:, j]):
-                B = np.c_[B, np.zeros(2 * nv)]
-                D = np.c_[D, mat[:, j]]
-                in_names.append(supports[k] + suffix)
+    # feed-through of ṡ and s̈ into reaction forces: extra inputs whenever a reaction force is an
+    # output (zero columns where the model has no such term, so the input list is predictable)
+    if any(name in reaction_names for name in out_names):
+        Vd = np.array(vrows).reshape(len(rows), ns)
+        Ad = np.array(arows).reshape(len(rows), ns)
+        B = np.c_[B, np.zeros((2 * nv, 2 * ns))]
+        D = np.c_[D, Vd, Ad]
+        in_names += [supports[k] + "_dot" for k in sidx] + [supports[k] + "_ddot" for k in sidx]
 
     # state names: a trailing ~ marks a state shifted by the support input
     pscale = np.abs(a).max(initial=0.0)
