@@ -622,7 +622,7 @@ def export(model: ModelArg = "quad",
            json_: Annotated[bool, typer.Option("--json", help="Print the state space as one JSON object "
                "to stdout.")] = False,
            inputs: Annotated[Optional[list[str]], typer.Option("--in", help="Input (default: all support "
-               "coordinates, their velocities, forces on all body coordinates (F_x3 ...), actuators). "
+               "coordinates as displacements, forces on all body coordinates (F_x3 ...), actuators). "
                "Repeatable.")] = None,
            outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output (default: all "
                "body coordinates). Repeatable.")] = None,

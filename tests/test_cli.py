@@ -304,7 +304,7 @@ def test_export_new_flags(tmp_path, monkeypatch):
                  "--out", "x3")
     assert result.exit_code == 0, result.output
     assert (tmp_path / "quad_lite_ss.m").stat().st_size > 0 and (tmp_path / "q.npz").stat().st_size > 0
-    assert "4 inputs, 1 outputs" in result.stderr and "deprecated" not in result.stderr   # x00 and x00_dot
+    assert "2 inputs, 1 outputs" in result.stderr and "deprecated" not in result.stderr   # x00 (a displacement) and F_x3
     data = json.loads(run("export", "toy", "--json", "--in", "zIM", "--out", "zTM").stdout)
     assert data["InputName"] == ["F_zIM"] and data["OutputName"] == ["zTM"]
     bad = run("export", "quad", "--in", "F_x9", "-o", "x.m")

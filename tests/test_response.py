@@ -181,3 +181,38 @@ def test_reaction_force_on_the_support():
     assert np.allclose(H[:, 0, 1], G[:, o, ss.inputs.index("F_x3")], rtol=1e-7)
     with pytest.raises(UsageError, match="mixes coordinates and reaction forces"):
         dyn.output("x3 + F_x00")
+
+
+def _dense_transfer(model, f, inp, out):
+    """The support-to-output response by one dense solve of the full complex system (every
+    part's loss assembled on its own, no blocks, no merged loss groups, no rounding filter)."""
+    mats = model.equilibrium().matrices
+    dyn = Dynamics(model)
+    q, p = dyn.solved, mats.param
+    w = 2 * np.pi * f
+    A = mats.K[None] - w[:, None, None] ** 2 * mats.M[None] + 1j * w[:, None, None] * mats.G[None]
+    A = A.astype(complex)
+    for part in mats.parts:
+        if part.loss is not None:
+            A[:, part.idx[:, None], part.idx[None, :]] += 1j * part.phi(f)[:, None, None] * part.local[None]
+    s = dyn.input(inp).vector[p]
+    c = dyn.output(out).vector[q]
+    rhs = -(A[:, q][:, :, p] @ s)
+    return np.linalg.solve(A[:, q][:, :, q], rhs[..., None])[..., 0] @ c
+
+
+@pytest.mark.parametrize("name, pairs", [
+    ("quad", [("pitch00", "pitch0"), ("pitch00", "x3"), ("x00", "x3"), ("yaw00", "yaw3"), ("z00", "z3")]),
+    ("tests/data/kagra_typebp_pr3.json", [("pitchg", "pitchIR"), ("xg", "xTM"), ("yawg", "yawTM"), ("rollg", "rollIR")]),
+])
+def test_support_responses_equal_a_dense_solve_up_to_high_frequency(name, pairs):
+    """The block solve and its rounding filter keep every real support coupling at every
+    frequency (a filter scaled by ω² once dropped pitch00 → pitch0 of the quad above 6.8 Hz)."""
+    model = sus_cli.load_model(name)
+    f = np.logspace(-1, 2, 40)
+    dyn = Dynamics(model)
+    for inp, out in pairs:
+        exact = _dense_transfer(model, f, inp, out)
+        fast = dyn.transfer([dyn.input(inp)], [dyn.output(out)], f)[:, 0, 0]
+        assert np.all(np.abs(exact) > 0)
+        assert np.max(np.abs(fast / exact - 1)) < 1e-8, (inp, out)

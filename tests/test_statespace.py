@@ -363,3 +363,10 @@ def test_octave_bode_of_the_support_column_is_sus_tf(tmp_path):
     values = [complex(float(a), float(b)) for a, b in (line.split() for line in out.stdout.strip().splitlines())]
     ex = exact(sus_cli.load_model(TUTORIAL, without=("losses",)), f, ["x00"], ["xL"])[:, 0, 0]
     assert np.max(np.abs(np.array(values) / ex - 1)) < 1e-9
+
+
+def test_force_inputs_are_named_once(quad):
+    """``F_x3`` and ``x3`` name the same force input ``F_x3`` (never ``F_F_x3``); a combination is bracketed."""
+    ss = quad.state_space(inputs=["x00", "F_x3", "x2", "x3 - x2"], outputs=["x3"])
+    assert ss.inputs == ["x00", "F_x3", "F_x2", "F[x3 - x2]"]
+    assert np.array_equal(ss.B[:, 1], quad.state_space(inputs=["x3"], outputs=["x3"]).B[:, 0])

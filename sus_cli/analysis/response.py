@@ -181,14 +181,30 @@ class Dynamics:
             x[:, sub] = self.solve(self.dynamic_matrix(f, sub), rhs[:, sub])
         return x
 
-    def support_force(self, f: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """−A_qp(f) s: the generalised force on the solved coordinates of a support displacement s."""
+    def support_force(self, f: np.ndarray, s: np.ndarray, drop_rounding: bool = False) -> np.ndarray:
+        """−A_qp(f) s: the generalised force on the solved coordinates of a support displacement s.
+
+        With ``drop_rounding``, entries of K_qp s, M_qp s, G_qp s and of each loss block that
+        vanish by symmetry but come out as rounding noise of the terms that cancel in them
+        (within 1e4 ulps of the terms' rounding scale, as in :meth:`blocks`) are set to zero,
+        each before it is weighted by its power of ω, so that a real coupling is never dropped
+        at high frequency.
+        """
         w = 2 * np.pi * np.asarray(f, dtype=float)
         q, p = self.solved, self.param
-        K, M, G = (m[np.ix_(q, p)] @ s for m in (self.mats.K, self.mats.M, self.mats.G))
+        if drop_rounding:
+            noise = 1e4 * np.finfo(float).eps * (self.mats.magnitude[np.ix_(q, p)] @ np.abs(s))
+        else:
+            noise = np.full(q.size, -1.0)
+
+        def coupling(block):
+            v = block @ s
+            return np.where(np.abs(v) > noise, v, 0.0)
+
+        K, M, G = (coupling(m[np.ix_(q, p)]) for m in (self.mats.K, self.mats.M, self.mats.G))
         out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
         for phi, _, block, _ in self.loss_groups(f):
-            out = out - 1j * phi[:, None] * (block @ s)[None]
+            out = out - 1j * phi[:, None] * coupling(block)[None]
         return out
 
     def support_stiffness(self, f: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -214,15 +230,9 @@ class Dynamics:
         """Responses, shape (F, outputs, inputs), complex; units output.unit / input.unit."""
         f = np.asarray(f, dtype=float)
         rhs = np.zeros((f.size, self.solved.size, len(inputs)), dtype=complex)
-        w = 2 * np.pi * f
         for k, sig in enumerate(inputs):
             if sig.kind == "displacement":
-                s = sig.vector[self.param]
-                force = self.support_force(f, s)
-                # rounding noise of the couplings to the support, as in blocks(): drop it
-                scale = self.mats.magnitude[np.ix_(self.solved, self.param)] @ np.abs(s)
-                noise = 1e4 * np.finfo(float).eps * scale[None, :] * (1 + w + w**2)[:, None]
-                rhs[:, :, k] = np.where(np.abs(force) > noise, force, 0.0)
+                rhs[:, :, k] = self.support_force(f, sig.vector[self.param], drop_rounding=True)
             else:
                 rhs[:, :, k] = sig.vector[self.solved][None, :]
         x = self.solve_touched(f, rhs)

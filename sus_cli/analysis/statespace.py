@@ -173,7 +173,7 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
                     raise UsageError(f"input {text!r}: a support input must be one support coordinate")
                 sidx.append(int(hit[0]))
             else:
-                forces.append((_force_name(text), sig.vector))
+                forces.append((_force_name(text, c), sig.vector))
     else:
         for i in var:
             forces.append((f"F_{names[i]}", np.eye(len(names))[i]))
@@ -259,7 +259,11 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
                       position_shift=a, velocity_shift=b1)
 
 
-def _force_name(text: str) -> str:
+def _force_name(text: str, compiled) -> str:
+    """The state-space name of a force input: ``F_x3`` for ``x3`` or ``F_x3``, an actuator's or
+    named input's own name, ``F[zIM - zIRM]`` for a combination."""
+    if text.startswith("F_") or text in compiled.named_inputs or any(a.name == text for a in compiled.actuators):
+        return text
     return f"F_{text}" if text.replace("_", "").isalnum() or "." in text else f"F[{text}]"
 
 

@@ -84,7 +84,7 @@ class Matrices:
     K      real stiffness (exact Hessian of the potential), N/m, N/rad, N·m/rad
     parts  lossy parts: elastic ones are inside K (K_lossless = K − Σ elastic parts),
            bending ones add only an imaginary part
-    M      mass matrix (kg, kg·m²); zero on floats and params
+    M      mass matrix (kg, kg·m²); zero on floats; on params only through inertial couplings
     G      damping matrix of the dampers (N·s/m ...); ``dampers`` lists them one by one
     """
 

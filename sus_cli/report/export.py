@@ -106,8 +106,9 @@ def matlab_script(ss, model) -> str:
     out = [
         f"% State-space model of '{_inert(d['model'])}' ({_inert(d['description'])})\n",
         f"% written by {_inert(d['generator'])}; regenerate with: sus export {_inert(model.source)} --matlab\n",
-        "% states x = (q, q_dot) over the body coordinates (floats eliminated)\n",
-        "% inputs: support displacements s, support velocities s_dot (named *_dot), then forces\n",
+        "% states: the body coordinates and their velocities (floats eliminated); a state named\n",
+        "% with a trailing ~ is shifted by the support input (see StateName and sus's statespace docs)\n",
+        "% inputs: support displacements (true displacement inputs), then forces and actuators\n",
         "% outputs: coordinates (and support reaction forces F_*, if exported)\n",
         f"% structural loss as viscous damping: {d['damping']}, at {d['damping_frequency']:g} Hz\n",
         "% second-order form: M q'' + G q' + K q = forces (M, G, K below)\n",
