@@ -125,15 +125,23 @@ _FLAGS = {"input": "--in", "inputs": "--in", "output": "--out", "outputs": "--ou
 _OLD_FLAGS = {"--inputs": "--in", "--outputs": "--out"}
 
 
-def flag_names(text: str) -> str:
-    """A library message with the names of the flags that set what it names."""
+def flag_names(text: str, located: bool = False) -> str:
+    """A library message with the names of the flags that set what it names.
+
+    A ``located`` message (one that starts with a file:line:column) is about the model file:
+    only the phrases of a parameter override are translated, never its file name or keys.
+    """
+    text = re.sub(r"\boverride of unknown parameter\b", "--set names unknown parameter", text)
+    text = re.sub(r"\boverride (\w+): ", r"--set \1: ", text)
+    text = re.sub(r"^expected NAME=VALUE", "--set expects NAME=VALUE", text)
+    if located:
+        return text
+    text = text.replace("overwrite it with force=True (--force)", "use --force to overwrite it")
     for old, new in _OLD_FLAGS.items():
         text = re.sub(rf"(?<![\w-]){re.escape(old)}(?![\w-])", new, text)
     m = re.match(r"(\w[\w-]*)\b", text)
     if m and m.group(1) in _FLAGS and not text.startswith(_FLAGS[m.group(1)]):
         text = _FLAGS[m.group(1)] + text[m.end():]
-    text = re.sub(r"\boverride of unknown parameter\b", "--set names unknown parameter", text)
-    text = re.sub(r"^expected NAME=VALUE", "--set expects NAME=VALUE", text)
     for word in ("fmin", "fmax"):
         text = re.sub(rf"(?<![\w-]){word}\b", f"--{word}", text)
     return text
@@ -155,7 +163,7 @@ def _run(debug: bool, job):
     except SusError as exc:
         if debug:
             raise
-        _note(f"error: {flag_names(str(exc))}")
+        _note(f"error: {flag_names(str(exc), located=getattr(exc, 'file', None) is not None)}")
         raise typer.Exit(1) from None
 
 
@@ -371,8 +379,8 @@ def tf(model: ModelArg = "quad",
                     "Example: sus noise quad --out x3 --strain --arm-length 3995 --optics 4 --json\n\n"
                     "Example: sus noise quad --out x3 --temperature 123")
 def noise(model: ModelArg = "quad",
-          output: Annotated[Optional[str], typer.Option("--out", help="Output coordinate or linear "
-              "combination (e.g. x3).")] = None,
+          outputs: Annotated[Optional[list[str]], typer.Option("--out", help="Output coordinate or linear "
+              "combination (e.g. x3); one per run.")] = None,
           fmin: FminOpt = 1.0, fmax: FmaxOpt = 1000.0, points: PointsOpt = 1000,
           budget: Annotated[bool, typer.Option("--budget", help="Show the contribution of each lossy "
               "element (their PSDs add up to the total).")] = False,
@@ -393,8 +401,11 @@ def noise(model: ModelArg = "quad",
         from .analysis.noise import thermal_noise
         from .analysis.response import Dynamics, frequencies
 
-        if not output:
+        if not outputs:
             raise UsageError("give the output with --out (e.g. --out x3)")
+        if len(outputs) > 1:
+            raise UsageError(f"noise takes one --out per run (got {len(outputs)}: {', '.join(outputs)})")
+        output = outputs[0]
         if strain and not (arm_length > 0 and optics >= 1):
             raise UsageError("--strain needs a positive --arm-length and --optics >= 1")
         if temperature is not None and not temperature > 0:

@@ -63,7 +63,7 @@ def test_temperature_override_reaches_dampers():
 
 @pytest.mark.parametrize("change, words", [
     ("r: 2e-4", None),
-    ("r: 0.15", "radius 0.15 m is implausibly thick"),
+    ("r: 0.15", "(radius 0.15 m) is implausibly thick"),
     ("L: 500", "length 500 m is implausibly long"),
 ])
 def test_plausibility_warnings(change, words):

@@ -350,6 +350,12 @@ def test_library_messages_name_the_flag():
     assert flag_names("fmin must be below fmax (got 10 >= 1)") == "--fmin must be below --fmax (got 10 >= 1)"
     assert flag_names("--inputs 'x': a support input") == "--in 'x': a support input"
     assert flag_names("models/x.yaml:3:1: input") == "models/x.yaml:3:1: input"
+    # a message about a model file keeps its file name and keys, whatever they are called
+    assert flag_names("input.yaml:3:5: bodies[0].inertia: missing", located=True) == \
+        "input.yaml:3:5: bodies[0].inertia: missing"
+    assert flag_names("q.yaml: parameters.fmin: bad", located=True) == "q.yaml: parameters.fmin: bad"
+    assert flag_names("q.yaml: override m3: undefined name 'abc'", located=True) == \
+        "q.yaml: --set m3: undefined name 'abc'"
     assert flag_names("without: unknown term 'x'") == "--without: unknown term 'x'"
     assert flag_names("q.yaml: override of unknown parameter 'n'") == "q.yaml: --set names unknown parameter 'n'"
     assert flag_names("expected NAME=VALUE, got 'm3'") == "--set expects NAME=VALUE, got 'm3'"
@@ -381,3 +387,11 @@ def test_warnings_found_at_equilibrium_are_shown():
     result = run("modes", "quad", "--set", "r3=5e-5")
     assert result.exit_code == 0
     assert any(ln.startswith("warning: ") and "breaking strength" in ln for ln in result.stderr.splitlines())
+
+
+def test_a_model_file_named_like_a_flag_keeps_its_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "input.yaml").write_text("name: x\nbodies:\n  - {id: 1, mass: 1, position: [0, 0, -1]}\n")
+    result = run("modes", "input.yaml")
+    assert result.exit_code == 1
+    assert result.stderr.startswith("error: input.yaml:3:5: bodies[0].inertia: missing required key 'inertia'")

@@ -166,3 +166,8 @@ def test_noise_temperature():
     assert np.allclose(np.array(b["asd"]) ** 2, np.array(a["asd"]) ** 2 * 72.5 / a["temperature"], rtol=1e-10)
     bad = run("noise", "--out", "x3", "--temperature", "-1")
     assert bad.exit_code == 1 and "--temperature must be positive" in bad.stderr
+
+
+def test_noise_refuses_two_outputs_instead_of_dropping_one():
+    result = run("noise", "quad", "--out", "x3", "--out", "y3")
+    assert result.exit_code == 1 and "one --out per run (got 2: x3, y3)" in result.stderr

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import sus_cli
-from helpers import model
+from helpers import model, pendulum_yaml
 
 
 def test_mirrored_wires_find_mirrored_blades_and_copies_override():
@@ -148,3 +148,11 @@ def test_switching_terms_off_for_a_run():
     assert not toy.equilibrium().matrices.G.any()
     with pytest.raises(sus_cli.ModelError, match="unknown term 'torsio'"):
         sus_cli.load_model("quad", without=("torsio",))
+
+
+@pytest.mark.parametrize("nu", [-1, -1.5, 0.6])
+def test_poisson_ratio_out_of_range_is_a_located_error(nu):
+    text = pendulum_yaml().replace("shear_modulus: 8.0e10}", f"poisson_ratio: {nu}}}")
+    with pytest.raises(sus_cli.ModelError, match=r"poisson_ratio must be above -1 and at most 0.5") as info:
+        model(text)
+    assert info.value.key == "materials.steel.poisson_ratio" and info.value.line is not None

@@ -104,7 +104,7 @@ def test_rotation_derivatives_and_euler_round_trip(order):
 
 
 def test_angular_velocity_matches_bartons_matrix():
-    """Seed 000 'Kinetic energy': ω_body = [[-sP, 0, 1], [cP sR, cR, 0], [cP cR, -sR, 0]] (Ẏ, Ṗ, Ṙ)."""
+    """Barton, "Suspension Dynamics Modeling for (TAMA and) LIGO and KAGRA", 'Kinetic energy': ω_body = [[-sP, 0, 1], [cP sR, cR, 0], [cP cR, -sR, 0]] (Ẏ, Ṗ, Ṙ)."""
     yaw, p, r = 0.3, -0.2, 0.5
     ctx = Context(np.r_[0, 0, 0, yaw, p, r], range(6), ORDER_LIGO)
     _, rot = BodyFrame("b", range(6)).pose(ctx)

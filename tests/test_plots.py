@@ -161,7 +161,7 @@ def test_plot_writers_refuse_to_overwrite(tmp_path):
     for write in (lambda **kw: plots.bode(path, f, r, "t", **kw),
                   lambda **kw: plots.budget(path, f, np.ones(10), {}, "m", "t", **kw),
                   lambda **kw: plots3d.plot(toy, path, **kw)):
-        with pytest.raises(UsageError, match="use --force"):
+        with pytest.raises(UsageError, match="force=True"):
             write()
         assert path.read_bytes() == b"old"
         write(force=True)
@@ -169,7 +169,7 @@ def test_plot_writers_refuse_to_overwrite(tmp_path):
         path.write_bytes(b"old")
     gif = tmp_path / "m.gif"
     gif.write_bytes(b"old")
-    with pytest.raises(UsageError, match="use --force"):
+    with pytest.raises(UsageError, match="force=True"):
         plots3d.animate(toy, gif, 1, frames=2)
     assert gif.read_bytes() == b"old"
 
@@ -205,4 +205,14 @@ def test_axis_names_follow_the_model_frame():
     assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("z (m)", "x (m)", "y (m)")
     label_axes(ax, np.zeros(3), 1.0, "ligo", 5, 0)  # front: x points at the viewer
     assert "towards viewer" in ax.get_xlabel() and ax.get_ylabel() == "y (m)"
+    # side (azimuth −90°): the viewer looks from −y, so +y points away from them
+    label_axes(ax, np.zeros(3), 1.0, "ligo", 5, -90)
+    assert ax.get_ylabel() == "y (away from viewer)" and ax.get_xlabel() == "x (m)"
+    # the camera really is on the −y side: a point at −y projects nearer than one at +y
+    from mpl_toolkits.mplot3d import proj3d
+    ax.view_init(5, -90)
+    fig.canvas.draw()
+    near = proj3d.proj_transform(0, -1, 0, ax.get_proj())[2]
+    far = proj3d.proj_transform(0, 1, 0, ax.get_proj())[2]
+    assert near < far
     plt.close(fig)

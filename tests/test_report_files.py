@@ -14,7 +14,7 @@ from sus_cli.report.files import check_writable, write_atomic
 def test_refuses_to_overwrite_without_force(tmp_path, content):
     path = tmp_path / "out.txt"
     path.write_text("old\n")
-    with pytest.raises(UsageError, match="exists: use --force to overwrite it"):
+    with pytest.raises(UsageError, match=r"exists: overwrite it with force=True \(--force\)"):
         write_atomic(path, content)
     assert path.read_text() == "old\n"
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
@@ -170,7 +170,7 @@ def test_export_writers_refuse_to_overwrite(hostile, tmp_path):
                            (export.write_json, ".json"), (export.write_npz, ".npz")):
         path = tmp_path / ("out" + suffix)
         path.write_text("old")
-        with pytest.raises(UsageError, match="use --force"):
+        with pytest.raises(UsageError, match="force=True"):
             writer(path, ss, model)
         assert path.read_text() == "old"
         writer(path, ss, model, force=True)

@@ -52,7 +52,7 @@ class Term:
 
 
     kind = "term"        # what the term is: "gravity", "wire", "spring"
-    deps: tuple = ()     # global coordinate indices the term depends on
+    deps: tuple = field(init=False, default=())  # global coordinate indices, set from the frames
 
     def energy(self, ctx: Context) -> Jet:
         raise NotImplementedError

@@ -17,7 +17,7 @@ Both are solved together with the equilibrium, by Newton on the augmented system
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -47,7 +47,7 @@ class Equilibrium:
     matrices: Matrices
     held: list[str]               # coordinates held at nominal (unsupported bodies)
 
-    originals: list = None        # the compiled model's terms, in the same order as ``terms``
+    originals: list = field(default_factory=list)  # the compiled model's terms, in the order of ``terms``
 
     def solved(self, term):
         """The solved copy of one of the compiled model's terms (same position in the list)."""

@@ -57,9 +57,6 @@ class Part:
     context: object = None   # sus_cli.losses.LossContext
     temperature: float = 290.0
 
-    def dense(self, n: int) -> np.ndarray:
-        return scatter(self.local, self.idx, n)
-
     def phi(self, f) -> np.ndarray:
         if self.loss is None:
             return np.zeros(np.shape(f))
@@ -164,12 +161,6 @@ class Matrices:
         if self.float.size:
             out = out + self.relaxation(mat)[:, :self.var.size].T @ force[self.float]
         return out
-
-
-def scatter(local: np.ndarray, idx, n: int) -> np.ndarray:
-    out = np.zeros((n, n))
-    out[np.ix_(idx, idx)] = local
-    return out
 
 
 def linearise(model, x: np.ndarray, terms=None) -> Matrices:

@@ -32,7 +32,6 @@ class BodyInfo:
     inertia: np.ndarray   # kg·m², internal axes
     frame: BodyFrame
     shape: dict | None    # for pictures: {"kind", sizes..., "axis"} in internal axes
-    is_support: bool = False
 
 
 @dataclass

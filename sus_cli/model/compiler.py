@@ -95,5 +95,5 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         temperature=model_temperature, named_inputs=dict(model.inputs), named_outputs=dict(model.outputs),
         materials=mats.values)
     compiled.unsupported = unsupported_bodies(terms, bodies, support.id)
-    compiled.warnings = plausibility_warnings(compiled, mats)
+    compiled.warnings = plausibility_warnings(compiled)
     return compiled

@@ -37,6 +37,9 @@ class Materials:
                     values[key] = q.num(value, ("materials", name, key))
                     if key not in SIGNED and values[key] < 0:
                         raise q.error(("materials", name, key), f"{key} must not be negative (got {values[key]:g})")
+            if "poisson_ratio" in values and not -1 < values["poisson_ratio"] <= 0.5:
+                raise q.error(("materials", name, "poisson_ratio"),
+                              f"poisson_ratio must be above -1 and at most 0.5 (got {values['poisson_ratio']:g})")
             self.values[name] = values
         for name in model.losses:  # every named loss checked once, even if unused
             self.build_loss(name, ("losses", name))

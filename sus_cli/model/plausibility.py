@@ -16,15 +16,15 @@ DENSITY_RANGE = (100.0, 25_000.0)   # kg/m³: from balsa to beyond osmium (22,60
 MAX_STRESS = 5e9             # Pa: above the breaking strength of every wire material (silica ~4-5 GPa)
 
 
-def plausibility_warnings(compiled, materials) -> list[str]:
+def plausibility_warnings(compiled) -> list[str]:
     """Warnings about the compiled model's geometry and masses (before the equilibrium)."""
     out = []
     where = compiled.file
     for w in compiled.wires:
         radius = np.sqrt(w.term.area / np.pi)
         if radius > MAX_WIRE_RADIUS:
-            out.append(f"{where}: wire {w.name}: radius {radius:.3g} m is implausibly thick for a suspension "
-                       "wire (lengths are in m: 0.15 mm is 1.5e-4)")
+            out.append(f"{where}: wire {w.name}: a cross-section of {w.term.area:.3g} m² (radius {radius:.3g} m) is "
+                       "implausibly thick for a suspension wire (lengths are in m: 0.15 mm is 1.5e-4)")
         length = w.loaded_length if w.loaded_length is not None else w.term.unstretched_length
         if length > MAX_WIRE_LENGTH:
             out.append(f"{where}: wire {w.name}: length {length:.3g} m is implausibly long for a suspension wire")

@@ -136,7 +136,7 @@ class Topology:
             if isinstance(fr, FloatFrame):
                 _replace_parent(fr, placeholder, frame)
         return BodyInfo(m.support.id, m.support.label, 0.0, np.zeros((3, 3)), frame,
-                        q.shape(m.support.shape, ("support", "shape")), True)
+                        q.shape(m.support.shape, ("support", "shape")))
 
     # -- element ends ------------------------------------------------------------------
     def end_frame(self, end: schema.End, c: Copy, which: str, allow_angles=False) -> Frame:

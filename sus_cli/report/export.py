@@ -105,7 +105,7 @@ def matlab_script(ss, model) -> str:
     d = _content(ss, model)
     out = [
         f"% State-space model of '{_inert(d['model'])}' ({_inert(d['description'])})\n",
-        f"% written by {_inert(d['generator'])}; regenerate with: sus export {_inert(model.source)} --matlab\n",
+        f"% written by {_inert(d['generator'])}; regenerate with: sus export {_inert(model.source)} --format matlab (with the same --in/--out)\n",
         "% states: the body coordinates and their velocities (floats eliminated); a state named\n",
         "% with a trailing ~ is shifted by the support input (see StateName and sus's statespace docs)\n",
         "% inputs: support displacements (true displacement inputs), then forces and actuators\n",

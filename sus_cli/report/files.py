@@ -26,7 +26,7 @@ def check_writable(path: Path, force: bool = False) -> Path:
     if path.is_dir():
         raise UsageError(f"{path} is a directory, not a file name")
     if path.exists() and not force:
-        raise UsageError(f"{path} exists: use --force to overwrite it")
+        raise UsageError(f"{path} exists: overwrite it with force=True (--force)")
     if not path.parent.exists():
         raise UsageError(f"{path}: no such directory {path.parent}")
     return path

@@ -187,12 +187,14 @@ def label_axes(ax, centre, span, frame, elev=None, azim=None):
     if elev is None:
         elev, azim = ax.elev, ax.azim
     e, a = np.radians(elev), np.radians(azim)
-    towards_viewer = np.abs([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    # the direction from the scene to the viewer: an axis along it points at (+) or away from (−) the viewer
+    towards_viewer = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
     for k, (axis, setter) in enumerate(zip(axes, (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel))):
         axis.set_major_locator(MaxNLocator(5))
-        if towards_viewer[k] > 0.9:
+        if abs(towards_viewer[k]) > 0.9:
             axis.set_major_formatter(NullFormatter())
-            setter(f"{names[k]} (towards viewer)" if k < 2 else "", fontsize=6, labelpad=-8)
+            where = "towards viewer" if towards_viewer[k] > 0 else "away from viewer"
+            setter(f"{names[k]} ({where})" if k < 2 else "", fontsize=6, labelpad=-8)
         else:
             setter(f"{names[k]} (m)", fontsize=7)
     ax.tick_params(labelsize=6)
@@ -235,6 +237,11 @@ def _setup(model, mode_index: int | None, amplitude: float | None):
     return x, base, centre, span, mode, v, scale
 
 
+def default_views(mode_index: int | None) -> list[str]:
+    """The views drawn when none are asked for: three for a mode, two for the model at rest."""
+    return ["front", "side", "iso"] if mode_index else ["iso", "front"]
+
+
 def plot(model, path: Path, mode_index: int | None = None, amplitude: float | None = None,
          views: list[str] | None = None, *, force: bool = False) -> float:
     """A picture of the model at equilibrium, or of one mode, from several viewpoints.
@@ -253,7 +260,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     c = model.compiled
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
-    views = views or (["front", "side", "iso"] if mode_index else ["iso", "front"])
+    views = views or default_views(mode_index)
     fig = plt.figure(figsize=(4.2 * len(views), 5.2))
     title = f"{c.name} at equilibrium"
     displaced = None
