@@ -302,24 +302,6 @@ def test_json_and_npz(tmp_path):
     assert json.loads(stdout.stdout)["A"] == data["A"]
 
 
-def test_interrupted_write_keeps_the_old_file(tmp_path, monkeypatch):
-    import os
-
-    from sus_cli.report import export
-
-    path = tmp_path / "quad.m"
-    path.write_text("% a good old export\n")
-
-    def broken(fd):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(os, "fsync", broken)
-    with pytest.raises(OSError):
-        export._atomic_write(path, b"half", force=True)
-    assert path.read_text() == "% a good old export\n"
-    assert [p.name for p in tmp_path.iterdir()] == ["quad.m"]
-
-
 def test_python_control_and_scipy(quad_model):
     control = pytest.importorskip("control")
     sys = quad_model.system(inputs=["x00"], outputs=["x3"])

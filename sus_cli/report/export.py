@@ -61,11 +61,6 @@ def _inert(text) -> str:
     return "".join(" " if unicodedata.category(ch) in ("Cc", "Zl", "Zp") else ch for ch in str(text))
 
 
-def _atomic_write(path, data: bytes, force: bool) -> Path:
-    """Deprecated: kept only until tests/test_statespace.py calls files.write_atomic."""
-    return write_atomic(path, data, force=force)
-
-
 def _content(ss, model) -> dict:
     """Everything an export holds, as plain arrays and lists."""
     eq = model.equilibrium()
