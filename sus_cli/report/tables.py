@@ -90,20 +90,19 @@ def shape_table(model, mode, body_fixed: bool = False):
     from rich.table import Table
 
     data = contracts.shape_dict(model, mode, body_fixed)
-    dofs = {name: frame.dofs for name, frame in FRAMES.items()}
-    if body_fixed:
-        dofs = {"ligo": ("x", "y", "z", "rx", "ry", "rz"), "virgo": ("x", "y", "z", "rx", "ry", "rz")}
+    # Euler-angle increments in the frame's coordinate order, or rotations about the body's x, y, z
+    columns = ("x", "y", "z", "rx", "ry", "rz") if body_fixed else FRAMES[model.compiled.frame].dofs
     table = Table(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm"
                         f"{'; rotations about body axes' if body_fixed else ''})")
     table.add_column("body")
-    for dof in dofs[model.compiled.frame]:
+    for dof in columns:
         table.add_column(dof, justify="right")
     labels = {b.id: b.label or b.id for b in model.compiled.bodies}
     for owner, values in data["shape"].items():
         if owner not in labels:
             continue
         cells = [f"{values[d]:.6g}" if d in values and abs(values[d]) >= 1e-4 else
-                 ("0" if d in values else "") for d in dofs[model.compiled.frame]]
+                 ("0" if d in values else "") for d in columns]
         table.add_row(f"{owner} ({labels[owner]})" if owner in labels and labels[owner] != owner else owner, *cells)
     return table
 
