@@ -71,8 +71,9 @@ def test_failing_fsync_leaves_the_target(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "fsync", broken)
-    with pytest.raises(OSError):
+    with pytest.raises(UsageError, match="disk full") as info:
         write_atomic(path, b"half", force=True)
+    assert isinstance(info.value, OSError)  # still an OSError for callers that catch those
     assert path.read_text() == "% a good old export\n"
     assert [p.name for p in tmp_path.iterdir()] == ["quad.m"]
 
