@@ -49,6 +49,10 @@ class _Group(typer.core.TyperGroup):
         try:
             rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
                               standalone_mode=False, **extra)
+            sys.stdout.flush()   # a closed pipe shows here, not as a traceback at exit
+        except BrokenPipeError:
+            _quiet_stdout()
+            sys.exit(1)
         except _click.exceptions.NoArgsIsHelpError:
             raise
         except _click.exceptions.UsageError as exc:
@@ -59,6 +63,18 @@ class _Group(typer.core.TyperGroup):
             _note(f"error: {exc.format_message()}")
             sys.exit(1)
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _quiet_stdout():
+    """The reader of stdout went away (``sus modes quad --json | head``): send what is still
+    buffered to /dev/null, so Python does not report the broken pipe again at exit."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):   # stdout without a file descriptor (tests)
+        pass
 
 
 app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_markup_mode="rich",
@@ -554,7 +570,10 @@ def plot(model: ModelArg = "quad",
         n_modes = len(loaded.coordinates)
         if mode is not None and not 1 <= mode <= n_modes:
             raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
-        target = target or Path(f"{loaded.name.replace(' ', '_')}{'' if mode is None else f'_mode{mode}'}.png")
+        if target is None:   # a plain name here, whatever the model calls itself
+            from .report.files import safe_stem
+
+            target = Path(f"{safe_stem(loaded.name)}{'' if mode is None else f'_mode{mode}'}.png")
         _check_files(force, target, animate)
         from .report import plots3d
 

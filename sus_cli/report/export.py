@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..version import __version__
-from .files import write_atomic
+from .files import safe_stem, write_atomic
 
 
 _KEYWORDS = frozenset(
@@ -49,8 +49,11 @@ def default_stem(model_name: str) -> str:
 
     MATLAB can ``run`` a script only if its file name is a valid identifier, so
     ``quad-lite`` gives ``quad_lite_ss`` (``quad_lite_ss.m``, ``quad_lite_ss.mat``, ...).
+    It is a plain name in the current directory (:func:`~sus_cli.report.files.safe_stem`:
+    ``../x`` gives ``x_ss``, a name with nothing usable gives ``model_ss``), and ``_ss``
+    survives the 63-character limit.
     """
-    return matlab_name(f"{model_name}_ss")
+    return matlab_name(safe_stem(model_name)[:_NAME_MAX - 4] + "_ss")
 
 
 def _inert(text) -> str:

@@ -42,14 +42,16 @@ def safe_stem(text, fallback: str = "model") -> str:
     """``text`` as a file name stem that stays in the current directory.
 
     Only ASCII letters, digits, ``_``, ``-`` and ``.`` are kept (any run of other characters,
-    path separators, spaces, newlines and NUL included, becomes one ``_``); no ``..``; no
-    leading ``.`` or ``-`` (no hidden files, nothing that reads as an option); at most 100
-    characters. A name with nothing left (``""``, ``"../.."``, ``"???"``) gives ``fallback``.
+    spaces, newlines and NUL included, becomes one ``_``); path separators join the parts
+    that are not ``.`` or ``..`` (``../../x`` -> ``x``, ``/tmp/evil`` -> ``tmp_evil``); no
+    ``..``; no ``.``, ``-`` or ``_`` at either end (no hidden files, nothing that reads as an
+    option); at most 100 characters; Windows device names get a ``_`` in front. A name with nothing left (``""``, ``"../.."``, ``"???"``) gives ``fallback``.
     """
-    stem = re.sub(r"[^A-Za-z0-9_.\-]+", "_", str(text))
+    parts = [part for part in re.split(r"[/\\]+", str(text)) if part.strip(".")]   # no "..", "."
+    stem = re.sub(r"[^A-Za-z0-9_.\-]+", "_", "_".join(parts))
     stem = re.sub(r"\.{2,}", ".", stem)
-    stem = stem.lstrip(".-")[:_STEM_MAX].rstrip(".")
-    if not stem.strip("_.-"):
+    stem = stem.strip("._-")[:_STEM_MAX].rstrip("._-")
+    if not stem:
         return fallback
     if stem.split(".")[0].upper() in _RESERVED:
         stem = "_" + stem
