@@ -524,3 +524,19 @@ def test_stdout_closed_after_a_partial_read():
     proc.wait(timeout=300)
     # 1 if the rest of the output met the closed pipe, 0 if it was all in the pipe already
     assert proc.returncode in (0, 1) and err == "", err
+
+
+def test_broken_pipe_at_the_final_flush_is_quiet(monkeypatch, capsys):
+    """What is still buffered when the command ends meets the closed pipe: exit 1, no traceback."""
+    import io
+
+    class Closed(io.StringIO):
+        def flush(self):
+            if self.getvalue():
+                raise BrokenPipeError(errno.EPIPE, "Broken pipe")
+
+    monkeypatch.setattr(sys, "stdout", Closed())
+    with pytest.raises(SystemExit) as info:
+        app(["modes", "toy", "--json"])
+    assert info.value.code == 1
+    assert capsys.readouterr().err == ""
