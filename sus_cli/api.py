@@ -65,9 +65,11 @@ class Model:
 
     def modes(self) -> Modes:
         """Normal modes about the equilibrium, sorted by frequency, with Q and dilution."""
-        mats = self.equilibrium().matrices
+        eq = self.equilibrium()
+        mats = eq.matrices
         keff, _ = mats.effective()
-        return with_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.var_names), mats)
+        return with_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.var_names,
+                                        magnitude=mats.block(mats.magnitude, "var", "var"), held=eq.held), mats)
 
     @cached_property
     def dynamics(self):

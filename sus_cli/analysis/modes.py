@@ -6,9 +6,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.csgraph
 
-# an eigenvalue below this fraction of the largest is a zero (rigid-body) mode
-ZERO_MODE_TOLERANCE = 1e-10
+from ..errors import EquilibriumError
+
+# an eigenvalue below this fraction of its mode's own rounding scale (|e|ᵀ A |e| / eᵀ M e, A the
+# magnitude of the stiffness entries) is a zero (rigid-body) mode: 64 ulps
+ZERO_MODE_TOLERANCE = 64 * np.finfo(float).eps
+# modes living on bodies without an elastic path: zero below this fraction of the largest eigenvalue
+HELD_TOLERANCE = 1e-10
 
 
 @dataclass
@@ -59,15 +66,48 @@ class Modes:
         return self.modes[i]
 
 
-def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes:
-    """Modes of K_eff e = ω² M e; ``mass`` must be positive definite."""
-    w, v = scipy.linalg.eigh(k_eff, mass)
-    scale = max(np.max(np.abs(w)), 0.0) if w.size else 0.0
+def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magnitude: np.ndarray | None = None,
+                 held=()) -> Modes:
+    """Modes of K_eff e = ω² M e; ``mass`` must be positive definite.
+
+    A mode is a zero (free) mode when its eigenvalue is rounding on the mode's own scale:
+    |ω²| ≤ ZERO_MODE_TOLERANCE × |e|ᵀ A |e| / eᵀ M e, where A (``magnitude``, over the vars)
+    is the rounding scale of K_eff's entries: :attr:`Matrices.magnitude`, the sum over the
+    terms touching each entry of each term's largest entry (a structural zero, such as the
+    pitch of a body hung at its centre of mass, is exact up to rounding of those terms).
+    The comparison is with the mode's own terms, never with the model's largest eigenvalue,
+    so a 0.03 Hz mode of a light body next to a kHz mode of a heavy one stays a mode.
+    Without ``magnitude`` every entry gets the largest |K_eff| entry as its scale.
+
+    ``held`` names the vars held at nominal (bodies with no elastic path to the support,
+    ``Equilibrium.held``): a mode living on them (≥ 99 % of its kinetic energy) is zero when
+    its eigenvalue is below HELD_TOLERANCE × the largest eigenvalue: nothing elastic holds
+    those bodies, so a rigid mode of theirs has only the eigensolver's rounding.
+    """
+    k_eff = np.asarray(k_eff, dtype=float)
+    mass = np.asarray(mass, dtype=float)
+    if not (np.all(np.isfinite(k_eff)) and np.all(np.isfinite(mass))):
+        raise EquilibriumError("the linearised stiffness or mass matrix is not finite (NaN or inf): "
+                               "check the model's parameters")
+    w, v, rounding = _eigh_by_blocks(k_eff, mass)
+    if magnitude is None:
+        s_mat = np.full(k_eff.shape, np.max(np.abs(k_eff), initial=0.0))
+    else:
+        s_mat = np.maximum(np.asarray(magnitude, dtype=float), np.abs(k_eff))
+    largest = float(np.max(np.abs(w))) if w.size else 0.0
+    held_mask = np.isin(np.asarray(names, dtype=object), list(held)) if len(held) else np.zeros(len(names), bool)
     modes = []
     for k in np.argsort(w, kind="stable"):
         lam = float(w[k])
-        zero = bool(abs(lam) <= ZERO_MODE_TOLERANCE * scale or scale == 0.0)
-        shape = v[:, k] / np.linalg.norm(v[:, k])
+        e = v[:, k]
+        inertia = float(e @ mass @ e)
+        own = float(np.abs(e) @ s_mat @ np.abs(e)) / inertia if inertia > 0 else 0.0
+        zero = abs(lam) <= ZERO_MODE_TOLERANCE * own or abs(lam) <= rounding[k]
+        if not zero and held_mask.any():
+            on_held = float(e[held_mask] @ mass[np.ix_(held_mask, held_mask)] @ e[held_mask]) / inertia
+            zero = on_held >= 0.99 and abs(lam) <= HELD_TOLERANCE * largest
+        zero = bool(zero or largest == 0.0)
+        shape = e / np.linalg.norm(e)
         big = int(np.argmax(np.abs(shape)))
         if shape[big] < 0:
             shape = -shape
@@ -75,6 +115,34 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str]) -> Modes
         modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
                           shape=shape, zero=zero, names=list(names)))
     return Modes(names=list(names), modes=modes)
+
+
+def _eigh_by_blocks(k_eff, mass):
+    """Eigenpairs of K e = λ M e, solved block by block over the uncoupled groups of coordinates.
+
+    The eigensolver's error is absolute, about ε × the largest eigenvalue of the problem it
+    is given: solving each uncoupled group (no K or M entry between groups: a body hung at
+    its centre of mass has an exactly free pitch) on its own keeps a heavy body's slow modes
+    apart from a light body's kHz ones. Returns (λ, eigenvectors as columns, the rounding
+    of each λ: 16 ε × the largest |λ| of its group).
+    """
+    n = k_eff.shape[0]
+    link = (k_eff != 0) | (mass != 0)
+    _, labels = scipy.sparse.csgraph.connected_components(scipy.sparse.csr_matrix(link), directed=False)
+    w, v, rounding = np.zeros(n), np.zeros((n, n)), np.zeros(n)
+    col = 0
+    for label in np.unique(labels):
+        idx = np.where(labels == label)[0]
+        try:
+            wb, vb = scipy.linalg.eigh(k_eff[np.ix_(idx, idx)], mass[np.ix_(idx, idx)])
+        except np.linalg.LinAlgError as exc:
+            raise EquilibriumError(f"the mass matrix is not positive definite ({exc})") from None
+        cols = slice(col, col + idx.size)
+        w[cols] = wb
+        v[np.ix_(idx, np.arange(col, col + idx.size))] = vb
+        rounding[cols] = 16 * np.finfo(float).eps * np.max(np.abs(wb), initial=0.0)
+        col += idx.size
+    return w, v, rounding
 
 
 @dataclass

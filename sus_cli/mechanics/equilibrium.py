@@ -100,8 +100,8 @@ def solve_equilibrium(model) -> Equilibrium:
         for term in clamped:
             tension = term.tension(Context(x, term.deps, order))
             if tension <= 0:
-                raise EquilibriumError(f"{model.file}: {term.name} is slack, so its flexure points "
-                                       f"(a = sqrt(E I / T)) are undefined")
+                raise EquilibriumError(_slack_message(model, term.name, tension) +
+                                       " (and its flexure points a = sqrt(E I / T) are undefined)")
             a = term.flexure_shift(tension)
             updates.append((term, a if term.clamp1 is not None else 0.0, a if term.clamp2 is not None else 0.0))
         change = max((max(abs(a1 - t.shift1), abs(a2 - t.shift2)) for t, a1, a2 in updates), default=0.0)
@@ -126,19 +126,30 @@ def solve_equilibrium(model) -> Equilibrium:
         detail = ", ".join(f"{names[i]} ({residual[i]:.3g})" for i in worst)
         raise EquilibriumError(f"{model.file}: equilibrium did not converge: largest residual forces {detail}")
 
-    matrices = linearise(model, x, terms)
-    _check_stability(model, matrices, held)
-
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
         ctx = Context(x, t.deps, order)
         tensions[name] = t.tension(ctx)
         lengths[name] = t.length(ctx)
         l0s[name] = t.unstretched_length
+    # a massless wire carries tension only: the stretch energy ½ k (l − l0)² would let it push
+    slack = [(t.name, tensions[name]) for name, t in wire_terms.items() if not tensions[name] > 0]
+    if slack:
+        name, tension = min(slack, key=lambda s: s[1])
+        others = f" (also slack: {', '.join(n for n, _ in slack if n != name)})" if len(slack) > 1 else ""
+        raise EquilibriumError(_slack_message(model, name, tension) + others)
+
+    matrices = linearise(model, x, terms)
+    _check_stability(model, matrices, held)
     preloads = {s.name: np.array(s.preload) for s in terms if isinstance(s, Spring)}
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
                        preloads=preloads, terms=terms, iterations=iterations, matrices=matrices,
                        held=[names[i] for i in held], originals=list(model.terms))
+
+
+def _slack_message(model, term_name: str, tension: float) -> str:
+    return (f"{model.file}: {term_name} is slack/in compression (tension {tension:.3g} N) at the "
+            "equilibrium: a wire cannot push")
 
 
 def _float_root(model, float_id) -> str:
