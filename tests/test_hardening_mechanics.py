@@ -1,6 +1,8 @@
 """Hardening of the physics core: wires that would push, zero modes on their own scale,
 stiff models and bounded equilibrium searches, and a small seeded fuzz."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -137,3 +139,133 @@ def test_non_finite_or_indefinite_matrices_are_sus_errors():
         normal_modes(np.array([[np.nan]]), np.eye(1), ["a"])
     with pytest.raises(EquilibriumError, match="positive definite"):
         normal_modes(np.eye(2), np.diag([1.0, -1.0]), ["a", "b"])
+
+
+# --- 3. stiff models converge; failing searches are bounded and say where they stood -------
+
+def on_spring(k, mass=1.0):
+    return model(f"""
+    name: stiff
+    bodies:
+      - {{id: 1, mass: {mass}, inertia: [0.01, 0.01, 0.01], position: [0, 0, -1]}}
+    springs:
+      - name: s
+        from: {{body: "00", at: [0, 0, -1]}}
+        to: {{body: 1}}
+        stiffness: [{k}, {k}, {k}, {k}, {k}, {k}]
+    """)
+
+
+@pytest.mark.parametrize("k", [1e3, 1e9, 1e12])
+def test_stiff_spring_sags_by_m_g_over_k(k):
+    """A 1 kg body on a 1e12 N/m spring "did not converge" (its residual force is at the
+    rounding floor 1e12 × ε × 1 m, above an absolute 1e-7 × weight); the sag is m g / k."""
+    m = on_spring(k)
+    eq = m.equilibrium()
+    sag = -1.0 - eq.x[m.compiled.names.index("z1")]
+    assert sag == pytest.approx(G / k, rel=1e-4)
+    assert eq.iterations <= 3
+    bounce = [mode for mode in m.modes() if mode.dominant(0.9)[0][0] == "z1"][0]
+    assert bounce.frequency == pytest.approx(np.sqrt(k / 1.0) / (2 * np.pi), rel=1e-6)
+
+
+def test_light_body_converges_on_its_own_force_scale():
+    """The 1e-6 kg body of the chain: an absolute tolerance of 1e-11 × the 1e5 N weight is
+    1e-6 N, ten times its own weight; each coordinate now converges on its own forces (down
+    to the rounding of the 2e6 N/m wire's stretch at 0.8 m: 2e6 × ε × 0.8 m ≈ 4e-10 N)."""
+    m = chain()
+    eq = m.equilibrium()
+    names = m.compiled.names
+    assert abs(eq.residual[names.index("z2")]) <= 1e-3 * M2 * G
+    assert eq.tensions["lower"] == pytest.approx(M2 * G, rel=1e-4)
+    assert eq.tensions["upper"] == pytest.approx((M1 + M2) * G, rel=1e-9)
+
+
+def counting_budget(monkeypatch):
+    from sus_cli.mechanics import equilibrium
+
+    made = []
+
+    class Counting(equilibrium.Budget):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            made.append(self)
+
+    monkeypatch.setattr(equilibrium, "Budget", Counting)
+    return made
+
+
+def test_hopeless_quad_gives_up_early_naming_coordinates(monkeypatch):
+    """r3 = 1 m fibres (4e11 N/m each, 200 µm in quad.yaml) took 21–200 s before failing."""
+    made = counting_budget(monkeypatch)
+    m = sus_cli.load_model("quad", overrides={"r3": 1.0})
+    try:
+        m.equilibrium()
+    except EquilibriumError as err:
+        message = str(err)
+        assert re.search(r"residual forces on z\d \(", message)
+        assert "energy evaluations" in message
+    from sus_cli.mechanics.newton import MAX_WORK
+
+    budget = made[-1]
+    assert budget.work <= MAX_WORK == 8000
+    assert budget.evaluations <= MAX_WORK / len(m.compiled.terms) <= 400
+    assert budget.iterations <= 200
+
+
+def test_bundled_quad_needs_few_evaluations(monkeypatch):
+    made = counting_budget(monkeypatch)
+    sus_cli.load_model("quad").equilibrium()
+    assert made[-1].evaluations <= 30
+
+
+def test_evaluation_budget_is_enforced():
+    from sus_cli.mechanics.equilibrium import solve_equilibrium
+
+    compiled = sus_cli.load_model("quad").compiled
+    work = 2 * len(compiled.terms)
+    with pytest.raises(EquilibriumError, match=rf"within {work} term evaluations: residual forces on z"):
+        solve_equilibrium(compiled, max_work=work)
+
+
+# --- 4. seeded fuzz: every failure is a SusError ----------------------------------------------
+
+def coupled(c):
+    return model(f"""
+    name: coupled
+    materials: {{steel: {STEEL}}}
+    bodies:
+      - {{id: 1, mass: 1.0, inertia: [0.01, 0.01, 0.01], position: [0, 0, -0.5]}}
+      - {{id: 2, mass: 1.0, inertia: [0.01, 0.01, 0.01], position: [0, 0, -1.0]}}
+    wires:
+      - {{name: a, from: {{body: "00"}}, to: {{body: 1}}, material: steel, radius: 2e-4, length: {{loaded: 0.5}}}}
+      - {{name: b, from: {{body: 1}}, to: {{body: 2}}, material: steel, radius: 2e-4, length: {{loaded: 0.5}}}}
+    inertial_couplings:
+      - {{name: percussion, between: [1, 2], mass: {c}, direction: [0, 1, 0]}}
+    """)
+
+
+def test_inertial_coupling_too_large_is_named():
+    assert len(coupled(0.5).modes()) == 12
+    with pytest.raises(EquilibriumError, match="not positive definite.*inertial coupling.*percussion"):
+        coupled(-3.0).equilibrium()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_fuzz_pendulums_fail_only_with_sus_errors(seed):
+    """Random masses, stiffnesses, lengths and attachment offsets over the pendulum helper:
+    each model gives its modes or a SusError, never another exception, and never a NaN."""
+    rng = np.random.default_rng(seed)
+    for _ in range(12):
+        length = float(10 ** rng.uniform(-3, 1))
+        mass = float(10 ** rng.uniform(-6, 4))
+        radius = float(10 ** rng.uniform(-6, -1.5))
+        inertia = [float(v) for v in 10 ** rng.uniform(-12, 2, 3)]
+        attach = [float(v) for v in rng.normal(0, 1, 3) * 10 ** rng.uniform(-4, -1) * (rng.random() < 0.6)]
+        text = pendulum_yaml(length=length, mass=mass, radius=radius, torsion=rng.choice(["true", "false"]),
+                             attach=attach, inertia=inertia)
+        try:
+            modes = model(text).modes()
+        except SusError:
+            continue
+        assert all(np.isfinite(m.frequency) and m.frequency >= 0 for m in modes)

@@ -26,10 +26,12 @@ from ..errors import EquilibriumError
 from .elements import Spring
 from .kinematics import Context, root_frame
 from .linearise import Matrices, linearise
-from .newton import constrained_newton, newton
+from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluate,
+                     force_tolerance, newton)
 from .wire import Wire
 
 MAX_CLAMP_ITERATIONS = 50
+ACCEPT = 1e4   # a residual within this many force tolerances is accepted (rounding-floor stops)
 
 
 @dataclass
@@ -61,8 +63,53 @@ class Equilibrium:
         return float(np.max(np.abs(self.residual))) if self.residual.size else 0.0
 
 
-def solve_equilibrium(model) -> Equilibrium:
-    """Find the static equilibrium of a compiled model and linearise about it."""
+def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = MAX_WORK) -> Equilibrium:
+    """Find the static equilibrium of a compiled model and linearise about it.
+
+    The search is bounded: at most ``max_work`` term evaluations (energy evaluations × terms) and
+    ``time_limit`` seconds (wall clock, :func:`time.monotonic`), the clamp iterations
+    included; a search that runs out raises :class:`EquilibriumError` saying which
+    coordinates still carry force and which wires moved most.
+    """
+    budget = Budget(max_work, time_limit)
+    try:
+        return _solve(model, budget)
+    except BudgetExhausted as exc:
+        raise EquilibriumError(f"{model.file}: equilibrium not found within {exc}: "
+                               f"{_diagnosis(model, budget)}") from None
+    except FloatingPointError as exc:
+        raise EquilibriumError(f"{model.file}: equilibrium search failed: {exc} "
+                               f"({_diagnosis(model, budget)})") from None
+
+
+def _diagnosis(model, budget) -> str:
+    """Where a failed search stood: the coordinates with most force (in tolerances), the wires
+    whose length moved most from the nominal geometry."""
+    if budget.x is None:
+        return "no iterate was reached"
+    names = model.names
+    free = [i for i, c in enumerate(model.coordinates) if c.kind in ("var", "float")]
+    ratio = np.abs(budget.grad) / np.maximum(budget.tolerance, 1e-300)
+    worst = [i for i in sorted(free, key=lambda i: -ratio[i])[:3] if ratio[i] > 1]
+    parts = []
+    if worst:
+        parts.append("residual forces on " + ", ".join(f"{names[i]} ({budget.grad[i]:.3g})" for i in worst))
+    else:
+        parts.append("the step stalled with every force within tolerance")
+    moved = []
+    for w in model.wires:
+        t = w.term
+        now = t.length(Context(budget.x, t.deps, model.order))
+        moved.append((abs(now - w.nominal_length) / w.nominal_length, w.name, now, w.nominal_length))
+    moved.sort(reverse=True)
+    if moved and moved[0][0] > 1e-9:
+        parts.append("wires changed length most: " +
+                     ", ".join(f"{n} ({a:.9g} m, nominal {b:.9g} m)" for _, n, a, b in moved[:3]))
+    parts.append(f"{budget.iterations} Newton iterations, {budget.evaluations} energy evaluations")
+    return "; ".join(parts)
+
+
+def _solve(model, budget) -> Equilibrium:
     order = model.order
     names = model.names
     terms = [copy.copy(t) for t in model.terms]  # solved values go on copies; the compiled model stays nominal
@@ -81,7 +128,6 @@ def solve_equilibrium(model) -> Equilibrium:
                      if c.kind in ("var", "float") and i not in held], dtype=int)
 
     weight = max(sum(b.mass for b in model.bodies) * model.gravity, 1.0)
-    tol = 1e-11 * weight
     x = model.nominal.copy()
     # wires with clamp ends: flexure points a = sqrt(E I / T) beyond the clamps, with the
     # equilibrium tension; a loaded length is then measured between the clamps
@@ -92,9 +138,9 @@ def solve_equilibrium(model) -> Equilibrium:
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
-            x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, tol)
+            x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget)
         else:
-            x, grad, its = newton(terms, x, free, order, tol)
+            x, grad, its = newton(terms, x, free, order, budget)
         iterations += its
         updates = []
         for term in clamped:
@@ -121,10 +167,13 @@ def solve_equilibrium(model) -> Equilibrium:
     # grad: the gradient at x with the final unstretched lengths and preloads (from the solver)
     residual = np.zeros_like(grad)
     residual[free] = grad[free]
-    if np.max(np.abs(residual), initial=0.0) > 1e-7 * weight:
-        worst = np.argsort(-np.abs(residual))[:3]
-        detail = ", ".join(f"{names[i]} ({residual[i]:.3g})" for i in worst)
-        raise EquilibriumError(f"{model.file}: equilibrium did not converge: largest residual forces {detail}")
+    _, _, _, gabs, habs = evaluate(terms, x, order)
+    tolerance = force_tolerance(gabs, habs, x)
+    # accepted within ACCEPT force tolerances of each coordinate (stiff models stop at their
+    # rounding floor), or within the absolute 1e-7 × weight that sus has always accepted
+    if np.any(np.abs(residual) > np.maximum(ACCEPT * tolerance, 1e-7 * weight)):
+        budget.record(x, grad, ACCEPT * tolerance)
+        raise EquilibriumError(f"{model.file}: equilibrium did not converge: {_diagnosis(model, budget)}")
 
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
@@ -140,6 +189,10 @@ def solve_equilibrium(model) -> Equilibrium:
         raise EquilibriumError(_slack_message(model, name, tension) + others)
 
     matrices = linearise(model, x, terms)
+    if not (np.all(np.isfinite(matrices.K)) and np.all(np.isfinite(matrices.M))):
+        raise EquilibriumError(f"{model.file}: the linearised stiffness or mass matrix is not finite "
+                               "(NaN or inf) at the equilibrium: check the model's parameters")
+    _check_mass(model, matrices)
     _check_stability(model, matrices, held)
     preloads = {s.name: np.array(s.preload) for s in terms if isinstance(s, Spring)}
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
@@ -154,6 +207,32 @@ def _slack_message(model, term_name: str, tension: float) -> str:
 
 def _float_root(model, float_id) -> str:
     return root_frame(model.frames[float_id]).name
+
+
+def _check_mass(model, matrices: Matrices):
+    """M over the vars must be positive definite: a too large (or negative) inertial coupling
+    makes it indefinite, and the modes would be meaningless."""
+    mvv = matrices.block(matrices.M, "var", "var")
+    if mvv.size == 0:
+        return
+    diag = np.diag(mvv)
+    if np.all(diag > 0):
+        d = np.sqrt(diag)  # on the diagonally scaled M: bodies of 1e-6 and 1e4 kg side by side are fine
+        w, v = np.linalg.eigh(mvv / np.outer(d, d))
+        if w.min() > 1e-12:
+            return
+    else:
+        w, v = np.linalg.eigh(mvv)
+    k = int(np.argmin(w))
+    names = [model.names[i] for i in matrices.var]
+    coords = [names[i] for i in np.argsort(-np.abs(v[:, k]))[:3] if abs(v[i, k]) > 0.1]
+    touching = {model.names[g] for g in np.array(matrices.var)[np.abs(v[:, k]) > 0.1]}
+    couplings = [c.name for c in model.inertias if c.__class__.__name__ == "InertialCoupling"
+                 and touching & {model.names[g] for g in c.deps}]
+    why = (f": inertial coupling(s) {', '.join(couplings)} exceed the masses they couple (|c| must stay "
+           "below √(m_A m_B) along their direction)" if couplings else "")
+    raise EquilibriumError(f"{model.file}: the mass matrix is not positive definite (eigenvalue {w[k]:.3g} "
+                           f"of M scaled to a unit diagonal) in {', '.join(coords)}{why}")
 
 
 def _check_stability(model, matrices: Matrices, held):

@@ -8,54 +8,155 @@ they are given (their ``unstretched_length`` and ``preload``).
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import scipy.linalg
 
 from .elements import relative_pose
 from .kinematics import Context
-from .linearise import potential
 
 MAX_NEWTON = 200
+MAX_BACKTRACK = 30
+MAX_WORK = 8000          # term evaluations (energy evaluations × terms) for one equilibrium, clamp
+                         # iterations included: ~330 evaluations of the quad (24 terms), 4000 of a pendulum
+TIME_LIMIT = 10.0        # s, wall clock, for one equilibrium
+GEOMETRY_TOLERANCE = 1e-14  # loaded lengths (relative) and flat-spring strains met to this
+FORCE_TOLERANCE = 1e-11  # converged: |∂V/∂q_i| ≤ this × Σ_terms |∂V_term/∂q_i| (+ the rounding floor)
+ROUNDING_ULPS = 64       # the rounding floor: this many ε × Σ_j |∂²V/∂q_i∂q_j| × the length scale
+EPS = np.finfo(float).eps
 
 
-def newton(terms, x, free, order, tol):
-    """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations)."""
+class BudgetExhausted(Exception):
+    """The equilibrium search used up its evaluations or its time (internal; see :class:`Budget`)."""
+
+
+class Budget:
+    """Bounds the work of one equilibrium search: energy evaluations and wall-clock time.
+
+    Every evaluation of all terms calls :meth:`spend` with its number of terms (the work
+    bound is in term evaluations, so a big model gets fewer Newton steps than a pendulum,
+    in about the same time); the solvers record their last
+    accepted iterate (``x``, ``grad``, ``tolerance``) so that a search that runs out can
+    say where it stood.
+    """
+
+    def __init__(self, max_work: int = MAX_WORK, time_limit: float = TIME_LIMIT):
+        self.max_work = max_work
+        self.time_limit = time_limit
+        self.work = 0
+        self.evaluations = 0
+        self.iterations = 0
+        self.start = time.monotonic()
+        self.x = self.grad = self.tolerance = None
+
+    def spend(self, terms: int = 1):
+        if self.work + terms > self.max_work:
+            raise BudgetExhausted(f"{self.max_work} term evaluations")
+        if time.monotonic() - self.start > self.time_limit:
+            raise BudgetExhausted(f"the time limit of {self.time_limit:g} s")
+        self.evaluations += 1
+        self.work += terms
+
+    def record(self, x, grad, tolerance):
+        self.x, self.grad, self.tolerance = x, grad, tolerance
+
+
+def force_tolerance(gabs: np.ndarray, habs: np.ndarray, x: np.ndarray, ulps: float = ROUNDING_ULPS) -> np.ndarray:
+    """Per-coordinate force tolerance (N, N·m): relative to the forces acting on the coordinate.
+
+    FORCE_TOLERANCE × Σ_terms |∂V_term/∂q_i| (each coordinate against its own forces, so a
+    1e-6 kg body is as converged as a 1e4 kg one), plus the rounding floor of the gradient:
+    ``ulps`` ε × Σ_j Σ_terms |∂²V_term/∂q_i∂q_j| × ℓ, ℓ = max(1 m, |x|_∞) (a 1e12 N/m
+    spring at 1 m from the origin cannot resolve forces below ~1e12 × ε × 1 m). The solvers
+    aim at one ulp (and stop at the rounding floor when they can do no better); a result
+    within ROUNDING_ULPS is accepted.
+    """
+    ell = max(1.0, float(np.max(np.abs(x), initial=0.0)))
+    return FORCE_TOLERANCE * gabs + ulps * EPS * ell * habs.sum(axis=1)
+
+
+def evaluate(terms, x, order, budget: Budget | None = None):
+    """Energy, gradient, Hessian, and the sums of |term gradient| and |term Hessian| (scales)."""
+    if budget is not None:
+        budget.spend(len(terms))
+    n = x.shape[0]
+    energy = 0.0
+    grad, hess = np.zeros(n), np.zeros((n, n))
+    gabs, habs = np.zeros(n), np.zeros((n, n))
+    shared: dict = {}
+    for term in terms:
+        idx = list(term.deps)
+        e = term.energy(Context(x, idx, order, shared))
+        energy += float(e.val)
+        grad[idx] += e.grad
+        gabs[idx] += np.abs(e.grad)
+        hess[np.ix_(idx, idx)] += e.hess
+        habs[np.ix_(idx, idx)] += np.abs(e.hess)
+    if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
+        raise FloatingPointError("the potential is not finite (NaN or inf)")
+    return energy, grad, hess, gabs, habs
+
+
+def _scaled_solve(h, g):
+    """Newton step −H⁻¹ g with Jacobi scaling D⁻¹ H D⁻¹ (D² = |diag H|), by eigenvalues: a
+    negative curvature is taken by its magnitude (a descent step), and directions with no
+    curvature on the scaled problem's rounding (a free rotation about a wire through the
+    attachment point) get no step, rather than a huge one along a flat valley."""
+    d = np.sqrt(np.abs(np.diag(h)))
+    d[~(d > 0)] = 1.0
+    hs = h / np.outer(d, d)
+    gs = g / d
+    w, v = np.linalg.eigh(0.5 * (hs + hs.T))
+    a = np.abs(w)
+    flat = a <= 1e-12 * max(np.max(a, initial=0.0), 1e-300)
+    coef = np.where(flat, 0.0, -(v.T @ gs) / np.where(flat, 1.0, a))
+    return (v @ coef) / d
+
+
+def newton(terms, x, free, order, budget: Budget | None = None):
+    """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations).
+
+    Converged when every free |∂V/∂q_i| is within :func:`force_tolerance`; stops early at
+    the rounding floor (no decrease, or a step that moves nothing).
+    """
     x = x.copy()
-    energy, grad, hess = potential(terms, x, order)
+    energy, grad, hess, gabs, habs = evaluate(terms, x, order, budget)
     for it in range(1, MAX_NEWTON + 1):
         g = grad[free]
-        if np.max(np.abs(g), initial=0.0) <= tol:
+        tol = force_tolerance(gabs, habs, x, 1.0)[free]
+        if budget is not None:
+            budget.record(x, grad, force_tolerance(gabs, habs, x))
+        if np.all(np.abs(g) <= tol):
             return x, grad, it - 1
-        h = hess[np.ix_(free, free)]
-        try:
-            step = -scipy.linalg.cho_solve(scipy.linalg.cho_factor(h), g)
-        except np.linalg.LinAlgError:
-            w, v = np.linalg.eigh(h)
-            floor = 1e-8 * np.max(np.abs(w))
-            step = -v @ ((v.T @ g) / np.maximum(np.abs(w), floor))
+        if budget is not None:
+            budget.iterations += 1
+        step = _scaled_solve(hess[np.ix_(free, free)], g)
         scale = np.max(np.abs(step)) / 0.05
         if scale > 1:
             step /= scale
-        # backtrack until the energy or the gradient goes down (the latter near convergence,
-        # where energy differences drown in rounding)
+        # backtrack until the energy or the scaled gradient goes down (the latter near
+        # convergence, where energy differences drown in rounding)
+        weights = 1.0 / np.maximum(tol, 1e-300)
+        merit = np.linalg.norm(g * weights)
         t = 1.0
-        for _ in range(30):
+        for _ in range(MAX_BACKTRACK):
             trial = x.copy()
             trial[free] += t * step
-            e2, g2, h2 = potential(terms, trial, order)
-            if e2 < energy or np.linalg.norm(g2[free]) < np.linalg.norm(g):
+            e2, g2, h2, ga2, ha2 = evaluate(terms, trial, order, budget)
+            if e2 < energy or np.linalg.norm(g2[free] * weights) < merit:
                 break
             t *= 0.5
         else:
             return x, grad, it
         tiny = np.max(np.abs(trial[free] - x[free])) < 1e-15 * max(1.0, np.max(np.abs(x)))
-        x, energy, grad, hess = trial, e2, g2, h2
+        x, energy, grad, hess, gabs, habs = trial, e2, g2, h2, ga2, ha2
         if tiny:  # the step no longer moves anything: rounding floor
             return x, grad, it
     return x, grad, MAX_NEWTON
 
 
-def constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
+def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
     Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
@@ -75,8 +176,11 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
 
     def evaluate(x):
         # one pass: each term's context also gives its chord length or strain, already computed
+        if budget is not None:
+            budget.spend(len(terms))
         n = x.shape[0]
         grad, hess = np.zeros(n), np.zeros((n, n))
+        gabs, habs = np.zeros(n), np.zeros((n, n))
         lengths, jac = np.zeros(nl), [None] * nl
         deltas, djac = np.zeros(nfl), [None] * nfl
         shared: dict = {}
@@ -86,21 +190,31 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
             e = term.energy(ctx)
             grad[idx] += e.grad
             hess[np.ix_(idx, idx)] += e.hess
+            gabs[idx] += np.abs(e.grad)
+            habs[np.ix_(idx, idx)] += np.abs(e.hess)
             j = loaded_index.get(id(term))
             if j is not None:
                 lengths[j], jac[j] = term.length_gradient(ctx)
             for m, slot in flat_index.get(id(term), ()):
                 delta = relative_pose(term.frame_a, term.frame_b, ctx)
                 deltas[m], djac[m] = delta.val[slot], delta.grad[slot]
+        if not (np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
+            raise FloatingPointError("the potential is not finite (NaN or inf)")
         res = np.r_[grad[free] / weight, (lengths - targets) / targets, deltas]
-        return res, grad, hess, lengths, jac, djac
+        return res, grad, hess, lengths, jac, djac, force_tolerance(gabs, habs, x)
 
-    res, grad, hess, lengths, jac, djac = evaluate(x)
+    res, grad, hess, lengths, jac, djac, loose = evaluate(x)
     for it in range(1, MAX_NEWTON + 1):
+        if budget is not None:
+            budget.record(x, grad, loose)
+        # an absolute tolerance (1e-11 × the weight) here: the loaded-length designs' tensions
+        # and the mode tables built on them are reproduced to the digit
         done_force = np.max(np.abs(grad[free]), initial=0.0) <= tol
-        done_geometry = np.max(np.abs(res[nf:]), initial=0.0) <= 1e-14
+        done_geometry = np.max(np.abs(res[nf:]), initial=0.0) <= GEOMETRY_TOLERANCE
         if done_force and done_geometry:
             return x, grad, it - 1
+        if budget is not None:
+            budget.iterations += 1
         J = np.zeros((nf + nl + nfl, nf + nl + nfl))
         J[:nf, :nf] = hess[np.ix_(free, free)] / weight
         for j, (term, target) in enumerate(loaded):
@@ -152,5 +266,5 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol):
                 spring.preload[slot] = base[2][m]
             return x, grad, it
         x = x_try
-        res, grad, hess, lengths, jac, djac = trial
+        res, grad, hess, lengths, jac, djac, loose = trial
     return x, grad, MAX_NEWTON
