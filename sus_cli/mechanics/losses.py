@@ -25,12 +25,14 @@ Models (pygwinc's ``suspension.py`` uses the same formulas):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
-import simpleeval
 
 from ..errors import ModelError
+from .expressions import ExpressionError, evaluate_expression, parse_expression, short
 from .sections import Section
 
 ZENER = 7.37e-2  # 1 / (4 q0²), C. Zener, Phys. Rev. 53, 90 (1938), eq. 12
@@ -52,7 +54,14 @@ class LossContext:
     section: Section
     temperature: float         # K
     tension: float = 0.0       # N, static, set after equilibrium
-    where: str = ""            # for error messages
+    where: str = ""            # the element part, for error messages ("wire top bending")
+    location: tuple = (None, None, None, None)  # (file, line, column, key) of the element's loss
+
+    def error(self, message: str) -> ModelError:
+        """A ModelError at the element's loss, naming the element part."""
+        file, line, column, key = self.location
+        text = f"{self.where}: {message}" if self.where else message
+        return ModelError(text, file=file, line=line, column=column, key=key)
 
 
 class Loss:
@@ -77,6 +86,7 @@ class Structural(Loss):
 class Thermoelastic(Loss):
     material: str | None  # None: the element's material
     materials: dict       # name -> resolved numbers
+    error: Callable | None = field(default=None, repr=False, compare=False)  # (path, message) -> ModelError
 
     def phi(self, f, ctx):
         mat = ctx.material if self.material is None else self.materials[self.material]
@@ -84,13 +94,24 @@ class Thermoelastic(Loss):
             return np.zeros(np.shape(f))
         need = ("youngs_modulus", "density", "specific_heat", "thermal_conductivity", "thermal_expansion")
         missing = [k for k in need if mat is None or mat.get(k) is None]
+        name = self.material or ctx.material_name or "(none)"
         if missing:
-            name = self.material or ctx.material_name or "(none)"
-            raise ModelError(f"{ctx.where}: thermoelastic loss needs material '{name}' to give "
-                             f"{', '.join(missing)}")
+            raise ctx.error(f"thermoelastic loss needs material '{name}' to give {', '.join(missing)}")
+        for key in ("density", "specific_heat", "thermal_conductivity"):
+            if not mat[key] > 0:
+                message = f"{key} must be positive for the thermoelastic loss of {ctx.where or 'an element'} " \
+                          f"(got {mat[key]:g})"
+                if self.error is not None and name in self.materials:
+                    raise self.error(("materials", name, key), message)
+                raise ctx.error(f"material '{name}': {message}")
         tau, delta = thermoelastic_parameters(mat, ctx.section, ctx.temperature, ctx.tension)
         w = 2 * np.pi * np.asarray(f, dtype=float)
-        return delta * w * tau / (1 + (w * tau) ** 2)
+        with np.errstate(all="ignore"):
+            value = delta * w * tau / (1 + (w * tau) ** 2)
+        if not np.all(np.isfinite(value)):
+            raise ctx.error(f"the thermoelastic loss of material '{name}' is not a finite number "
+                            f"(τ = {tau:g} s, Δ = {delta:g}): check its numbers")
+        return value
 
 
 def thermoelastic_parameters(mat: dict, section: Section, temperature: float, tension: float = 0.0):
@@ -119,7 +140,13 @@ class Surface(Loss):
         if depth is None:
             depth = _material_value(ctx, "surface_loss_depth", "surface: true")
         bulk = _material_value(ctx, "loss_angle", "surface loss (φ_bulk μ d_s)")
-        return np.full(np.shape(f), bulk * surface_factor(ctx.section, ctx.part) * depth)
+        try:
+            value = bulk * surface_factor(ctx.section, ctx.part) * depth
+        except (ZeroDivisionError, OverflowError):
+            value = math.inf
+        if not math.isfinite(value):
+            raise ctx.error("the surface loss is not a finite number (a section of zero size?)")
+        return np.full(np.shape(f), value)
 
 
 def surface_factor(section: Section, part: str) -> float:
@@ -139,16 +166,29 @@ def surface_factor(section: Section, part: str) -> float:
 class Expression(Loss):
     text: str
     parameters: dict
+    error: Callable | None = field(default=None, repr=False, compare=False)  # message -> ModelError at the text
+
+    def __post_init__(self):
+        self.tree = parse_expression(self.text)   # checked (size, depth, allowed syntax) once, when built
+
+    def _fail(self, ctx, message):
+        if self.error is not None:
+            return self.error(f"{message} (for {ctx.where})" if ctx.where else message)
+        return ctx.error(message)
 
     def phi(self, f, ctx):
         names = {"pi": np.pi, **self.parameters, "f": np.asarray(f, dtype=float)}
         try:
-            value = simpleeval.SimpleEval(names=names, functions=NUMPY_FUNCTIONS).eval(self.text)
-        except Exception as exc:  # simpleeval raises many kinds; all are the user's expression
-            raise ModelError(f"{ctx.where}: cannot evaluate loss expression {self.text!r}: {exc}") from None
-        value = np.broadcast_to(np.asarray(value, dtype=float), np.shape(f)).copy()
+            value = evaluate_expression(self.text, names, NUMPY_FUNCTIONS, tree=self.tree)
+            with np.errstate(all="ignore"):
+                value = np.broadcast_to(np.asarray(value, dtype=float), np.shape(f)).copy()
+        except ExpressionError as exc:
+            raise self._fail(ctx, f"loss expression: {exc}") from None
+        except (TypeError, ValueError, OverflowError):
+            raise self._fail(ctx, f"loss expression {short(self.text)} does not give a number "
+                                  f"or an array over f") from None
         if np.any(value < 0) or not np.all(np.isfinite(value)):
-            raise ModelError(f"{ctx.where}: loss expression {self.text!r} gives a negative or non-finite φ")
+            raise self._fail(ctx, f"loss expression {short(self.text)} gives a negative or non-finite φ")
         return value
 
 
@@ -165,8 +205,8 @@ class Sum(Loss):
 
 def _material_value(ctx: LossContext, key: str, what: str) -> float:
     if ctx.material is None or ctx.material.get(key) is None:
-        raise ModelError(f"{ctx.where}: {what} needs the material's {key}"
-                         + (f" (material '{ctx.material_name}')" if ctx.material_name else " (no material)"))
+        raise ctx.error(f"{what} needs the material's {key}"
+                        + (f" (material '{ctx.material_name}')" if ctx.material_name else " (no material)"))
     return float(ctx.material[key])
 
 
@@ -197,15 +237,21 @@ def build_loss(spec, *, named: dict, materials: dict, parameters: dict, num, err
         if name is not None and name not in materials:
             raise error(path + ("thermoelastic",), f"unknown material '{name}' (materials: "
                                                    f"{', '.join(materials) or 'none declared'})")
-        terms.append(Thermoelastic(name, materials))
+        terms.append(Thermoelastic(name, materials, error=error))
     if spec.surface not in (None, False):
         depth = None if spec.surface is True else num(spec.surface, path + ("surface",))
         if depth is not None and depth < 0:
             raise error(path + ("surface",), f"dissipation depth must not be negative (got {depth:g})")
         terms.append(Surface(depth))
     if spec.expression is not None:
-        terms.append(Expression(spec.expression, parameters))
+        where = path + ("expression",)
+        try:
+            terms.append(Expression(spec.expression, parameters, error=lambda message: error(where, message)))
+        except ExpressionError as exc:
+            raise error(where, f"loss expression: {exc}") from None
     for k, item in enumerate(spec.sum or []):
         terms.append(build_loss(item, named=named, materials=materials, parameters=parameters, num=num,
                                 error=error, path=path + ("sum", k), seen=seen))
+    if not terms:   # a spec with nothing in it (``loss: {}`` seen as a WireLoss elsewhere)
+        raise error(path, "a loss needs at least one of structural, thermoelastic, surface, expression, sum")
     return terms[0] if len(terms) == 1 else Sum(terms)

@@ -78,13 +78,16 @@ def _scalar(node: yaml.ScalarNode):
     if len(text) > 1 and text[0] == "0" and text.isdigit():
         return value  # "00", "007": identifiers such as the support id, not octal numbers
     if _INT.match(text):
-        return int(text)
+        # more digits than any float holds: the float (inf), which the schema refuses as not finite
+        return int(text) if len(text) <= 300 else float(text)
     if _FLOAT.match(text):
         return float(text)
     if text.lower() in (".inf", "+.inf"):
         return float("inf")
     if text.lower() == "-.inf":
         return float("-inf")
+    if text.lower() == ".nan":
+        return float("nan")
     return value
 
 

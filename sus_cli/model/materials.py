@@ -10,7 +10,11 @@ from __future__ import annotations
 from ..mechanics.losses import LossContext, build_loss
 from ..mechanics.sections import Section
 from . import schema
+from .files import format_path
 from .quantities import Quantities
+
+_EMPTY_LOSS = "a loss needs at least one of structural, thermoelastic, surface, expression, sum " \
+              "(or, for a wire, stretch, torsion, bending)"
 
 MATERIAL_KEYS = ("youngs_modulus", "shear_modulus", "poisson_ratio", "density", "specific_heat",
                  "thermal_conductivity", "thermal_expansion", "dlnE_dT", "loss_angle", "surface_loss_depth",
@@ -41,6 +45,12 @@ class Materials:
                 raise q.error(("materials", name, "poisson_ratio"),
                               f"poisson_ratio must be above -1 and at most 0.5 (got {values['poisson_ratio']:g})")
             self.values[name] = values
+        for name, mat in model.materials.items():
+            if isinstance(mat.loss, schema.WireLoss) and not _has_parts(mat.loss):
+                raise q.error(("materials", name, "loss"), _EMPTY_LOSS)
+        for i, wire in enumerate(model.wires):
+            if isinstance(wire.loss, schema.WireLoss) and not _has_parts(wire.loss):
+                raise q.error(("wires", i, "loss"), _EMPTY_LOSS)
         for name in model.losses:  # every named loss checked once, even if unused
             self.build_loss(name, ("losses", name))
 
@@ -57,7 +67,11 @@ class Materials:
         """The default loss of a material as declared (None without one)."""
         return self.model.materials[name].loss if name is not None else None
 
-    def build_loss(self, ref, path):
+    def build_loss(self, ref, path, material_name=None):
+        if isinstance(ref, schema.WireLoss):   # a material's per-part loss reaching a blade or spring
+            whose = f" (material '{material_name}' declares one)" if material_name else ""
+            raise self.q.error(path, "a loss per part (stretch, torsion, bending) is for wires: "
+                                     f"this element needs one loss{whose}")
         return build_loss(ref, named=self.model.losses, materials=self.values, parameters=self.q.params,
                           num=self.q.num, error=self.q.error, path=path)
 
@@ -80,8 +94,15 @@ class Materials:
         for part, ref in refs.items():
             if ref is None:
                 continue
-            loss = self.build_loss(ref, c.path + ("loss",))
+            path = c.path + ("loss",)
+            loss = self.build_loss(ref, path, material_name)
+            file, line, column = self.q.source.where(path)
             out[part] = (loss, LossContext(part=part, material=material, material_name=material_name,
                                            section=(sections or {}).get(part, section), temperature=temp,
-                                           where=f"{self.q.source.file}: {c.name} {part}"))
+                                           where=f"{c.name} {part}",
+                                           location=(file, line, column, format_path(path))))
         return {} if self.lossless else out  # built (so checked) even when switched off
+
+
+def _has_parts(loss: schema.WireLoss) -> bool:
+    return any(getattr(loss, k) is not None for k in ("stretch", "torsion", "bending"))

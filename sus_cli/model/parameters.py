@@ -2,7 +2,8 @@
 
 Parameters are numbers or expressions of other parameters and math functions
 (``m3: pi * r3**2 * t3 * rho_silica``). Expressions are evaluated with
-simpleeval (never Python ``eval`` of file content), in dependency order, so a
+simpleeval (never Python ``eval`` of file content), bounded and checked
+(:mod:`sus_cli.mechanics.expressions`), in dependency order, so a
 ``--set`` override re-evaluates everything that depends on the overridden name,
 as the calculation notebook of Barton's Mathematica toolkit overrides default values.
 """
@@ -12,9 +13,8 @@ from __future__ import annotations
 import ast
 import math
 
-import simpleeval
-
 from ..errors import ModelError
+from ..mechanics.expressions import ExpressionError, evaluate_expression, parse_expression, short
 
 FUNCTIONS = {
     "sqrt": math.sqrt, "sin": math.sin, "cos": math.cos, "tan": math.tan,
@@ -26,45 +26,44 @@ FUNCTIONS = {
 CONSTANTS = {"pi": math.pi, "e": math.e}
 
 
-class ExpressionError(Exception):
-    """An expression that cannot be evaluated (message is user-facing)."""
-
-
 def names_in(expression: str) -> set[str]:
     """The free names an expression refers to (functions excluded)."""
-    try:
-        tree = ast.parse(expression, mode="eval")
-    except SyntaxError as exc:
-        raise ExpressionError(f"invalid expression {expression!r}: {exc.msg}") from None
+    tree = parse_expression(expression)
     called = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
     return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - called
 
 
+def finite(value: float, what: str = "") -> float:
+    """``value`` if it is a finite number, else ExpressionError ("must be a finite number (got nan)")."""
+    if not math.isfinite(value):
+        raise ExpressionError(f"{what}must be a finite number (got {value})")
+    return value
+
+
 def evaluate(expression, namespace: dict[str, float]) -> float:
-    """Evaluate a number or an expression string to a float."""
+    """Evaluate a number or an expression string to a finite float."""
     if isinstance(expression, bool):
         raise ExpressionError(f"expected a number, got {expression!r}")
     if isinstance(expression, (int, float)):
-        return float(expression)
+        try:
+            return finite(float(expression))
+        except OverflowError:
+            raise ExpressionError("must be a finite number (got a number too large for a float)") from None
     if not isinstance(expression, str):
-        raise ExpressionError(f"expected a number or an expression, got {expression!r}")
+        raise ExpressionError(f"expected a number or an expression, got {short(repr(expression))}")
+    word = expression.strip().lower().lstrip("+-")
+    if word in ("nan", ".nan", "inf", ".inf", "infinity"):
+        raise ExpressionError(f"must be a finite number (got {expression.strip()})")
     names = dict(CONSTANTS)
     names.update(namespace)
-    try:
-        value = simpleeval.SimpleEval(names=names, functions=FUNCTIONS).eval(expression)
-    except simpleeval.NameNotDefined as exc:
-        raise ExpressionError(f"undefined name '{exc.name}' in expression {expression!r}") from None
-    except simpleeval.FunctionNotDefined as exc:
-        raise ExpressionError(f"unknown function '{exc.func_name}' in expression {expression!r}") from None
-    except SyntaxError as exc:
-        raise ExpressionError(f"invalid expression {expression!r}: {exc.msg}") from None
-    except ZeroDivisionError:
-        raise ExpressionError(f"division by zero in expression {expression!r}") from None
-    except (ValueError, TypeError, OverflowError, simpleeval.InvalidExpression) as exc:
-        raise ExpressionError(f"cannot evaluate {expression!r}: {exc}") from None
+    value = evaluate_expression(expression, names, FUNCTIONS)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ExpressionError(f"expression {expression!r} does not give a number")
-    return float(value)
+        raise ExpressionError(f"expression {short(expression)} does not give a number")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise ExpressionError(f"number too large in expression {short(expression)}") from None
+    return finite(value, f"expression {short(expression)} ")
 
 
 def resolve_parameters(parameters: dict, overrides: dict | None, source) -> dict[str, float]:

@@ -7,6 +7,7 @@ strings from here on. Unknown keys are errors.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
@@ -23,6 +24,10 @@ def _id(value):
 def _num(value):
     if isinstance(value, bool):
         raise ValueError("expected a number or an expression, got a boolean")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError("must be a finite number")   # validate.py adds "(got nan)"
+    if isinstance(value, int) and abs(value) > 1e308:
+        raise ValueError("must be a finite number (too large for a float)")
     return value
 
 

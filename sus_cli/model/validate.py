@@ -67,7 +67,8 @@ def _one_error(source: Source, err: dict, prefix: tuple) -> ModelError:
         if "input" in err and kind not in ("model_type", "dict_type", "list_type"):
             value = err["input"]
             if isinstance(value, (int, float, str)) and not isinstance(value, bool):
-                message += f" (got {value!r})"
+                shown = repr(value)
+                message += f" (got {shown if len(shown) <= 60 else shown[:60] + '...'})"
         path_for_pos = path
     file, line, column = source.where(path_for_pos)
     return ModelError(message, file=file, line=line, column=column, key=format_path(path))
