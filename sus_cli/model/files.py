@@ -8,11 +8,18 @@ The model data is built from PyYAML's node tree (``yaml.compose``) rather than
 * unquoted scalars that look like numbers in any notation (``1e-3``, ``540e-6``,
   ``.5``) are numbers: YAML 1.1 reads ``1e-3`` as a string. Quoted scalars stay
   strings (and are then parameter expressions).
+
+A model file is data, never code, and reading one is bounded: at most :data:`MAX_BYTES`,
+UTF-8, no YAML aliases (``*name``: a few hundred bytes of them can expand to gigabytes),
+at most :data:`MAX_NESTING` levels of nesting; YAML tags are ignored. ``extends`` names
+a regular ``.yaml``/``.yml`` file in the model's own folder (or below it) or a bundled model.
 """
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -23,6 +30,10 @@ from ..errors import ModelError
 
 # libyaml's parser when PyYAML has it (same nodes and marks, several times faster)
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+MAX_BYTES = 5 * 1024 * 1024   # a model file (the bundled ones are below 100 kB)
+MAX_NESTING = 100             # levels of mappings and sequences
+MAX_NAME = 255                # characters of an 'extends' name
 
 _INT = re.compile(r"^[-+]?[0-9]+$")
 _FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
@@ -119,10 +130,51 @@ def _build(node, path, positions, file):
     raise ModelError(f"unsupported YAML node {node!r}", file=file)
 
 
+def _line_column(text: str, index: int) -> tuple[int, int]:
+    """1-based (line, column) of a character index."""
+    index = max(0, min(index, len(text)))
+    line = text.count("\n", 0, index) + 1
+    return line, index - (text.rfind("\n", 0, index) + 1) + 1
+
+
+def _check_events(text: str, file: str):
+    """Refuse aliases and too deep nesting, from the event stream (iterative, before composing)."""
+    depth = 0
+    for event in yaml.parse(text, Loader=_LOADER):
+        if isinstance(event, yaml.AliasEvent):
+            mark = event.start_mark
+            raise ModelError(f"YAML aliases (*{str(event.anchor)[:40]}) are not supported: write the value out "
+                             "(or use 'extends' to reuse a model)", file=file, line=mark.line + 1,
+                             column=mark.column + 1)
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_NESTING:
+                mark = event.start_mark
+                raise ModelError(f"nested too deeply (more than {MAX_NESTING} levels)", file=file,
+                                 line=mark.line + 1, column=mark.column + 1)
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+
+
 def parse_yaml(text: str, file: str = "<string>") -> Source:
     """Parse YAML text into plain data with positions; syntax errors become ModelError."""
+    if len(text) > MAX_BYTES:
+        raise ModelError(f"model file too large ({len(text) / 2**20:.1f} MB, at most {MAX_BYTES // 2**20} MB)",
+                         file=file)
     try:
+        _check_events(text, file)
         node = yaml.compose(text, Loader=_LOADER)
+    except yaml.reader.ReaderError as exc:   # a control character: its position, as line:column
+        if isinstance(exc.character, int):
+            what = f"character U+{exc.character:04X}"
+        else:
+            what = f"byte {exc.character!r}"
+        index = exc.position
+        if not isinstance(exc.name, str) or exc.name != "<unicode string>" or index > len(text):
+            index = len(text.encode("utf-8")[:index].decode("utf-8", errors="ignore"))
+        line, column = _line_column(text, index)
+        raise ModelError(f"YAML error: {what} is not allowed in a YAML file", file=file,
+                         line=line, column=column) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or "syntax error"
@@ -130,31 +182,104 @@ def parse_yaml(text: str, file: str = "<string>") -> Source:
                          line=mark.line + 1 if mark else None,
                          column=mark.column + 1 if mark else None) from None
     except yaml.YAMLError as exc:
-        raise ModelError(f"YAML error: {exc}", file=file) from None
+        raise ModelError(f"YAML error: {str(exc).splitlines()[0][:120]}", file=file) from None
+    except RecursionError:
+        raise ModelError(f"nested too deeply (more than {MAX_NESTING} levels)", file=file) from None
+    if node is None or (isinstance(node, yaml.ScalarNode) and not node.style and node.value in ("", "~", "null")):
+        raise ModelError("the model file is empty: a model is a mapping of keys (name, bodies, wires, ...)",
+                         file=file, line=1, column=1)
     positions: dict = {}
-    data = {} if node is None else _build(node, (), positions, file)
+    data = _build(node, (), positions, file)
     return Source(data=data, file=file, positions=positions)
+
+
+def read_text(path: Path, regular_only: bool = False) -> str:
+    """The text of a model file: at most MAX_BYTES, UTF-8 (a bad byte is reported at its line and column).
+
+    ``regular_only`` refuses anything but a regular file (a FIFO, a device, a directory) before
+    opening it, so a named pipe or ``/dev/zero`` can neither block nor be read.
+    """
+    file = str(path)
+    try:
+        info = os.stat(path)
+        if stat.S_ISDIR(info.st_mode):
+            raise ModelError("cannot read model file: it is a directory", file=file)
+        if regular_only and not stat.S_ISREG(info.st_mode):
+            raise ModelError("cannot read model file: not a regular file", file=file)
+        if stat.S_ISREG(info.st_mode) and info.st_size > MAX_BYTES:
+            raise ModelError(f"model file too large ({info.st_size / 2**20:.1f} MB, at most "
+                             f"{MAX_BYTES // 2**20} MB)", file=file)
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_BYTES + 1)
+    except ModelError:
+        raise
+    except OSError as exc:
+        raise ModelError(f"cannot read model file: {exc.strerror or type(exc).__name__}", file=file) from None
+    except ValueError:   # a NUL in the name
+        raise ModelError("cannot read model file: invalid file name", file=file) from None
+    if len(data) > MAX_BYTES:
+        raise ModelError(f"model file too large (more than {MAX_BYTES // 2**20} MB)", file=file)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        start = data.rfind(b"\n", 0, exc.start) + 1
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = len(data[start:exc.start].decode("utf-8", errors="replace")) + 1
+        raise ModelError(f"not UTF-8 text: byte 0x{data[exc.start]:02x} cannot be decoded (save the file as UTF-8)",
+                         file=file, line=line, column=column) from None
+
+
+def _base_path(ref, path: Path, source: Source) -> Path:
+    """The file an 'extends' names: in the model's folder (or below), or a bundled model."""
+    if not isinstance(ref, str) or not ref.strip():
+        raise source.error(("extends",), "extends names a model file (relative to this one) or a bundled model")
+    if len(ref) > MAX_NAME or "\0" in ref or any(ord(ch) < 32 for ch in ref):
+        raise source.error(("extends",), "not a valid file name (too long, or control characters)")
+    bundled = bundled_models()
+    name = Path(ref)
+    if not name.suffix and "/" not in ref and "\\" not in ref:
+        if ref in bundled:
+            return bundled[ref]
+        raise source.error(("extends",), f"no such model to extend: {short(ref)} (a file name ends in .yaml or "
+                                         f".yml; bundled models: {', '.join(bundled) or 'none'})")
+    if name.suffix not in (".yaml", ".yml"):
+        raise source.error(("extends",), f"not a .yaml or .yml file name (got {short(ref)})")
+    if name.is_absolute() or ref.startswith("~") or ".." in name.parts or "\\" in ref:
+        raise source.error(("extends",), "absolute paths and '..' are not allowed: name a file in this model's "
+                                         f"folder (or below it) or a bundled model (got {short(ref)})")
+    folder = Path(path).parent
+    base = folder / name
+    try:
+        found = base.exists() or base.is_symlink()
+        if found and not base.resolve().is_relative_to(folder.resolve()):
+            raise source.error(("extends",), f"{short(ref)} leads out of this model's folder")
+    except OSError as exc:
+        raise source.error(("extends",), f"cannot read {short(ref)}: {exc.strerror or 'invalid name'}") from None
+    if not found and "/" not in ref and name.stem in bundled:  # a bundled model by file name (quad.yaml)
+        return bundled[name.stem]
+    if not found:
+        raise source.error(("extends",), f"no such model to extend: {short(ref)}")
+    try:
+        if not stat.S_ISREG(os.stat(base).st_mode):
+            raise source.error(("extends",), f"{short(ref)} is not a regular file")
+    except OSError as exc:
+        raise source.error(("extends",), f"cannot read {short(ref)}: {exc.strerror or 'invalid name'}") from None
+    return base
+
+
+def short(text: str, limit: int = 60) -> str:
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + "..."
 
 
 def read_yaml(path: Path, _stack: tuple = ()) -> Source:
     """Read a model file; ``extends: base.yaml`` merges it over its base (recursively)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ModelError(f"cannot read model file: {exc.strerror}", file=str(path)) from None
+    text = read_text(path, regular_only=bool(_stack))
     source = parse_yaml(text, file=str(path))
     data = source.data
     if not isinstance(data, dict) or "extends" not in data:
         return source
     ref = data["extends"]
-    if not isinstance(ref, str):
-        raise source.error(("extends",), "extends names a model file (relative to this one) or a bundled model")
-    base_path = Path(path).parent / ref
-    if not base_path.exists():  # a bundled model, by name or file name (quad, quad.yaml)
-        bundled = bundled_models()
-        base_path = bundled.get(ref, bundled.get(Path(ref).stem, base_path))
-    if not Path(base_path).exists():
-        raise source.error(("extends",), f"no such model to extend: {ref}")
+    base_path = _base_path(ref, Path(path), source)
     key = Path(base_path).resolve()
     if key in _stack or key == Path(path).resolve():
         raise source.error(("extends",), f"'extends' goes round in a circle through {ref}")

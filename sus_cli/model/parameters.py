@@ -26,8 +26,14 @@ FUNCTIONS = {
 CONSTANTS = {"pi": math.pi, "e": math.e}
 
 
+def _refuse_non_finite_word(expression: str):
+    if expression.strip().lower().lstrip("+-") in ("nan", ".nan", "inf", ".inf", "infinity"):
+        raise ExpressionError(f"must be a finite number (got {expression.strip()})")
+
+
 def names_in(expression: str) -> set[str]:
     """The free names an expression refers to (functions excluded)."""
+    _refuse_non_finite_word(expression)
     tree = parse_expression(expression)
     called = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
     return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - called
@@ -51,9 +57,7 @@ def evaluate(expression, namespace: dict[str, float]) -> float:
             raise ExpressionError("must be a finite number (got a number too large for a float)") from None
     if not isinstance(expression, str):
         raise ExpressionError(f"expected a number or an expression, got {short(repr(expression))}")
-    word = expression.strip().lower().lstrip("+-")
-    if word in ("nan", ".nan", "inf", ".inf", "infinity"):
-        raise ExpressionError(f"must be a finite number (got {expression.strip()})")
+    _refuse_non_finite_word(expression)
     names = dict(CONSTANTS)
     names.update(namespace)
     value = evaluate_expression(expression, names, FUNCTIONS)
