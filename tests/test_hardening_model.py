@@ -260,3 +260,9 @@ def test_cli_prints_one_line_and_exits_1(tmp_path):
     run = subprocess.run([sys.executable, "-m", "sus_cli.cli", "modes", str(path)], capture_output=True, text=True,
                          timeout=60, env={**os.environ, "PYTHONPATH": str(root)})
     assert run.returncode == 1 and run.stderr.count("\n") == 1 and run.stderr.startswith("error: "), run.stderr
+
+
+def test_absurdly_large_finite_numbers_are_located(tmp_path):
+    # 1e308 is finite, but squared in the equilibrium it overflowed into a numpy ValueError (found by fuzzing)
+    err = load_error(toy(tmp_path, "m_irm: 8.9", "m_irm: 1e308"))
+    assert err.key == "bodies[1].mass" and "number too large" in str(err) and err.line is not None, str(err)

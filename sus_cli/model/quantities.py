@@ -14,6 +14,8 @@ from .conventions import Convention
 from .files import Source
 from .parameters import ExpressionError, evaluate
 
+MAX_MAGNITUDE = 1e30   # of any number of a model (SI units: Young's moduli are ~1e11)
+
 
 class Quantities:
     """Evaluates and checks the numbers of one model file."""
@@ -29,9 +31,12 @@ class Quantities:
 
     def num(self, value, path) -> float:
         try:
-            return evaluate(value, self.params)
+            v = evaluate(value, self.params)
         except ExpressionError as exc:
             raise self.source.error(path, str(exc)) from None
+        if abs(v) > MAX_MAGNITUDE:   # no suspension number is this large; squared it overflows the solvers
+            raise self.source.error(path, f"number too large (got {v:g}, at most {MAX_MAGNITUDE:g} in size)")
+        return v
 
     def vec(self, values, path) -> np.ndarray:
         return np.array([self.num(v, path + (i,)) for i, v in enumerate(values)])
