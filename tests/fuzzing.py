@@ -66,7 +66,7 @@ ALIAS_BOMB = ('a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n'
               'f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e]\ng: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]\n')
 
 WHOLE_MODEL = re.compile(r"unstable|did not converge|did not settle|slack|compression|no stiffness|"
-                         r"equilibrium|cannot push")
+                         r"equilibrium|cannot push|not positive definite")
 _VALUE = re.compile(r"^(\s*-?\s*[\w.+-]+\s*:\s*)(\S.*)$")
 _NUMBER = re.compile(r"(?<![\w.])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\w.])")
 
@@ -163,8 +163,26 @@ MUTATIONS = [delete_line, duplicate_line, change_number, change_number, swap_ref
              stray_bytes, truncate, hostile_value, alias_bomb, hostile_extends, name_change,
              lambda rng, text: change_value(rng, text, NUMBERS)]
 
-COMMANDS = [["modes"], ["modes"], ["modes", "--json"], ["equilibrium"], ["validate"],
-            ["tf", "--in", "x00", "--out", "x3", "--points", "50"], ["noise", "--out", "x3", "--points", "50"]]
+_SIGNALS: dict = {}
+
+
+def signals(seed: Path) -> tuple[str, str]:
+    """(a support coordinate, a coordinate of the lowest body) of an unmutated seed model."""
+    if seed not in _SIGNALS:
+        import sus_cli
+
+        compiled = sus_cli.load_model(seed).compiled
+        support = next(c.name for c in compiled.coordinates if c.kind == "param")
+        lowest = compiled.bodies[-1].id
+        body = next(c.name for c in compiled.coordinates if c.owner == lowest)
+        _SIGNALS[seed] = (support, body)
+    return _SIGNALS[seed]
+
+
+def commands(seed: Path) -> list[list[str]]:
+    support, body = signals(seed)
+    return [["modes"], ["modes"], ["modes", "--json"], ["equilibrium"], ["validate"],
+            ["tf", "--in", support, "--out", body, "--points", "50"], ["noise", "--out", body, "--points", "50"]]
 
 
 def make_case(index: int, seed: int) -> dict:
@@ -174,10 +192,10 @@ def make_case(index: int, seed: int) -> dict:
     text = source.read_text(encoding="utf-8")
     for _ in range(rng.choice((1, 1, 1, 2))):
         text = rng.choice(MUTATIONS)(rng, text)
-    return {"index": index, "seed_model": source.name, "text": text, "command": rng.choice(COMMANDS)}
+    return {"index": index, "seed_model": source.name, "text": text, "command": rng.choice(commands(source))}
 
 
-def _classify(result, cwd: Path, before: set) -> str:
+def _classify(result, cwd: Path, before: set, validate: bool = False) -> str:
     created = {p.name for p in cwd.iterdir()} - before
     if CANARY in created or any(CANARY in name for name in created):
         return "canary"
@@ -189,8 +207,11 @@ def _classify(result, cwd: Path, before: set) -> str:
         return "traceback"
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     errors = [line for line in lines if line.startswith("error: ")]
-    if len(errors) != 1 or "Traceback" in result.stderr:
-        return "multiline" if errors else "traceback"
+    if "Traceback" in result.stderr or not errors:
+        return "traceback"
+    if len(errors) > 1:  # only `sus validate` lists every schema error, each on its own located line
+        located = all(re.search(r"model\.ya?ml:\d+(:\d+)?:", e) for e in errors)
+        return "located" if validate and located else "multiline"
     others = [line for line in lines if not line.startswith(("error: ", "warning: ", "note: "))]
     if others:
         return "multiline"
@@ -212,7 +233,7 @@ def _run_one(case: dict, conn) -> None:
         os.chdir(cwd)
         before = {p.name for p in cwd.iterdir()}
         result = CliRunner().invoke(app, [case["command"][0], "model.yaml", *case["command"][1:]])
-        kind = _classify(result, cwd, before)
+        kind = _classify(result, cwd, before, validate=case["command"][0] == "validate")
         detail = ""
         if kind == "traceback" and result.exception is not None:
             detail = f"{type(result.exception).__name__}: {str(result.exception)[:200]}"
@@ -247,6 +268,9 @@ def run_case(case: dict, limit: float) -> tuple[str, str, float]:
 def run_cases(n: int, seed: int = 0, limit: float = 10.0, workers: int = 2, progress=None) -> dict:
     """Run ``n`` cases; returns {"counts": {...}, "failures": [...], "slowest": s}."""
     import sus_cli.cli  # noqa: F401  (imported once here; the forked workers share it)
+
+    for seed_model in SEEDS:   # the signals of every seed, computed before the workers fork
+        signals(seed_model)
 
     from concurrent.futures import ThreadPoolExecutor
 
