@@ -210,12 +210,12 @@ def _classify(result, cwd: Path, before: set, validate: bool = False) -> str:
     if "Traceback" in result.stderr or not errors:
         return "traceback"
     if len(errors) > 1:  # only `sus validate` lists every schema error, each on its own located line
-        located = all(re.search(r"model\.ya?ml:\d+(:\d+)?:", e) for e in errors)
+        located = all(re.search(r"\.ya?ml:\d+(:\d+)?:", e) for e in errors)
         return "located" if validate and located else "multiline"
     others = [line for line in lines if not line.startswith(("error: ", "warning: ", "note: "))]
     if others:
         return "multiline"
-    if re.search(r"model\.ya?ml:\d+(:\d+)?:", errors[0]):
+    if re.search(r"\.ya?ml:\d+(:\d+)?:", errors[0]):
         return "located"
     return "whole_model" if WHOLE_MODEL.search(errors[0]) else "error"
 

@@ -6,8 +6,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-import scipy.sparse
-import scipy.sparse.csgraph
 
 from ..errors import EquilibriumError
 
@@ -117,6 +115,26 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
     return Modes(names=list(names), modes=modes)
 
 
+def connected_groups(link: np.ndarray) -> np.ndarray:
+    """A group label per row of a symmetric boolean adjacency matrix (connected components).
+
+    A plain breadth-first search: the matrices are small, and scipy.sparse.csgraph would cost
+    more to import than this takes to run.
+    """
+    n = link.shape[0]
+    labels = np.full(n, -1)
+    for start in range(n):
+        if labels[start] >= 0:
+            continue
+        labels[start] = start
+        frontier = [start]
+        while frontier:
+            reached = np.nonzero(link[frontier].any(axis=0) & (labels < 0))[0]
+            labels[reached] = start
+            frontier = list(reached)
+    return np.unique(labels, return_inverse=True)[1]
+
+
 def _eigh_by_blocks(k_eff, mass):
     """Eigenpairs of K e = λ M e, solved block by block over the uncoupled groups of coordinates.
 
@@ -127,8 +145,7 @@ def _eigh_by_blocks(k_eff, mass):
     of each λ: 16 ε × the largest |λ| of its group).
     """
     n = k_eff.shape[0]
-    link = (k_eff != 0) | (mass != 0)
-    _, labels = scipy.sparse.csgraph.connected_components(scipy.sparse.csr_matrix(link), directed=False)
+    labels = connected_groups((k_eff != 0) | (mass != 0))
     w, v, rounding = np.zeros(n), np.zeros((n, n)), np.zeros(n)
     col = 0
     for label in np.unique(labels):

@@ -249,7 +249,13 @@ def _check_stability(model, matrices: Matrices, held):
                                    "a float needs a spring (or wire) along each free DOF")
     keff, _ = matrices.effective()
     mvv = matrices.block(matrices.M, "var", "var")
-    w, v = scipy.linalg.eigh(keff, mvv)
+    try:
+        w, v = scipy.linalg.eigh(keff, mvv)
+    except np.linalg.LinAlgError:
+        masses = np.diag(mvv)
+        raise EquilibriumError(f"{model.file}: the eigenvalue problem K e = ω² M e could not be solved: the "
+                               f"masses and inertias span {masses.min():.3g} to {masses.max():.3g} (kg, kg·m²), "
+                               "too many orders of magnitude (check their units)") from None
     scale = max(np.max(np.abs(w)), 1e-300)
     bad = np.where(w < -1e-9 * scale)[0]
     if bad.size:

@@ -104,6 +104,10 @@ class Thermoelastic(Loss):
                 if self.error is not None and name in self.materials:
                     raise self.error(("materials", name, key), message)
                 raise ctx.error(f"material '{name}': {message}")
+        if ctx.section.kind == "none" or not ctx.section.area and ctx.section.kind != "blade" or \
+                ctx.section.kind == "blade" and not ctx.section.thickness > 0:
+            raise ctx.error("thermoelastic loss needs the element's cross-section (a blade's thickness, "
+                            "a wire's radius or ribbon)")
         tau, delta = thermoelastic_parameters(mat, ctx.section, ctx.temperature, ctx.tension)
         w = 2 * np.pi * np.asarray(f, dtype=float)
         with np.errstate(all="ignore"):
