@@ -201,7 +201,14 @@ def _load(model: str, sets, without=None, temperature=None):
 def _print_json(data):
     import json
 
-    sys.stdout.write(json.dumps(data, indent=2) + "\n")
+    from .errors import SusError
+
+    try:  # JSON has no NaN or infinity: a result that holds one is a failure, not output
+        text = json.dumps(data, indent=2, allow_nan=False)
+    except ValueError:
+        raise SusError("a result is not a finite number (NaN or infinity): nothing printed; "
+                       "please report the model that gives it") from None
+    sys.stdout.write(text + "\n")
 
 
 def _print(renderable):

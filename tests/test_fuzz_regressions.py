@@ -49,3 +49,17 @@ def test_connected_groups_is_the_graph_partition(n, p):
     mine = connected_groups(a)
     reference = scipy.sparse.csgraph.connected_components(scipy.sparse.csr_matrix(a), directed=False)[1]
     assert np.array_equal(mine[:, None] == mine[None, :], reference[:, None] == reference[None, :])
+
+
+def test_json_output_never_holds_nan(monkeypatch):
+    """JSON has no NaN: a non-finite result is an error, never invalid JSON (once printed NaN)."""
+    from typer.testing import CliRunner
+
+    from sus_cli import cli
+    from sus_cli.report import json as contracts
+
+    real = contracts.modes_dict
+    monkeypatch.setattr(contracts, "modes_dict", lambda *a, **k: {**real(*a, **k), "bad": float("nan")})
+    result = CliRunner().invoke(cli.app, ["modes", "quad", "--json"])
+    assert result.exit_code == 1 and result.stdout == ""
+    assert result.stderr.strip().startswith("error: a result is not a finite number")

@@ -17,7 +17,6 @@ from . import schema
 from .compiled import BodyInfo
 from .materials import Materials
 from .mirroring import Copy
-from .quantities import Quantities
 from .topology import Topology
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UsageError
 from ..version import __version__
 from .files import safe_stem, write_atomic
 
@@ -153,7 +154,11 @@ def state_space_dict(ss, model) -> dict:
 
 
 def write_json(path, ss, model, *, force: bool = False) -> Path:
-    return write_atomic(path, json.dumps(state_space_dict(ss, model), indent=1) + "\n", force=force)
+    try:  # JSON has no NaN or infinity: refuse rather than write an invalid file
+        text = json.dumps(state_space_dict(ss, model), indent=1, allow_nan=False) + "\n"
+    except ValueError:
+        raise UsageError(f"{path}: the state space holds a NaN or infinity: nothing written") from None
+    return write_atomic(path, text, force=force)
 
 
 def write_npz(path, ss, model, *, force: bool = False) -> Path:
