@@ -30,6 +30,7 @@ def main() -> None:
     parser.add_argument("--limit", type=float, default=10.0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-write", action="store_true", help="print only; leave docs/reliability.md alone")
+    parser.add_argument("--failures", metavar="FILE.json", help="also write every failing case (text, command) here")
     args = parser.parse_args()
     start = time.monotonic()
 
@@ -75,6 +76,10 @@ What the failures were (outcome, first words of the message; up to 15 kinds):
 {chr(10).join(lines) if lines else '| – | none | 0 |'}
 """
     print(report)
+    if args.failures:
+        import json
+
+        Path(args.failures).write_text(json.dumps(result["failures"], indent=1), encoding="utf-8")
     if not args.no_write:
         (ROOT / "docs" / "reliability.md").write_text(report, encoding="utf-8")
         print("wrote docs/reliability.md", file=sys.stderr)

@@ -97,7 +97,7 @@ class Thermoelastic(Loss):
         name = self.material or ctx.material_name or "(none)"
         if missing:
             raise ctx.error(f"thermoelastic loss needs material '{name}' to give {', '.join(missing)}")
-        for key in ("density", "specific_heat", "thermal_conductivity"):
+        for key in ("youngs_modulus", "density", "specific_heat", "thermal_conductivity"):
             if not mat[key] > 0:
                 message = f"{key} must be positive for the thermoelastic loss of {ctx.where or 'an element'} " \
                           f"(got {mat[key]:g})"
