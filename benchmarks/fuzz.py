@@ -63,6 +63,7 @@ Last run: {datetime.date.today().isoformat()}, {args.cases} cases, seed {args.se
 | exit 0 | {counts['ok']} | |
 | error with file:line:column | {counts['located']} | |
 | error of the whole model (unstable, …; names coordinates) | {counts['whole_model']} | |
+| error about a command-line value (a coordinate the mutation removed) | {counts['usage']} | |
 | error without a location | {counts['error']} | ≤ 1 % of located + unlocated ({100 * (1 - located):.2f} %) |
 | error on more than one line | {counts['multiline']} | 0 |
 | traceback | {counts['traceback']} | 0 |

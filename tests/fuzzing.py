@@ -10,6 +10,8 @@ A case ends as one of:
 * ``error``     exit 1 with exactly one stderr line ``error: …`` (``located`` if it names
                 FILE:LINE:COLUMN or FILE:LINE; ``whole_model`` for a condition of the whole model,
                 such as an unstable or unreachable equilibrium, which names coordinates instead)
+* ``usage``     exit 1 with one line about a command-line value (``--out xL`` when the
+                mutation deleted body L): not an error of the model file
 * ``multiline`` exit 1 but the error took more than one line
 * ``traceback`` anything else (an exception escaped, or another exit code)
 * ``timeout``   the case took longer than the limit
@@ -217,6 +219,8 @@ def _classify(result, cwd: Path, before: set, validate: bool = False) -> str:
         return "multiline"
     if re.search(r"\.ya?ml:\d+(:\d+)?:", errors[0]):
         return "located"
+    if errors[0].startswith("error: --"):  # a command-line value the mutated model no longer has
+        return "usage"
     return "whole_model" if WHOLE_MODEL.search(errors[0]) else "error"
 
 
@@ -274,7 +278,8 @@ def run_cases(n: int, seed: int = 0, limit: float = 10.0, workers: int = 2, prog
 
     from concurrent.futures import ThreadPoolExecutor
 
-    counts = {k: 0 for k in ("ok", "located", "whole_model", "error", "multiline", "traceback", "timeout", "canary")}
+    counts = {k: 0 for k in ("ok", "located", "whole_model", "usage", "error", "multiline", "traceback", "timeout",
+                             "canary")}
     failures, slowest = [], 0.0
     cases = (make_case(i, seed) for i in range(n))
     with ThreadPoolExecutor(workers) as pool:

@@ -1,7 +1,7 @@
 """Property tests: closed forms hold across parameter space, not only at hand-picked points."""
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from helpers import G, model, pendulum_yaml
@@ -22,7 +22,9 @@ def test_pendulum_swing_and_bounce_everywhere(length, mass, radius):
 
 
 @settings(max_examples=15, deadline=None)
-@given(offset=st.floats(-0.02, 0.02))
+# offsets of at least a nanometre (or none): model numbers below 1e-30 in size are refused as unit slips
+@given(offset=st.floats(-0.02, 0.02).filter(lambda v: v == 0 or abs(v) >= 1e-9))
+@example(offset=4.4782836602322296e-05)
 def test_attachment_offset_tilts_and_keeps_the_wire_vertical(offset):
     """A body hung by one wire from a point (o, 0, d) off its COM tilts until that point is
     straight above the COM, which hangs below the support point: tan(pitch) = −o/d."""
@@ -37,4 +39,7 @@ def test_attachment_offset_tilts_and_keeps_the_wire_vertical(offset):
     eq = m.equilibrium()
     i = m.compiled.index
     assert abs(eq.x[i["x1"]]) < 1e-9 and abs(eq.x[i["y1"]]) < 1e-9
-    assert np.isclose(np.tan(eq.x[i["pitch1"]]), -offset / 0.05, rtol=1e-8, atol=1e-12)
+    # to the equilibrium's force tolerance: a residual torque of 1e-11 × the weight (2e-10 N·m)
+    # over the pitch stiffness m g d ≈ 1 N·m/rad is 2e-10 rad (the code before 2026-12-15 gives
+    # the same 1.5e-8 relative error at offset 4.48e-5 m, which hypothesis found)
+    assert np.isclose(np.tan(eq.x[i["pitch1"]]), -offset / 0.05, rtol=1e-8, atol=5e-10)

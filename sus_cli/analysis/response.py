@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import UsageError
+from ..errors import SusError, UsageError
 from .signals import Signal, input_signal, output_signal
 
 
@@ -223,7 +223,12 @@ class Dynamics:
         (Eliminating the floats per frequency by Schur complement gives the same answer
         on a smaller system, but the strided copies make it slower for models this size.)
         """
-        return np.linalg.solve(A, rhs)
+        try:
+            return np.linalg.solve(A, rhs)
+        except np.linalg.LinAlgError:
+            raise SusError("the dynamic matrix K(f) − ω² M + iω G is singular at one of the frequencies: the "
+                           "model has an undamped, lossless resonance exactly on the grid or a coordinate "
+                           "without stiffness or mass (change the frequencies or check the model)") from None
 
     # -- analyses ------------------------------------------------------------------
     def transfer(self, inputs: list[Signal], outputs: list[Signal], f: np.ndarray) -> np.ndarray:

@@ -58,9 +58,18 @@ class Part:
     temperature: float = 290.0
 
     def phi(self, f) -> np.ndarray:
+        """φ(f) of this part; a loss angle above 1 is refused (the small-loss model, K (1 + iφ),
+        does not hold there: such a value comes from numbers that are wrong)."""
         if self.loss is None:
             return np.zeros(np.shape(f))
-        return self.loss.phi(np.asarray(f, dtype=float), self.context)
+        f = np.asarray(f, dtype=float)
+        value = self.loss.phi(f, self.context)
+        if np.any(value > 1):
+            k = int(np.argmax(value))
+            raise self.context.error(f"loss angle {np.max(value):.3g} at {np.ravel(f)[k] if f.ndim else f:g} Hz "
+                                     "is above 1, where the small-loss model does not hold: check the numbers "
+                                     "of its material and loss")
+        return value
 
 
 @dataclass

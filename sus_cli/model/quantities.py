@@ -15,6 +15,7 @@ from .files import Source
 from .parameters import ExpressionError, evaluate
 
 MAX_MAGNITUDE = 1e30   # of any number of a model (SI units: Young's moduli are ~1e11)
+MIN_MAGNITUDE = 1e-30  # of any number but zero (loss angles are ~1e-9); squared it underflows to 0
 
 
 class Quantities:
@@ -36,6 +37,8 @@ class Quantities:
             raise self.source.error(path, str(exc)) from None
         if abs(v) > MAX_MAGNITUDE:   # no suspension number is this large; squared it overflows the solvers
             raise self.source.error(path, f"number too large (got {v:g}, at most {MAX_MAGNITUDE:g} in size)")
+        if v != 0 and abs(v) < MIN_MAGNITUDE:
+            raise self.source.error(path, f"number too small (got {v:g}: zero, or at least {MIN_MAGNITUDE:g} in size)")
         return v
 
     def vec(self, values, path) -> np.ndarray:
