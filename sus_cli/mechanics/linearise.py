@@ -20,23 +20,6 @@ import scipy.linalg
 from .kinematics import Context
 
 
-def potential(terms, x: np.ndarray, order, *, hessian: bool = True):
-    """Total energy (J), gradient and (optionally) Hessian over all coordinates."""
-    n = x.shape[0]
-    energy = 0.0
-    grad = np.zeros(n)
-    hess = np.zeros((n, n)) if hessian else None
-    shared: dict = {}
-    for term in terms:
-        idx = list(term.deps)
-        e = term.energy(Context(x, idx, order, shared))
-        energy += float(e.val)
-        grad[idx] += e.grad
-        if hessian:
-            hess[np.ix_(idx, idx)] += e.hess
-    return energy, grad, hess
-
-
 @dataclass
 class Part:
     """One lossy stiffness contribution: a local block, its loss model and temperature.
