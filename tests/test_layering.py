@@ -1,6 +1,6 @@
 """The package's layers import one way only, and no module reaches into another's private names.
 
-errors, version  →  mechanics  →  model  →  analysis  →  report  →  api  →  cli  (→ the package's
+errors, version  →  mechanics  →  model  →  analysis  →  report  →  api  →  studies  →  cli  (→ the package's
 __init__, which only re-exports). A module may import from its own layer and those to its
 left; mechanics imports nothing of sus but errors. Checked on the source (every import
 statement, also those inside functions), so a lazy import cannot hide a cycle.
@@ -13,9 +13,9 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "sus_cli"
 TESTS = Path(__file__).resolve().parent
-LAYERS = ["errors", "version", "mechanics", "model", "analysis", "report", "api", "cli", "__init__"]
-RANK = {"errors": 0, "version": 0, "mechanics": 1, "model": 2, "analysis": 3, "report": 4, "api": 5, "cli": 6,
-        "__init__": 7}
+LAYERS = ["errors", "version", "mechanics", "model", "analysis", "report", "api", "studies", "cli", "__init__"]
+RANK = {"errors": 0, "version": 0, "mechanics": 1, "model": 2, "analysis": 3, "report": 4, "api": 5, "studies": 6,
+        "cli": 7, "__init__": 8}
 
 
 def layer_of(module: str) -> str:
