@@ -147,6 +147,10 @@ def load_model(model: str | Path = "quad", overrides: dict | None = None, withou
         from .model.sumcon import read_sumcon
 
         source = read_sumcon(path)
+    elif path.name.endswith((".m", ".m.gz")):  # a SUMCON save file, see sus_cli/model/sumcon_save.py
+        from .model.sumcon_save import read_sumcon_save
+
+        source = read_sumcon_save(path)
     else:
         source = read_yaml(path)
     compiled = compile_model(source, overrides, without, temperature)

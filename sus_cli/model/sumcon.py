@@ -73,7 +73,10 @@ def convert(d: dict, name: str) -> dict:
             f6 = [0.0] * 6
             k6["xyz".index(axis)] = gas["k"]
             f6["xyz".index(axis)] = gas["preload_F"]
-            springs.append({"name": fid, "from": dict(anchor), "to": {"float": fid}, "stiffness": k6, "preload": f6})
+            spring = {"name": fid, "from": dict(anchor), "to": {"float": fid}, "stiffness": k6, "preload": f6}
+            if gas.get("Q"):   # SUMCON's complex stiffness k (1 + i/Q)
+                spring["loss"] = {"structural": 1 / gas["Q"]}
+            springs.append(spring)
             ends[side] = {"float": fid}
             if gas.get("CoP_enabled"):
                 c = 10 ** (gas["CoP_dB"] / 20) * gas["preload_F"] / g
@@ -81,13 +84,19 @@ def convert(d: dict, name: str) -> dict:
                 couplings.append({"name": f"{fid} percussion", "between": [w["body1"], w["body2"]], "mass": c,
                                   "direction": gas["direction"]})
         for copy in range(int(w.get("copies", 1))):
-            wires.append({"name": w["name"] if w.get("copies", 1) == 1 else f"{w['name']}#{copy + 1}",
-                          "from": ends[0], "to": ends[1], "youngs_modulus": E, "radius": w["diameter"] / 2,
-                          "stiffness": w["k_stretch"], "torsion_stiffness": w["k_torsion"],
-                          "length": {"unstretched": w["length_L"] - 2 * lam}, "bending": False})
+            wire = {"name": w["name"] if w.get("copies", 1) == 1 else f"{w['name']}#{copy + 1}",
+                    "from": ends[0], "to": ends[1], "youngs_modulus": E, "radius": w["diameter"] / 2,
+                    "stiffness": w["k_stretch"], "torsion_stiffness": w["k_torsion"],
+                    "length": {"unstretched": w["length_L"] - 2 * lam}, "bending": False}
+            if w.get("loss_angle"):   # the material's loss angle, on stretch and torsion as in SUMCON's Kc
+                wire["loss"] = {"stretch": {"structural": w["loss_angle"]}, "torsion": {"structural": w["loss_angle"]}}
+            wires.append(wire)
+    dampers = [{"name": dm["name"], "from": {"body": dm["body1"], "at": dm["p1"]},
+                "to": {"body": dm["body2"], "at": dm["p2"]}, "damping": dm["damping"]}
+               for dm in d.get("dampers", []) if isinstance(dm, dict) and "damping" in dm]
     return {
         "name": name, "description": "SUMCON model (" + d.get("source", {}).get("file", "JSON") + ")",
-        "frame": "virgo", "gravity": g, "support": {"id": gid},
+        "frame": "virgo", "gravity": g, "support": {"id": gid, "position": list(ground.get("init_position", [0, 0, 0]))},
         "bodies": bodies, "floats": floats, "springs": springs, "wires": wires,
-        "inertial_couplings": couplings,
+        "inertial_couplings": couplings, "dampers": dampers,
     }

@@ -1,0 +1,277 @@
+"""Read a SUMCON save file (``.m`` or ``.m.gz``) as T. Sekiguchi's SUMCON/visUtil writes it.
+
+SUMCON ("Suspension Model Usage Notes") keeps a model as Mathematica definitions named
+``save$…`` (the inputs) next to its results (``subminvars``, ``matKvv``, ``eigenf``, …). This
+module reads the inputs into the plain structure that :func:`sus_cli.model.sumcon.convert`
+turns into sus's model data (the same mapping as for the JSON extraction of one such file,
+so there is one design for both), and reads the stored results for ``sus import sumcon --check``.
+
+Layout of each list, from SUMCON's own interface (``Interface.m``: ``mod$SetList``,
+``mod$SetVars``, the edit dialogs), 1-based as in Mathematica:
+
+* ``save$bdn``: {is_ground, name} per body; ``save$mass``: {m, 3×3 inertia} (kg, kg m²);
+  ``save$initpos``: {x, y, z} of each body's centre of mass (m), the equilibrium's start;
+  ``save$bodypos``: the six coordinates of each body (symbols; an IP's top has expressions);
+  ``save$shape``: {shape name, 5 sizes} (drawing only); ``save$mat``: {name, density g/cm³,
+  E GPa, Poisson ratio, loss mantissa, loss exponent, source}.
+* ``save$wire``: {body1, p1, body2, p2, material, L, diameter, neck length, neck diameter,
+  tension T, clamp direction 1, clamp direction 2, name, k_stretch, k_torsion}; the points and
+  directions are in the frames of the bodies. ``save$wire2`` holds the wire *groups* the
+  interface expands into ``save$wire``; the calculation uses ``save$wire`` only.
+* ``save$vspr``: {wire, side (1 upper, 2 lower end), k, preload F, CoP on, CoP dB, working
+  direction, name, Q}: a GAS filter at one end of a wire (older files have no ``save$vspr``).
+* ``save$IP``: {base, top, 3 leg positions {x, z}, {k1, k2, k3, k_yaw}, {Q1, Q2, Q3, Q_yaw},
+  name, leg length, CoP dB, overcompensated, load mass, CoP on}.
+* ``save$HL``: {body1, body2, p1, p2, …, 6×6 stiffness, comments, name}: heat links, which
+  SUMCON adds to its complex stiffness ``Kc`` only. ``save$damp``: {name, body1, body2, p1,
+  p2, 6×6 damping}: magnet and eddy-current dampers (SUMCON's matrix ``G``).
+  ``save$viscous``: a factor per frequency point for its state-space export.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ModelError
+from .mathematica import Node, evaluate, read_save_file
+
+GRAVITY = 9.81   # m/s², the value of SUMCON's unit package (mod/Units.m)
+
+#: every save$ key SUMCON writes, and what sus does with it
+SAVE_KEYS = {
+    "save$FileName": "the file's name inside SUMCON's save folder (shown in the description)",
+    "save$bdn": "bodies: ground flag and name",
+    "save$bodypos": "each body's six coordinate symbols",
+    "save$mass": "mass and inertia tensor",
+    "save$shape": "shape for SUMCON's drawings (not used for physics)",
+    "save$initpos": "initial position of each body (start of the equilibrium search)",
+    "save$mat": "materials: Young's modulus, Poisson ratio, loss angle",
+    "save$wire": "wires, one per entry",
+    "save$wire2": "wire groups of SUMCON's interface (expanded into save$wire)",
+    "save$vspr": "vertical springs / GAS filters",
+    "save$IP": "inverted pendulums",
+    "save$HL": "heat links",
+    "save$damp": "magnet and eddy-current dampers",
+    "save$viscous": "viscous-damping factors of the state-space export",
+}
+
+
+@dataclass
+class SaveFile:
+    """A parsed save file: its definitions (name → Node) and where it came from."""
+
+    path: str
+    nodes: dict
+    cache: dict = field(default_factory=dict)
+
+    def has(self, key: str) -> bool:
+        return key in self.nodes
+
+    def node(self, key: str) -> Node:
+        if key not in self.nodes:
+            raise ModelError(f"the save file has no {key}", file=self.path, key=key)
+        return self.nodes[key]
+
+    def value(self, key: str, default=None, symbols=None):
+        """The evaluated definition (numbers, strings, lists), ``default`` when absent."""
+        if key not in self.nodes:
+            if default is not None:
+                return default
+            self.node(key)
+        if symbols is None and key in self.cache:
+            return self.cache[key]
+        out = evaluate(self.nodes[key], symbols, file=self.path)
+        if symbols is None:
+            self.cache[key] = out
+        return out
+
+    def error(self, key: str, index: tuple, message: str) -> ModelError:
+        """An error at entry ``index`` (0-based path into the list) of definition ``key``."""
+        node = self.nodes.get(key)
+        path = key
+        for i in index:
+            path += f"[[{i + 1}]]"
+            if node is not None and node.kind == "list" and 0 <= i < len(node.args):
+                node = node.args[i]
+        return ModelError(message, file=self.path, line=getattr(node, "line", None),
+                          column=getattr(node, "column", None), key=path)
+
+
+def is_save_file(path) -> bool:
+    name = Path(path).name
+    return name.endswith(".m") or name.endswith(".m.gz")
+
+
+def load(path) -> SaveFile:
+    nodes, _ = read_save_file(Path(path))
+    save = SaveFile(str(path), nodes)
+    for key, node in nodes.items():
+        base = key.split("::")[0]
+        if base.startswith("save$") and base not in SAVE_KEYS and not base.endswith("$comments"):
+            raise ModelError(f"unknown SUMCON key {base} (known: {', '.join(sorted(SAVE_KEYS))})",
+                             file=save.path, line=node.line, column=node.column, key=base)
+    for key in ("save$bdn", "save$mass", "save$initpos", "save$mat", "save$wire"):
+        save.node(key)
+    return save
+
+
+# ---- shape checks: each says which entry is wrong ---------------------------------------------
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _vector(save, key, index, v, n=3):
+    if not (isinstance(v, list) and len(v) == n and all(_is_number(x) for x in v)):
+        raise save.error(key, index, f"expected a list of {n} numbers, found {_short(v)}")
+    return [float(x) for x in v]
+
+
+def _number(save, key, index, v):
+    if not _is_number(v):
+        raise save.error(key, index, f"expected a number, found {_short(v)}")
+    return float(v)
+
+
+def _entries(save, key, width, default=None):
+    """The list ``key`` with each entry checked to have at least ``width`` items."""
+    value = save.value(key, default)
+    if not isinstance(value, list):
+        raise save.error(key, (), f"expected a list, found {_short(value)}")
+    for i, entry in enumerate(value):
+        if not isinstance(entry, list) or len(entry) < width:
+            raise save.error(key, (i,), f"expected a list of {width} items, found {_short(entry)}")
+    return value
+
+
+def _body_index(save, key, index, v, bodies):
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= len(bodies):
+        raise save.error(key, index, f"body index {_short(v)} out of range 1..{len(bodies)}")
+    return bodies[v - 1]["name"]
+
+
+def _short(v) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+# ---- the model ----------------------------------------------------------------------------------
+
+def unsupported(save: SaveFile) -> list[str]:
+    """Elements of the file that sus does not rebuild (each a short description)."""
+    out = []
+    ips = save.value("save$IP", [])
+    if ips:
+        out.append(f"save$IP: {len(ips)} inverted pendulum(s) ({', '.join(str(ip[5]) for ip in ips if len(ip) > 5)})")
+    return out
+
+
+def model_dict(save: SaveFile) -> dict:
+    """The structure :func:`sus_cli.model.sumcon.convert` takes, from the save file's inputs."""
+    problems = unsupported(save)
+    if problems:
+        node = save.node("save$IP")
+        raise ModelError("not supported yet: " + "; ".join(problems), file=save.path, line=node.line,
+                         column=node.column, key="save$IP")
+    bdn = _entries(save, "save$bdn", 2)
+    bodies = []
+    for i, (ground, name) in enumerate(x[:2] for x in bdn):
+        if not isinstance(ground, bool) or not isinstance(name, str):
+            raise save.error("save$bdn", (i,), "expected {True|False, \"name\"}")
+        bodies.append({"name": name, "is_ground": ground})
+    if sum(b["is_ground"] for b in bodies) != 1:
+        raise save.error("save$bdn", (), "sus needs exactly one ground body (True) in save$bdn")
+    mass = _entries(save, "save$mass", 2)
+    initpos = save.value("save$initpos")
+    for key, value in (("save$mass", mass), ("save$initpos", initpos)):
+        if not isinstance(value, list) or len(value) != len(bodies):
+            raise save.error(key, (), f"expected one entry per body ({len(bodies)}), found "
+                             f"{len(value) if isinstance(value, list) else _short(value)}")
+    for i, b in enumerate(bodies):
+        b["mass"] = _number(save, "save$mass", (i, 0), mass[i][0])
+        inertia = mass[i][1]
+        if not (isinstance(inertia, list) and len(inertia) == 3):
+            raise save.error("save$mass", (i, 1), "expected a 3×3 inertia tensor")
+        b["inertia"] = [_vector(save, "save$mass", (i, 1, r), row) for r, row in enumerate(inertia)]
+        b["init_position"] = _vector(save, "save$initpos", (i,), initpos[i])
+    materials = []
+    for i, m in enumerate(_entries(save, "save$mat", 6)):
+        materials.append({"name": m[0], "E_GPa": _number(save, "save$mat", (i, 2), m[2]),
+                          "loss_angle": _number(save, "save$mat", (i, 4), m[4]) * 10.0 ** _number(save, "save$mat", (i, 5), m[5])})
+    wires = []
+    for i, w in enumerate(_entries(save, "save$wire", 15)):
+        k = "save$wire"
+        mat = w[4]
+        if isinstance(mat, bool) or not isinstance(mat, int) or not 1 <= mat <= len(materials):
+            raise save.error(k, (i, 4), f"material index {_short(mat)} out of range 1..{len(materials)}")
+        wires.append({
+            "index": i + 1, "name": w[12] if isinstance(w[12], str) else f"wire{i + 1}",
+            "body1": _body_index(save, k, (i, 0), w[0], bodies), "p1": _vector(save, k, (i, 1), w[1]),
+            "body2": _body_index(save, k, (i, 2), w[2], bodies), "p2": _vector(save, k, (i, 3), w[3]),
+            "E_GPa": materials[mat - 1]["E_GPa"], "material": materials[mat - 1]["name"],
+            "loss_angle": materials[mat - 1]["loss_angle"],
+            "length_L": _number(save, k, (i, 5), w[5]), "diameter": _number(save, k, (i, 6), w[6]),
+            "neck_diameter": _number(save, k, (i, 8), w[8]), "tension_T": _number(save, k, (i, 9), w[9]),
+            "clamp_dir1": _vector(save, k, (i, 10), w[10]), "clamp_dir2": _vector(save, k, (i, 11), w[11]),
+            "k_stretch": _number(save, k, (i, 13), w[13]), "k_torsion": _number(save, k, (i, 14), w[14]),
+        })
+        if wires[-1]["tension_T"] <= 0 or wires[-1]["neck_diameter"] <= 0:
+            raise save.error(k, (i, 9), "a wire needs a positive tension and neck diameter")
+    gas = []
+    for i, s in enumerate(_entries(save, "save$vspr", 9, default=[])):
+        k = "save$vspr"
+        wire = s[0]
+        if isinstance(wire, bool) or not isinstance(wire, int) or not 1 <= wire <= len(wires):
+            raise save.error(k, (i, 0), f"wire index {_short(wire)} out of range 1..{len(wires)}")
+        if s[1] not in (1, 2):
+            raise save.error(k, (i, 1), f"side must be 1 (upper end) or 2 (lower end), found {_short(s[1])}")
+        gas.append({"name": str(s[7]), "wire": wire, "side": s[1], "k": _number(save, k, (i, 2), s[2]),
+                    "preload_F": _number(save, k, (i, 3), s[3]), "CoP_enabled": bool(s[4]),
+                    "CoP_dB": _number(save, k, (i, 5), s[5]), "direction": _vector(save, k, (i, 6), s[6]),
+                    "Q": _number(save, k, (i, 8), s[8])})
+    dampers = []
+    for i, d in enumerate(_entries(save, "save$damp", 6, default=[])):
+        k = "save$damp"
+        matrix = d[5]
+        if not (isinstance(matrix, list) and len(matrix) == 6):
+            raise save.error(k, (i, 5), "expected a 6×6 damping matrix")
+        dampers.append({"name": str(d[0]), "body1": _body_index(save, k, (i, 1), d[1], bodies),
+                        "body2": _body_index(save, k, (i, 2), d[2], bodies), "p1": _vector(save, k, (i, 3), d[3]),
+                        "p2": _vector(save, k, (i, 4), d[4]),
+                        "damping": [_vector(save, k, (i, 5, r), row, 6) for r, row in enumerate(matrix)]})
+    return {"bodies": bodies, "wires": wires, "gas_springs": gas, "dampers": dampers, "g": GRAVITY,
+            "materials": materials,
+            "source": {"file": str(save.value("save$FileName", Path(save.path).name))}}
+
+
+def stored_results(save: SaveFile) -> dict:
+    """SUMCON's stored results: coordinate names, equilibrium, reduced matrices, eigenfrequencies."""
+    out = {}
+    for key in ("allvars", "allparams", "allfloats"):
+        if save.has(key):
+            node = save.node(key)
+            out[key] = [a.value for a in node.args] if node.kind == "list" else []
+    if save.has("subminvars"):
+        out["subminvars"] = {}
+        for rule in save.node("subminvars").args:
+            if rule.kind == "rule" and rule.args[0].kind == "sym":
+                out["subminvars"][rule.args[0].value] = evaluate(rule.args[1], file=save.path)
+    for key in ("matKvv", "matMvv", "matKpv", "matMpv", "matKvvc", "matGvv", "eigenf"):
+        if save.has(key):
+            out[key] = np.array(save.value(key), dtype=complex if key.endswith("c") else float)
+    return out
+
+
+def read_sumcon_save(path) -> "Source":
+    """A sus Source (model data without positions) from a SUMCON save file."""
+    from .files import Source
+    from .sumcon import convert
+
+    save = load(path)
+    name = Path(path).name.removesuffix(".gz").removesuffix(".m")
+    data = convert(model_dict(save), name)
+    data["description"] = f"SUMCON save file {Path(path).name} (T. Sekiguchi's SUMCON/visUtil)"
+    return Source(data=data, file=str(path), positions={})
