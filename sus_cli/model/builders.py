@@ -124,3 +124,56 @@ def actuator(c: Copy, topo: Topology) -> Actuator:
     a = c.item
     return Actuator(c.name, topo.end_frame(a.from_, c, "from"), topo.end_frame(a.to, c, "to"),
                     topo.q.unit(a.direction, c.path + ("direction",), "direction"))
+
+
+def inverted_pendulum(c: Copy, topo: Topology, mats: Materials) -> tuple[list[Spring], list[InertialCoupling]]:
+    """An inverted-pendulum stage (SUMCON's save$IP) as exact energy terms on the existing kinds.
+
+    The top's frame (made by the topology) is free only horizontally and in yaw on the base.
+    Each leg is a spring between the leg's foot on the base and its head on the top,
+    stiff only horizontally (its effective stiffness: gravity's anti-spring is inside it, as
+    in SUMCON); the flexures' yaw stiffness is a spring at the top's centre; the centre of
+    percussion is a kinetic term (c/n) v_head·v_foot per leg along both horizontal axes, so
+    that c couples the translations and c·⟨r²⟩ the yaws. Returns (springs, couplings).
+    """
+    ip, q = c.item, topo.q
+    if ip.top not in topo.pendulum_tops:   # pragma: no cover - the topology made every top
+        raise q.error(c.path + ("top",), f"unknown body '{ip.top}'" + topo.known_bodies())
+    top = topo.frames[ip.top]
+    base = top.parent
+    if len(ip.stiffness) != len(ip.legs):
+        raise q.error(c.path + ("stiffness",), f"one stiffness per leg: {len(ip.legs)} legs, "
+                                               f"{len(ip.stiffness)} stiffnesses")
+    springs, couplings = [], []
+    n = len(ip.legs)
+    percussion = q.num(ip.percussion, c.path + ("percussion",))
+    for m, leg in enumerate(ip.legs):
+        at = q.point(leg, c.path + ("legs", m))
+        if abs(at[2]) > 1e-12:
+            raise q.error(c.path + ("legs", m), "a leg position is horizontal: its vertical component must be 0")
+        k = q.num(ip.stiffness[m], c.path + ("stiffness", m))
+        if not k >= 0:
+            raise q.error(c.path + ("stiffness", m), f"leg stiffness must not be negative (got {k:g})")
+        foot = OffsetFrame(f"{c.name} leg {m + 1} foot", base, top.anchor + at)
+        head = OffsetFrame(f"{c.name} leg {m + 1} head", top, at)
+        kmat = np.zeros((6, 6))
+        kmat[0, 0] = kmat[1, 1] = k
+        springs.append(Spring(f"inverted pendulum {c.name} leg {m + 1}", foot, head, kmat, np.zeros(6),
+                              group=f"inverted pendulum {c.base}",
+                              losses=mats.part_losses({"elastic": ip.loss}, c, None, Section("none"), ip.temperature)))
+        if percussion:
+            for axis in (0, 1):
+                couplings.append(InertialCoupling(f"{c.name} leg {m + 1} percussion", head, foot, percussion / n,
+                                                  np.eye(3)[axis]))
+    kyaw = q.num(ip.yaw_stiffness, c.path + ("yaw_stiffness",))
+    if not kyaw >= 0:
+        raise q.error(c.path + ("yaw_stiffness",), f"yaw stiffness must not be negative (got {kyaw:g})")
+    if kyaw:
+        kmat = np.zeros((6, 6))
+        kmat[3, 3] = kyaw
+        centre = OffsetFrame(f"{c.name} centre", base, top.anchor)
+        springs.append(Spring(f"inverted pendulum {c.name} yaw", centre, top, kmat, np.zeros(6),
+                              group=f"inverted pendulum {c.base}",
+                              losses=mats.part_losses({"elastic": ip.yaw_loss}, c, None, Section("none"),
+                                                      ip.temperature)))
+    return springs, couplings

@@ -17,7 +17,7 @@ from .compiled import CompiledModel
 from .conventions import FRAMES
 from .files import Source
 from .materials import Materials
-from .mirroring import expand
+from .mirroring import Copy, expand
 from .parameters import resolve_parameters
 from .plausibility import plausibility_warnings
 from .quantities import Quantities
@@ -76,12 +76,17 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         inertias += tip_inertias
     springs += [builders.spring(c, topo, mats)
                 for c in expand("springs", model.springs, schema.Spring, source, model.frame)]
+    couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
+    for k, ip in enumerate(model.inverted_pendulums):
+        legs, percussion = builders.inverted_pendulum(Copy(ip.name, ip.name, {}, ip, ("inverted_pendulums", k)),
+                                                      topo, mats)
+        springs += legs
+        couplings += percussion
     terms += springs
     wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame)]
     terms += [w.term for w in wires]
     dampers = [builders.damper(c, topo, mats)
                for c in expand("dampers", model.dampers, schema.Damper, source, model.frame)]
-    couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
     actuators = [builders.actuator(c, topo)
                  for c in expand("actuators", model.actuators, schema.Actuator, source, model.frame)]
 

@@ -273,6 +273,24 @@ class InertialCoupling(Base):
     direction: Vec3 = [0, 0, 1]
 
 
+class InvertedPendulum(Base):
+    """An inverted-pendulum stage (SUMCON's save$IP): the top body moves only horizontally and in yaw
+    on its base; each leg is a horizontal spring of its effective stiffness (gravity's
+    anti-spring included), the flexures add a yaw stiffness, and the legs' centre of
+    percussion a kinetic coupling between top and base."""
+
+    name: str
+    base: Id                         # the support or a 6-DOF body declared before the top
+    top: Id                          # a body: its vertical, pitch and roll follow the base
+    legs: Annotated[list[Vec3], Field(min_length=1)]  # horizontal leg positions from the top's centre (m)
+    stiffness: Annotated[list[Num], Field(min_length=1)]  # N/m, effective horizontal stiffness per leg
+    yaw_stiffness: Num = 0.0         # N m/rad
+    loss: LossRef | None = None      # of the legs (SUMCON: 1/Q)
+    yaw_loss: LossRef | None = None
+    percussion: Num = 0.0            # c (kg): kinetic term c v_top·v_base per unit of the legs' motion
+    temperature: Num | None = None
+
+
 class ModelFile(Base):
     name: str
     description: str = ""
@@ -293,6 +311,7 @@ class ModelFile(Base):
     dampers: list[Damper] = []
     actuators: list[Actuator] = []
     inertial_couplings: list[InertialCoupling] = []
+    inverted_pendulums: list[InvertedPendulum] = []
     inputs: dict[str, str] = {}                  # named inputs: linear expressions of coordinates
     outputs: dict[str, str] = {}                 # named outputs
 

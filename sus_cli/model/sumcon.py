@@ -49,8 +49,27 @@ def convert(d: dict, name: str) -> dict:
     """SUMCON's saved model → sus model data."""
     ground = next(b for b in d["bodies"] if b.get("is_ground"))
     gid = ground["name"]
-    bodies = [{"id": b["name"], "mass": b["mass"], "inertia": b["inertia"], "position": b["init_position"]}
-              for b in d["bodies"] if not b.get("is_ground")]
+    # a further ground (SUMCON allows several) is a point of the first: its references move there
+    offsets = {b["name"]: np.array(b.get("offset", [0.0, 0.0, 0.0])) for b in d["bodies"] if b.get("is_ground")}
+
+    def end(body, at):
+        if body in offsets:
+            return {"body": gid, "at": (np.asarray(at, dtype=float) + offsets[body]).tolist()}
+        return {"body": body, "at": list(at)}
+
+    ips = d.get("inverted_pendulums", [])
+    by_name = {b["name"]: b for b in d["bodies"]}
+    tops = {ip["top"]: ip for ip in ips}
+    bodies = []
+    for b in d["bodies"]:
+        if b.get("is_ground"):
+            continue
+        position = list(b["init_position"])
+        if b["name"] in tops:   # SUMCON's IP top sits at the base's height plus the leg length
+            ip = tops[b["name"]]
+            base = by_name[ip["base"]]
+            position[1] = base["init_position"][1] + np.asarray(offsets.get(ip["base"], np.zeros(3)))[1] + ip["length"]
+        bodies.append({"id": b["name"], "mass": b["mass"], "inertia": b["inertia"], "position": position})
     gas_by_wire = {g["wire"]: g for g in d["gas_springs"]}
     floats, springs, couplings, wires = [], [], [], []
     g = d.get("g", 9.81)
@@ -59,7 +78,7 @@ def convert(d: dict, name: str) -> dict:
         lam = np.sqrt(E * np.pi * w["neck_diameter"] ** 4 / 64 / w["tension_T"])
         p1 = (np.array(w["p1"]) + lam * np.array(w["clamp_dir1"])).tolist()
         p2 = (np.array(w["p2"]) + lam * np.array(w["clamp_dir2"])).tolist()
-        ends = [{"body": w["body1"], "at": p1}, {"body": w["body2"], "at": p2}]
+        ends = [end(w["body1"], p1), end(w["body2"], p2)]
         gas = gas_by_wire.get(w["index"])
         if gas is not None:
             side = gas["side"] - 1
@@ -81,7 +100,8 @@ def convert(d: dict, name: str) -> dict:
             if gas.get("CoP_enabled"):
                 c = 10 ** (gas["CoP_dB"] / 20) * gas["preload_F"] / g
                 # with the ground, it couples a body to the support only (M_pv: transfer functions)
-                couplings.append({"name": f"{fid} percussion", "between": [w["body1"], w["body2"]], "mass": c,
+                couplings.append({"name": f"{fid} percussion", "between": [end(w["body1"], p1)["body"],
+                                                                           end(w["body2"], p2)["body"]], "mass": c,
                                   "direction": gas["direction"]})
         for copy in range(int(w.get("copies", 1))):
             wire = {"name": w["name"] if w.get("copies", 1) == 1 else f"{w['name']}#{copy + 1}",
@@ -91,12 +111,25 @@ def convert(d: dict, name: str) -> dict:
             if w.get("loss_angle"):   # the material's loss angle, on stretch and torsion as in SUMCON's Kc
                 wire["loss"] = {"stretch": {"structural": w["loss_angle"]}, "torsion": {"structural": w["loss_angle"]}}
             wires.append(wire)
-    dampers = [{"name": dm["name"], "from": {"body": dm["body1"], "at": dm["p1"]},
-                "to": {"body": dm["body2"], "at": dm["p2"]}, "damping": dm["damping"]}
+    dampers = [{"name": dm["name"], "from": end(dm["body1"], dm["p1"]), "to": end(dm["body2"], dm["p2"]),
+                "damping": dm["damping"]}
                for dm in d.get("dampers", []) if isinstance(dm, dict) and "damping" in dm]
+    pendulums = []
+    for ip in ips:
+        base = end(ip["base"], [0, 0, 0])["body"]
+        pendulum = {"name": ip["name"], "base": base, "top": ip["top"], "legs": ip["legs"], "stiffness": ip["k"],
+                    "yaw_stiffness": ip["k_yaw"], "loss": {"structural": 1 / ip["Q"]},
+                    "yaw_loss": {"structural": 1 / ip["Q_yaw"]}}
+        if ip["CoP_enabled"]:
+            # SUMCON's centre of percussion of the legs: c = 10^(dB/20) × load mass, negative when
+            # the legs' counterweights overcompensate (the only case the saved files use)
+            c = 10 ** (ip["CoP_dB"] / 20) * ip["load_mass"]
+            pendulum["percussion"] = -c if ip["overcompensated"] else c
+        pendulums.append(pendulum)
     return {
         "name": name, "description": "SUMCON model (" + d.get("source", {}).get("file", "JSON") + ")",
         "frame": "virgo", "gravity": g, "support": {"id": gid, "position": list(ground.get("init_position", [0, 0, 0]))},
         "bodies": bodies, "floats": floats, "springs": springs, "wires": wires,
         "inertial_couplings": couplings, "dampers": dampers,
+        "inverted_pendulums": pendulums,
     }

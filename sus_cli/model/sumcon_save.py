@@ -163,27 +163,25 @@ def _short(v) -> str:
 def unsupported(save: SaveFile) -> list[str]:
     """Elements of the file that sus does not rebuild (each a short description)."""
     out = []
-    ips = save.value("save$IP", [])
-    if ips:
-        out.append(f"save$IP: {len(ips)} inverted pendulum(s) ({', '.join(str(ip[5]) for ip in ips if len(ip) > 5)})")
+    hls = save.value("save$HL", [])
+    if hls:
+        out.append(f"save$HL: {len(hls)} heat link(s), which SUMCON puts into its complex stiffness Kc only "
+                   "(not into K, the equilibrium or the eigenfrequencies)")
+    if save.has("save$viscous"):
+        out.append("save$viscous: factors of SUMCON's state-space export (no effect on K, M or eigenfrequencies)")
     return out
 
 
 def model_dict(save: SaveFile) -> dict:
     """The structure :func:`sus_cli.model.sumcon.convert` takes, from the save file's inputs."""
-    problems = unsupported(save)
-    if problems:
-        node = save.node("save$IP")
-        raise ModelError("not supported yet: " + "; ".join(problems), file=save.path, line=node.line,
-                         column=node.column, key="save$IP")
     bdn = _entries(save, "save$bdn", 2)
     bodies = []
     for i, (ground, name) in enumerate(x[:2] for x in bdn):
         if not isinstance(ground, bool) or not isinstance(name, str):
             raise save.error("save$bdn", (i,), "expected {True|False, \"name\"}")
         bodies.append({"name": name, "is_ground": ground})
-    if sum(b["is_ground"] for b in bodies) != 1:
-        raise save.error("save$bdn", (), "sus needs exactly one ground body (True) in save$bdn")
+    if not any(b["is_ground"] for b in bodies):
+        raise save.error("save$bdn", (), "no ground body (True) in save$bdn")
     mass = _entries(save, "save$mass", 2)
     initpos = save.value("save$initpos")
     for key, value in (("save$mass", mass), ("save$initpos", initpos)):
@@ -197,6 +195,14 @@ def model_dict(save: SaveFile) -> dict:
             raise save.error("save$mass", (i, 1), "expected a 3×3 inertia tensor")
         b["inertia"] = [_vector(save, "save$mass", (i, 1, r), row) for r, row in enumerate(inertia)]
         b["init_position"] = _vector(save, "save$initpos", (i,), initpos[i])
+    # further grounds (a heat link's anchor) are points of the first one, offset by their initial
+    # positions: the same fixed points for K, M and the modes (SUMCON drives them as separate inputs)
+    ground = next(b for b in bodies if b["is_ground"])
+    for b in bodies:
+        b["offset"] = [0.0, 0.0, 0.0]
+        if b["is_ground"] and b is not ground:
+            b["offset"] = [p - g for p, g in zip(b["init_position"], ground["init_position"])]
+            b["ground_of"] = ground["name"]
     materials = []
     for i, m in enumerate(_entries(save, "save$mat", 6)):
         materials.append({"name": m[0], "E_GPa": _number(save, "save$mat", (i, 2), m[2]),
@@ -242,7 +248,31 @@ def model_dict(save: SaveFile) -> dict:
                         "body2": _body_index(save, k, (i, 2), d[2], bodies), "p1": _vector(save, k, (i, 3), d[3]),
                         "p2": _vector(save, k, (i, 4), d[4]),
                         "damping": [_vector(save, k, (i, 5, r), row, 6) for r, row in enumerate(matrix)]})
+    ips = []
+    for i, ip in enumerate(_entries(save, "save$IP", 11, default=[])):
+        k = "save$IP"
+        legs = ip[2]
+        if not (isinstance(legs, list) and legs and all(isinstance(v, list) and len(v) == 2 for v in legs)):
+            raise save.error(k, (i, 2), "expected leg positions {{x, z}, …}")
+        stiff, quality = ip[3], ip[4]
+        for j, (v, what) in enumerate(((stiff, "stiffnesses"), (quality, "Q factors"))):
+            if not (isinstance(v, list) and len(v) in (len(legs), len(legs) + 1) and all(_is_number(x) for x in v)):
+                raise save.error(k, (i, 3 + j), f"expected {len(legs) + 1} {what} (legs, then yaw)")
+        leg_q = {float(x) for x in quality[:len(legs)]}
+        if len(leg_q) != 1:
+            raise save.error(k, (i, 4), "legs with different Q factors are not supported")
+        ips.append({"name": str(ip[5]), "base": _body_index(save, k, (i, 0), ip[0], bodies),
+                    "top": _body_index(save, k, (i, 1), ip[1], bodies),
+                    "legs": [[_number(save, k, (i, 2, m, 0), v[0]), 0.0, _number(save, k, (i, 2, m, 1), v[1])]
+                             for m, v in enumerate(legs)],
+                    "k": [float(x) for x in stiff[:len(legs)]],
+                    "k_yaw": float(stiff[len(legs)]) if len(stiff) > len(legs) else 0.0,   # version 1.0: none
+                    "Q": leg_q.pop(), "Q_yaw": float(quality[len(legs)]) if len(quality) > len(legs) else 1000.0,
+                    "length": _number(save, k, (i, 6), ip[6]), "CoP_dB": _number(save, k, (i, 7), ip[7]),
+                    "overcompensated": bool(ip[8]), "load_mass": _number(save, k, (i, 9), ip[9]),
+                    "CoP_enabled": bool(ip[10])})
     return {"bodies": bodies, "wires": wires, "gas_springs": gas, "dampers": dampers, "g": GRAVITY,
+            "inverted_pendulums": ips,
             "materials": materials,
             "source": {"file": str(save.value("save$FileName", Path(save.path).name))}}
 

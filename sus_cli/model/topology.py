@@ -36,6 +36,7 @@ class Topology:
         self.nominal: list[float] = []
         self.frames: dict[str, Frame] = {}
         self.copies: dict[str, dict[str, Copy]] = {}  # section -> full name -> copy
+        self.pendulum_tops: set[str] = set()          # bodies whose frame is an inverted pendulum's top
 
     # -- coordinates -------------------------------------------------------------------
     def add_coords(self, owner: str, kind: str, dofs, values) -> list[int]:
@@ -46,8 +47,13 @@ class Topology:
             self.nominal.append(float(value))
         return out
 
-    def nominal_of(self, frame: BodyFrame) -> np.ndarray:
+    def nominal_of(self, frame: Frame) -> np.ndarray:
         """Nominal position of a body frame's origin, in model-frame axes."""
+        if isinstance(frame, FloatFrame):   # an inverted pendulum's top
+            parent = frame.parent
+            base = self.q.vec(self.model.support.position, ("support", "position")) \
+                if isinstance(parent, _Placeholder) or parent.name == self.model.support.id else self.nominal_of(parent)
+            return base + self.convention.axes.T @ frame.anchor
         g0 = min(frame.index6)  # a body's coordinates are consecutive, in model order
         return np.array(self.nominal[g0:g0 + 3])
 
@@ -59,17 +65,48 @@ class Topology:
     # -- bodies, floats, blade tips, support ------------------------------------------
     def bodies(self) -> list[BodyInfo]:
         q, out = self.q, []
+        self.frames[self.model.support.id] = _Placeholder(self.model.support.id)
+        tops = {}
+        for k, ip in enumerate(self.model.inverted_pendulums):
+            if ip.top in tops:
+                raise q.error(("inverted_pendulums", k, "top"), f"body '{ip.top}' is the top of two inverted pendulums")
+            tops[ip.top] = (ip.base, ("inverted_pendulums", k))
         for i, b in enumerate(self.model.bodies):
             path = ("bodies", i)
             if b.id in self.frames or b.id == self.model.support.id:
                 raise q.error(path + ("id",), f"duplicate id '{b.id}'")
             mass = q.positive(b.mass, path + ("mass",), "mass")
             inertia = q.inertia(b.inertia, path + ("inertia",))
-            frame = self.body_frame(b.id, "var", q.vec(b.position, path + ("position",)))
+            position = q.vec(b.position, path + ("position",))
+            if b.id in tops:
+                frame = self.pendulum_top(b.id, position, *tops[b.id])
+                self.pendulum_tops.add(b.id)
+            else:
+                frame = self.body_frame(b.id, "var", position)
             self.frames[b.id] = frame
             out.append(BodyInfo(b.id, b.label, mass, inertia, frame, q.shape(b.shape, path + ("shape",))))
-        self.frames[self.model.support.id] = _Placeholder(self.model.support.id)
         return out
+
+    def pendulum_top(self, top: str, position, base: str, path) -> FloatFrame:
+        """The top of an inverted pendulum: free horizontally and in yaw on its base (SUMCON's save$IP).
+
+        Its coordinates (vars) are displacements from its nominal place on the base, in the
+        base's axes; its height, pitch and roll are the base's.
+        """
+        q, conv = self.q, self.convention
+        if base == self.model.support.id:
+            parent = self.frames[base]
+            base_position = q.vec(self.model.support.position, ("support", "position"))
+        elif isinstance(self.frames.get(base), BodyFrame):
+            parent = self.frames[base]
+            base_position = self.nominal_of(parent)
+        else:
+            raise q.error(path + ("base",), f"the base '{base}' must be the support or a 6-DOF body declared "
+                                            "before the top" + self.known_bodies())
+        dofs = [d for d in conv.dofs if conv.slot(d) in (0, 1, 3)]   # horizontal translations and yaw
+        idx = self.add_coords(top, "var", dofs, [0.0] * len(dofs))
+        anchor = conv.axes @ (np.asarray(position) - base_position)
+        return FloatFrame(top, parent, anchor, {conv.slot(d): g for d, g in zip(dofs, idx)})
 
     def floats(self, float_copies: list[Copy], blade_copies: list[Copy], blade_kind: dict) -> list[str]:
         """Float frames: declared floats and the tips of xtra-lite and lite blades."""
@@ -145,7 +182,8 @@ class Topology:
         if end.kind in ("blade", "float"):
             section = "blades" if end.kind == "blade" else "floats"
             target = self.resolve_copy(section, target, c, path + (end.kind,))
-        elif target not in self.frames or isinstance(self.frames[target], FloatFrame):
+        elif target not in self.frames or (isinstance(self.frames[target], FloatFrame)
+                                           and target not in self.pendulum_tops):
             raise q.error(path + ("body",), f"unknown body '{target}'" + self.known_bodies())
         base = self.frames[target]
         at = q.point(end.at, path + ("at",))
@@ -182,12 +220,12 @@ class Topology:
 
     def body(self, body_id: str, path) -> BodyFrame:
         frame = self.frames.get(body_id)
-        if not isinstance(frame, BodyFrame):
+        if not isinstance(frame, BodyFrame) and body_id not in self.pendulum_tops:
             raise self.q.error(path, f"unknown body '{body_id}'" + self.known_bodies())
         return frame
 
     def known_bodies(self) -> str:
-        names = [k for k, f in self.frames.items() if isinstance(f, BodyFrame)]
+        names = [k for k, f in self.frames.items() if isinstance(f, BodyFrame) or k in self.pendulum_tops]
         return f" (bodies: {', '.join(names)})"
 
     def known(self) -> str:
