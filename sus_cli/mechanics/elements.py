@@ -154,6 +154,10 @@ class Damper:
     damping_matrix: np.ndarray  # 6×6, internal slot order
     group: str = ""             # the declared element (mirrored copies share it)
     temperature: float = 290.0  # K, for its thermal noise
+    # "pose": the rate of B's pose in A (A's rotation carries the line between the points);
+    # "points": the velocity of B's point minus that of A's point and ω_B − ω_A, in the
+    # support's axes (SUMCON's damperlist)
+    velocity: str = "pose"
 
     kind = "damper"
 
@@ -161,8 +165,22 @@ class Damper:
         self.deps = frame_deps(self.frame_a, self.frame_b)
 
     def local_matrix(self, ctx) -> np.ndarray:
-        jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
+        if self.velocity == "points":
+            jac = point_velocity_jacobian(self.frame_a, self.frame_b, ctx)
+        else:
+            jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
         return jac.T @ self.damping_matrix @ jac
+
+
+def point_velocity_jacobian(frame_a: Frame, frame_b: Frame, ctx: Context) -> np.ndarray:
+    """6×n: (ṗ_B − ṗ_A, ω_B − ω_A) per unit coordinate rate, in the support's axes and slot order
+    (x, y, z, then the rotations about z, y, x: yaw, pitch, roll)."""
+    from .kinematics import angular_velocity_jacobian
+
+    oa, ra = frame_a.pose(ctx)
+    ob, rb = frame_b.pose(ctx)
+    w = rb.val @ angular_velocity_jacobian(rb) - ra.val @ angular_velocity_jacobian(ra)
+    return np.vstack([ob.grad - oa.grad, w[2], w[1], w[0]])
 
 
 @dataclass(eq=False)

@@ -108,7 +108,8 @@ def damper(c: Copy, topo: Topology, mats: Materials) -> Damper:
     fb = topo.end_frame(d.to, c, "to", allow_angles=True)
     return Damper(f"damper {c.name}", fa, fb, q.semidefinite(d.damping, c.path + ("damping",), "damping"),
                   group=f"damper {c.base}",
-                  temperature=mats.element_temperature(d.temperature, c.path + ("temperature",)))
+                  temperature=mats.element_temperature(d.temperature, c.path + ("temperature",)),
+                  velocity=d.velocity)
 
 
 def inertial_coupling(k: int, ic: schema.InertialCoupling, topo: Topology) -> InertialCoupling:

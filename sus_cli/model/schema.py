@@ -251,6 +251,7 @@ class Damper(Mirrored):
     from_: End = Field(alias="from")
     to: End
     damping: Union[Vec6, Mat6]
+    velocity: Literal["pose", "points"] = "pose"  # points: ṗ_B − ṗ_A at the two ends (SUMCON's dampers)
     temperature: Num | None = None
 
 

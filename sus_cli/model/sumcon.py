@@ -112,7 +112,7 @@ def convert(d: dict, name: str) -> dict:
                 wire["loss"] = {"stretch": {"structural": w["loss_angle"]}, "torsion": {"structural": w["loss_angle"]}}
             wires.append(wire)
     dampers = [{"name": dm["name"], "from": end(dm["body1"], dm["p1"]), "to": end(dm["body2"], dm["p2"]),
-                "damping": dm["damping"]}
+                "damping": dm["damping"], "velocity": "points"}
                for dm in d.get("dampers", []) if isinstance(dm, dict) and "damping" in dm]
     pendulums = []
     for ip in ips:

@@ -1,0 +1,145 @@
+"""Compare sus's rebuild of a SUMCON save file with the results the file stores.
+
+A SUMCON save file (T. Sekiguchi, "Suspension Model Usage Notes") keeps SUMCON's equilibrium
+(``subminvars``), reduced stiffness and mass matrices (``matKvv``, ``matMvv``; ``matKvv`` is
+already condensed over the GAS floats), damping matrix (``matGvv``) and eigenfrequencies
+(``eigenf``). :func:`check` rebuilds the model with sus and compares each; it also evaluates
+sus's potential at the *stored* equilibrium: if that is not an equilibrium of the stored
+inputs (a residual force far above rounding), the file was saved after its inputs were
+edited and its results are stale: that is the file's problem, not sus's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SusError
+from ..mechanics.newton import evaluate
+from ..model import sumcon_save
+
+STALE_FORCE = 1e-6   # a residual above this fraction of the total weight: the stored state is not an equilibrium
+REPRODUCED = 1e-6    # eigenfrequencies within this relative difference: reproduced
+
+
+@dataclass
+class Check:
+    """The outcome for one save file; ``status`` is reproduced, stale, differs, unsupported or error."""
+
+    file: str
+    status: str
+    message: str
+    coordinates: int = 0
+    eigenfrequency: float | None = None    # max relative difference
+    equilibrium: float | None = None       # max |difference| of the stored coordinates (m, rad)
+    stiffness: float | None = None         # max |ΔK| / max |K|
+    mass: float | None = None              # max |ΔM| / max |M|
+    damping: float | None = None           # max |ΔG| / max |G| (if the file has dampers)
+    residual: float | None = None          # max |force| (N, N m) of sus's potential at the stored equilibrium
+    residual_at: str | None = None         # the coordinate it acts on
+    weight: float | None = None            # total weight (N), the scale of the residual
+    not_rebuilt: list = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def stored_state(model, stored: dict) -> np.ndarray:
+    """All of sus's coordinates at SUMCON's stored equilibrium (params at nominal).
+
+    SUMCON's float ``hGAS1`` is sus's ``yGAS1`` (the float's coordinate along its working
+    direction, named after the frame's vertical).
+    """
+    x = model.compiled.nominal.copy()
+    index = model.compiled.index
+    vertical = _vertical(model)
+    for name, value in stored.get("subminvars", {}).items():
+        key = name
+        if key not in index and name.startswith("h"):
+            key = vertical + name[1:]
+        if key in index:
+            x[index[key]] = float(np.real(value))
+    return x
+
+
+def _vertical(model) -> str:
+    from ..model.conventions import FRAMES
+
+    return FRAMES[model.compiled.frame].vertical
+
+
+def check(path, model=None) -> Check:
+    """Rebuild the save file at ``path`` and compare with its stored results."""
+    from ..api import load_model
+
+    path = Path(path)
+    save = sumcon_save.load(path)
+    stored = sumcon_save.stored_results(save)
+    not_rebuilt = sumcon_save.unsupported(save)
+    if "eigenf" not in stored or "subminvars" not in stored:
+        return Check(str(path), "unsupported", "the file stores no results (subminvars, eigenf)",
+                     not_rebuilt=not_rebuilt)
+    try:
+        model = model or load_model(path)
+        eq = model.equilibrium()
+        ours_f = np.sort(model.modes().frequencies)
+    except SusError as exc:
+        return Check(str(path), "error", str(exc), not_rebuilt=not_rebuilt)
+    c = model.compiled
+    out = Check(str(path), "", "", coordinates=len(model.coordinates), not_rebuilt=not_rebuilt)
+    # residual force of sus's potential at SUMCON's stored equilibrium
+    x = stored_state(model, stored)
+    grad = evaluate(eq.terms, x, c.order)[1]
+    free = [i for i, co in enumerate(c.coordinates) if co.kind in ("var", "float")]
+    worst = max(free, key=lambda i: abs(grad[i]))
+    out.residual, out.residual_at = float(abs(grad[worst])), c.names[worst]
+    out.weight = float(sum(b.mass for b in c.bodies) * c.gravity)
+    theirs_f = np.sort(np.real(stored["eigenf"]))
+    if theirs_f.size == ours_f.size:
+        out.eigenfrequency = float(np.max(np.abs(ours_f - theirs_f) / np.abs(theirs_f)))
+    index = c.index
+    diffs = [abs(eq.x[index[k]] - x[index[k]]) for k in _stored_keys(model, stored)]
+    out.equilibrium = float(max(diffs)) if diffs else None
+    mats = eq.matrices
+    same_order = stored.get("allvars") == model.coordinates
+    if same_order and "matKvv" in stored:
+        keff, _ = mats.effective()
+        kref = np.real(stored["matKvv"])
+        if kref.shape == keff.shape:
+            out.stiffness = float(np.abs(keff - kref).max() / np.abs(kref).max())
+    if same_order and "matMvv" in stored:
+        mref = stored["matMvv"]
+        mvv = mats.block(mats.M, "var", "var")
+        if mref.shape == mvv.shape:
+            out.mass = float(np.abs(mvv - mref).max() / np.abs(mref).max())
+    if same_order and "matGvv" in stored and np.abs(stored["matGvv"]).max() > 0:
+        gref = stored["matGvv"]
+        gvv = mats.block(mats.G, "var", "var")
+        if gref.shape == gvv.shape:
+            out.damping = float(np.abs(gvv - gref).max() / np.abs(gref).max())
+    if out.residual > STALE_FORCE * out.weight:
+        out.status = "stale"
+        out.message = (f"stale: the stored equilibrium is not an equilibrium of the stored inputs "
+                       f"(residual {out.residual:.3g} on {out.residual_at}, {out.residual / out.weight:.2g} of the "
+                       "weight): the results were saved for earlier inputs")
+    elif out.eigenfrequency is not None and out.eigenfrequency < REPRODUCED:
+        out.status = "reproduced"
+        out.message = f"reproduced to {out.eigenfrequency:.1e} (eigenfrequencies)"
+    else:
+        out.status = "differs"
+        what = "mode count" if out.eigenfrequency is None else f"eigenfrequencies differ by {out.eigenfrequency:.2g}"
+        out.message = f"differs: {what} although the stored equilibrium is one of sus's"
+    return out
+
+
+def _stored_keys(model, stored) -> list[str]:
+    index = model.compiled.index
+    vertical = _vertical(model)
+    out = []
+    for name in stored.get("subminvars", {}):
+        key = name if name in index else vertical + name[1:]
+        if key in index:
+            out.append(key)
+    return out
