@@ -105,11 +105,12 @@ def convert(d: dict, name: str) -> dict:
                                   "direction": gas["direction"]})
         for copy in range(int(w.get("copies", 1))):
             wire = {"name": w["name"] if w.get("copies", 1) == 1 else f"{w['name']}#{copy + 1}",
-                    "from": ends[0], "to": ends[1], "youngs_modulus": E, "radius": w["diameter"] / 2,
+                    "from": ends[0], "to": ends[1], "youngs_modulus": E, "radius": w["neck_diameter"] / 2,
                     "stiffness": w["k_stretch"], "torsion_stiffness": w["k_torsion"],
-                    "length": {"unstretched": w["length_L"] - 2 * lam}, "bending": False}
+                    "length": {"unstretched": w["length_L"] - 2 * lam}, "bending": True}
             if w.get("loss_angle"):   # the material's loss angle, on stretch and torsion as in SUMCON's Kc
-                wire["loss"] = {"stretch": {"structural": w["loss_angle"]}, "torsion": {"structural": w["loss_angle"]}}
+                wire["loss"] = {"stretch": {"structural": w["loss_angle"]}, "torsion": {"structural": w["loss_angle"]},
+                                "bending": {"structural": w["loss_angle"]}}
             wires.append(wire)
     dampers = [{"name": dm["name"], "from": end(dm["body1"], dm["p1"]), "to": end(dm["body2"], dm["p2"]),
                 "damping": dm["damping"], "velocity": "points"}
