@@ -723,6 +723,90 @@ def export(model: ModelArg = "quad",
     _run(debug, job)
 
 
+# --- SUMCON import commands ---
+import_app = typer.Typer(no_args_is_help=True, rich_markup_mode="rich",
+                         help="Import models saved by other tools (SUMCON's .m save files).")
+app.add_typer(import_app, name="import")
+
+
+@import_app.command("sumcon", epilog="Example: sus import sumcon 170704_TypeBpPR3.m -o pr3.yaml\n\n"
+                                     "Example: sus import sumcon save/*.m --check\n\n"
+                                     "Example: sus import sumcon ETMX.m.gz --check --json")
+def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...",
+                      help="SUMCON save files (.m or .m.gz).")],
+                  output: Annotated[Optional[str], typer.Option("-o", "--output", metavar="FILE.yaml",
+                      help="Write the model as sus YAML (one input file).")] = None,
+                  check: Annotated[bool, typer.Option("--check", help="Compare sus's rebuild with the results "
+                      "each file stores: reproduced to X, stale (residual force at the stored equilibrium) "
+                      "or what differs.")] = False,
+                  json_: JsonOpt = False, force: ForceOpt = False, debug: DebugOpt = False):
+    """A SUMCON save file as a sus model (YAML), or its check against SUMCON's stored results.
+
+    Without -o or --check the YAML goes to stdout. Every other command also reads a save
+    file directly (sus modes FILE.m).
+    """
+    def job():
+        from .errors import UsageError
+        from .model import sumcon_save
+
+        for name in files:
+            if not sumcon_save.is_save_file(name):
+                raise UsageError(f"{name}: a SUMCON save file ends in .m or .m.gz")
+        if output is not None and len(files) != 1:
+            raise UsageError("-o/--output takes one input file")
+        if output is not None:
+            _check_files(force, output)
+        if check:
+            _import_check(files, json_)
+        if output is not None or not check:
+            _import_yaml(files[0], output, json_ and not check, force)
+
+    _run(debug, job)
+
+
+def _import_check(files, json_):
+    from .report.sumcon_table import check_table, notes
+    from .studies.sumcon_check import check as check_file
+
+    rows = []
+    with _progress(f"checking {len(files)} SUMCON file(s)"):
+        for name in files:
+            rows.append(check_file(name).as_dict() if len(files) == 1 else _check_or_error(check_file, name))
+    if json_:
+        _print_json({"files": rows})
+    else:
+        _print(check_table(rows))
+        for line in notes(rows):
+            _note(line)
+    if any(r["status"] == "error" for r in rows):
+        raise typer.Exit(1)
+
+
+def _check_or_error(check_file, name) -> dict:
+    from .errors import SusError
+
+    try:
+        return check_file(name).as_dict()
+    except SusError as exc:   # one bad file of many: a row, the others still checked
+        return {"file": name, "status": "error", "message": str(exc), "not_rebuilt": []}
+
+
+def _import_yaml(name, output, json_, force):
+    from .model import sumcon_save
+    from .model.sumcon_yaml import model_yaml
+    from .report.files import write_atomic
+
+    stem = Path(name).name.removesuffix(".gz").removesuffix(".m")
+    text = model_yaml(sumcon_save.load(name), stem)
+    if output is None:
+        sys.stdout.write(text)
+        return
+    write_atomic(Path(output), text, force=force)
+    if json_:
+        _print_json({"file": name, "wrote": output})
+    _note(f"wrote {output}")
+
+
 def main():  # pragma: no cover - console-script entry point
     app()
 

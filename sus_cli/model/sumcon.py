@@ -64,7 +64,7 @@ def convert(d: dict, name: str) -> dict:
     for b in d["bodies"]:
         if b.get("is_ground"):
             continue
-        position = list(b["init_position"])
+        position = list(b.get("start_position", b["init_position"]))
         if b["name"] in tops:   # SUMCON's IP top sits at the base's height plus the leg length
             ip = tops[b["name"]]
             base = by_name[ip["base"]]

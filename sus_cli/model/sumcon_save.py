@@ -172,8 +172,14 @@ def unsupported(save: SaveFile) -> list[str]:
     return out
 
 
-def model_dict(save: SaveFile) -> dict:
-    """The structure :func:`sus_cli.model.sumcon.convert` takes, from the save file's inputs."""
+def model_dict(save: SaveFile, start: str = "stored") -> dict:
+    """The structure :func:`sus_cli.model.sumcon.convert` takes, from the save file's inputs.
+
+    ``start`` is where sus's equilibrium search starts: "stored" (SUMCON's stored
+    equilibrium, when the file has one: a large model settles in a few Newton steps) or
+    "initial" (the file's save$initpos, where SUMCON's own search started). Either way the
+    equilibrium is sus's own; the stored one is only a first guess.
+    """
     bdn = _entries(save, "save$bdn", 2)
     bodies = []
     for i, (ground, name) in enumerate(x[:2] for x in bdn):
@@ -195,6 +201,11 @@ def model_dict(save: SaveFile) -> dict:
             raise save.error("save$mass", (i, 1), "expected a 3×3 inertia tensor")
         b["inertia"] = [_vector(save, "save$mass", (i, 1, r), row) for r, row in enumerate(inertia)]
         b["init_position"] = _vector(save, "save$initpos", (i,), initpos[i])
+    if start == "stored" and save.has("subminvars"):
+        stored = stored_equilibrium(save)
+        for b in bodies:
+            b["start_position"] = [float(np.real(stored.get(f"{dof}{b['name']}", v)))
+                                   for dof, v in zip("xyz", b["init_position"])]
     # further grounds (a heat link's anchor) are points of the first one, offset by their initial
     # positions: the same fixed points for K, M and the modes (SUMCON drives them as separate inputs)
     ground = next(b for b in bodies if b["is_ground"])
@@ -285,23 +296,36 @@ def stored_results(save: SaveFile) -> dict:
             node = save.node(key)
             out[key] = [a.value for a in node.args] if node.kind == "list" else []
     if save.has("subminvars"):
-        out["subminvars"] = {}
-        for rule in save.node("subminvars").args:
-            if rule.kind == "rule" and rule.args[0].kind == "sym":
-                out["subminvars"][rule.args[0].value] = evaluate(rule.args[1], file=save.path)
+        out["subminvars"] = stored_equilibrium(save)
     for key in ("matKvv", "matMvv", "matKpv", "matMpv", "matKvvc", "matGvv", "eigenf"):
         if save.has(key):
             out[key] = np.array(save.value(key), dtype=complex if key.endswith("c") else float)
     return out
 
 
-def read_sumcon_save(path) -> "Source":
-    """A sus Source (model data without positions) from a SUMCON save file."""
+def read_sumcon_save(path, start: str = "stored") -> "Source":
+    """A sus Source (model data without positions) from a SUMCON save file (``start``: see :func:`model_dict`)."""
     from .files import Source
     from .sumcon import convert
 
     save = load(path)
     name = Path(path).name.removesuffix(".gz").removesuffix(".m")
-    data = convert(model_dict(save), name)
+    data = convert(model_dict(save, start), name)
     data["description"] = f"SUMCON save file {Path(path).name} (T. Sekiguchi's SUMCON/visUtil)"
     return Source(data=data, file=str(path), positions={})
+
+
+def stored_equilibrium(save: SaveFile) -> dict:
+    """SUMCON's stored equilibrium ``subminvars``: coordinate name → value (m, rad; ``h…``: GAS floats)."""
+    out = {}
+    node = save.node("subminvars")
+    if node.kind != "list":
+        raise save.error("subminvars", (), "expected a list of rules {name -> value, …}")
+    for k, rule in enumerate(node.args):
+        if rule.kind != "rule" or rule.args[0].kind != "sym":
+            raise save.error("subminvars", (k,), "expected a rule name -> value")
+        value = evaluate(rule.args[1], file=save.path)
+        if not _is_number(value):
+            raise save.error("subminvars", (k,), f"expected a number, found {_short(value)}")
+        out[rule.args[0].value] = float(value)
+    return out
