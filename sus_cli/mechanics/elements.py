@@ -93,6 +93,44 @@ class Gravity(Term):
         return (origin @ (-self.mass * self.g_vector))
 
 
+@dataclass(eq=False)
+class LegWeight(Term):
+    """The weight an inverted-pendulum leg carries, at the leg's tip: W z_tip, with
+    p_tip = p_pivot + L (p_head − p_pivot)/|p_head − p_pivot|.
+
+    The tip lies at the leg length L from the pivot (on the base) towards the head (on the
+    top), so its height falls as L − h²/(2L) with the head's horizontal offset h: the
+    gravitational anti-spring −W/L, measured from the true vertical. A leg spring of
+    stiffness k + W/L about the base's own vertical then gives the effective stiffness k
+    on a level base, and the tilt coupling k L + W on a tilted one (the physics of SUMCON's
+    inverted pendulums).
+    """
+
+    name: str
+    pivot: Frame
+    head: Frame
+    length: float          # L, m
+    weight: float          # W, N (the load this leg carries)
+    up: np.ndarray         # unit vertical, internal axes
+
+    kind = "gravity"
+
+    def __post_init__(self):
+        self.deps = frame_deps(self.pivot, self.head)
+
+    def owners(self):
+        return (self.pivot, self.head)
+
+    def energy(self, ctx):
+        from .jet import sqrt
+
+        pivot, _ = self.pivot.pose(ctx)
+        head, _ = self.head.pose(ctx)
+        leg = head - pivot
+        tip = pivot + leg * (self.length / sqrt(leg @ leg))
+        return (tip @ self.up) * self.weight
+
+
 def relative_pose(frame_a: Frame, frame_b: Frame, ctx: Context) -> Jet:
     """6-vector Δ = (R_Aᵀ(p_B − p_A), yaw, pitch, roll of R_Aᵀ R_B): the pose of B in A."""
     key = ("relative pose", id(frame_a), id(frame_b))

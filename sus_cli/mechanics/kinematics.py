@@ -146,19 +146,25 @@ def _rotation_jet(ctx: Context, angles, slots_to_globals: dict, key=None) -> Jet
 
 
 class BodyFrame(Frame):
-    """The COM frame of a rigid body (or the support): 6 coordinates."""
+    """The COM frame of a rigid body (or the support): 6 coordinates.
 
-    def __init__(self, name: str, index6):
+    The six may be shared with another body, plus a constant ``offset`` (internal axes) of
+    the origin: an inverted pendulum's top has its own horizontal position and yaw, and its
+    base's height (+ the leg length), pitch and roll (SUMCON's ``save$bodypos``).
+    """
+
+    def __init__(self, name: str, index6, offset=None):
         self.name = name
         self.index6 = tuple(int(i) for i in index6)  # slots x, y, z, yaw, pitch, roll
-        self.deps = self.index6
+        self.deps = tuple(dict.fromkeys(self.index6))
+        self.offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=float)
 
     def _pose(self, ctx):
         n = ctx.n
         grad = np.zeros((3, n))
         for k in range(3):
             grad[k, ctx.loc[self.index6[k]]] = 1.0
-        origin = Jet(ctx.x[list(self.index6[:3])].astype(float), grad, np.zeros((3, n, n)))
+        origin = Jet(ctx.x[list(self.index6[:3])].astype(float) + self.offset, grad, np.zeros((3, n, n)))
         angles = ctx.x[list(self.index6[3:])]
         rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
         return origin, rot
@@ -175,7 +181,7 @@ class BodyFrame(Frame):
         grad[:, ang] = np.einsum("ijs,j->is", d1, b)
         hess = np.zeros((3, n, n))
         hess[:, np.array(ang)[:, None], np.array(ang)[None, :]] = np.einsum("ijst,j->ist", d2, b)
-        return Jet(ctx.x[list(self.index6[:3])] + rot @ b, grad, hess)
+        return Jet(ctx.x[list(self.index6[:3])] + self.offset + rot @ b, grad, hess)
 
 
 class FloatFrame(Frame):

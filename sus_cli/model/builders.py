@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mechanics.elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, Spring
+from ..mechanics.elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, LegWeight, Spring
 from ..mechanics.kinematics import FloatFrame, Frame, OffsetFrame
 from ..mechanics.sections import Section
 from . import schema
@@ -127,27 +127,38 @@ def actuator(c: Copy, topo: Topology) -> Actuator:
                     topo.q.unit(a.direction, c.path + ("direction",), "direction"))
 
 
-def inverted_pendulum(c: Copy, topo: Topology, mats: Materials) -> tuple[list[Spring], list[InertialCoupling]]:
-    """An inverted-pendulum stage (SUMCON's save$IP) as exact energy terms on the existing kinds.
+def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tuple[list, list[InertialCoupling]]:
+    """An inverted-pendulum stage (SUMCON's save$IP) as exact energy terms.
 
-    The top's frame (made by the topology) is free only horizontally and in yaw on the base.
-    Each leg is a spring between the leg's foot on the base and its head on the top,
-    stiff only horizontally (its effective stiffness: gravity's anti-spring is inside it, as
-    in SUMCON); the flexures' yaw stiffness is a spring at the top's centre; the centre of
-    percussion is a kinetic term (c/n) v_head·v_foot per leg along both horizontal axes, so
-    that c couples the translations and c·⟨r²⟩ the yaws. Returns (springs, couplings).
+    The top's frame (made by the topology) has its own horizontal position and yaw and the
+    base's height + leg length L, pitch and roll. Each leg m pivots on the base below its
+    head on the top; it carries W_m = load g / n. Its flexure is a spring of stiffness
+    k_m + W_m/L between the head and the point L above the pivot along the base's vertical,
+    horizontal in the base's axes; its load is a :class:`LegWeight` at the leg's tip (the
+    anti-spring −W_m/L from the true vertical). On a level base the leg's stiffness is
+    k_m, SUMCON's effective stiffness; a tilted base couples as k_m L + W_m. The flexures'
+    yaw stiffness is a spring at the top's centre; the centre of percussion is a kinetic
+    term (c/n) v_head·v_pivot per leg along both horizontal axes (c couples the
+    translations, c⟨r²⟩ the yaws). Returns (terms, couplings).
     """
     ip, q = c.item, topo.q
-    if ip.top not in topo.pendulum_tops:   # pragma: no cover - the topology made every top
-        raise q.error(c.path + ("top",), f"unknown body '{ip.top}'" + topo.known_bodies())
     top = topo.frames[ip.top]
-    base = top.parent
+    base = topo.frames[top.base]
     if len(ip.stiffness) != len(ip.legs):
         raise q.error(c.path + ("stiffness",), f"one stiffness per leg: {len(ip.legs)} legs, "
                                                f"{len(ip.stiffness)} stiffnesses")
-    springs, couplings = [], []
+    length = float(top.anchor[2])
+    if not length > 0:
+        raise q.error(c.path + ("top",), f"the top '{ip.top}' must be above its base (the leg length is "
+                                         f"the height difference, got {length:g} m)")
+    load = q.num(ip.load, c.path + ("load",))
+    if not load >= 0:
+        raise q.error(c.path + ("load",), f"load must not be negative (got {load:g} kg)")
     n = len(ip.legs)
+    weight = load * float(np.linalg.norm(g_vector)) / n
+    up = np.array([0.0, 0.0, 1.0])
     percussion = q.num(ip.percussion, c.path + ("percussion",))
+    terms, couplings = [], []
     for m, leg in enumerate(ip.legs):
         at = q.point(leg, c.path + ("legs", m))
         if abs(at[2]) > 1e-12:
@@ -155,16 +166,20 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials) -> tuple[list[Sp
         k = q.num(ip.stiffness[m], c.path + ("stiffness", m))
         if not k >= 0:
             raise q.error(c.path + ("stiffness", m), f"leg stiffness must not be negative (got {k:g})")
-        foot = OffsetFrame(f"{c.name} leg {m + 1} foot", base, top.anchor + at)
+        rest = OffsetFrame(f"{c.name} leg {m + 1} rest", base, top.anchor + at)
+        pivot = OffsetFrame(f"{c.name} leg {m + 1} pivot", base, top.anchor + at - length * up)
         head = OffsetFrame(f"{c.name} leg {m + 1} head", top, at)
         kmat = np.zeros((6, 6))
-        kmat[0, 0] = kmat[1, 1] = k
-        springs.append(Spring(f"inverted pendulum {c.name} leg {m + 1}", foot, head, kmat, np.zeros(6),
-                              group=f"inverted pendulum {c.base}",
-                              losses=mats.part_losses({"elastic": ip.loss}, c, None, Section("none"), ip.temperature)))
+        kmat[0, 0] = kmat[1, 1] = k + weight / length
+        terms.append(Spring(f"inverted pendulum {c.name} leg {m + 1}", rest, head, kmat, np.zeros(6),
+                            group=f"inverted pendulum {c.base}",
+                            losses=mats.part_losses({"elastic": ip.loss}, c, None, Section("none"), ip.temperature)))
+        if weight:
+            terms.append(LegWeight(group=f"inverted pendulum {c.base}", name=f"inverted pendulum {c.name} leg "
+                                   f"{m + 1} load", pivot=pivot, head=head, length=length, weight=weight, up=up))
         if percussion:
             for axis in (0, 1):
-                couplings.append(InertialCoupling(f"{c.name} leg {m + 1} percussion", head, foot, percussion / n,
+                couplings.append(InertialCoupling(f"{c.name} leg {m + 1} percussion", head, pivot, percussion / n,
                                                   np.eye(3)[axis]))
     kyaw = q.num(ip.yaw_stiffness, c.path + ("yaw_stiffness",))
     if not kyaw >= 0:
@@ -173,8 +188,8 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials) -> tuple[list[Sp
         kmat = np.zeros((6, 6))
         kmat[3, 3] = kyaw
         centre = OffsetFrame(f"{c.name} centre", base, top.anchor)
-        springs.append(Spring(f"inverted pendulum {c.name} yaw", centre, top, kmat, np.zeros(6),
-                              group=f"inverted pendulum {c.base}",
-                              losses=mats.part_losses({"elastic": ip.yaw_loss}, c, None, Section("none"),
-                                                      ip.temperature)))
-    return springs, couplings
+        terms.append(Spring(f"inverted pendulum {c.name} yaw", centre, top, kmat, np.zeros(6),
+                            group=f"inverted pendulum {c.base}",
+                            losses=mats.part_losses({"elastic": ip.yaw_loss}, c, None, Section("none"),
+                                                    ip.temperature)))
+    return terms, couplings

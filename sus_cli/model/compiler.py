@@ -77,12 +77,13 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     springs += [builders.spring(c, topo, mats)
                 for c in expand("springs", model.springs, schema.Spring, source, model.frame)]
     couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
+    pendulum_terms = []
     for k, ip in enumerate(model.inverted_pendulums):
         legs, percussion = builders.inverted_pendulum(Copy(ip.name, ip.name, {}, ip, ("inverted_pendulums", k)),
-                                                      topo, mats)
-        springs += legs
+                                                      topo, mats, g_vector)
+        pendulum_terms += legs
         couplings += percussion
-    terms += springs
+    terms += springs + pendulum_terms
     wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame)]
     terms += [w.term for w in wires]
     dampers = [builders.damper(c, topo, mats)

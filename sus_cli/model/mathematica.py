@@ -46,6 +46,14 @@ class Node:
     column: int
 
 
+class Definitions(dict):
+    """name → Node, with ``where[name]``: the (line, column) of the name itself."""
+
+    def __init__(self):
+        super().__init__()
+        self.where: dict = {}
+
+
 @dataclass(frozen=True)
 class Token:
     kind: str
@@ -76,7 +84,7 @@ def read_save_file(path: Path) -> tuple[dict, str]:
 def parse_definitions(text: str, file: str = "<string>") -> dict:
     """``name = expression`` statements → {name: Node}; a name defined twice keeps the last value."""
     parser = _Parser(text, file)
-    out = {}
+    out = Definitions()
     while not parser.at_end():
         name = parser.expect("symbol")
         op = parser.next()
@@ -92,6 +100,7 @@ def parse_definitions(text: str, file: str = "<string>") -> dict:
         if parser.peek() is not None and parser.peek().text == ";":
             parser.next()
         out[key] = value
+        out.where[key] = (name.line, name.column)
         nxt = parser.peek()
         if nxt is not None and nxt.kind != "symbol":
             raise parser.error(nxt, f"unexpected {nxt.text!r} after the value of {name.text}")
@@ -256,7 +265,7 @@ _FUNCTIONS = {"Sin": cmath.sin, "Cos": cmath.cos, "Tan": cmath.tan, "Sqrt": cmat
 
 
 def evaluate(node: Node, symbols: dict | None = None, file: str = "<string>"):
-    """A node as Python data: numbers (int, float, complex), str, bool, lists and (lhs, rhs) rules.
+    """A node as Python data: numbers (int, float, complex), str, bool, lists and (name, value) rules.
 
     ``symbols`` gives values to symbols (a body's coordinates, say); an unknown symbol or
     function is an error at its line and column, so no expression is ever run as code.
@@ -269,8 +278,9 @@ def evaluate(node: Node, symbols: dict | None = None, file: str = "<string>"):
             return n.value
         if k == "list":
             return [ev(a) for a in n.args]
-        if k == "rule":
-            return (ev(n.args[0]), ev(n.args[1]))
+        if k == "rule":   # a symbol on the left is a name (xBR -> 0.5)
+            lhs = n.args[0].value if n.args[0].kind == "sym" else ev(n.args[0])
+            return (lhs, ev(n.args[1]))
         if k == "sym":
             if n.value in symbols:
                 return symbols[n.value]

@@ -276,15 +276,17 @@ class InertialCoupling(Base):
 
 class InvertedPendulum(Base):
     """An inverted-pendulum stage (SUMCON's save$IP): the top body moves only horizontally and in yaw
-    on its base; each leg is a horizontal spring of its effective stiffness (gravity's
-    anti-spring included), the flexures add a yaw stiffness, and the legs' centre of
-    percussion a kinetic coupling between top and base."""
+    on its base (its height is the base's + the leg length); each leg has its effective
+    horizontal stiffness on a level base (gravity's anti-spring from ``load`` included), the
+    flexures add a yaw stiffness, and the legs' centre of percussion a kinetic coupling
+    between top and base."""
 
     name: str
     base: Id                         # the support or a 6-DOF body declared before the top
     top: Id                          # a body: its vertical, pitch and roll follow the base
     legs: Annotated[list[Vec3], Field(min_length=1)]  # horizontal leg positions from the top's centre (m)
     stiffness: Annotated[list[Num], Field(min_length=1)]  # N/m, effective horizontal stiffness per leg
+    load: Num = 0.0                  # kg carried by the legs (their gravitational anti-spring and tilt coupling)
     yaw_stiffness: Num = 0.0         # N m/rad
     loss: LossRef | None = None      # of the legs (SUMCON: 1/Q)
     yaw_loss: LossRef | None = None

@@ -119,7 +119,7 @@ def convert(d: dict, name: str) -> dict:
     for ip in ips:
         base = end(ip["base"], [0, 0, 0])["body"]
         pendulum = {"name": ip["name"], "base": base, "top": ip["top"], "legs": ip["legs"], "stiffness": ip["k"],
-                    "yaw_stiffness": ip["k_yaw"], "loss": {"structural": 1 / ip["Q"]},
+                    "yaw_stiffness": ip["k_yaw"], "load": ip["load_mass"], "loss": {"structural": 1 / ip["Q"]},
                     "yaw_loss": {"structural": 1 / ip["Q_yaw"]}}
         if ip["CoP_enabled"]:
             # SUMCON's centre of percussion of the legs: c = 10^(dB/20) × load mass, negative when

@@ -105,14 +105,36 @@ def is_save_file(path) -> bool:
     return name.endswith(".m") or name.endswith(".m.gz")
 
 
+_CACHE: dict = {}   # (path, size, mtime) -> SaveFile: a save file is parsed once per process
+_CACHE_SIZE = 4
+
+
 def load(path) -> SaveFile:
+    """The parsed save file, its keys checked (an unknown ``save$`` key is an error at its line)."""
+    try:
+        st = Path(path).stat()
+        key = (str(Path(path).resolve()), st.st_size, st.st_mtime_ns)
+    except OSError:
+        key = None
+    if key is not None and key in _CACHE:
+        return _CACHE[key]
+    save = _load(path)
+    if key is not None:
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = save
+    return save
+
+
+def _load(path) -> SaveFile:
     nodes, _ = read_save_file(Path(path))
     save = SaveFile(str(path), nodes)
     for key, node in nodes.items():
         base = key.split("::")[0]
         if base.startswith("save$") and base not in SAVE_KEYS and not base.endswith("$comments"):
+            line, column = getattr(nodes, "where", {}).get(key, (node.line, node.column))
             raise ModelError(f"unknown SUMCON key {base} (known: {', '.join(sorted(SAVE_KEYS))})",
-                             file=save.path, line=node.line, column=node.column, key=base)
+                             file=save.path, line=line, column=column, key=base)
     for key in ("save$bdn", "save$mass", "save$initpos", "save$mat", "save$wire"):
         save.node(key)
     return save

@@ -25,6 +25,18 @@ class _Placeholder(Frame):
         self.deps = ()
 
 
+class PendulumTop(BodyFrame):
+    """The frame of an inverted pendulum's top: slots ``own`` (horizontal and yaw, global
+    indices) are its own, the others its base's (filled by :func:`_share` once they exist)."""
+
+    def __init__(self, name: str, own: dict, base: str, anchor, position):
+        super().__init__(name, [-1] * 6, offset=[0.0, 0.0, anchor[2]])
+        self.own = own              # slot -> global coordinate index
+        self.base = base            # the base's id
+        self.anchor = anchor        # top − base at nominal, internal axes (m)
+        self.position = position    # nominal position, model-frame axes (m)
+
+
 class Topology:
     """The coordinate list, the frames by id, and the mirrored copies of blades and floats."""
 
@@ -49,11 +61,8 @@ class Topology:
 
     def nominal_of(self, frame: Frame) -> np.ndarray:
         """Nominal position of a body frame's origin, in model-frame axes."""
-        if isinstance(frame, FloatFrame):   # an inverted pendulum's top
-            parent = frame.parent
-            base = self.q.vec(self.model.support.position, ("support", "position")) \
-                if isinstance(parent, _Placeholder) or parent.name == self.model.support.id else self.nominal_of(parent)
-            return base + self.convention.axes.T @ frame.anchor
+        if isinstance(frame, PendulumTop):
+            return frame.position
         g0 = min(frame.index6)  # a body's coordinates are consecutive, in model order
         return np.array(self.nominal[g0:g0 + 3])
 
@@ -87,26 +96,29 @@ class Topology:
             out.append(BodyInfo(b.id, b.label, mass, inertia, frame, q.shape(b.shape, path + ("shape",))))
         return out
 
-    def pendulum_top(self, top: str, position, base: str, path) -> FloatFrame:
-        """The top of an inverted pendulum: free horizontally and in yaw on its base (SUMCON's save$IP).
+    def pendulum_top(self, top: str, position, base: str, path) -> PendulumTop:
+        """The top of an inverted pendulum (SUMCON's save$IP): its own horizontal position and yaw
+        (vars, absolute like any body's), its base's height + the leg length, pitch and roll.
 
-        Its coordinates (vars) are displacements from its nominal place on the base, in the
-        base's axes; its height, pitch and roll are the base's.
+        A top on the support gets the support's coordinates in :meth:`support`.
         """
         q, conv = self.q, self.convention
         if base == self.model.support.id:
-            parent = self.frames[base]
             base_position = q.vec(self.model.support.position, ("support", "position"))
-        elif isinstance(self.frames.get(base), BodyFrame):
-            parent = self.frames[base]
-            base_position = self.nominal_of(parent)
+        elif isinstance(self.frames.get(base), BodyFrame) and base not in self.pendulum_tops:
+            base_position = self.nominal_of(self.frames[base])
         else:
             raise q.error(path + ("base",), f"the base '{base}' must be the support or a 6-DOF body declared "
                                             "before the top" + self.known_bodies())
-        dofs = [d for d in conv.dofs if conv.slot(d) in (0, 1, 3)]   # horizontal translations and yaw
-        idx = self.add_coords(top, "var", dofs, [0.0] * len(dofs))
+        own = [d for d in conv.dofs if conv.slot(d) in (0, 1, 3)]   # horizontal translations and yaw
+        idx = self.add_coords(top, "var", own, [position[conv.dofs.index(d)] if conv.slot(d) < 3 else 0.0
+                                                for d in own])
         anchor = conv.axes @ (np.asarray(position) - base_position)
-        return FloatFrame(top, parent, anchor, {conv.slot(d): g for d, g in zip(dofs, idx)})
+        frame = PendulumTop(top, {conv.slot(d): g for d, g in zip(own, idx)}, base, anchor,
+                            np.asarray(position, dtype=float))
+        if base != self.model.support.id:
+            _share(frame, self.frames[base])
+        return frame
 
     def floats(self, float_copies: list[Copy], blade_copies: list[Copy], blade_kind: dict) -> list[str]:
         """Float frames: declared floats and the tips of xtra-lite and lite blades."""
@@ -170,8 +182,12 @@ class Topology:
         placeholder = self.frames[m.support.id]
         self.frames[m.support.id] = frame
         for fr in self.frames.values():
+            if isinstance(fr, PendulumTop) and fr.base == m.support.id:
+                _share(fr, frame)
+        for fr in self.frames.values():
             if isinstance(fr, FloatFrame):
                 _replace_parent(fr, placeholder, frame)
+                _refresh(fr)   # a float on an inverted pendulum's top: the top's coordinates are final now
         return BodyInfo(m.support.id, m.support.label, 0.0, np.zeros((3, 3)), frame,
                         q.shape(m.support.shape, ("support", "shape")))
 
@@ -182,8 +198,7 @@ class Topology:
         if end.kind in ("blade", "float"):
             section = "blades" if end.kind == "blade" else "floats"
             target = self.resolve_copy(section, target, c, path + (end.kind,))
-        elif target not in self.frames or (isinstance(self.frames[target], FloatFrame)
-                                           and target not in self.pendulum_tops):
+        elif target not in self.frames or isinstance(self.frames[target], FloatFrame):
             raise q.error(path + ("body",), f"unknown body '{target}'" + self.known_bodies())
         base = self.frames[target]
         at = q.point(end.at, path + ("at",))
@@ -220,17 +235,29 @@ class Topology:
 
     def body(self, body_id: str, path) -> BodyFrame:
         frame = self.frames.get(body_id)
-        if not isinstance(frame, BodyFrame) and body_id not in self.pendulum_tops:
+        if not isinstance(frame, BodyFrame):
             raise self.q.error(path, f"unknown body '{body_id}'" + self.known_bodies())
         return frame
 
     def known_bodies(self) -> str:
-        names = [k for k, f in self.frames.items() if isinstance(f, BodyFrame) or k in self.pendulum_tops]
+        names = [k for k, f in self.frames.items() if isinstance(f, BodyFrame)]
         return f" (bodies: {', '.join(names)})"
 
     def known(self) -> str:
         names = list(self.frames)
         return f" (known: {', '.join(names)})" if names else ""
+
+
+def _share(top: PendulumTop, base: BodyFrame):
+    """Give an inverted pendulum's top its own slots and the base's vertical, pitch and roll."""
+    top.index6 = tuple(top.own.get(slot, base.index6[slot]) for slot in range(6))
+    top.deps = tuple(dict.fromkeys(top.index6))
+
+
+def _refresh(frame: FloatFrame):
+    if isinstance(frame.parent, FloatFrame):
+        _refresh(frame.parent)
+    frame.deps = tuple(frame.parent.deps) + tuple(frame.free.values())
 
 
 def _replace_parent(frame: FloatFrame, old, new):

@@ -9,7 +9,7 @@ from rich.table import Table
 _STYLE = {"reproduced": "green", "stale": "yellow", "differs": "red", "error": "red", "unsupported": "yellow"}
 
 
-def _num(v, fmt=".1e") -> str:
+def _num(v, fmt=".0e") -> str:
     return "" if v is None else format(v, fmt)
 
 
@@ -17,14 +17,16 @@ def check_table(rows: list[dict]) -> Table:
     """``rows`` are :meth:`sus_cli.studies.sumcon_check.Check.as_dict` results."""
     table = Table(title="sus's rebuild against the stored results (max relative differences; "
                         "eq in m, rad; F/W: residual force at the stored equilibrium / weight)", title_justify="left")
+    damped = any(r.get("damping") is not None for r in rows)   # a G column only when a file has dampers
     table.add_column("file", min_width=14, overflow="fold")
-    for name in ("status", "n", "eigenf", "eq", "K", "M", "G", "F/W"):
+    for name in ("status", "n", "eigenf", "eq", "K", "M") + (("G",) if damped else ()) + ("F/W",):
         table.add_column(name, justify="left" if name == "status" else "right", no_wrap=True)
     for r in rows:
         ratio = None if r.get("residual") is None or not r.get("weight") else r["residual"] / r["weight"]
-        table.add_row(Path(r["file"]).name, f"[{_STYLE.get(r['status'], 'white')}]{r['status']}[/]", str(r.get("coordinates") or ""),
-                      _num(r.get("eigenfrequency")), _num(r.get("equilibrium")), _num(r.get("stiffness")),
-                      _num(r.get("mass")), _num(r.get("damping")), _num(ratio))
+        cells = [Path(r["file"]).name, f"[{_STYLE.get(r['status'], 'white')}]{r['status']}[/]",
+                 str(r.get("coordinates") or ""), _num(r.get("eigenfrequency")), _num(r.get("equilibrium")),
+                 _num(r.get("stiffness")), _num(r.get("mass"))]
+        table.add_row(*cells, *([_num(r.get("damping"))] if damped else []), _num(ratio))
     return table
 
 

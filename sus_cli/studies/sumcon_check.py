@@ -37,6 +37,8 @@ class Check:
     stiffness: float | None = None         # max |ΔK| / max |K|
     mass: float | None = None              # max |ΔM| / max |M|
     damping: float | None = None           # max |ΔG| / max |G| (if the file has dampers)
+    support_stiffness: float | None = None  # max |ΔK_vp| / max |K_vp| (the main ground's columns)
+    support_mass: float | None = None      # max |ΔM_vp| (kg, kg m²)
     residual: float | None = None          # max |force| (N, N m) of sus's potential at the stored equilibrium
     residual_at: str | None = None         # the coordinate it acts on
     weight: float | None = None            # total weight (N), the scale of the residual
@@ -114,6 +116,16 @@ def check(path, model=None) -> Check:
         mvv = mats.block(mats.M, "var", "var")
         if mref.shape == mvv.shape:
             out.mass = float(np.abs(mvv - mref).max() / np.abs(mref).max())
+    if same_order and "matKpv" in stored:
+        _, kvp = mats.effective()
+        kref = _support_columns(model, stored, np.real(stored["matKpv"]))
+        if kref is not None and kref.shape == kvp.shape and np.nanmax(np.abs(kref)) > 0:
+            keep = np.isfinite(kref)
+            out.support_stiffness = float(np.abs(kvp - kref)[keep].max() / np.abs(kref[keep]).max())
+        mref = _support_columns(model, stored, stored["matMpv"]) if "matMpv" in stored else None
+        if mref is not None and mref.shape == kvp.shape:
+            keep = np.isfinite(mref)
+            out.support_mass = float(np.abs(mats.block(mats.M, "var", "param") - mref)[keep].max())
     if same_order and "matGvv" in stored and np.abs(stored["matGvv"]).max() > 0:
         gref = stored["matGvv"]
         gvv = mats.block(mats.G, "var", "var")
@@ -142,4 +154,26 @@ def _stored_keys(model, stored) -> list[str]:
         key = name if name in index else vertical + name[1:]
         if key in index:
             out.append(key)
+    return out
+
+
+def _support_columns(model, stored, matrix):
+    """SUMCON's var × param matrix on sus's support coordinates.
+
+    With several grounds (sus makes the others points of the first), a translation of sus's
+    support moves them all: its column is the sum of the grounds' columns; a rotation moves
+    the others along arcs, which SUMCON's columns do not give (NaN: not compared).
+    """
+    allparams = stored.get("allparams", [])
+    c = model.compiled
+    mats = model.equilibrium().matrices
+    names = [c.names[k] for k in mats.param]
+    grounds = sorted({p[len(d):] for p in allparams for d in ("pitch",) if p.startswith(d)})
+    out = np.full((matrix.shape[0], len(names)), np.nan)
+    for j, name in enumerate(names):
+        dof = next((d for d in ("pitch", "yaw", "roll", "x", "y", "z") if name.startswith(d)), None)
+        if name not in allparams or dof is None:
+            return None
+        if len(grounds) == 1 or dof in ("x", "y", "z"):
+            out[:, j] = sum(matrix[:, allparams.index(dof + g)] for g in grounds if dof + g in allparams)
     return out
