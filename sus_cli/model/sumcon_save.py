@@ -22,6 +22,9 @@ Layout of each list, from SUMCON's own interface (``Interface.m``: ``mod$SetList
   direction, name, Q}: a GAS filter at one end of a wire (older files have no ``save$vspr``).
 * ``save$IP``: {base, top, 3 leg positions {x, z}, {k1, k2, k3, k_yaw}, {Q1, Q2, Q3, Q_yaw},
   name, leg length, CoP dB, overcompensated, load mass, CoP on}.
+* ``calc$tnT``: the temperature (K) of SUMCON's last thermal-noise plot, a setting of its
+  interface (20 K in some room-temperature files too): not the model's temperature, which is
+  sus's default unless ``--temperature`` (or ``temperature:`` in the imported YAML) sets it.
 * ``save$HL``: {body1, body2, p1, p2, …, 6×6 stiffness, comments, name}: heat links, which
   SUMCON adds to its complex stiffness ``Kc`` only. ``save$damp``: {name, body1, body2, p1,
   p2, 6×6 damping}: magnet and eddy-current dampers (SUMCON's matrix ``G``).
@@ -304,7 +307,12 @@ def model_dict(save: SaveFile, start: str = "stored") -> dict:
                     "length": _number(save, k, (i, 6), ip[6]), "CoP_dB": _number(save, k, (i, 7), ip[7]),
                     "overcompensated": bool(ip[8]), "load_mass": _number(save, k, (i, 9), ip[9]),
                     "CoP_enabled": bool(ip[10])})
+    temperature = save.value("calc$tnT", 300) if save.has("calc$tnT") else None   # SUMCON's default: 300 K
+    if temperature is not None and not (_is_number(temperature) and temperature > 0):
+        raise save.error("calc$tnT", (), f"the thermal-noise temperature must be a positive number of kelvin, "
+                                         f"found {_short(temperature)}")
     return {"bodies": bodies, "wires": wires, "gas_springs": gas, "dampers": dampers, "g": GRAVITY,
+            "noise_temperature": temperature,
             "inverted_pendulums": ips,
             "materials": materials,
             "source": {"file": str(save.value("save$FileName", Path(save.path).name))}}

@@ -47,7 +47,11 @@ def model_yaml(save: SaveFile, name: str) -> str:
     for note in unsupported(save):
         lines.append(f"# not imported: {note}")
     lines += ["", f"name: {_value(data['name'])}", f"description: {_value(data['description'])}",
-              f"frame: {data['frame']}", f"gravity: {_value(data['gravity'])}", ""]
+              f"frame: {data['frame']}", f"gravity: {_value(data['gravity'])}"]
+    if raw.get("noise_temperature"):
+        lines.append(f"# SUMCON's last thermal-noise plot was at {raw['noise_temperature']!r} K (calc$tnT): set the "
+                     "payload's temperature here (temperature: 20) or with --temperature")
+    lines.append("")
     bodies = raw["bodies"]
     ground = next(b for b in bodies if b["is_ground"])
     gi = bodies.index(ground) + 1
