@@ -725,7 +725,8 @@ def export(model: ModelArg = "quad",
 
 # --- SUMCON import commands ---
 import_app = typer.Typer(no_args_is_help=True, rich_markup_mode="rich",
-                         help="Import models saved by other tools (SUMCON's .m save files).")
+                         help="Import models saved by other tools (SUMCON's .m save files).",
+                         epilog="Example: sus import sumcon 170704_TypeBpPR3.m -o pr3.yaml")
 app.add_typer(import_app, name="import")
 
 

@@ -69,6 +69,8 @@ def test_numbers_strings_rules_and_arithmetic():
     assert "f::usage" in defs
     with pytest.raises(ModelError, match=r"t\.m:3:.*unknown symbol yg"):
         evaluate(defs["c"], file="t.m")   # nothing is evaluated that is not given
+    with pytest.raises(ModelError, match=r"t\.m:1:6: cannot evaluate"):   # in floats: no 10^8-digit integer
+        evaluate(parse_definitions("a = 2^1000000000", "t.m")["a"], file="t.m")
 
 
 @pytest.mark.parametrize("text, where, what", [
@@ -76,6 +78,8 @@ def test_numbers_strings_rules_and_arithmetic():
     ("a = {1, 2}}\n", "t.m:1:11", "unexpected '}'"),
     ("a = {1, 2 ! 3}\n", "t.m:1:11", "unexpected character '!'"),
     ("a = {1, 2}\nb {3}\n", "t.m:2:3", "expected '=' after b"),
+    ("a = " + "{" * 150 + "}" * 150, "t.m:1:105", "nesting deeper than 100"),   # no recursion error
+    ("a = 1*^999999\n", "t.m:1:5", "number out of range"),
 ])
 def test_parse_errors_name_line_and_column(text, where, what):
     with pytest.raises(ModelError) as err:

@@ -24,7 +24,7 @@ from pathlib import Path
 from ..errors import ModelError
 
 MAX_BYTES = 50 * 1024 * 1024   # a save file (the largest of KAGRA's are about 1 MB)
-MAX_NESTING = 200
+MAX_NESTING = 100   # levels of lists, calls, parentheses and signs (Python's stack allows about 140)
 
 _TOKEN = re.compile(r"""
     (?P<space>[ \t\r\n]+|\(\*(?:.|\n)*?\*\))
@@ -67,9 +67,12 @@ def read_save_file(path: Path) -> tuple[dict, str]:
     """The definitions of a save file (``.m`` or ``.m.gz``): name → Node, and the file's text."""
     path = Path(path)
     try:
-        raw = path.read_bytes()
-        if path.suffix == ".gz":
-            raw = gzip.decompress(raw)
+        if path.suffix == ".gz":   # read at most MAX_BYTES + 1 of it: a small file may inflate without bound
+            with gzip.open(path, "rb") as stream:
+                raw = stream.read(MAX_BYTES + 1)
+        else:
+            with open(path, "rb") as stream:
+                raw = stream.read(MAX_BYTES + 1)
     except (OSError, EOFError, gzip.BadGzipFile) as exc:
         raise ModelError(f"cannot read SUMCON save file: {exc}", file=str(path)) from None
     if len(raw) > MAX_BYTES:
@@ -200,7 +203,13 @@ class _Parser:
         tok = self.peek()
         if tok is not None and tok.text in ("-", "+"):
             self.next()
-            inner = self.unary()
+            self.depth += 1
+            if self.depth > MAX_NESTING:
+                raise self.error(tok, f"nesting deeper than {MAX_NESTING} levels")
+            try:
+                inner = self.unary()
+            finally:
+                self.depth -= 1
             return inner if tok.text == "+" else Node("neg", None, (inner,), tok.line, tok.column)
         return self.power()
 
@@ -209,13 +218,22 @@ class _Parser:
         tok = self.peek()
         if tok is not None and tok.text == "^":
             self.next()
-            return Node("power", None, (base, self.unary()), tok.line, tok.column)
+            self.depth += 1
+            if self.depth > MAX_NESTING:
+                raise self.error(tok, f"nesting deeper than {MAX_NESTING} levels")
+            try:
+                return Node("power", None, (base, self.unary()), tok.line, tok.column)
+            finally:
+                self.depth -= 1
         return base
 
     def atom(self) -> Node:
         tok = self.next()
         if tok.kind == "number":
-            return Node("num", _number(tok.text), (), tok.line, tok.column)
+            try:
+                return Node("num", _number(tok.text), (), tok.line, tok.column)
+            except (OverflowError, ValueError):
+                raise self.error(tok, f"number out of range: {tok.text[:40]}") from None
         if tok.kind == "string":
             return Node("str", _unescape(tok.text[1:-1]), (), tok.line, tok.column)
         if tok.kind == "symbol":
@@ -305,11 +323,17 @@ def evaluate(node: Node, symbols: dict | None = None, file: str = "<string>"):
             if values[0] == 0:
                 raise ModelError("division by zero", file=file, line=n.line, column=n.column)
             return 1 / values[0]
-        if k == "power":
-            return _real(values[0] ** values[1])
+        if k == "power":   # in floats: an integer power can be made to take all memory (2^10^9)
+            base, exponent = values
+            return _real((float(base) if isinstance(base, int) else base) ** exponent)
         raise ModelError(f"cannot evaluate {k}", file=file, line=n.line, column=n.column)
 
-    return ev(node)
+    try:
+        return ev(node)
+    except (OverflowError, ZeroDivisionError, ValueError, RecursionError) as exc:
+        if isinstance(exc, ModelError):
+            raise
+        raise ModelError(f"cannot evaluate: {exc}", file=file, line=node.line, column=node.column) from None
 
 
 def _numeric(value, node: Node, file: str):
