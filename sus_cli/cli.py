@@ -726,13 +726,14 @@ def export(model: ModelArg = "quad",
 # --- SUMCON import commands ---
 import_app = typer.Typer(no_args_is_help=True, rich_markup_mode="rich",
                          help="Import models saved by other tools (SUMCON's .m save files).",
-                         epilog="Example: sus import sumcon 170704_TypeBpPR3.m -o pr3.yaml")
+                         epilog="Example: sus import sumcon tests/data/sumcon/fabian_test.m.gz -o fabian.yaml")
 app.add_typer(import_app, name="import")
 
 
 @import_app.command("sumcon", epilog="Example: sus import sumcon 170704_TypeBpPR3.m -o pr3.yaml\n\n"
                                      "Example: sus import sumcon save/*.m --check\n\n"
-                                     "Example: sus import sumcon ETMX.m.gz --check --json")
+                                     "Example: sus import sumcon ETMX.m.gz --check --json\n\n"
+                                     "Example: sus modes ETMX.m.gz")
 def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...",
                       help="SUMCON save files (.m or .m.gz).")],
                   output: Annotated[Optional[str], typer.Option("-o", "--output", metavar="FILE.yaml",
