@@ -250,3 +250,20 @@ def test_every_command_reads_a_save_file():
     assert np.allclose(ours, np.sort(stored), rtol=1e-9)
     result = CliRunner().invoke(app, ["import", "sumcon", str(path("fabian_test")), "--check"])
     assert result.exit_code == 0 and "reproduced" in result.stdout
+
+
+def test_losses_of_inverted_pendulums_gas_filters_and_wires():
+    """SUMCON's complex stiffness Kc: k (1 + i/Q) for IP legs and GAS filters, k (1 + iφ) for a
+    wire's stretch and torsion, φ the material's; sus's wire bending loss is its own model."""
+    model = sus_cli.load_model(path("Preisolator_Prototype"))
+    stored = sumcon_save.stored_results(sumcon_save.load(path("Preisolator_Prototype")))["matKvvc"]
+    mats = model.equilibrium().matrices
+    kc = mats.K.astype(complex)
+    for part in mats.parts:
+        kc[np.ix_(part.idx, part.idx)] += 1j * part.phi(1.0) * part.local
+    keff, _ = mats.effective(kc)
+    at = model.coordinates.index
+    for name in ("yPL", "yawF0", "yawPL"):      # GAS + stretch; IP yaw (1/Q_yaw, Σ k r²/Q); torsion
+        assert keff[at(name), at(name)].imag == pytest.approx(stored[at(name), at(name)].imag, rel=1e-9), name
+    # the legs' 3 × 80 N/m at Q = 10 (24 N/m) plus the wire's bending loss: 0.0023 N/m in SUMCON, 0.0046 in sus
+    assert keff[at("xF0"), at("xF0")].imag == pytest.approx(stored[at("xF0"), at("xF0")].imag, rel=2e-4)

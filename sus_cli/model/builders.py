@@ -134,9 +134,10 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
     base's height + leg length L, pitch and roll. Each leg m pivots on the base below its
     head on the top; it carries W_m = load g / n. Its flexure is a spring of stiffness
     k_m + W_m/L between the head and the point L above the pivot along the base's vertical,
-    horizontal in the base's axes; its load is a :class:`LegWeight` at the leg's tip (the
-    anti-spring −W_m/L from the true vertical). On a level base the leg's stiffness is
-    k_m, SUMCON's effective stiffness; a tilted base couples as k_m L + W_m. The flexures'
+    horizontal in the base's axes (k_m with the leg's loss, W_m/L lossless); its load is a
+    :class:`LegWeight` at the leg's tip (the anti-spring −W_m/L from the true vertical). On
+    a level base the leg's stiffness is k_m, SUMCON's effective stiffness, and its loss
+    φ k_m as SUMCON's k_m (1 + i/Q); a tilted base couples as k_m L + W_m. The flexures'
     yaw stiffness is a spring at the top's centre; the centre of percussion is a kinetic
     term (c/n) v_head·v_pivot per leg along both horizontal axes (c couples the
     translations, c⟨r²⟩ the yaws). Returns (terms, couplings).
@@ -170,11 +171,17 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
         pivot = OffsetFrame(f"{c.name} leg {m + 1} pivot", base, top.anchor + at - length * up)
         head = OffsetFrame(f"{c.name} leg {m + 1} head", top, at)
         kmat = np.zeros((6, 6))
-        kmat[0, 0] = kmat[1, 1] = k + weight / length
+        kmat[0, 0] = kmat[1, 1] = k
         terms.append(Spring(f"inverted pendulum {c.name} leg {m + 1}", rest, head, kmat, np.zeros(6),
                             group=f"inverted pendulum {c.base}",
                             losses=mats.part_losses({"elastic": ip.loss}, c, None, Section("none"), ip.temperature)))
         if weight:
+            # the flexure's W/L that the load's anti-spring cancels: lossless, so that the loss
+            # (1/Q, measured on the stage) acts on the effective stiffness k, as in SUMCON
+            kmat = np.zeros((6, 6))
+            kmat[0, 0] = kmat[1, 1] = weight / length
+            terms.append(Spring(f"inverted pendulum {c.name} leg {m + 1} compensation", rest, head, kmat,
+                                np.zeros(6), group=f"inverted pendulum {c.base}"))
             terms.append(LegWeight(group=f"inverted pendulum {c.base}", name=f"inverted pendulum {c.name} leg "
                                    f"{m + 1} load", pivot=pivot, head=head, length=length, weight=weight, up=up))
         if percussion:
