@@ -216,6 +216,12 @@ def test_body_index_out_of_range(tmp_path):
     assert "bad.m:27:" in line and "save$wire[[1]][[3]]" in line and "body index 7 out of range 1..4" in line
 
 
+def test_a_gas_filter_off_axis(tmp_path):
+    text = gzip.decompress(path("MultiSAS_forplot").read_bytes()).decode()
+    line = _one_line_error(_bad(tmp_path, text.replace('{0., 1, 0.}, "GAS0"', '{0.6, 0.8, 0.}, "GAS0"')))
+    assert "bad.m:25:58: save$vspr[[1]][[7]]: only working directions" in line
+
+
 def test_not_a_save_file_and_one_output(tmp_path):
     result = CliRunner().invoke(app, ["import", "sumcon", "model.yaml"])
     assert result.exit_code == 1 and "ends in .m or .m.gz" in result.stderr

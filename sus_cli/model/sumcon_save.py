@@ -270,6 +270,10 @@ def model_dict(save: SaveFile, start: str = "stored") -> dict:
             raise save.error(k, (i, 0), f"wire index {_short(wire)} out of range 1..{len(wires)}")
         if s[1] not in (1, 2):
             raise save.error(k, (i, 1), f"side must be 1 (upper end) or 2 (lower end), found {_short(s[1])}")
+        direction = _vector(save, k, (i, 6), s[6])
+        if direction not in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]):
+            raise save.error(k, (i, 6), f"only working directions {{1, 0, 0}}, {{0, 1, 0}} or {{0, 0, 1}} are "
+                                        f"supported, found {direction}")
         gas.append({"name": str(s[7]), "wire": wire, "side": s[1], "k": _number(save, k, (i, 2), s[2]),
                     "preload_F": _number(save, k, (i, 3), s[3]), "CoP_enabled": bool(s[4]),
                     "CoP_dB": _number(save, k, (i, 5), s[5]), "direction": _vector(save, k, (i, 6), s[6]),
