@@ -13,11 +13,13 @@ from __future__ import annotations
 import argparse
 import collections
 import datetime
+import os
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+HISTORY = "## History"  # docs/reliability.md from this heading on is written by hand
 sys.path.insert(0, str(ROOT / "tests"))
 
 from fuzzing import run_cases  # noqa: E402
@@ -45,6 +47,7 @@ def main() -> None:
     located = counts["located"] / errors if errors else 1.0
     kinds = collections.Counter((f["outcome"], f["detail"].split(":")[0][:70]) for f in result["failures"])
     lines = [f"| {outcome} | {detail or '–'} | {n} |" for (outcome, detail), n in kinds.most_common(15)]
+    load = os.getloadavg()[0]
     report = f"""# Reliability: the model-file fuzzer
 
 `python benchmarks/fuzz.py` runs seeded mutations of the bundled models and docs/examples
@@ -56,7 +59,7 @@ the CLI, each case in a forked worker with a {args.limit:g} s limit, and counts 
 every test run with the same goals.
 
 Last run: {datetime.date.today().isoformat()}, {args.cases} cases, seed {args.seed}, {elapsed:.0f} s on
-{args.workers} workers; the slowest case took {result['slowest']:.1f} s.
+{args.workers} workers (load average {load:.1f} at the end); the slowest case took {result['slowest']:.1f} s.
 
 | outcome | cases | goal |
 |---|---|---|
@@ -82,7 +85,11 @@ What the failures were (outcome, first words of the message; up to 15 kinds):
 
         Path(args.failures).write_text(json.dumps(result["failures"], indent=1), encoding="utf-8")
     if not args.no_write:
-        (ROOT / "docs" / "reliability.md").write_text(report, encoding="utf-8")
+        page = ROOT / "docs" / "reliability.md"
+        # The hand-written history below the marker survives a new run.
+        old = page.read_text(encoding="utf-8") if page.exists() else ""
+        history = old[old.index(HISTORY):] if HISTORY in old else ""
+        page.write_text(report + ("\n" + history if history else ""), encoding="utf-8")
         print("wrote docs/reliability.md", file=sys.stderr)
 
 
