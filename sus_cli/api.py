@@ -25,13 +25,33 @@ from .model.compiler import compile_model
 from .model.files import locate_model, parse_yaml, read_yaml
 from .model.plausibility import stress_warnings
 
+BLAS_THREADS = 1   # sus's matrices are small (at most a few hundred rows)
+
+
+def limit_blas_threads(threads: int = BLAS_THREADS) -> None:
+    """Run BLAS/LAPACK (OpenBLAS, MKL) on ``threads`` threads, in this process.
+
+    On small matrices a threaded BLAS costs more than it gains, and on a loaded machine its
+    spinning threads stall: one 110×110 ``lstsq`` took ~300 ms instead of ~1 ms on a busy
+    2-core machine. This is the one place sus sets it; it runs when the api is imported (so
+    for every command, notebook and worker process of a study). threadpoolctl limits the
+    libraries already loaded, so it runs after numpy and scipy.linalg are imported.
+    """
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=threads, user_api="blas")
+
+
+limit_blas_threads()
+
 
 class Model:
     """A compiled suspension model with lazily computed equilibrium, modes and dynamics."""
 
-    def __init__(self, compiled: CompiledModel, source: str | None = None):
+    def __init__(self, compiled: CompiledModel, source: str | None = None, start: Equilibrium | None = None):
         self.compiled = compiled
         self.source = source or compiled.name  # how the user named it (bundled name or path)
+        self.start = start  # an equilibrium of a variant of the same structure: warm-starts the search
 
     @property
     def name(self) -> str:
@@ -57,7 +77,7 @@ class Model:
 
     @cached_property
     def _equilibrium(self) -> Equilibrium:
-        return solve_equilibrium(self.compiled)
+        return solve_equilibrium(self.compiled, start=self.start)
 
     def equilibrium(self) -> Equilibrium:
         """The static equilibrium (coordinates, tensions, residuals) and matrices about it."""

@@ -722,6 +722,228 @@ def export(model: ModelArg = "quad",
 
     _run(debug, job)
 
+# --- studies commands (sweep, mc, sensitivity; logic in sus_cli/studies/) ---
+
+StudyOpt = Annotated[Optional[Path], typer.Option("--study", metavar="FILE",
+    help="A study file (study.yaml) holding the model, variations, outputs and seed; the flags are a shorthand.")]
+WhatOpt = Annotated[Optional[list[str]], typer.Option("--what", metavar="OUTPUT",
+    help="modes (default), tf:IN:OUT@F, noise:OUT@F or coupling:IN:OUT/REF@F (repeatable).")]
+WorkersOpt = Annotated[Optional[int], typer.Option("--workers", help="Local worker processes (default: the "
+                                                    "number of cores; 1 runs in this process).")]
+SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS",
+    help="Run on an existing Dask distributed scheduler (tcp://host:8786).")]
+StudyOutputOpt = Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE",
+    help="Write the tidy table (.csv, .parquet or .json); partial results are kept beside it while running.")]
+ResumeOpt = Annotated[bool, typer.Option("--resume", help="Complete an interrupted study (with -o), without "
+                                                          "redoing finished samples.")]
+
+
+def _study_from(kind, study_file, model, flags_given, build):
+    from .errors import UsageError
+    from .studies.study import read_study
+
+    if study_file is not None:
+        if model is not None or flags_given:
+            raise UsageError("--study holds the model and the variations: give them in the file, not as flags")
+        return read_study(study_file, kind)
+    return build(model or "quad")
+
+
+def _run_study(study, runner, workers, scheduler, output, resume, force, json_):
+    from .errors import UsageError
+    from .studies import results as res
+    from .studies.executors import executor
+    from .studies.study import check_model_names
+    from .studies.variants import Variants
+
+    if resume and output is None:
+        raise UsageError("--resume completes the study written with -o FILE: give -o")
+    res.check_output_path(output, force or resume)
+    variants = Variants(study.model, study.overrides, study.without, study.temperature)
+    for warning in variants.nominal.compiled.warnings:
+        _note(f"warning: {warning}")
+    check_model_names(study, variants)
+    run = executor(workers, scheduler)
+    with _study_progress(json_) as progress:
+        result = runner(study, variants, executor=run, output=output, resume=resume, force=force,
+                        progress=progress)
+    if output is not None:
+        res.write(result, output, force=force or resume)
+        from .studies.runner import finish
+
+        finish(output)
+        _note(f"wrote {output}: {result.n} samples, {int((~result.ok).sum())} failed")
+    return variants, result
+
+
+class _study_progress:
+    """A rich progress bar with rate and ETA on stderr (a terminal only)."""
+
+    def __init__(self, quiet):
+        self.quiet = quiet or not sys.stderr.isatty()
+
+    def __enter__(self):
+        if self.quiet:
+            return None
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                                   TimeRemainingColumn)
+
+        self.bar = Progress(TextColumn("samples"), BarColumn(), MofNCompleteColumn(),
+                            TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("ETA"),
+                            TimeRemainingColumn(), console=_stderr(), transient=True)
+        self.bar.__enter__()
+        self.task = None
+        import time
+
+        self.start, self.first = time.monotonic(), None
+
+        def progress(done, total):
+            now = time.monotonic()
+            if self.task is None:
+                self.task = self.bar.add_task("samples", total=total, completed=done, rate="")
+                self.first = done
+                return
+            rate = (done - self.first) / max(now - self.start, 1e-9)
+            self.bar.update(self.task, completed=done, rate=f"{rate:.1f}/s")
+
+        return progress
+
+    def __exit__(self, *exc):
+        if not self.quiet:
+            return self.bar.__exit__(*exc)
+        return False
+
+
+@app.command(epilog="Example: sus sweep quad --vary m3=30:50:21 --plot sweep.png\n\n"
+                    "Example: sus sweep quad --vary l3=0.5:0.7:5 --what tf:x00:x3@1 -o sweep.csv\n\n"
+                    "Example: sus sweep --study study.yaml --workers 2")
+def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Option(
+              "--vary", metavar="NAME=START:STOP:N", help="A parameter grid (repeatable: a grid over all).")] = None,
+          log: Annotated[Optional[list[str]], typer.Option("--log", metavar="NAME",
+              help="Log-spaced grid for this parameter.")] = None,
+          what: WhatOpt = None, set_: SetOpt = None, without: WithoutOpt = None, study: StudyOpt = None,
+          workers: WorkersOpt = None, scheduler: SchedulerOpt = None, output: StudyOutputOpt = None,
+          plot: PlotOpt = None, resume: ResumeOpt = False, json_: JsonOpt = False, force: ForceOpt = False,
+          debug: DebugOpt = False):
+    """Sweep parameters over a grid; modes are tracked through crossings by their shapes (MAC)."""
+
+    def job():
+        from .errors import UsageError
+        from .model.parameters import parse_assignments
+        from .studies import plots as study_plots
+        from .studies.study import Study, parse_vary
+        from .studies.sweep import run_sweep
+        from .studies.tables import sweep_dict, sweep_table
+
+        def build(name):
+            if not vary:
+                raise UsageError("give at least one --vary NAME=START:STOP:N (or --study FILE)")
+            logs = set(log or [])
+            grid = tuple(parse_vary(v, logs) for v in vary)
+            unknown = logs - {v.name for v in grid}
+            if unknown:
+                raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
+            return Study("sweep", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
+                         vary=grid)
+
+        st = _study_from("sweep", study, model, bool(vary or set_ or without or what or log), build)
+        _check_plot_path(plot)
+        _check_files(force, plot)
+        if plot is not None and len(st.vary) != 1:
+            raise UsageError("--plot draws sweeps of one parameter")
+        variants, result = _run_study(st, run_sweep, workers, scheduler, output, resume, force, json_)
+        if plot is not None:
+            study_plots.sweep(plot, result, f"{variants.nominal.name}: modes against {st.vary[0].name}",
+                              log_x=st.vary[0].log, force=force)
+            _note(f"wrote {plot}")
+        _show(json_, None, lambda: sweep_dict(result), lambda: _print(sweep_table(result)))
+
+    _run(debug, job)
+
+
+@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 200 --seed 1 "
+                    "--what coupling:F_yaw3:pitch3/yaw3@1\n\n"
+                    "Example: sus mc quad --tolerance m3@all=uniform(39,40) --samples 50 --limit f1>0.4 -o mc.parquet\n\n"
+                    "Example: sus mc --study study.yaml --scheduler tcp://head:8786 -o mc.parquet")
+def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.Option(
+           "--tolerance", metavar="NAME=DIST", help="NAME[@each|@all|@COPY]=normal(mu,sigma) | uniform(a,b) | "
+           "triangular(a,c,b) | lognormal(mu,sigma); '+=' adds the draw to the nominal value (repeatable).")] = None,
+       samples: Annotated[Optional[int], typer.Option("--samples", help="Number of samples.")] = None,
+       seed: Annotated[int, typer.Option("--seed", help="Seed (same seed: bit-identical results).")] = 0,
+       limit: Annotated[Optional[list[str]], typer.Option("--limit", metavar="OUTPUT<V",
+           help="List the samples that break OUTPUT<V or OUTPUT>V (f3, tf:x00:x3@1, ...; repeatable).")] = None,
+       histogram: Annotated[Optional[str], typer.Option("--histogram", metavar="OUTPUT",
+           help="With --plot: the output whose histogram to draw (default f1).")] = None,
+       what: WhatOpt = None, set_: SetOpt = None, without: WithoutOpt = None, study: StudyOpt = None,
+       workers: WorkersOpt = None, scheduler: SchedulerOpt = None, output: StudyOutputOpt = None,
+       plot: PlotOpt = None, resume: ResumeOpt = False, json_: JsonOpt = False, force: ForceOpt = False,
+       debug: DebugOpt = False):
+    """Monte Carlo over build tolerances: mode spreads, TF/noise values and cross-couplings."""
+
+    def job():
+        from .errors import UsageError
+        from .model.parameters import parse_assignments
+        from .studies import plots as study_plots
+        from .studies.distributions import parse_tolerance
+        from .studies.mc import broken, run_mc
+        from .studies.study import Study, parse_limit
+        from .studies.tables import mc_dict, mc_table
+
+        def build(name):
+            if not tolerance:
+                raise UsageError("give at least one --tolerance NAME=normal(mu,sigma) (or --study FILE)")
+            if samples is None or samples < 1:
+                raise UsageError(f"--samples must be at least 1 (got {samples})")
+            return Study("mc", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
+                         tolerances=tuple(parse_tolerance(t) for t in tolerance), samples=samples, seed=seed,
+                         limits=tuple(parse_limit(x) for x in limit or []))
+
+        st = _study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed),
+                         build)
+        _check_plot_path(plot)
+        _check_files(force, plot)
+        variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_)
+        for lim in st.limits:
+            result.output(lim.output)   # an unknown output name is an error before anything is shown
+        breaks = broken(result, st.limits)
+        if plot is not None:
+            key = histogram or "f1"
+            study_plots.histogram(plot, result, key, f"{variants.nominal.name}: {key} over {result.n} samples",
+                                  force=force)
+            _note(f"wrote {plot}")
+        _show(json_, None, lambda: mc_dict(result, breaks), lambda: _print(mc_table(result, breaks)))
+
+    _run(debug, job)
+
+
+@app.command(epilog="Example: sus sensitivity quad --params m3 --params l3\n\n"
+                    "Example: sus sensitivity quad --params d0 --what tf:x00:x3@1 --json")
+def sensitivity(model: ModelArg = None, params: Annotated[Optional[list[str]], typer.Option(
+                    "--params", metavar="NAME", help="Parameters (repeatable; default: all).")] = None,
+                step: Annotated[float, typer.Option("--step", help="Relative central-difference step.")] = 1e-4,
+                what: WhatOpt = None, set_: SetOpt = None, without: WithoutOpt = None, study: StudyOpt = None,
+                json_: JsonOpt = False, debug: DebugOpt = False):
+    """Normalised sensitivities p/f · ∂f/∂p of every mode (and chosen outputs), by two methods."""
+
+    def job():
+        from .model.parameters import parse_assignments
+        from .studies.sensitivity import sensitivities
+        from .studies.study import Study, check_model_names
+        from .studies.tables import sensitivity_dict, sensitivity_table
+        from .studies.variants import Variants
+
+        st = _study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
+                         lambda name: Study("sensitivity", name, parse_assignments(set_ or []),
+                                            tuple(without or ()), what=tuple(what or ()),
+                                            params=tuple(params or ()), step=step))
+        variants = Variants(st.model, st.overrides, st.without, st.temperature)
+        check_model_names(st, variants)
+        with _progress("sensitivities"):
+            result = sensitivities(variants, st.params, st.what, st.step)
+        _show(json_, None, lambda: sensitivity_dict(result, st.record()), lambda: _print(sensitivity_table(result)))
+
+    _run(debug, job)
+
 
 def main():  # pragma: no cover - console-script entry point
     app()

@@ -63,8 +63,14 @@ class Equilibrium:
         return float(np.max(np.abs(self.residual))) if self.residual.size else 0.0
 
 
-def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = MAX_WORK) -> Equilibrium:
+def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = MAX_WORK,
+                      start: Equilibrium | None = None) -> Equilibrium:
     """Find the static equilibrium of a compiled model and linearise about it.
+
+    ``start`` warm-starts the search from the equilibrium of a model of the same structure (a
+    variant of it: same coordinates and terms, other parameter values): its free coordinates,
+    the solved unstretched lengths of loaded wires, flat preloads and flexure shifts are the
+    first iterate. The result is the same equilibrium, to the solver's tolerance, in fewer steps.
 
     The search is bounded: at most ``max_work`` term evaluations (energy evaluations × terms) and
     ``time_limit`` seconds (wall clock, :func:`time.monotonic`), the clamp iterations
@@ -73,7 +79,7 @@ def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = 
     """
     budget = Budget(max_work, time_limit)
     try:
-        return _solve(model, budget)
+        return _solve(model, budget, start)
     except BudgetExhausted as exc:
         raise EquilibriumError(f"{model.file}: equilibrium not found within {exc}: "
                                f"{_diagnosis(model, budget)}") from None
@@ -109,7 +115,7 @@ def _diagnosis(model, budget) -> str:
     return "; ".join(parts)
 
 
-def _solve(model, budget) -> Equilibrium:
+def _solve(model, budget, start=None) -> Equilibrium:
     order = model.order
     names = model.names
     terms = [copy.copy(t) for t in model.terms]  # solved values go on copies; the compiled model stays nominal
@@ -134,6 +140,8 @@ def _solve(model, budget) -> Equilibrium:
     clamped = [t for t in terms if isinstance(t, Wire) and (t.clamp1 is not None or t.clamp2 is not None)]
     for term in clamped:
         term.shift1 = term.shift2 = 0.0
+    if start is not None:
+        _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start)
     iterations = 0
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
@@ -198,6 +206,22 @@ def _solve(model, budget) -> Equilibrium:
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
                        preloads=preloads, terms=terms, iterations=iterations, matrices=matrices,
                        held=[names[i] for i in held], originals=list(model.terms))
+
+
+def _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start: Equilibrium):
+    """Take the first iterate from ``start``, the equilibrium of a variant of the same structure:
+    its free coordinates and the quantities the solver itself determines (loaded wires'
+    unstretched lengths, flat preloads, flexure shifts); every other value stays the model's."""
+    if start.x.shape != x.shape or len(start.terms) != len(terms):
+        raise ValueError("warm start from an equilibrium of another structure")
+    x[free] = start.x[free]
+    previous = {id(new): old for new, old in zip(terms, start.terms)}
+    for term, _, _ in loaded:
+        term.unstretched_length = previous[id(term)].unstretched_length
+    for spring in flat_springs:
+        spring.preload[list(spring.flat_slots)] = np.asarray(previous[id(spring)].preload)[list(spring.flat_slots)]
+    for term in clamped:
+        term.shift1, term.shift2 = previous[id(term)].shift1, previous[id(term)].shift2
 
 
 def _slack_message(model, term_name: str, tension: float) -> str:

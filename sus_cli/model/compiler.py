@@ -15,6 +15,7 @@ from ..errors import ModelError
 from . import builders, schema
 from .compiled import CompiledModel
 from .conventions import FRAMES
+from .copies import fresh_name
 from .files import Source
 from .materials import Materials
 from .mirroring import expand
@@ -29,7 +30,7 @@ SWITCHES = ("torsion", "bending", "losses", "dampers", "couplings")
 
 
 def compile_model(source: Source, overrides: dict | None = None, without=(), temperature: float | None = None,
-                  ) -> CompiledModel:
+                  copy_overrides: dict | None = None) -> CompiledModel:
     """Validate and compile parsed YAML into a numeric model.
 
     ``overrides`` replace parameter values or expressions (dependants are re-evaluated).
@@ -37,6 +38,8 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     comparing with the old MATLAB models needs torsion off): any of "torsion" (wire torsion),
     "bending" (wire bending loss), "losses" (every loss), "dampers", "couplings" (inertial
     couplings). ``temperature`` (K) replaces the model's and every element's temperature.
+    ``copy_overrides`` gives one copy of an element its own parameter values
+    (``{"UIM.+x-y": {"d0": 0.0015}}``, see :mod:`.copies`).
     """
     without = frozenset(without)
     unknown = without - set(SWITCHES)
@@ -46,7 +49,8 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         raise ModelError(f"temperature must be positive (got {temperature:g} K)")
     model = validate(source)
     params = resolve_parameters(model.parameters, overrides, source)
-    q = Quantities(source, params, FRAMES[model.frame])
+    namespace, renames = _copy_parameters(model, source, params, overrides, copy_overrides)
+    q = Quantities(source, namespace, FRAMES[model.frame])
     gravity = q.positive(model.gravity, ("gravity",), "gravity")
     g_vector = np.array([0.0, 0.0, -gravity])
     model_temperature = temperature if temperature is not None else \
@@ -56,8 +60,8 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
 
     # coordinates: bodies (vars) first, then floats and blade tips, then the support (params)
     bodies = topo.bodies()
-    blade_copies = expand("blades", model.blades, schema.Blade, source, model.frame)
-    float_copies = expand("floats", model.floats, schema.Float, source, model.frame, key="id")
+    blade_copies = expand("blades", model.blades, schema.Blade, source, model.frame, renames=renames)
+    float_copies = expand("floats", model.floats, schema.Float, source, model.frame, key="id", renames=renames)
     blade_kind = {c.name: c.item.model or model.blade_model for c in blade_copies}
     float_names = topo.floats(float_copies, blade_copies, blade_kind)
     float_names += topo.full_blade_tips(blade_copies, blade_kind, bodies)
@@ -75,15 +79,15 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         terms += weights
         inertias += tip_inertias
     springs += [builders.spring(c, topo, mats)
-                for c in expand("springs", model.springs, schema.Spring, source, model.frame)]
+                for c in expand("springs", model.springs, schema.Spring, source, model.frame, renames=renames)]
     terms += springs
-    wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame)]
+    wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame, renames=renames)]
     terms += [w.term for w in wires]
     dampers = [builders.damper(c, topo, mats)
-               for c in expand("dampers", model.dampers, schema.Damper, source, model.frame)]
+               for c in expand("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)]
     couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
     actuators = [builders.actuator(c, topo)
-                 for c in expand("actuators", model.actuators, schema.Actuator, source, model.frame)]
+                 for c in expand("actuators", model.actuators, schema.Actuator, source, model.frame, renames=renames)]
 
     compiled = CompiledModel(
         name=model.name, description=model.description, file=source.file, frame=model.frame,
@@ -94,6 +98,30 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         inertias=inertias + ([] if "couplings" in without else couplings), actuators=actuators,
         temperature=model_temperature, named_inputs=dict(model.inputs), named_outputs=dict(model.outputs),
         materials=mats.values)
+    if copy_overrides:
+        known = {c.name for c in blade_copies + float_copies} | {w.name for w in wires} | \
+            {s.name for s in springs} | {d.name for d in dampers} | {a.name for a in actuators}
+        unknown = sorted(set(copy_overrides) - known)
+        if unknown:
+            raise ModelError(f"per-copy override of unknown element copy '{unknown[0]}' "
+                             f"(copies: {', '.join(sorted(known))})", file=source.file)
     compiled.unsupported = unsupported_bodies(terms, bodies, support.id)
     compiled.warnings = plausibility_warnings(compiled)
     return compiled
+
+
+def _copy_parameters(model, source, params, overrides, copy_overrides):
+    """The namespace of the model's numbers and each copy's renames: a copy with its own
+    parameter values sees every parameter they change under a fresh name (:mod:`.copies`)."""
+    if not copy_overrides:
+        return params, {}
+    namespace, renames = dict(params), {}
+    for copy_name, values in copy_overrides.items():
+        own = resolve_parameters(model.parameters, {**(overrides or {}), **values}, source)
+        mapping = {}
+        for name, value in own.items():
+            if value != params[name]:
+                mapping[name] = fresh_name(name, copy_name, namespace)
+                namespace[mapping[name]] = value
+        renames[copy_name] = mapping
+    return namespace, renames

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import pydantic
 
 from .conventions import FRAMES
+from .copies import rename
 from .files import Source
 from .validate import pydantic_error
 
@@ -74,8 +75,12 @@ class Copy:
     path: tuple      # path of the declaring element in the file
 
 
-def expand(section: str, items: list, cls, source: Source, frame: str, key: str = "name") -> list[Copy]:
-    """Expand mirrored elements into their copies, applying per-copy overrides."""
+def expand(section: str, items: list, cls, source: Source, frame: str, key: str = "name",
+           renames: dict | None = None) -> list[Copy]:
+    """Expand mirrored elements into their copies, applying per-copy overrides.
+
+    ``renames`` maps a copy's name to parameter renames in its expressions (the per-copy
+    parameter values of :mod:`.copies`)."""
     out = []
     for i, item in enumerate(items):
         path = (section, i)
@@ -117,11 +122,13 @@ def expand(section: str, items: list, cls, source: Source, frame: str, key: str 
             override = (item.copies or {}).get(suffix)
             if override:
                 data = _deep_merge(data, override)
+            name = f"{base}.{suffix}" if suffix else base
+            if renames and name in renames:
+                data = rename(data, renames[name])
             try:
                 validated = cls.model_validate(data)
             except pydantic.ValidationError as exc:
                 prefix = path + (("copies", suffix) if override else ())
                 raise pydantic_error(source, exc, prefix) from None
-            name = f"{base}.{suffix}" if suffix else base
             out.append(Copy(name=name, base=base, signs=signs, item=validated, path=path))
     return out

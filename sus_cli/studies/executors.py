@@ -1,0 +1,188 @@
+"""Where the samples of a study run: in this process, in local worker processes, or on Dask.
+
+A study is a list of independent samples; an executor runs :func:`run_batch` on batches
+of them and yields each :class:`SampleResult` as it finishes (in any order: the results are
+put back in sample order afterwards, and every sample's numbers depend only on the sample,
+never on which worker ran it or when). Workers build the model once per study
+(:func:`variants_for`) and run single-threaded (BLAS limited to one thread, as everywhere
+in sus: see sus_cli/api.py).
+
+* :class:`InProcess`: ``--workers 1``, no processes;
+* :class:`LocalProcesses`: ``--workers N`` local processes (``concurrent.futures``); a worker
+  that dies is replaced, and a sample that kills its worker again when run alone is
+  recorded as a fault;
+* :class:`DaskCluster`: ``--scheduler ADDRESS``, an existing ``dask.distributed`` cluster
+  (needs ``pip install 'sus-cli[studies]'``). sus starts no scheduler of its own.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SusError, UsageError
+
+
+@dataclass(frozen=True)
+class Job:
+    """What every sample of one study computes: picklable, sent to every worker."""
+
+    model: str                      # model file (absolute path) or bundled name
+    overrides: tuple = ()           # fixed (name, value) overrides of the study
+    without: tuple = ()
+    temperature: float | None = None
+    outputs: tuple = ()             # outputs.Output
+    losses: bool = False            # Q and dilution of each mode (not needed for frequencies)
+
+
+@dataclass
+class Sample:
+    index: int
+    overrides: dict = field(default_factory=dict)        # parameter -> value
+    copy_overrides: dict = field(default_factory=dict)   # copy name -> {parameter: value}
+
+
+@dataclass
+class SampleResult:
+    index: int
+    ok: bool
+    reason: str = ""                          # why a sample failed (one line)
+    frequencies: np.ndarray | None = None     # Hz, sorted
+    shapes: np.ndarray | None = None          # (vars, modes)
+    values: np.ndarray | None = None          # the outputs' numbers, outputs.Output.columns order
+
+
+_CACHE: dict = {}   # Job -> Variants, one per worker process
+
+
+def variants_for(job: Job):
+    """The study's model, built once per process."""
+    from .variants import Variants
+
+    if job not in _CACHE:
+        _CACHE.clear()
+        _CACHE[job] = Variants(job.model, dict(job.overrides), job.without, job.temperature)
+    return _CACHE[job]
+
+
+def run_sample(job: Job, sample: Sample) -> SampleResult:
+    """One model of the study; a model error, a missing or unstable equilibrium is a fault."""
+    from . import outputs as outs
+    from .variants import mode_set
+
+    try:
+        model = variants_for(job).model(sample.overrides, sample.copy_overrides)
+        modes = mode_set(model, job.losses)
+        values = outs.evaluate(model, list(job.outputs))
+    except SusError as exc:
+        return SampleResult(sample.index, False, reason=_one_line(exc))
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        return SampleResult(sample.index, False, reason=f"{type(exc).__name__}: {_one_line(exc)}")
+    return SampleResult(sample.index, True, frequencies=modes.frequencies, shapes=modes.shapes, values=values)
+
+
+def run_batch(job: Job, samples: list[Sample]) -> list[SampleResult]:
+    from ..api import limit_blas_threads
+
+    limit_blas_threads()
+    return [run_sample(job, s) for s in samples]
+
+
+def _one_line(exc) -> str:
+    return " ".join(str(exc).split())
+
+
+def batches(samples: list[Sample], size: int) -> list[list[Sample]]:
+    return [samples[i:i + size] for i in range(0, len(samples), size)]
+
+
+class InProcess:
+    workers = 1
+
+    def run(self, job: Job, samples: list[Sample]):
+        for s in samples:
+            yield run_sample(job, s)
+
+    def close(self):
+        pass
+
+
+class LocalProcesses:
+    """``workers`` local processes; batches of samples so that each task is worth sending."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+
+    def run(self, job: Job, samples: list[Sample]):
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures.process import BrokenProcessPool
+        import multiprocessing
+
+        size = max(1, min(20, len(samples) // (4 * self.workers) or 1))
+        pending = batches(samples, size)
+        alone = False
+        while pending:
+            context = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
+            broken = []
+            with ProcessPoolExecutor(self.workers, mp_context=context) as pool:
+                futures = {pool.submit(run_batch, job, b): b for b in pending}
+                for future in as_completed(futures):
+                    try:
+                        yield from future.result()
+                    except BrokenProcessPool:
+                        if alone:   # this sample killed its worker on its own: a fault
+                            yield SampleResult(futures[future][0].index, False,
+                                               reason="the worker process died while running this sample")
+                        else:
+                            broken.append(futures[future])
+            # a worker died: every batch that did not finish runs again, one sample at a time
+            pending = [[s] for b in broken for s in b]
+            alone = True
+
+    def close(self):
+        pass
+
+
+class DaskCluster:
+    """Runs on an existing dask.distributed scheduler at ``address``."""
+
+    def __init__(self, address: str):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise UsageError("--scheduler needs Dask: pip install 'sus-cli[studies]'") from None
+        try:
+            self.client = Client(address, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise UsageError(f"--scheduler {address}: cannot connect ({_one_line(exc)})") from None
+        self.workers = max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def run(self, job: Job, samples: list[Sample]):
+        from distributed import as_completed
+
+        size = max(1, min(20, len(samples) // (4 * self.workers) or 1))
+        parts = batches(samples, size)
+        futures = self.client.map(run_batch, [job] * len(parts), parts, pure=False)
+        which = {f.key: b for f, b in zip(futures, parts)}
+        for future in as_completed(futures):
+            try:
+                yield from future.result()
+            except Exception as exc:   # a worker that died (KilledWorker) or a lost connection
+                for s in which[future.key]:
+                    yield SampleResult(s.index, False, reason=f"the Dask task failed: {_one_line(exc)}")
+
+    def close(self):
+        self.client.close()
+
+
+def executor(workers: int | None = None, scheduler: str | None = None):
+    """The executor for ``--workers`` / ``--scheduler`` (default: one process per core)."""
+    if scheduler:
+        return DaskCluster(scheduler)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if workers < 1:
+        raise UsageError(f"--workers must be at least 1 (got {workers})")
+    return InProcess() if workers == 1 else LocalProcesses(workers)

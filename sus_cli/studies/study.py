@@ -1,0 +1,204 @@
+"""A study: the model, its variations, the outputs and the seed, as data.
+
+The three commands build a :class:`Study` from their flags; a study file (``study.yaml``)
+holds the same, so a study is reproducible and versionable (``sus sweep --study study.yaml``).
+The file is read like a model file (:mod:`sus_cli.model.files`: positions of every key,
+duplicate keys refused) and validated with pydantic, so a mistake is one line naming the
+file, line, column and key::
+
+    study: mc                       # sweep, mc or sensitivity
+    model: quad                     # bundled name, or a path relative to this file
+    set: {m3: 40}                   # fixed overrides (as --set)
+    tolerances:                     # mc: as --tolerance
+      - d0+=normal(0, 1e-4)
+    samples: 200
+    seed: 1
+    what: [modes, "coupling:F_yaw3:pitch3/yaw3@1"]
+    limits: ["f1>0.4"]
+
+    vary: ["m3=30:50:11"]           # sweep: as --vary; log: [m3] for log spacing
+    params: [m3, l3]                # sensitivity: as --params; step: 1e-4
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import pydantic
+
+from ..errors import ModelError, UsageError
+from .distributions import Tolerance, parse_tolerance
+from .outputs import parse_outputs
+
+
+@dataclass(frozen=True)
+class Vary:
+    name: str
+    start: float
+    stop: float
+    points: int
+    log: bool = False
+
+    def values(self):
+        import numpy as np
+
+        if self.log:
+            return np.geomspace(self.start, self.stop, self.points)
+        return np.linspace(self.start, self.stop, self.points)
+
+
+@dataclass(frozen=True)
+class Limit:
+    output: str      # an output key: f3, tf:x00:x3@1, coupling:...
+    op: str          # "<" or ">"
+    value: float
+
+    @property
+    def text(self) -> str:
+        return f"{self.output}{self.op}{self.value:g}"
+
+    def broken(self, value: float) -> bool:
+        return not (value < self.value if self.op == "<" else value > self.value)
+
+
+@dataclass
+class Study:
+    kind: str                                   # "sweep", "mc" or "sensitivity"
+    model: str
+    overrides: dict = field(default_factory=dict)
+    without: tuple = ()
+    temperature: float | None = None
+    what: tuple = ()                            # --what texts
+    vary: tuple = ()                            # Vary (sweep)
+    tolerances: tuple = ()                      # Tolerance (mc)
+    samples: int = 0
+    seed: int = 0
+    limits: tuple = ()                          # Limit (mc)
+    params: tuple = ()                          # sensitivity
+    step: float = 1e-4                          # sensitivity: relative central-difference step
+    file: str | None = None                     # the study file, if any
+
+    def record(self) -> dict:
+        """The study as plain data: the output's metadata and the identity of partial results."""
+        out = {"kind": self.kind, "model": self.model, "set": dict(self.overrides), "without": list(self.without),
+               "temperature": self.temperature, "what": list(self.what)}
+        if self.kind == "sweep":
+            out["vary"] = [asdict(v) for v in self.vary]
+        if self.kind == "mc":
+            out.update(tolerances=[t.text for t in self.tolerances], samples=self.samples, seed=self.seed,
+                       limits=[lim.text for lim in self.limits])
+        if self.kind == "sensitivity":
+            out.update(params=list(self.params), step=self.step)
+        return out
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def parse_vary(text: str, log_names=()) -> Vary:
+    """``NAME=START:STOP:N`` (``--vary``)."""
+    m = re.match(rf"^\s*([A-Za-z_]\w*)\s*=\s*({_NUMBER}):({_NUMBER}):(\S+)\s*$", text)
+    if not m:
+        raise UsageError(f"--vary {text!r}: use NAME=START:STOP:N (e.g. m3=30:50:11)")
+    name, start, stop, n = m.groups()
+    try:
+        points = int(n)
+    except ValueError:
+        raise UsageError(f"--vary {text!r}: N must be a whole number (got {n})") from None
+    if points < 1:
+        raise UsageError(f"--vary {text!r}: N must be at least 1 (got {points})")
+    start, stop = float(start), float(stop)
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise UsageError(f"--vary {text!r}: START and STOP must be finite")
+    log = name in log_names
+    if log and not (start > 0 and stop > 0):
+        raise UsageError(f"--vary {text!r}: a --log grid needs positive START and STOP")
+    return Vary(name, start, stop, points, log)
+
+
+def parse_limit(text: str) -> Limit:
+    m = re.match(rf"^\s*(\S+?)\s*([<>])\s*({_NUMBER})\s*$", text)
+    if not m:
+        raise UsageError(f"--limit {text!r}: use OUTPUT<VALUE or OUTPUT>VALUE (e.g. f1>0.4)")
+    return Limit(m.group(1), m.group(2), float(m.group(3)))
+
+
+class _StudyFile(pydantic.BaseModel):
+    model_config = pydantic.ConfigDict(extra="forbid")
+
+    study: Literal["sweep", "mc", "sensitivity"]
+    model: str
+    set: dict[str, float | str] = {}
+    without: list[str] = []
+    temperature: float | None = None
+    what: list[str] = []
+    vary: list[str] = []
+    log: list[str] = []
+    tolerances: list[str] = []
+    samples: int | None = None
+    seed: int = 0
+    limits: list[str] = []
+    params: list[str] = []
+    step: float = 1e-4
+
+
+def read_study(path: Path, kind: str | None = None) -> Study:
+    """A study file, validated: every mistake is a ModelError at its file:line:column and key."""
+    from ..model.files import read_text, parse_yaml
+    from ..model.validate import pydantic_error
+
+    source = parse_yaml(read_text(Path(path), regular_only=True), file=str(path))
+    if not isinstance(source.data, dict):
+        raise source.error((), "a study file is a mapping of keys (study, model, vary, tolerances, ...)")
+    try:
+        data = _StudyFile.model_validate(source.data)
+    except pydantic.ValidationError as exc:
+        raise pydantic_error(source, exc, ()) from None
+    if kind is not None and data.study != kind:
+        raise source.error(("study",), f"this is a {data.study} study: run it with sus {data.study}")
+
+    def located(key, index, parse):
+        try:
+            return parse()
+        except UsageError as exc:
+            raise source.error((key, index) if index is not None else (key,),
+                               re.sub(r"^--[\w-]+ ", "", str(exc))) from None
+
+    model = data.model
+    candidate = Path(path).parent / model
+    if candidate.suffix in (".yaml", ".yml", ".json") and candidate.exists():
+        model = str(candidate.resolve())
+    vary = tuple(located("vary", i, lambda t=t: parse_vary(t, data.log)) for i, t in enumerate(data.vary))
+    tolerances = tuple(located("tolerances", i, lambda t=t: parse_tolerance(t)) for i, t in enumerate(data.tolerances))
+    limits = tuple(located("limits", i, lambda t=t: parse_limit(t)) for i, t in enumerate(data.limits))
+    located("what", None, lambda: parse_outputs(data.what))
+    if data.study == "sweep" and not vary:
+        raise source.error(("study",), "a sweep needs 'vary' (e.g. vary: [\"m3=30:50:11\"])")
+    if data.study == "mc":
+        if not tolerances:
+            raise source.error(("study",), "a Monte Carlo study needs 'tolerances'")
+        if data.samples is None or data.samples < 1:
+            raise source.error(("samples",) if data.samples is not None else ("study",),
+                               "a Monte Carlo study needs samples ≥ 1")
+    if data.step <= 0 or data.step >= 0.1:
+        raise source.error(("step",), f"step must be between 0 and 0.1 (got {data.step:g})")
+    return Study(kind=data.study, model=model, overrides=dict(data.set), without=tuple(data.without),
+                 temperature=data.temperature, what=tuple(data.what), vary=vary, tolerances=tolerances,
+                 samples=data.samples or 0, seed=data.seed, limits=limits, params=tuple(data.params),
+                 step=data.step, file=str(path))
+
+
+def check_model_names(study: Study, variants) -> None:
+    """Unknown parameter or copy names are one-line errors (naming the study file when there is one)."""
+    names = [v.name for v in study.vary] + [t.parameter for t in study.tolerances] + list(study.params)
+    for name in names:
+        try:
+            variants.check_parameter(name)
+        except UsageError as exc:
+            if study.file:
+                raise ModelError(str(exc), file=study.file) from None
+            raise

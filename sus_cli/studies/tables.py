@@ -1,0 +1,117 @@
+"""Rich tables and ``--json`` contracts of the studies."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..version import __version__
+from .results import summary
+
+
+def _num(v):
+    return None if v is None or not np.isfinite(v) else float(v)
+
+
+def _fmt(v, digits=5):
+    return "—" if v is None or not np.isfinite(v) else f"{v:.{digits}g}"
+
+
+def _majority(dofs) -> str:
+    dofs = [d for d in dofs if d]
+    if not dofs:
+        return ""
+    values, counts = np.unique(dofs, return_counts=True)
+    return str(values[np.argmax(counts)])
+
+
+def sweep_dict(result) -> dict:
+    return {"sus_version": __version__, "study": result.record, "parameters": result.varied,
+            "points": [{"values": dict(zip(result.varied, map(float, result.inputs[s]))), "ok": bool(result.ok[s]),
+                        "reason": result.reasons[s] or None,
+                        "modes": [{"mode": label, "frequency": _num(result.frequencies[s, k]),
+                                   "dof": str(result.dofs[s, k]) or None, "mac": _num(result.macs[s, k])}
+                                  for k, label in enumerate(result.labels)] if result.modes else [],
+                        "outputs": {key: _num(result.values[s, j]) for j, (key, _) in enumerate(result.columns)}}
+                       for s in range(result.n)]}
+
+
+def sweep_table(result):
+    from rich.table import Table
+
+    n = result.n
+    shown = list(range(n)) if n <= 7 else sorted({0, n // 4, n // 2, (3 * n) // 4, n - 1})
+    table = Table(title=f"sweep over {', '.join(result.varied)}: {n} points, {int((~result.ok).sum())} failed "
+                        "(modes tracked by shape; Hz)")
+    table.add_column("mode", justify="right")
+    table.add_column("dof")
+    for s in shown:
+        table.add_column(", ".join(f"{_fmt(x, 4)}" for x in result.inputs[s]), justify="right")
+    if result.modes:
+        for k, label in enumerate(result.labels):
+            table.add_row(label, _majority(result.dofs[result.ok, k]),
+                          *[_fmt(result.frequencies[s, k]) for s in shown])
+    for j, (key, unit) in enumerate(result.columns):
+        table.add_row(key, unit, *[_fmt(result.values[s, j]) for s in shown])
+    for s in range(n):
+        if not result.ok[s]:
+            table.caption = (table.caption or "") + f"point {s} failed: {result.reasons[s]}\n"
+    return table
+
+
+def mc_dict(result, breaks) -> dict:
+    return {"sus_version": __version__, "study": result.record, "samples": result.n,
+            "failed": [{"sample": s, "reason": result.reasons[s]} for s in range(result.n) if not result.ok[s]],
+            "summary": [{k: (_num(v) if isinstance(v, float) else v) for k, v in e.items()} for e in summary(result)],
+            "broken": [{"sample": s, "limit": lim, "value": _num(v)} for s, lim, v in breaks],
+            "varied": result.varied}
+
+
+def mc_table(result, breaks):
+    from rich.console import Group
+    from rich.table import Table
+
+    table = Table(title=f"Monte Carlo: {result.n} samples, {int((~result.ok).sum())} failed")
+    for name, justify in (("output", "left"), ("dof", "left"), ("mean", "right"), ("std", "right"),
+                          ("p5", "right"), ("p50", "right"), ("p95", "right")):
+        table.add_column(name, justify=justify)
+    for e in summary(result):
+        table.add_row(e["output"], e.get("dof", ""), *[_fmt(e.get(k)) for k in ("mean", "std", "p5", "p50", "p95")])
+    parts = [table]
+    if breaks:
+        bad = Table(title=f"{len(breaks)} limit breaks")
+        for name in ("sample", "limit", "value"):
+            bad.add_column(name)
+        for s, lim, v in breaks[:50]:
+            bad.add_row(str(s), lim, _fmt(v) if result.ok[s] else f"failed: {result.reasons[s]}")
+        parts.append(bad)
+    return Group(*parts)
+
+
+def sensitivity_dict(result, record) -> dict:
+    return {"sus_version": __version__, "study": record, "parameters": result.nominal,
+            "modes": [{"mode": k + 1, "frequency": float(f), "dof": result.dofs[k],
+                       "difference": {p: _num(result.difference[k, j]) for j, p in enumerate(result.params)},
+                       "eigen": {p: _num(result.eigen[k, j]) for j, p in enumerate(result.params)}}
+                      for k, f in enumerate(result.frequencies)],
+            "outputs": [{"output": key, "value": _num(result.values[i]),
+                         "difference": {p: _num(result.output_difference[i, j]) for j, p in enumerate(result.params)}}
+                        for i, (key, _) in enumerate(result.columns)]}
+
+
+def sensitivity_table(result):
+    from rich.table import Table
+
+    table = Table(title="normalised sensitivities p/f · ∂f/∂p (central differences; "
+                        "the eigenvalue-derivative route in --json)")
+    table.add_column("mode", justify="right")
+    table.add_column("f (Hz)", justify="right")
+    table.add_column("dof")
+    for p in result.params:
+        table.add_column(p, justify="right")
+    for k, f in enumerate(result.frequencies):
+        table.add_row(str(k + 1), _fmt(f), result.dofs[k], *[_fmt(result.difference[k, j], 4)
+                                                             for j in range(len(result.params))])
+    for i, (key, _) in enumerate(result.columns):
+        table.add_row(key, _fmt(result.values[i]), "", *[_fmt(result.output_difference[i, j], 4)
+                                                          for j in range(len(result.params))])
+    return table

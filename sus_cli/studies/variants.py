@@ -1,0 +1,111 @@
+"""The variant path: many models that differ only in parameter values, cheaply.
+
+A study evaluates one model many times with other parameter values. :class:`Variants`
+reads the model file once (no re-reading or re-parsing per variant), compiles each variant
+from the parsed source, and warm-starts its equilibrium from the nominal solution (the
+free coordinates and the unstretched lengths and preloads the solver determines), so
+Newton needs fewer steps. Modes are computed without the Q bookkeeping unless asked.
+The results are those of ``load_model(model, overrides=…)`` to the equilibrium's
+tolerance (tested to 1e-10); see docs/performance.md for what a variant costs and where
+the time goes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..api import Model
+from ..analysis.modes import normal_modes, with_losses
+from ..errors import UsageError
+from ..model.compiler import compile_model
+from ..model.copies import dependants, expression_names
+from ..model.files import locate_model, read_yaml
+
+
+@dataclass
+class ModeSet:
+    """Modes of one variant: frequencies (Hz) and shapes over the vars (unit norm, columns)."""
+
+    frequencies: np.ndarray     # (modes,)
+    shapes: np.ndarray          # (vars, modes)
+    zero: np.ndarray            # (modes,) bool: free (rigid-body) modes
+
+
+class Variants:
+    """One model file, read once; :meth:`model` compiles a variant of it and warm-starts it."""
+
+    def __init__(self, model, overrides: dict | None = None, without=(), temperature: float | None = None):
+        path, self.note = locate_model(model)
+        if path.suffix == ".json":  # a model saved by SUMCON
+            from ..model.sumcon import read_sumcon
+
+            self.source = read_sumcon(path)
+        else:
+            self.source = read_yaml(path)
+        self.name = str(model)
+        self.path = str(path.resolve())   # what worker processes and Dask workers load
+        self.overrides = dict(overrides or {})
+        self.without = tuple(without)
+        self.temperature = temperature
+        self.nominal = self._build(self.overrides, None, None)
+        self.nominal_equilibrium = self.nominal.equilibrium()
+
+    @property
+    def file(self) -> str:
+        return self.source.file
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The nominal parameter values (with the study's fixed overrides)."""
+        return dict(self.nominal.compiled.parameters)
+
+    def _build(self, overrides, copy_overrides, start) -> Model:
+        compiled = compile_model(self.source, overrides, self.without, self.temperature,
+                                 copy_overrides=copy_overrides or None)
+        return Model(compiled, source=self.name, start=start)
+
+    def model(self, overrides: dict | None = None, copy_overrides: dict | None = None) -> Model:
+        """The variant with these parameter values (and per-copy values), warm-started."""
+        merged = {**self.overrides, **(overrides or {})}
+        return self._build(merged, copy_overrides, self.nominal_equilibrium)
+
+    def check_parameter(self, name: str) -> None:
+        if name not in self.nominal.compiled.parameters:
+            known = ", ".join(sorted(self.nominal.compiled.parameters))
+            raise UsageError(f"unknown parameter '{name}' of {self.file} (parameters: {known})")
+
+    def copies_using(self, parameter: str) -> list[str]:
+        """The element copies whose numbers depend on ``parameter`` (directly or through another
+        parameter), in model order: the copies a per-copy tolerance varies independently."""
+        self.check_parameter(parameter)
+        from ..model import schema
+        from ..model.mirroring import expand
+        from ..model.validate import validate
+
+        model = validate(self.source)
+        touched = dependants(model.parameters).get(parameter, {parameter})
+        sections = [("blades", schema.Blade, "name"), ("floats", schema.Float, "id"), ("springs", schema.Spring, "name"),
+                    ("wires", schema.Wire, "name"), ("dampers", schema.Damper, "name"),
+                    ("actuators", schema.Actuator, "name")]
+        out = []
+        for section, cls, key in sections:
+            for c in expand(section, getattr(model, section), cls, self.source, model.frame, key=key):
+                data = c.item.model_dump(by_alias=True, exclude_none=True, warnings=False)
+                if expression_names(data) & touched:
+                    out.append(c.name)
+        return out
+
+
+def mode_set(model: Model, losses: bool = False) -> ModeSet:
+    """Frequencies and shapes of a model's modes (Q and dilution only with ``losses``)."""
+    eq = model.equilibrium()
+    mats = eq.matrices
+    keff, _ = mats.effective()
+    modes = normal_modes(keff, mats.block(mats.M, "var", "var"), model.var_names,
+                         magnitude=mats.block(mats.magnitude, "var", "var"), held=eq.held)
+    if losses:
+        with_losses(modes, mats)
+    return ModeSet(frequencies=modes.frequencies, shapes=np.array([m.shape for m in modes.modes]).T,
+                   zero=np.array([m.zero for m in modes.modes]))
