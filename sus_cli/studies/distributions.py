@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import UsageError
 
 ARGUMENTS = {"normal": 2, "uniform": 2, "triangular": 3, "lognormal": 2}
-_FORM = re.compile(r"^\s*([A-Za-z_]\w*)(?:@([^\s=+]+))?\s*(\+?=)\s*([a-z]+)\s*\((.*)\)\s*$")
+_FORM = re.compile(r"^\s*([A-Za-z_]\w*)(?:@(\S+?))?\s*(\+?=)\s*([a-z]+)\s*\((.*)\)\s*$")
 
 
 @dataclass(frozen=True)
