@@ -734,8 +734,15 @@ SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADD
     help="Run on an existing Dask distributed scheduler (tcp://host:8786).")]
 StudyOutputOpt = Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE",
     help="Write the tidy table (.csv, .parquet or .json); partial results are kept beside it while running.")]
+BuildOpt = Annotated[Optional[bool], typer.Option("--as-built/--design",
+    help="As built: every sample keeps the nominal design's unstretched wire lengths and blade preloads "
+         "(default for mc); design: each is designed anew, its loaded lengths met (default for sweep).")]
 ResumeOpt = Annotated[bool, typer.Option("--resume", help="Complete an interrupted study (with -o), without "
                                                           "redoing finished samples.")]
+
+
+def _build_mode(as_built):
+    return None if as_built is None else ("as-built" if as_built else "design")
 
 
 def _study_from(kind, study_file, model, flags_given, build):
@@ -814,17 +821,17 @@ class _study_progress:
         return False
 
 
-@app.command(epilog="Example: sus sweep quad --vary m3=30:50:21 --plot sweep.png\n\n"
-                    "Example: sus sweep quad --vary l3=0.5:0.7:5 --what tf:x00:x3@1 -o sweep.csv\n\n"
-                    "Example: sus sweep --study study.yaml --workers 2")
+@app.command(epilog="Example: sus sweep quad --vary m3=30:50:5 --plot sweep.png\n\n"
+                    "Example: sus sweep quad --vary l3=0.5:0.7:3 --what modes --what tf:x00:x3@1 -o sweep.csv\n\n"
+                    "Run on a Dask cluster: sus sweep quad --vary m3=30:50:101 --scheduler tcp://HOST:8786")
 def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Option(
               "--vary", metavar="NAME=START:STOP:N", help="A parameter grid (repeatable: a grid over all).")] = None,
           log: Annotated[Optional[list[str]], typer.Option("--log", metavar="NAME",
               help="Log-spaced grid for this parameter.")] = None,
           what: WhatOpt = None, set_: SetOpt = None, without: WithoutOpt = None, study: StudyOpt = None,
           workers: WorkersOpt = None, scheduler: SchedulerOpt = None, output: StudyOutputOpt = None,
-          plot: PlotOpt = None, resume: ResumeOpt = False, json_: JsonOpt = False, force: ForceOpt = False,
-          debug: DebugOpt = False):
+          plot: PlotOpt = None, resume: ResumeOpt = False, as_built: BuildOpt = None, json_: JsonOpt = False,
+          force: ForceOpt = False, debug: DebugOpt = False):
     """Sweep parameters over a grid; modes are tracked through crossings by their shapes (MAC)."""
 
     def job():
@@ -844,9 +851,10 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
             if unknown:
                 raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
             return Study("sweep", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
-                         vary=grid)
+                         vary=grid, build=_build_mode(as_built))
 
-        st = _study_from("sweep", study, model, bool(vary or set_ or without or what or log), build)
+        st = _study_from("sweep", study, model, bool(vary or set_ or without or what or log or as_built is not None),
+                         build)
         _check_plot_path(plot)
         _check_files(force, plot)
         if plot is not None and len(st.vary) != 1:
@@ -861,10 +869,11 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
     _run(debug, job)
 
 
-@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 200 --seed 1 "
+@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 8 --seed 1 "
                     "--what coupling:F_yaw3:pitch3/yaw3@1\n\n"
-                    "Example: sus mc quad --tolerance m3@all=uniform(39,40) --samples 50 --limit f1>0.4 -o mc.parquet\n\n"
-                    "Example: sus mc --study study.yaml --scheduler tcp://head:8786 -o mc.parquet")
+                    "Example: sus mc quad --tolerance m3@all=uniform(39,40) --samples 4 --limit f1>0.33 -o mc.csv\n\n"
+                    "Example: sus mc --study docs/examples/studies/mc.yaml --workers 1\n\n"
+                    "Run on a Dask cluster: sus mc --study study.yaml --scheduler tcp://HOST:8786 -o mc.parquet")
 def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.Option(
            "--tolerance", metavar="NAME=DIST", help="NAME[@each|@all|@COPY]=normal(mu,sigma) | uniform(a,b) | "
            "triangular(a,c,b) | lognormal(mu,sigma); '+=' adds the draw to the nominal value (repeatable).")] = None,
@@ -876,8 +885,8 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
            help="With --plot: the output whose histogram to draw (default f1).")] = None,
        what: WhatOpt = None, set_: SetOpt = None, without: WithoutOpt = None, study: StudyOpt = None,
        workers: WorkersOpt = None, scheduler: SchedulerOpt = None, output: StudyOutputOpt = None,
-       plot: PlotOpt = None, resume: ResumeOpt = False, json_: JsonOpt = False, force: ForceOpt = False,
-       debug: DebugOpt = False):
+       plot: PlotOpt = None, resume: ResumeOpt = False, as_built: BuildOpt = None, json_: JsonOpt = False,
+       force: ForceOpt = False, debug: DebugOpt = False):
     """Monte Carlo over build tolerances: mode spreads, TF/noise values and cross-couplings."""
 
     def job():
@@ -896,10 +905,10 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
                 raise UsageError(f"--samples must be at least 1 (got {samples})")
             return Study("mc", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
                          tolerances=tuple(parse_tolerance(t) for t in tolerance), samples=samples, seed=seed,
-                         limits=tuple(parse_limit(x) for x in limit or []))
+                         limits=tuple(parse_limit(x) for x in limit or []), build=_build_mode(as_built))
 
-        st = _study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed),
-                         build)
+        st = _study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed
+                                                  or as_built is not None), build)
         _check_plot_path(plot)
         _check_files(force, plot)
         variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_)

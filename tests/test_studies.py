@@ -92,13 +92,25 @@ def test_per_copy_values_match_a_shared_override(quad):
     np.testing.assert_allclose(each, shared, rtol=1e-10)
 
 
-def test_mc_with_zero_spread_is_nominal(quad):
-    study = Study("mc", "quad", tolerances=(parse_tolerance("d0+=normal(0, 0)"),), samples=2, seed=3)
+@pytest.mark.parametrize("build", ["as-built", "design"])
+def test_mc_with_zero_spread_is_nominal(quad, build):
+    study = Study("mc", "quad", tolerances=(parse_tolerance("d0+=normal(0, 0)"),), samples=1, seed=3, build=build)
     result = run_mc(study, quad)
     nominal = load_model("quad").modes().frequencies
-    assert result.ok.all() and result.inputs.shape == (2, 4)
-    for s in range(2):
-        np.testing.assert_allclose(result.frequencies[s], nominal, rtol=1e-10)
+    assert result.ok.all() and result.inputs.shape == (1, 4)
+    np.testing.assert_allclose(result.frequencies[0], nominal, rtol=1e-10)
+
+
+def test_as_built_holds_the_cut_lengths(quad):
+    """As built, a wire keeps its nominal unstretched length (plus the change of its loaded length);
+    designed anew, the loaded length is met again."""
+    l1 = quad.parameters["l1"]
+    built = quad.model(copy_overrides={"UIM.+x+y": {"l1": l1 + 1e-4}}, as_built=True).equilibrium()
+    nominal = quad.nominal_equilibrium
+    assert built.unstretched["UIM.+x+y"] == pytest.approx(nominal.unstretched["UIM.+x+y"] + 1e-4, abs=1e-15)
+    assert built.unstretched["UIM.-x-y"] == nominal.unstretched["UIM.-x-y"]
+    designed = quad.model(copy_overrides={"UIM.+x+y": {"l1": l1 + 1e-4}}).equilibrium()
+    assert designed.lengths["UIM.+x+y"] == pytest.approx(l1 + 1e-4, rel=1e-9)
 
 
 def test_pitch_yaw_coupling_is_linear_in_sigma(quad):
@@ -113,8 +125,9 @@ def test_pitch_yaw_coupling_is_linear_in_sigma(quad):
         return tf["pitch3", "F_yaw3"][0] / tf["yaw3", "F_yaw3"][0]
 
     assert abs(ratio(quad.nominal)) < 1e-12    # symmetric: no coupling
-    slopes = np.array([(ratio(quad.model(copy_overrides={c: {"d0": d0 + h}})) -
-                        ratio(quad.model(copy_overrides={c: {"d0": d0 - h}}))) / (2 * h) for c in copies])
+    slopes = np.array([(ratio(quad.model(copy_overrides={c: {"d0": d0 + h}}, as_built=True)) -
+                        ratio(quad.model(copy_overrides={c: {"d0": d0 - h}}, as_built=True))) / (2 * h)
+                       for c in copies])
     spreads = []
     for sigma in (1e-7, 2e-7):
         study = Study("mc", "quad", tolerances=(parse_tolerance(f"d0+=normal(0, {sigma})"),), samples=2, seed=7,

@@ -35,6 +35,7 @@ class Job:
     temperature: float | None = None
     outputs: tuple = ()             # outputs.Output
     losses: bool = False            # Q and dilution of each mode (not needed for frequencies)
+    as_built: bool = False          # hold the nominal design's unstretched lengths and preloads
 
 
 @dataclass
@@ -73,7 +74,7 @@ def run_sample(job: Job, sample: Sample) -> SampleResult:
     from .variants import mode_set
 
     try:
-        model = variants_for(job).model(sample.overrides, sample.copy_overrides)
+        model = variants_for(job).model(sample.overrides, sample.copy_overrides, as_built=job.as_built)
         modes = mode_set(model, job.losses)
         values = outs.evaluate(model, list(job.outputs))
     except SusError as exc:

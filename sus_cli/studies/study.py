@@ -15,6 +15,7 @@ file, line, column and key::
     seed: 1
     what: [modes, "coupling:F_yaw3:pitch3/yaw3@1"]
     limits: ["f1>0.4"]
+    build: as-built                 # or design (default: mc as-built, sweep design)
 
     vary: ["m3=30:50:11"]           # sweep: as --vary; log: [m3] for log spacing
     params: [m3, l3]                # sensitivity: as --params; step: 1e-4
@@ -81,11 +82,18 @@ class Study:
     params: tuple = ()                          # sensitivity
     step: float = 1e-4                          # sensitivity: relative central-difference step
     file: str | None = None                     # the study file, if any
+    build: str | None = None                    # "as-built" or "design"; default: mc as-built, sweep design
+
+    @property
+    def built(self) -> bool:
+        """Samples are variants of the nominal design as built (see Variants.model)."""
+        return (self.build or ("as-built" if self.kind == "mc" else "design")) == "as-built"
 
     def record(self) -> dict:
         """The study as plain data: the output's metadata and the identity of partial results."""
         out = {"kind": self.kind, "model": self.model, "set": dict(self.overrides), "without": list(self.without),
-               "temperature": self.temperature, "what": list(self.what)}
+               "temperature": self.temperature, "what": list(self.what),
+               "build": "as-built" if self.built else "design"}
         if self.kind == "sweep":
             out["vary"] = [asdict(v) for v in self.vary]
         if self.kind == "mc":
@@ -144,6 +152,7 @@ class _StudyFile(pydantic.BaseModel):
     limits: list[str] = []
     params: list[str] = []
     step: float = 1e-4
+    build: Literal["as-built", "design"] | None = None
 
 
 def read_study(path: Path, kind: str | None = None) -> Study:
@@ -189,7 +198,7 @@ def read_study(path: Path, kind: str | None = None) -> Study:
     return Study(kind=data.study, model=model, overrides=dict(data.set), without=tuple(data.without),
                  temperature=data.temperature, what=tuple(data.what), vary=vary, tolerances=tolerances,
                  samples=data.samples or 0, seed=data.seed, limits=limits, params=tuple(data.params),
-                 step=data.step, file=str(path))
+                 step=data.step, file=str(path), build=data.build)
 
 
 def check_model_names(study: Study, variants) -> None:

@@ -66,10 +66,36 @@ class Variants:
                                  copy_overrides=copy_overrides or None)
         return Model(compiled, source=self.name, start=start)
 
-    def model(self, overrides: dict | None = None, copy_overrides: dict | None = None) -> Model:
-        """The variant with these parameter values (and per-copy values), warm-started."""
+    def model(self, overrides: dict | None = None, copy_overrides: dict | None = None, as_built: bool = False
+              ) -> Model:
+        """The variant with these parameter values (and per-copy values), warm-started.
+
+        ``as_built``: the model's design conditions are those of the nominal model, built: a
+        wire given by its loaded length keeps the nominal design's unstretched length (plus
+        any change of its loaded length: a wire cut too long), a flat blade keeps the
+        nominal design's preload. Without it every variant is designed anew (its loaded
+        lengths met, its blades flat), as ``load_model(..., overrides=…)`` does.
+        """
         merged = {**self.overrides, **(overrides or {})}
-        return self._build(merged, copy_overrides, self.nominal_equilibrium)
+        variant = self._build(merged, copy_overrides, self.nominal_equilibrium)
+        if as_built:
+            self._build_as_designed(variant.compiled)
+        return variant
+
+    def _build_as_designed(self, compiled) -> None:
+        """Hold the nominal design's unstretched lengths and flat preloads in a fresh compilation
+        (before its equilibrium is solved: nothing has used its terms yet)."""
+        nominal = {w.name: w for w in self.nominal.compiled.wires}
+        solved = self.nominal_equilibrium
+        for w in compiled.wires:
+            if w.loaded_length is not None:
+                w.term.unstretched_length = (solved.unstretched[w.name] + w.loaded_length
+                                             - nominal[w.name].loaded_length)
+                w.loaded_length = None
+        for spring in compiled.springs:
+            if spring.flat_slots:
+                spring.preload = np.array(solved.preloads[spring.name], dtype=float)
+                spring.flat_slots = ()
 
     def check_parameter(self, name: str) -> None:
         if name not in self.nominal.compiled.parameters:
