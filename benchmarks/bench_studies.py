@@ -1,0 +1,89 @@
+"""Cost of one quad variant, and of a Monte Carlo study on 1 and 2 local workers and a Dask LocalCluster.
+
+Ratios in one run, so machine load hits both sides alike:
+
+* the variant path (``sus_cli.studies.variants``: source read once, equilibrium warm-started,
+  modes without Q) against the one-at-a-time path ``load_model("quad", overrides=…).modes()``,
+  alternately, on the same parameter values (``m3`` moved by a few grams each time);
+* a Monte Carlo study of the quad (modes + two TF points, per-copy d0 tolerances) in this
+  process, on 2 local worker processes, and on a LocalCluster with 2 worker processes.
+
+    python benchmarks/bench_studies.py [--variants 40] [--samples 200]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+
+def per_variant(repeats: int):
+    from sus_cli.api import load_model
+    from sus_cli.studies.variants import Variants, mode_set
+
+    variants = Variants("quad")
+    one, fast, worst = [], [], 0.0
+    for k in range(repeats):
+        m3 = 39.6 + 0.001 * (k + 1)
+        t0 = time.perf_counter()
+        a = load_model("quad", overrides={"m3": m3}).modes().frequencies
+        t1 = time.perf_counter()
+        b = mode_set(variants.model({"m3": m3})).frequencies
+        t2 = time.perf_counter()
+        one.append(t1 - t0)
+        fast.append(t2 - t1)
+        worst = max(worst, float(np.max(np.abs(a - b) / a)))
+    return one, fast, worst
+
+
+def study_time(executor, samples: int):
+    from sus_cli.studies.distributions import parse_tolerance
+    from sus_cli.studies.mc import run_mc
+    from sus_cli.studies.study import Study
+    from sus_cli.studies.variants import Variants
+
+    study = Study("mc", "quad", tolerances=(parse_tolerance("d0+=normal(0, 1e-4)"),), samples=samples, seed=1,
+                  what=("modes", "tf:x00:x3@1", "tf:x00:x3@10"))
+    variants = Variants("quad")
+    t0 = time.perf_counter()
+    result = run_mc(study, variants, executor=executor)
+    return time.perf_counter() - t0, result
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--variants", type=int, default=40)
+    parser.add_argument("--samples", type=int, default=200)
+    args = parser.parse_args()
+    from sus_cli.studies import executors
+
+    one, fast, worst = per_variant(args.variants)
+    print(f"one variant, load_model(...).modes(): median {1e3 * statistics.median(one):.1f} ms, "
+          f"best {1e3 * min(one):.1f} ms")
+    print(f"one variant, variant path:            median {1e3 * statistics.median(fast):.1f} ms, "
+          f"best {1e3 * min(fast):.1f} ms")
+    print(f"speed-up (medians): {statistics.median(one) / statistics.median(fast):.2f}x; "
+          f"largest relative frequency difference {worst:.1e}")
+
+    serial, ref = study_time(executors.InProcess(), args.samples)
+    print(f"Monte Carlo, {args.samples} samples (modes + 2 TF points), in-process: {serial:.1f} s "
+          f"({1e3 * serial / args.samples:.1f} ms per sample)")
+    local, res = study_time(executors.LocalProcesses(2), args.samples)
+    assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
+    print(f"  2 local workers: {local:.1f} s, speed-up {serial / local:.2f}x (identical results)")
+    try:
+        from distributed import LocalCluster
+    except ImportError:
+        print("  (dask.distributed not installed: no LocalCluster figure)")
+        return
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        dask, res = study_time(executors.DaskCluster(cluster.scheduler_address), args.samples)
+    assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
+    print(f"  LocalCluster, 2 worker processes: {dask:.1f} s, speed-up {serial / dask:.2f}x (identical results)")
+
+
+if __name__ == "__main__":
+    main()
