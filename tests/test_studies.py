@@ -323,3 +323,14 @@ def test_blas_is_single_threaded():
 
     blas = [i for i in threadpool_info() if i["user_api"] == "blas"]
     assert blas and all(i["num_threads"] == 1 for i in blas)
+
+
+def test_a_dying_worker_is_a_fault_and_the_study_goes_on(pendulum):
+    from studies_worker import dying_batch
+
+    study = _pendulum_mc(pendulum, samples=5)
+    result = run_mc(study, Variants(pendulum), executor=executors.LocalProcesses(2, task=dying_batch))
+    assert list(result.ok) == [True, True, False, True, True]
+    assert "worker process died" in result.reasons[2]
+    _same_rows = run_mc(study, Variants(pendulum))
+    np.testing.assert_array_equal(result.frequencies[result.ok], _same_rows.frequencies[result.ok])

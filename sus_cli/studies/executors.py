@@ -8,9 +8,9 @@ never on which worker ran it or when). Workers build the model once per study
 in sus: see sus_cli/api.py).
 
 * :class:`InProcess`: ``--workers 1``, no processes;
-* :class:`LocalProcesses`: ``--workers N`` local processes (``concurrent.futures``); a worker
-  that dies is replaced, and a sample that kills its worker again when run alone is
-  recorded as a fault;
+* :class:`LocalProcesses`: ``--workers N`` local processes (``concurrent.futures``); when a
+  worker dies the unfinished samples run again in a new pool, and a sample that kills its
+  worker when run alone in its own process is recorded as a fault;
 * :class:`DaskCluster`: ``--scheduler ADDRESS``, an existing ``dask.distributed`` cluster
   (needs ``pip install 'sus-cli[studies]'``). sus starts no scheduler of its own.
 """
@@ -91,6 +91,18 @@ def run_batch(job: Job, samples: list[Sample]) -> list[SampleResult]:
     return [run_sample(job, s) for s in samples]
 
 
+def _context():
+    """Worker processes forked from a server that has imported sus already (forkserver, where
+    POSIX has it): a new worker starts in milliseconds, not the second an import takes."""
+    import multiprocessing
+
+    if os.name != "posix":
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["sus_cli.api", "sus_cli.studies.executors", "sus_cli.studies.variants"])
+    return context
+
+
 def _one_line(exc) -> str:
     return " ".join(str(exc).split())
 
@@ -113,34 +125,43 @@ class InProcess:
 class LocalProcesses:
     """``workers`` local processes; batches of samples so that each task is worth sending."""
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, task=None):
         self.workers = workers
+        self.task = task or run_batch   # a module-level function (job, samples) -> results
 
     def run(self, job: Job, samples: list[Sample]):
         from concurrent.futures import ProcessPoolExecutor, as_completed
         from concurrent.futures.process import BrokenProcessPool
-        import multiprocessing
 
         size = max(1, min(20, len(samples) // (4 * self.workers) or 1))
         pending = batches(samples, size)
-        alone = False
+        context = _context()
+        isolate = False
         while pending:
-            context = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
-            broken = []
+            if isolate:   # no batch finished last round: run one sample alone, in its own process
+                sample, pending = pending[0][0], pending[1:]
+                with ProcessPoolExecutor(1, mp_context=context) as pool:
+                    try:
+                        yield from pool.submit(self.task, job, [sample]).result()
+                    except BrokenProcessPool:
+                        yield SampleResult(sample.index, False,
+                                           reason="the worker process died while running this sample")
+                isolate = False
+                continue
+            broken, finished = [], 0
             with ProcessPoolExecutor(self.workers, mp_context=context) as pool:
-                futures = {pool.submit(run_batch, job, b): b for b in pending}
+                futures = {pool.submit(self.task, job, b): b for b in pending}
                 for future in as_completed(futures):
                     try:
-                        yield from future.result()
+                        results = future.result()
                     except BrokenProcessPool:
-                        if alone:   # this sample killed its worker on its own: a fault
-                            yield SampleResult(futures[future][0].index, False,
-                                               reason="the worker process died while running this sample")
-                        else:
-                            broken.append(futures[future])
-            # a worker died: every batch that did not finish runs again, one sample at a time
+                        broken.append(futures[future])
+                        continue
+                    finished += 1
+                    yield from results
+            # a worker died: every batch that did not finish runs again, one sample per task
             pending = [[s] for b in broken for s in b]
-            alone = True
+            isolate = bool(pending) and finished == 0
 
     def close(self):
         pass
