@@ -283,6 +283,8 @@ def test_study_file_is_the_same_study(tmp_path, pendulum):
     ("study: mc\nmodel: quad\ntolerances: ['d0=normal(0,-1)']\nsamples: 2\n", r"study.yaml:3:\d+: tolerances\[0\]: .*sigma"),
     ("study: sweep\nmodel: quad\nvary: ['m3=1:2:3']\nbogus: 1\n", r"study.yaml:4:\d+: bogus: unknown key"),
     ("study: mc\nmodel: quad\ntolerances: ['d0=normal(0,1)']\nsamples: zero\n", r"study.yaml:4:\d+: samples:"),
+    ("study: sweep\nmodel: quad\nvary:\n  - m3=1:2:2\n  - nope=1:2:2\n", r"study.yaml:5:\d+: vary\[1\]: unknown parameter 'nope'"),
+    ("study: sweep\nmodel: quad\n", r"study.yaml:1:\d+: study: a sweep needs 'vary'"),
 ])
 def test_bad_study_files(tmp_path, text, message):
     path = tmp_path / "study.yaml"
@@ -334,3 +336,13 @@ def test_a_dying_worker_is_a_fault_and_the_study_goes_on(pendulum):
     assert "worker process died" in result.reasons[2]
     _same_rows = run_mc(study, Variants(pendulum))
     np.testing.assert_array_equal(result.frequencies[result.ok], _same_rows.frequencies[result.ok])
+
+
+def test_unknown_copy_is_an_error():
+    from sus_cli.errors import ModelError
+    from sus_cli.model.compiler import compile_model
+    from sus_cli.model.files import locate_model, read_yaml
+
+    source = read_yaml(locate_model("quad")[0])
+    with pytest.raises(ModelError, match=r"unknown element copy 'UIM\.\+x\+z'.*UIM\.\+x\+y"):
+        compile_model(source, copy_overrides={"UIM.+x+z": {"d0": 0.002}})

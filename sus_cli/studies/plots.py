@@ -72,7 +72,7 @@ def histogram(path: Path, result, key: str, title: str, *, force: bool = False) 
     values = values[np.isfinite(values)]
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.hist(values, bins=max(5, min(50, int(np.sqrt(values.size)) + 1)), color="#1f77b4", alpha=0.8)
+    ax.hist(values, bins=max(5, min(50, int(np.sqrt(values.size)) + 1)), color="#1f77b4", alpha=0.8, edgecolor="white")
     ax.set_xlabel(key)
     ax.set_ylabel("samples")
     ax.set_title(title)

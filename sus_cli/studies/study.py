@@ -83,6 +83,7 @@ class Study:
     step: float = 1e-4                          # sensitivity: relative central-difference step
     file: str | None = None                     # the study file, if any
     build: str | None = None                    # "as-built" or "design"; default: mc as-built, sweep design
+    locations: dict = field(default_factory=dict)  # parameter -> (file, line, column, key) in the study file
 
     @property
     def built(self) -> bool:
@@ -195,10 +196,15 @@ def read_study(path: Path, kind: str | None = None) -> Study:
                                "a Monte Carlo study needs samples ≥ 1")
     if data.step <= 0 or data.step >= 0.1:
         raise source.error(("step",), f"step must be between 0 and 0.1 (got {data.step:g})")
+    locations = {}
+    for key, items, name_of in (("vary", vary, lambda v: v.name), ("tolerances", tolerances, lambda t: t.parameter),
+                                ("params", data.params, lambda p: p)):
+        for i, item in enumerate(items):
+            locations.setdefault(name_of(item), source.where((key, i)) + (f"{key}[{i}]",))
     return Study(kind=data.study, model=model, overrides=dict(data.set), without=tuple(data.without),
                  temperature=data.temperature, what=tuple(data.what), vary=vary, tolerances=tolerances,
                  samples=data.samples or 0, seed=data.seed, limits=limits, params=tuple(data.params),
-                 step=data.step, file=str(path), build=data.build)
+                 step=data.step, file=str(path), build=data.build, locations=locations)
 
 
 def check_model_names(study: Study, variants) -> None:
@@ -208,6 +214,9 @@ def check_model_names(study: Study, variants) -> None:
         try:
             variants.check_parameter(name)
         except UsageError as exc:
+            if name in study.locations:
+                file, line, column, key = study.locations[name]
+                raise ModelError(str(exc), file=file, line=line, column=column, key=key) from None
             if study.file:
                 raise ModelError(str(exc), file=study.file) from None
             raise
