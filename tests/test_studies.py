@@ -346,3 +346,21 @@ def test_unknown_copy_is_an_error():
     source = read_yaml(locate_model("quad")[0])
     with pytest.raises(ModelError, match=r"unknown element copy 'UIM\.\+x\+z'.*UIM\.\+x\+y"):
         compile_model(source, copy_overrides={"UIM.+x+z": {"d0": 0.002}})
+
+
+def test_warm_start_reaches_the_same_equilibrium(quad, pendulum):
+    from sus_cli.mechanics.equilibrium import solve_equilibrium
+    from sus_cli.model.compiler import compile_model
+
+    compiled = compile_model(quad.source, {"m3": 41.0, "d0": 0.0012})
+    cold = solve_equilibrium(compiled)
+    warm = solve_equilibrium(compiled, start=quad.nominal_equilibrium)
+    assert warm.iterations < cold.iterations
+    np.testing.assert_allclose(warm.x, cold.x, rtol=0, atol=1e-12)
+    for name, tension in cold.tensions.items():
+        # the four wires on a body leave a self-stress that the solver fixes to its tolerance
+        assert warm.tensions[name] == pytest.approx(tension, rel=1e-9)
+        assert warm.unstretched[name] == pytest.approx(cold.unstretched[name], rel=1e-12)
+    np.testing.assert_allclose(warm.matrices.K, cold.matrices.K, rtol=1e-8, atol=1e-8 * np.abs(cold.matrices.K).max())
+    with pytest.raises(ValueError, match="another structure"):
+        solve_equilibrium(compiled, start=Variants(pendulum).nominal_equilibrium)
