@@ -729,7 +729,7 @@ StudyOpt = Annotated[Optional[Path], typer.Option("--study", metavar="FILE",
 WhatOpt = Annotated[Optional[list[str]], typer.Option("--what", metavar="OUTPUT",
     help="modes (default), tf:IN:OUT@F, noise:OUT@F or coupling:IN:OUT/REF@F (repeatable).")]
 WorkersOpt = Annotated[Optional[int], typer.Option("--workers", help="Local worker processes (default: the "
-                                                    "number of cores; 1 runs in this process).")]
+    "number of cores, or this process for fewer than 16 samples; 1 runs in this process).")]
 SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", metavar="ADDRESS",
     help="Run on an existing Dask distributed scheduler (tcp://host:8786).")]
 StudyOutputOpt = Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE",
@@ -770,7 +770,7 @@ def _run_study(study, runner, workers, scheduler, output, resume, force, json_):
     for warning in variants.nominal.compiled.warnings:
         _note(f"warning: {warning}")
     check_model_names(study, variants)
-    run = executor(workers, scheduler)
+    run = executor(workers, scheduler, study.size)
     with _study_progress(json_) as progress:
         result = runner(study, variants, executor=run, output=output, resume=resume, force=force,
                         progress=progress)
@@ -821,7 +821,7 @@ class _study_progress:
         return False
 
 
-@app.command(epilog="Example: sus sweep quad --vary m3=30:50:5 --plot sweep.png\n\n"
+@app.command(epilog="Example: sus sweep quad --vary m3=30:50:3 --plot sweep.png\n\n"
                     "Example: sus sweep quad --vary l3=0.5:0.7:3 --what modes --what tf:x00:x3@1 -o sweep.csv\n\n"
                     "Run on a Dask cluster: sus sweep quad --vary m3=30:50:101 --scheduler tcp://HOST:8786")
 def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Option(
@@ -869,7 +869,7 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
     _run(debug, job)
 
 
-@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 8 --seed 1 "
+@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 4 --seed 1 "
                     "--what coupling:F_yaw3:pitch3/yaw3@1\n\n"
                     "Example: sus mc quad --tolerance m3@all=uniform(39,40) --samples 4 --limit f1>0.33 -o mc.csv\n\n"
                     "Example: sus mc --study docs/examples/studies/mc.yaml --workers 1\n\n"

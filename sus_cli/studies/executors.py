@@ -199,12 +199,16 @@ class DaskCluster:
         self.client.close()
 
 
-def executor(workers: int | None = None, scheduler: str | None = None):
-    """The executor for ``--workers`` / ``--scheduler`` (default: one process per core)."""
+SMALL_STUDY = 16   # samples: fewer run in this process by default (starting workers costs more)
+
+
+def executor(workers: int | None = None, scheduler: str | None = None, samples: int | None = None):
+    """The executor for ``--workers`` / ``--scheduler``; by default one process per core, or this
+    process for a study of fewer than SMALL_STUDY samples."""
     if scheduler:
         return DaskCluster(scheduler)
     if workers is None:
-        workers = os.cpu_count() or 1
+        workers = 1 if samples is not None and samples < SMALL_STUDY else (os.cpu_count() or 1)
     if workers < 1:
         raise UsageError(f"--workers must be at least 1 (got {workers})")
     return InProcess() if workers == 1 else LocalProcesses(workers)

@@ -90,6 +90,13 @@ class Study:
         """Samples are variants of the nominal design as built (see Variants.model)."""
         return (self.build or ("as-built" if self.kind == "mc" else "design")) == "as-built"
 
+    @property
+    def size(self) -> int:
+        """Number of models the study evaluates (grid points or samples)."""
+        if self.kind == "sweep":
+            return math.prod(v.points for v in self.vary)
+        return self.samples
+
     def record(self) -> dict:
         """The study as plain data: the output's metadata and the identity of partial results."""
         out = {"kind": self.kind, "model": self.model, "set": dict(self.overrides), "without": list(self.without),

@@ -5,7 +5,7 @@ study: mc
 model: quad
 tolerances:
   - d0+=normal(0, 1e-4)        # per copy: four independent d0s
-samples: 8
+samples: 4
 seed: 1
 what: [modes, "coupling:F_yaw3:pitch3/yaw3@1"]
 limits: ["coupling:F_yaw3:pitch3/yaw3@1<0.05"]
