@@ -79,7 +79,7 @@ def main():
     except ImportError:
         print("  (dask.distributed not installed: no LocalCluster figure)")
         return
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         dask, res = study_time(executors.DaskCluster(cluster.scheduler_address), args.samples)
     assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
     print(f"  LocalCluster, 2 worker processes: {dask:.1f} s, speed-up {serial / dask:.2f}x (identical results)")

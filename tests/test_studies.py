@@ -176,7 +176,7 @@ def test_same_seed_same_results_on_every_executor(pendulum):
     local = run_mc(study, variants, executor=executors.LocalProcesses(2))
     _same(serial, local)
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
         cluster = run_mc(study, variants, executor=executors.DaskCluster(cl.scheduler_address))
     _same(serial, cluster)
     # the draws depend on the seed and the sample only
