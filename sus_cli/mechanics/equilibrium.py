@@ -165,9 +165,11 @@ def _solve(model, budget, start=None) -> Equilibrium:
             term.shift1, term.shift2 = a1, a2
     else:
         raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
+    # one context per wire at x: its chord is computed once for the checks and the tensions below
+    contexts = {name: Context(x, t.deps, order) for name, t in wire_terms.items()}
     for term, length, name in loaded:
         target = length - term.clamp_shift
-        length = term.length(Context(x, term.deps, order))
+        length = term.length(contexts[name])
         if abs(length - target) > 1e-9 * target:
             raise EquilibriumError(f"{model.file}: equilibrium did not converge: wire {name} is "
                                    f"{length:.9g} m long, its loaded length is {target:.9g} m")
@@ -175,8 +177,11 @@ def _solve(model, budget, start=None) -> Equilibrium:
     # grad: the gradient at x with the final unstretched lengths and preloads (from the solver)
     residual = np.zeros_like(grad)
     residual[free] = grad[free]
-    _, _, _, gabs, habs = evaluate(terms, x, order)
-    tolerance = force_tolerance(gabs, habs, x)
+    if budget.x is x:   # the solver's last record is of this very iterate: its tolerance is at hand
+        tolerance = budget.tolerance
+    else:
+        _, _, _, gabs, habs = evaluate(terms, x, order)
+        tolerance = force_tolerance(gabs, habs, x)
     # accepted within ACCEPT force tolerances of each coordinate (stiff models stop at their
     # rounding floor), or within the absolute 1e-7 × weight that sus has always accepted
     if np.any(np.abs(residual) > np.maximum(ACCEPT * tolerance, 1e-7 * weight)):
@@ -185,7 +190,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
 
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
-        ctx = Context(x, t.deps, order)
+        ctx = contexts[name]
         tensions[name] = t.tension(ctx)
         lengths[name] = t.length(ctx)
         l0s[name] = t.unstretched_length
