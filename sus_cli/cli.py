@@ -723,6 +723,217 @@ def export(model: ModelArg = "quad",
     _run(debug, job)
 
 
+# --- models against measurements commands ---
+MeasuredOpt = Annotated[Optional[list[str]], typer.Option(
+    "--measured", metavar="FILE", help="A measurement: transfer-function CSV, mode list (CSV or YAML) or DTT "
+                                      "XML (diaggui). Repeatable.")]
+MapOpt = Annotated[Optional[Path], typer.Option("--map", metavar="MAP.yaml", help="Channel map: measured channel "
+                                                "names -> model signals, gains and signs (docs/fitting.md).")]
+MeasuredInOpt = Annotated[Optional[str], typer.Option("--in", help="Model input of a single measured TF whose "
+                                                      "file does not name it (F_pitch0, x00, an actuator).")]
+MeasuredOutOpt = Annotated[Optional[str], typer.Option("--out", help="Model output of a single measured TF "
+                                                       "whose file does not name it.")]
+BandMinOpt = Annotated[Optional[float], typer.Option("--fmin", help="Use only measured points at or above this, Hz.")]
+BandMaxOpt = Annotated[Optional[float], typer.Option("--fmax", help="Use only measured points at or below this, Hz.")]
+
+
+@app.command(epilog="Example: sus compare quad --measured top_pitch.csv --plot compare.png\n\n"
+                    "Example: sus compare pr3.yaml --measured pr3_tf.xml --map pr3_map.yaml --json\n\n"
+                    "Example: sus compare quad --measured modes.yaml")
+def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = None,
+            input_: MeasuredInOpt = None, output_: MeasuredOutOpt = None, fmin: BandMinOpt = None,
+            fmax: BandMaxOpt = None, set_: SetOpt = None, plot: PlotOpt = None, force: ForceOpt = False,
+            json_: JsonOpt = False, debug: DebugOpt = False):
+    """A model against measurements: Bode plots with ratio and coherence, measured resonances next to
+    the model's modes, summary numbers."""
+    def job():
+        from .errors import UsageError
+        from .studies import compare as cmp
+
+        if not measured:
+            raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
+        _check_plot_path(plot)
+        _check_files(force, plot)
+        loaded = _load(model, set_)
+        bounds, mode_lists = cmp.gather(loaded, measured, map_, input_, output_, fmin, fmax)
+        modes = loaded.modes()
+        with _progress("computing the model's transfer functions"):
+            tfs = [cmp.compare_tf(loaded, b, modes) for b in bounds]
+        mls = [cmp.compare_modes(modes, ml) for ml in mode_lists]
+        if plot is not None:
+            from .studies import figures
+
+            panels = [{"label": c.label, "f": c.f, "measured": c.measured, "coherence": c.coherence,
+                       "models": [(loaded.name, c.model)], "peaks": [p["measured"] for p in c.peaks]}
+                      for c in tfs]
+            mode_panels = [{"label": c.file, "measured": [r["measured"] for r in c.rows],
+                            "sigma": [r["sigma"] for r in c.rows], "models": [(loaded.name, [r["model"] for r in c.rows])]}
+                           for c in mls]
+            figures.bode_against(plot, f"{loaded.name} against measurements", panels, mode_panels, force=force)
+            _note(f"wrote {plot}")
+        if json_:
+            _print_json(cmp.comparison_dict(loaded, tfs, mls))
+        else:
+            _print_comparison(loaded, tfs, mls)
+
+    _run(debug, job)
+
+
+def _print_comparison(loaded, tfs, mls):
+    from rich.table import Table
+
+    for c in tfs:
+        median = c.median_abs_log_ratio
+        where = f"{c.coherent_points} coherent points" if c.coherence is not None else f"{c.f.size} points"
+        table = Table(title=f"{c.label} ({c.output} / {c.input}): median |ln(model/measured)| = "
+                            f"{median:.3g} over {where}")
+        table.add_column("measured peak (Hz)", justify="right")
+        table.add_column("nearest model mode", justify="right")
+        table.add_column("f (Hz)", justify="right")
+        table.add_column("model − measured (Hz)", justify="right")
+        table.add_column("type")
+        for p in c.peaks:
+            table.add_row(f"{p['measured']:.5g}", str(p["mode"]), f"{p['model']:.5g}", f"{p['difference']:+.3g}",
+                          p["dominant"])
+        if not c.peaks:
+            table.caption = "no resonance peak found in the data"
+        _print(table)
+    for c in mls:
+        table = Table(title=f"Measured modes of {c.file} against {loaded.name}")
+        for name in ("label", "measured (Hz)", "±σ (Hz)", "model mode", "model (Hz)", "difference (Hz)",
+                     "difference/σ", "type"):
+            table.add_column(name, justify="left" if name in ("label", "type") else "right")
+        for r in c.rows:
+            table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
+                          str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",
+                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–", r["dominant"])
+        _print(table)
+
+
+@app.command(epilog="Example: sus fit quad --measured top_pitch.csv --free m3 --free I1y=0.05:0.07 -o fitted.yaml\n\n"
+                    "Example: sus fit pr3.yaml --measured pr3.xml --map pr3_map.yaml --measured modes.yaml "
+                    "--free m_TM --plot fit.png --json")
+def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = None,
+        free: Annotated[Optional[list[str]], typer.Option("--free", metavar="NAME[=LO:HI]", help="A model "
+            "parameter to fit, with optional bounds (either may be empty). Repeatable.")] = None,
+        output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.yaml", help="Write the "
+            "fitted model: extends the original, overrides only the fitted parameters.")] = None,
+        input_: MeasuredInOpt = None, output_: MeasuredOutOpt = None, fmin: BandMinOpt = None,
+        fmax: BandMaxOpt = None,
+        max_evaluations: Annotated[int, typer.Option("--max-evaluations", help="Give up after this many "
+            "model evaluations (the best point is kept; exit code 1).")] = 200,
+        set_: SetOpt = None, plot: PlotOpt = None, force: ForceOpt = False, json_: JsonOpt = False,
+        debug: DebugOpt = False):
+    """Fit model parameters to measured transfer functions and mode lists: best values with 1σ,
+    correlations, χ²/dof, unconstrained parameters; writes the fitted model."""
+    def job():
+        from .errors import SusError, UsageError
+        from .model.parameters import parse_assignments
+        from .studies import compare as cmp, fit as fitting
+        from .version import __version__
+
+        if not measured:
+            raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
+        if max_evaluations < 1:
+            raise UsageError("--max-evaluations must be positive")
+        _check_plot_path(plot)
+        if output is not None and output.suffix not in (".yaml", ".yml"):
+            raise UsageError(f"-o {output}: the fitted model is a .yaml file")
+        _check_files(force, output, plot)
+        loaded = _load(model, set_)
+        params = fitting.parse_free(free or [], loaded.compiled.parameters)
+        extends = fitting.extends_name(model, output) if output is not None else None
+        bounds, mode_lists = cmp.gather(loaded, measured, map_, input_, output_, fmin, fmax)
+        problem = fitting.Problem(bounds, mode_lists)
+        evaluate = fitting.variants(model, parse_assignments(set_ or []))
+        with _fit_progress() as progress:
+            result = fitting.fit(evaluate, problem, params, max_evaluations=max_evaluations, progress=progress)
+        if output is not None:
+            from .report.files import write_atomic
+
+            write_atomic(output, fitting.fitted_yaml(result, extends, list(measured), __version__), force=force)
+            _note(f"wrote {output}")
+        if plot is not None:
+            _plot_fit(plot, loaded, evaluate(result.values), problem, force)
+        if json_:
+            _print_json(fitting.fit_dict(result, list(measured)))
+        else:
+            _print_fit(result)
+        if not result.converged:
+            raise SusError(f"the fit {result.message}: the best point is kept"
+                           + (f" (written to {output})" if output is not None else ""))
+
+    _run(debug, job)
+
+
+class _fit_progress:
+    """A live line 'evaluation N, chi2 X' on a terminal; nothing otherwise."""
+
+    def __enter__(self):
+        if not sys.stderr.isatty():
+            return None
+        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+        self.p = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                          console=_stderr(), transient=True)
+        self.p.__enter__()
+        task = self.p.add_task("fitting", total=None)
+        return lambda n, chi2: self.p.update(task, description=f"fitting: evaluation {n}, chi2 {chi2:.6g}")
+
+    def __exit__(self, *exc):
+        if hasattr(self, "p"):
+            return self.p.__exit__(*exc)
+        return None
+
+
+def _plot_fit(plot, start_model, best_model, problem, force):
+    from .studies import compare as cmp, figures
+
+    panels = [{"label": b.label, "f": b.measured.f, "measured": b.measured.H, "coherence": b.measured.coherence,
+               "models": [("start", cmp.predict(start_model, b)), ("fitted", cmp.predict(best_model, b))]}
+              for b in problem.tfs]
+    mode_panels = []
+    for ml in problem.mode_lists:
+        lists = []
+        for name, m in (("start", start_model), ("fitted", best_model)):
+            modes = m.modes()
+            lists.append((name, modes.frequencies[cmp.pair_mode_list(modes, ml)]))
+        mode_panels.append({"label": ml.file, "measured": ml.frequencies, "sigma": [m.sigma for m in ml.modes],
+                            "models": lists})
+    figures.bode_against(plot, f"{start_model.name}: before and after the fit", panels, mode_panels, force=force)
+    _note(f"wrote {plot}")
+
+
+def _print_fit(result):
+    from rich.table import Table
+
+    table = Table(title=f"Fit: chi2/dof = {result.chi2:.5g}/{result.dof} = {result.reduced_chi2:.4g} "
+                        f"(start {result.start_chi2:.5g}), {result.evaluations} model evaluations",
+                  caption=("uncertainties from the measured uncertainties" if result.absolute else
+                           "uncertainties scaled by chi2/dof (a measurement has no uncertainty)")
+                          + f"; {result.message}")
+    for name in ("parameter", "start", "best", "1σ", "σ/|best|", "note"):
+        table.add_column(name, justify="left" if name in ("parameter", "note") else "right")
+    for p, b, s in zip(result.parameters, result.best, result.sigma):
+        note = "unconstrained" if p.name in result.unconstrained else ""
+        table.add_row(p.name, f"{p.start:.8g}", f"{b:.8g}", f"{s:.3g}", f"{s / abs(b):.2g}" if b else "–", note)
+    _print(table)
+    names = [p.name for p in result.parameters]
+    if len(names) > 1:
+        corr = Table(title="Correlation matrix")
+        corr.add_column("")
+        for n in names:
+            corr.add_column(n, justify="right")
+        for n, row in zip(names, result.correlation):
+            corr.add_row(n, *[f"{v:+.3f}" for v in row])
+        _print(corr)
+    if result.unconstrained:
+        _note(f"warning: the data do not constrain {', '.join(result.unconstrained)} (near-zero singular values "
+              "of the Jacobian): their values are not determined, only combinations of them")
+    for a, b, c in result.correlated:
+        _note(f"note: {a} and {b} are correlated ({c:+.4f}): the data constrain mainly a combination of them")
+
+
 def main():  # pragma: no cover - console-script entry point
     app()
 

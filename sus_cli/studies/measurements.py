@@ -1,0 +1,370 @@
+"""Measured transfer functions and mode lists: CSV, YAML and Diagnostic Test Tools (DTT) XML files.
+
+Three kinds of file hold what a suspension measurement gives:
+
+* a transfer-function CSV: a header row naming the columns, ``frequency`` plus either
+  ``real``/``imag`` or ``magnitude``/``phase``, optional ``coherence`` (magnitude-squared,
+  0…1) and ``sigma`` (the relative 1σ uncertainty of the transfer function: of ln|H| and of
+  the phase in rad). Units go in the header, in brackets: ``frequency [Hz]``,
+  ``magnitude [dB]`` (default: plain ratio), ``phase [rad]`` (default: degrees). Comment
+  lines ``# key: value`` before the header name the ``excitation`` and ``response``
+  (channels of a map file, or model signals such as ``F_pitch0`` and ``pitch0``) and the
+  number of ``averages``;
+* a measured mode list, CSV (columns ``frequency``, optional ``sigma`` in Hz, ``q``,
+  ``label``) or YAML (``modes:`` a list of ``{frequency, sigma, q, label}`` mappings);
+* a DTT XML file (LIGO_LW) saved by diaggui, read with the ``dttxml`` package; a
+  measurement is picked by its excitation (channel A) and response channel names.
+
+Every reader returns plain data (:class:`MeasuredTF`, :class:`ModeList`); every bad file is
+one :class:`~sus_cli.errors.ModelError` naming the file, line and column.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ModelError
+from ..model.files import parse_yaml, read_text
+
+
+@dataclass
+class MeasuredTF:
+    """One measured transfer function ``response / excitation`` at frequencies ``f`` (Hz)."""
+
+    file: str
+    f: np.ndarray                       # Hz
+    H: np.ndarray                       # complex, in the file's units (counts/counts, m/N, ...)
+    excitation: str | None = None       # a channel of the map file or a model input signal
+    response: str | None = None         # a channel of the map file or a model output signal
+    coherence: np.ndarray | None = None  # magnitude-squared coherence, 0..1
+    sigma: np.ndarray | None = None     # relative 1σ of H (of ln|H| and of the phase, rad)
+    averages: int | None = None
+    line: int | None = None             # where in the file it starts (for errors)
+
+    @property
+    def label(self) -> str:
+        return f"{self.response or '?'}/{self.excitation or '?'}"
+
+    def uncertainty(self) -> np.ndarray | None:
+        """The relative 1σ of each point: ``sigma`` if the file gives it, else from the coherence
+        γ² and the number of averages n, σ = √((1 − γ²) / (2 n γ²)) (J. S. Bendat and A. G. Piersol,
+        "Random Data", the random error of a frequency-response estimate); None if neither is known."""
+        if self.sigma is not None:
+            return self.sigma
+        if self.coherence is None:
+            return None
+        n = self.averages or 1
+        coh = np.clip(self.coherence, 1e-12, 1 - 1e-12)
+        return np.sqrt((1 - coh) / (2 * n * coh))
+
+
+@dataclass
+class MeasuredMode:
+    frequency: float                 # Hz
+    sigma: float | None = None       # Hz, 1σ
+    q: float | None = None
+    label: str | None = None
+    line: int | None = None
+
+
+@dataclass
+class ModeList:
+    file: str
+    modes: list[MeasuredMode] = field(default_factory=list)
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        return np.array([m.frequency for m in self.modes])
+
+
+# --- CSV ---------------------------------------------------------------------------------------------
+
+_UNIT = re.compile(r"^\s*([A-Za-z_ ]+?)\s*(?:[\[(]\s*([^\])]*)\s*[\])])?\s*$")
+_COLUMNS = {
+    "frequency": "frequency", "freq": "frequency", "f": "frequency",
+    "real": "real", "re": "real", "imag": "imag", "im": "imag", "imaginary": "imag",
+    "magnitude": "magnitude", "mag": "magnitude", "abs": "magnitude",
+    "phase": "phase", "coherence": "coherence", "coh": "coherence",
+    "sigma": "sigma", "uncertainty": "sigma", "q": "q", "label": "label",
+}
+_META = {"excitation", "response", "averages", "input", "output"}
+
+
+def _header(text: str, file: str):
+    """(metadata, header line number, column names → (index, unit), data rows with line numbers)."""
+    meta, rows, header, header_line = {}, [], None, None
+    for number, raw in enumerate(io.StringIO(text), start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        if line.startswith("#") or line.startswith("%"):
+            key, sep, value = line.lstrip("#% ").partition(":")
+            if sep and key.strip().lower() in _META:
+                meta[key.strip().lower()] = (value.strip(), number)
+            continue
+        cells = next(csv.reader([line], skipinitialspace=True))
+        if header is None:
+            header, header_line = cells, number
+        else:
+            rows.append((number, cells))
+    if header is None:
+        raise ModelError("no header row: the first line that is not a comment names the columns "
+                         "(frequency, real, imag | magnitude, phase, coherence, sigma)", file=file)
+    columns = {}
+    for i, cell in enumerate(header):
+        m = _UNIT.match(cell)
+        name = _COLUMNS.get(m.group(1).strip().lower()) if m else None
+        if name is None:
+            raise ModelError(f"unknown column {cell!r} (known: frequency, real, imag, magnitude, phase, "
+                             "coherence, sigma, q, label)", file=file, line=header_line,
+                             column=_cell_column(text, header_line, i))
+        if name in columns:
+            raise ModelError(f"column {name!r} appears twice", file=file, line=header_line)
+        columns[name] = (i, (m.group(2) or "").strip())
+    if "frequency" not in columns:
+        raise ModelError("no frequency column", file=file, line=header_line)
+    return meta, header_line, columns, rows
+
+
+def _cell_column(text: str, line: int, index: int) -> int:
+    row = text.splitlines()[line - 1]
+    return sum(len(c) + 1 for c in row.split(",")[:index]) + 1
+
+
+def _numbers(rows, columns, name, file, text, required=True):
+    if name not in columns:
+        return None
+    index = columns[name][0]
+    out = np.empty(len(rows))
+    for k, (number, cells) in enumerate(rows):
+        try:
+            out[k] = float(cells[index])
+        except (IndexError, ValueError):
+            value = cells[index] if index < len(cells) else ""
+            raise ModelError(f"{name}: not a number ({value!r})" if value else f"{name}: missing value", file=file,
+                             line=number, column=_cell_column(text, number, index), key=name) from None
+        if not np.isfinite(out[k]):
+            raise ModelError(f"{name}: not a finite number", file=file, line=number,
+                             column=_cell_column(text, number, index), key=name)
+    return out
+
+
+def _check_frequencies(f, rows, file, text, columns):
+    index = columns["frequency"][0]
+    for k, (number, _) in enumerate(rows):
+        if not f[k] > 0:
+            raise ModelError(f"frequency must be positive (got {f[k]:g} Hz)", file=file, line=number,
+                             column=_cell_column(text, number, index), key="frequency")
+    unit = columns["frequency"][1].lower()
+    if unit not in ("", "hz"):
+        raise ModelError(f"frequency unit must be Hz (got {unit!r})", file=file, key="frequency")
+
+
+def is_tf_csv(columns) -> bool:
+    return bool({"real", "imag", "magnitude", "phase"} & set(columns))
+
+
+def read_csv(path) -> MeasuredTF | ModeList:
+    """A transfer function or a mode list, from the columns of a CSV file."""
+    file = str(path)
+    text = read_text(Path(path))
+    meta, header_line, columns, rows = _header(text, file)
+    if not rows:
+        raise ModelError("no data rows below the header", file=file, line=header_line)
+    if not is_tf_csv(columns):
+        return _mode_list_csv(file, text, columns, rows)
+    f = _numbers(rows, columns, "frequency", file, text)
+    _check_frequencies(f, rows, file, text, columns)
+    if "real" in columns or "imag" in columns:
+        if not {"real", "imag"} <= set(columns):
+            raise ModelError("give both real and imag columns", file=file, line=header_line)
+        H = _numbers(rows, columns, "real", file, text) + 1j * _numbers(rows, columns, "imag", file, text)
+    else:
+        if not {"magnitude", "phase"} <= set(columns):
+            raise ModelError("give both magnitude and phase columns", file=file, line=header_line)
+        mag = _numbers(rows, columns, "magnitude", file, text)
+        munit = columns["magnitude"][1].lower()
+        if munit == "db":
+            mag = 10 ** (mag / 20)
+        elif munit not in ("", "abs", "1"):
+            raise ModelError(f"magnitude unit must be dB or empty (a plain ratio), got {munit!r}", file=file,
+                             line=header_line, key="magnitude")
+        punit = columns["phase"][1].lower()
+        if punit not in ("", "deg", "degree", "degrees", "rad", "radian", "radians"):
+            raise ModelError(f"phase unit must be deg or rad (got {punit!r})", file=file, line=header_line,
+                             key="phase")
+        phase = _numbers(rows, columns, "phase", file, text)
+        H = mag * np.exp(1j * (phase if punit.startswith("rad") else np.radians(phase)))
+    coherence = _numbers(rows, columns, "coherence", file, text)
+    if coherence is not None and not np.all((coherence >= 0) & (coherence <= 1)):
+        k = int(np.argmax((coherence < 0) | (coherence > 1)))
+        raise ModelError("coherence must be between 0 and 1 (magnitude-squared)", file=file, line=rows[k][0],
+                         key="coherence")
+    sigma = _numbers(rows, columns, "sigma", file, text)
+    if sigma is not None and not np.all(sigma > 0):
+        k = int(np.argmax(~(sigma > 0)))
+        raise ModelError("sigma must be positive (the relative 1σ of the transfer function)", file=file,
+                         line=rows[k][0], key="sigma")
+    averages = None
+    if "averages" in meta:
+        value, number = meta["averages"]
+        try:
+            averages = int(value)
+            assert averages >= 1
+        except (ValueError, AssertionError):
+            raise ModelError(f"averages must be a positive whole number (got {value!r})", file=file,
+                             line=number, key="averages") from None
+    excitation = (meta.get("excitation") or meta.get("input") or (None,))[0]
+    response = (meta.get("response") or meta.get("output") or (None,))[0]
+    return MeasuredTF(file=file, f=f, H=H, excitation=excitation, response=response, coherence=coherence,
+                      sigma=sigma, averages=averages, line=header_line)
+
+
+def _mode_list_csv(file, text, columns, rows) -> ModeList:
+    f = _numbers(rows, columns, "frequency", file, text)
+    _check_frequencies(f, rows, file, text, columns)
+    sigma = _numbers(rows, columns, "sigma", file, text)
+    q = _numbers(rows, columns, "q", file, text)
+    modes = []
+    for k, (number, cells) in enumerate(rows):
+        if sigma is not None and not sigma[k] > 0:
+            raise ModelError("sigma must be positive (Hz)", file=file, line=number, key="sigma")
+        label = None
+        if "label" in columns and columns["label"][0] < len(cells):
+            label = cells[columns["label"][0]].strip() or None
+        modes.append(MeasuredMode(float(f[k]), None if sigma is None else float(sigma[k]),
+                                  None if q is None else float(q[k]), label, number))
+    return ModeList(file, modes)
+
+
+# --- YAML mode lists ---------------------------------------------------------------------------------
+
+def read_mode_yaml(path) -> ModeList:
+    """``modes:`` a list of mappings {frequency (Hz), sigma (Hz), q, label} or of plain frequencies."""
+    file = str(path)
+    source = parse_yaml(read_text(Path(path)), file=file)
+    data = source.data
+    if not isinstance(data, dict) or "modes" not in data:
+        raise source.error((), "a mode list is a mapping with a 'modes' list")
+    unknown = [k for k in data if k not in ("modes", "description")]
+    if unknown:
+        raise source.error((unknown[0],), f"unknown key (a mode list has 'modes' and 'description')")
+    items = data["modes"]
+    if not isinstance(items, list) or not items:
+        raise source.error(("modes",), "'modes' must be a non-empty list")
+    modes = []
+    for i, item in enumerate(items):
+        path_ = ("modes", i)
+        if isinstance(item, (int, float)) and not isinstance(item, bool):
+            item = {"frequency": item}
+        if not isinstance(item, dict):
+            raise source.error(path_, "a mode is a frequency (Hz) or a mapping {frequency, sigma, q, label}")
+        for key in item:
+            if key not in ("frequency", "sigma", "q", "label"):
+                raise source.error(path_ + (key,), "unknown key (a mode has frequency, sigma, q, label)")
+        if "frequency" not in item:
+            raise source.error(path_, "missing frequency (Hz)")
+        values = {}
+        for key in ("frequency", "sigma", "q"):
+            value = item.get(key)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) \
+                    or not value > 0:
+                raise source.error(path_ + (key,), f"must be a positive number (got {value!r})")
+            values[key] = float(value)
+        label = item.get("label")
+        modes.append(MeasuredMode(values["frequency"], values.get("sigma"), values.get("q"),
+                                  None if label is None else str(label), source.locate(path_)[0]))
+    return ModeList(file, modes)
+
+
+# --- DTT XML -----------------------------------------------------------------------------------------
+
+def dtt_transfer_functions(path) -> list[MeasuredTF]:
+    """Every transfer function (response/excitation, with coherence when stored) of a DTT XML file."""
+    file = str(path)
+    access = _dtt_access(file)
+    out = []
+    for excitation, result in sorted(access.results.get("TF", {}).items()):
+        for response in result.channelB:
+            out.append(_dtt_tf(access, file, str(excitation), str(response)))
+    if not out:
+        raise ModelError("no transfer function in this DTT file (a swept-sine or broadband "
+                         "transfer-function result is needed)", file=file)
+    return out
+
+
+def read_dtt(path, excitation: str, response: str) -> MeasuredTF:
+    """The transfer function ``response / excitation`` (channel names) of a DTT XML file."""
+    file = str(path)
+    access = _dtt_access(file)
+    pairs = [(str(a), str(b)) for a, r in access.results.get("TF", {}).items() for b in r.channelB]
+    if (excitation, response) not in pairs:
+        listed = ", ".join(f"{b}/{a}" for a, b in pairs[:6]) or "none"
+        raise ModelError(f"no transfer function {response}/{excitation} in this file (it has {listed})", file=file)
+    return _dtt_tf(access, file, excitation, response)
+
+
+def _dtt_access(file: str):
+    import xml.etree.ElementTree as etree
+
+    try:
+        import dttxml
+    except ImportError:  # pragma: no cover - an optional dependency
+        raise ModelError("reading DTT XML files needs the dttxml package: pip install 'sus-cli[measurements]'",
+                         file=file) from None
+    read_text(Path(file))   # the same size, encoding and regular-file checks as every other input
+    try:
+        return dttxml.DiagAccess(file)
+    except etree.ParseError as exc:
+        line, column = getattr(exc, "position", (None, None))
+        raise ModelError("not a DTT file: XML syntax error", file=file, line=line,
+                         column=None if column is None else column + 1) from None
+    except Exception as exc:   # dttxml raises bare KeyError/AttributeError/... on a file it does not understand
+        raise ModelError(f"not a DTT (diaggui LIGO_LW) file: dttxml cannot read it ({type(exc).__name__}"
+                         f"{': ' + str(exc)[:60] if str(exc) else ''})", file=file) from None
+
+
+def _dtt_tf(access, file: str, excitation: str, response: str) -> MeasuredTF:
+    try:
+        holder = access.xfer(response, excitation)
+        f = np.asarray(holder.FHz, dtype=float)
+        H = np.asarray(holder.xfer, dtype=complex)
+        averages = getattr(holder, "averages", None)
+        try:
+            coherence = np.asarray(holder.coh, dtype=float)
+        except (KeyError, AttributeError):
+            coherence = None
+    except Exception as exc:
+        raise ModelError(f"DTT transfer function {response}/{excitation} cannot be read ({type(exc).__name__})",
+                         file=file) from None
+    good = f > 0    # an aborted sweep pads its frequencies with zeros
+    if not np.any(good):
+        raise ModelError(f"DTT transfer function {response}/{excitation} has no positive frequencies", file=file)
+    if coherence is not None and coherence.shape != f.shape:
+        coherence = None
+    return MeasuredTF(file=file, f=f[good], H=H[good], excitation=excitation, response=response,
+                      coherence=None if coherence is None else np.clip(coherence[good], 0, 1),
+                      averages=int(averages) if averages else None)
+
+
+# --- any file ----------------------------------------------------------------------------------------
+
+def read_measurements(path) -> list[MeasuredTF | ModeList]:
+    """What a measurement file holds: CSV (a TF or a mode list), YAML (a mode list) or DTT XML (its TFs)."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".xml":
+        return dtt_transfer_functions(path)
+    if suffix in (".yaml", ".yml"):
+        return [read_mode_yaml(path)]
+    if suffix in (".csv", ".txt", ".dat"):
+        return [read_csv(path)]
+    raise ModelError("unknown measurement file type: use .csv (a transfer function or a mode list), "
+                     ".yaml (a mode list) or .xml (DTT)", file=str(path))
