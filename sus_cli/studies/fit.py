@@ -188,8 +188,12 @@ class FitResult:
 
 
 def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[FreeParameter], *,
-        max_evaluations: int = 200, progress: Callable[[int, float], None] | None = None) -> FitResult:
-    """Fit ``parameters`` so the models ``evaluate`` gives match ``problem``'s measurements."""
+        max_evaluations: int = 200, tolerance: float = 1e-10,
+        progress: Callable[[int, float], None] | None = None) -> FitResult:
+    """Fit ``parameters`` so the models ``evaluate`` gives match ``problem``'s measurements.
+
+    ``tolerance`` is least_squares' xtol, ftol and gtol: the fit stops when a step changes the
+    (scaled) parameters or χ² by less than this fraction."""
     from scipy.optimize import least_squares
 
     scale = np.array([p.scale for p in parameters])
@@ -217,7 +221,8 @@ def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[F
         return r
 
     solution = least_squares(residuals, u0, bounds=(lower, upper), method="trf", x_scale=1.0,
-                             diff_step=1e-6, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_evaluations)
+                             diff_step=1e-6, xtol=tolerance, ftol=tolerance, gtol=tolerance,
+                             max_nfev=max_evaluations)
     u = solution.x
     r = residuals(u)
     J = solution.jac

@@ -147,10 +147,10 @@ def _numbers(rows, columns, name, file, text, required=True):
             out[k] = float(cells[index])
         except (IndexError, ValueError):
             value = cells[index] if index < len(cells) else ""
-            raise ModelError(f"{name}: not a number ({value!r})" if value else f"{name}: missing value", file=file,
+            raise ModelError(f"not a number ({value!r})" if value else "missing value", file=file,
                              line=number, column=_cell_column(text, number, index), key=name) from None
         if not np.isfinite(out[k]):
-            raise ModelError(f"{name}: not a finite number", file=file, line=number,
+            raise ModelError("not a finite number", file=file, line=number,
                              column=_cell_column(text, number, index), key=name)
     return out
 
@@ -313,10 +313,13 @@ def read_dtt(path, excitation: str, response: str) -> MeasuredTF:
 
 
 def _dtt_access(file: str):
+    import warnings
     import xml.etree.ElementTree as etree
 
     try:
-        import dttxml
+        with warnings.catch_warnings():   # dttxml's dependency 'declarative' warns about Python 2 on import
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import dttxml
     except ImportError:  # pragma: no cover - an optional dependency
         raise ModelError("reading DTT XML files needs the dttxml package: pip install 'sus-cli[measurements]'",
                          file=file) from None
