@@ -205,9 +205,11 @@ def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[F
     r0 = problem.residuals(start_model)
     if not np.all(np.isfinite(r0)):
         raise UsageError("the model's residuals at the start values are not finite (a measured value of 0?)")
-    count = [0]
+    count = [1]   # the start model
 
     def residuals(u):
+        if np.array_equal(u, u0):   # least_squares starts where the checks above already evaluated
+            return r0
         count[0] += 1
         values = {p.name: float(x) for p, x in zip(parameters, u * scale)}
         try:
@@ -224,7 +226,7 @@ def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[F
                              diff_step=1e-6, xtol=tolerance, ftol=tolerance, gtol=tolerance,
                              max_nfev=max_evaluations)
     u = solution.x
-    r = residuals(u)
+    r = solution.fun     # the residuals at the solution (no extra evaluation)
     J = solution.jac
     n, k = r.size, u.size
     dof = n - k
