@@ -737,9 +737,11 @@ BandMinOpt = Annotated[Optional[float], typer.Option("--fmin", help="Use only me
 BandMaxOpt = Annotated[Optional[float], typer.Option("--fmax", help="Use only measured points at or below this, Hz.")]
 
 
-@app.command(epilog="Example: sus compare quad --measured top_pitch.csv --plot compare.png\n\n"
-                    "Example: sus compare pr3.yaml --measured pr3_tf.xml --map pr3_map.yaml --json\n\n"
-                    "Example: sus compare quad --measured modes.yaml")
+@app.command(epilog="Example: sus compare quad --measured docs/examples/quad_modes_measured.yaml\n\n"
+                    "Example: sus compare tests/data/quad_damped.yaml --measured docs/examples/quad_top_pitch.csv "
+                    "--plot compare.png\n\n"
+                    "Example: sus compare tests/data/quad_damped.yaml --measured tests/data/quad_top_pitch_dtt.xml "
+                    "--map tests/data/quad_top_dtt_map.yaml --json")
 def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = None,
             input_: MeasuredInOpt = None, output_: MeasuredOutOpt = None, fmin: BandMinOpt = None,
             fmax: BandMaxOpt = None, set_: SetOpt = None, plot: PlotOpt = None, force: ForceOpt = False,
@@ -810,9 +812,10 @@ def _print_comparison(loaded, tfs, mls):
         _print(table)
 
 
-@app.command(epilog="Example: sus fit quad --measured top_pitch.csv --free m3 --free I1y=0.05:0.07 -o fitted.yaml\n\n"
-                    "Example: sus fit pr3.yaml --measured pr3.xml --map pr3_map.yaml --measured modes.yaml "
-                    "--free m_TM --plot fit.png --json")
+@app.command(epilog="Example: sus fit quad --measured docs/examples/quad_modes_measured.yaml --free m3=35:45 "
+                    "-o fitted.yaml\n\n"
+                    "Example: sus fit tests/data/quad_damped.yaml --measured tests/data/quad_top_pitch_dtt.xml "
+                    "--map tests/data/quad_top_dtt_map.yaml --free I1y --plot fit.png")
 def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = None,
         free: Annotated[Optional[list[str]], typer.Option("--free", metavar="NAME[=LO:HI]", help="A model "
             "parameter to fit, with optional bounds (either may be empty). Repeatable.")] = None,

@@ -188,7 +188,7 @@ class FitResult:
 
 
 def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[FreeParameter], *,
-        max_evaluations: int = 200, tolerance: float = 1e-10,
+        max_evaluations: int = 200, tolerance: float = 1e-8,
         progress: Callable[[int, float], None] | None = None) -> FitResult:
     """Fit ``parameters`` so the models ``evaluate`` gives match ``problem``'s measurements.
 
@@ -304,7 +304,8 @@ def fitted_yaml(result: FitResult, extends: str, files: list[str], version: str 
     fit's figures in its comment header."""
     names = [p.name for p in result.parameters]
     width = max(9, *(len(n) for n in names))
-    lines = [f"# Fitted by sus fit{' ' + version if version else ''}: {len(names)} parameters against "
+    plural = "s" if len(names) != 1 else ""
+    lines = [f"# Fitted by sus fit{' ' + version if version else ''}: {len(names)} parameter{plural} against "
              f"{result.residuals.size} residuals from", *[f"#   {f}" for f in files],
              f"# {'converged' if result.converged else 'NOT CONVERGED (the best point found)'}: {result.message}",
              f"# chi2/dof = {result.chi2:.6g}/{result.dof} = {result.reduced_chi2:.4g} (start: "
