@@ -274,3 +274,17 @@ def test_unnamed_signals_and_unknown_names(tmp_path):
     one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(bad)]), "response 'x9' is not a model output")
     one_line_error(runner.invoke(app, ["compare", "quad"]), "--measured")
     one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(tmp_path / "nope.csv")]), "nope.csv")
+
+
+def test_empty_missing_and_odd_files(tmp_path):
+    empty = write(tmp_path, "empty.yaml", "\n")
+    one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(empty)]), f"{empty}:1:1:",
+                   "the file is empty")
+    folder = tmp_path / "folder.xml"
+    folder.mkdir()
+    one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(folder)]), str(folder),
+                   "not a regular file")
+    one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(tmp_path / "none.csv")]),
+                   "none.csv: cannot read file")
+    odd = write(tmp_path, "tf.json", "{}")
+    one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(odd)]), "unknown measurement file type")

@@ -17,13 +17,11 @@ measured ``response / excitation`` is the model's ``signal_r / signal_e`` times
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 
 from ..errors import ModelError, SusError
-from ..model.files import Source, parse_yaml, read_text
-from .measurements import MeasuredTF
+from ..model.files import Source
+from .measurements import MeasuredTF, read_yaml_source
 
 
 @dataclass
@@ -64,8 +62,7 @@ class BoundTF:
 
 
 def read_channel_map(path) -> ChannelMap:
-    file = str(path)
-    source = parse_yaml(read_text(Path(path)), file=file)
+    source = read_yaml_source(path)
     data = source.data
     if not isinstance(data, dict) or "channels" not in data:
         raise source.error((), "a channel map is a mapping with 'channels' (and optional 'measurements')")

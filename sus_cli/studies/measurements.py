@@ -30,7 +30,18 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ModelError
-from ..model.files import parse_yaml, read_text
+from ..model.files import parse_yaml, read_text as read_model_text
+
+MAX_DTT_BYTES = 500 * 2**20   # a DTT file with many channels and points is tens of MB
+
+
+def read_text(path: Path) -> str:
+    """The text of a measurement or map file, with the checks and one-line errors of model files."""
+    try:
+        return read_model_text(Path(path), regular_only=True)
+    except ModelError as exc:
+        raise ModelError(exc.message.replace("model file", "file"), file=exc.file, line=exc.line,
+                         column=exc.column, key=exc.key) from None
 
 
 @dataclass
@@ -81,6 +92,14 @@ class ModeList:
     @property
     def frequencies(self) -> np.ndarray:
         return np.array([m.frequency for m in self.modes])
+
+
+def read_yaml_source(path):
+    """A YAML measurement or map file with the positions of its keys (for file:line:key errors)."""
+    text = read_text(Path(path))
+    if not text.strip():
+        raise ModelError("the file is empty", file=str(path), line=1, column=1)
+    return parse_yaml(text, file=str(path))
 
 
 # --- CSV ---------------------------------------------------------------------------------------------
@@ -248,13 +267,13 @@ def _mode_list_csv(file, text, columns, rows) -> ModeList:
 def read_mode_yaml(path) -> ModeList:
     """``modes:`` a list of mappings {frequency (Hz), sigma (Hz), q, label} or of plain frequencies."""
     file = str(path)
-    source = parse_yaml(read_text(Path(path)), file=file)
+    source = read_yaml_source(path)
     data = source.data
     if not isinstance(data, dict) or "modes" not in data:
         raise source.error((), "a mode list is a mapping with a 'modes' list")
     unknown = [k for k in data if k not in ("modes", "description")]
     if unknown:
-        raise source.error((unknown[0],), f"unknown key (a mode list has 'modes' and 'description')")
+        raise source.error((unknown[0],), "unknown key (a mode list has 'modes' and 'description')")
     items = data["modes"]
     if not isinstance(items, list) or not items:
         raise source.error(("modes",), "'modes' must be a non-empty list")
@@ -323,7 +342,18 @@ def _dtt_access(file: str):
     except ImportError:  # pragma: no cover - an optional dependency
         raise ModelError("reading DTT XML files needs the dttxml package: pip install 'sus-cli[measurements]'",
                          file=file) from None
-    read_text(Path(file))   # the same size, encoding and regular-file checks as every other input
+    import os
+    import stat
+
+    try:
+        info = os.stat(file)
+    except OSError as exc:
+        raise ModelError(f"cannot read file: {exc.strerror or type(exc).__name__}", file=file) from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ModelError("cannot read file: not a regular file", file=file)
+    if info.st_size > MAX_DTT_BYTES:
+        raise ModelError(f"file too large ({info.st_size / 2**20:.0f} MB, at most {MAX_DTT_BYTES // 2**20} MB)",
+                         file=file)
     try:
         return dttxml.DiagAccess(file)
     except etree.ParseError as exc:
