@@ -7,7 +7,7 @@ wall time and as a ratio to one model evaluation (load_model + the 3 TFs) in the
 the ratio is what a compile-once variant path would cut (the evaluations themselves).
 
 Coverage (--coverage N): N noise seeds of a fit of the same 5 parameters to the quad's first
-24 mode frequencies with 0.1 % uncertainties; the scatter of (best − true)/σ should be 1 (±20 %).
+24 mode frequencies with 0.1 % uncertainties, each labelled with its largest coordinate; the scatter of (best − true)/σ should be 1 (±20 %).
 
     python benchmarks/bench_fit.py [--coverage 30]
 """
@@ -69,7 +69,9 @@ def coverage(seeds: int):
     from sus_cli.studies import fit as fitting
     from sus_cli.studies.measurements import MeasuredMode, ModeList
 
-    truth = sus_cli.load_model("quad", overrides=TRUTH).modes().frequencies
+    true_modes = sus_cli.load_model("quad", overrides=TRUTH).modes()
+    truth = true_modes.frequencies
+    labels = [m.dominant(0.0)[0][0] for m in true_modes.modes]   # the DOF each mode is measured in
     sigma = 1e-3 * truth
     start_values = sus_cli.load_model("quad").compiled.parameters
     pulls = []
@@ -77,7 +79,8 @@ def coverage(seeds: int):
     for seed in range(seeds):
         rng = np.random.default_rng(1000 + seed)
         measured = truth + sigma * rng.standard_normal(truth.size)
-        ml = ModeList("synthetic", [MeasuredMode(float(f), float(s)) for f, s in zip(measured, sigma)])
+        ml = ModeList("synthetic", [MeasuredMode(float(f), float(s), label=label)
+                                    for f, s, label in zip(measured, sigma, labels)])
         params = fitting.parse_free(list(TRUTH), start_values)
         result = fitting.fit(fitting.variants("quad"), fitting.Problem([], [ml]), params)
         if not result.converged:

@@ -288,3 +288,19 @@ def test_empty_missing_and_odd_files(tmp_path):
                    "none.csv: cannot read file")
     odd = write(tmp_path, "tf.json", "{}")
     one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(odd)]), "unknown measurement file type")
+
+
+def test_labels_keep_close_modes_of_different_types_apart():
+    """The quad's yaw1 and pitch1 modes are 0.15 % apart: noisy measurements can come in the other
+    order, and their labels still pair them with the right model modes."""
+    from sus_cli.analysis.modes import Mode, Modes
+
+    names = ["yaw1", "pitch1"]
+    model = Modes(names, [Mode(1, 3.0206, 0.0, np.array([1.0, 0.1]), False, names=names),
+                          Mode(2, 3.0250, 0.0, np.array([0.1, 1.0]), False, names=names)])
+    swapped = measurements.ModeList("m", [measurements.MeasuredMode(3.0240, 0.003, label="yaw1"),
+                                          measurements.MeasuredMode(3.0215, 0.003, label="pitch1")])
+    assert compare.pair_mode_list(model, swapped).tolist() == [0, 1]
+    unlabelled = measurements.ModeList("m", [measurements.MeasuredMode(3.0240, 0.003),
+                                             measurements.MeasuredMode(3.0215, 0.003)])
+    assert compare.pair_mode_list(model, unlabelled).tolist() == [1, 0]   # by frequency alone

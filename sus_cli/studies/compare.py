@@ -8,8 +8,8 @@ The numbers ``sus compare`` prints:
 * the resonances found in the data (:func:`sus_cli.studies.peaks.find_peaks`) next to the
   nearest model mode, with the frequency difference;
 * per mode list, each measured mode paired one-to-one with a model mode
-  (:func:`sus_cli.studies.peaks.pair_modes`; a label naming a coordinate, ``pitch3``, pairs
-  with the modes dominated by it) and the difference in Hz and in σ.
+  (:func:`pair_mode_list`; a label naming a coordinate, ``pitch3``, pairs preferably with a
+  mode that moves that coordinate) and the difference in Hz and in σ.
 """
 
 from __future__ import annotations
@@ -114,36 +114,22 @@ def _dominant(mode) -> str:
 
 
 def pair_mode_list(modes, measured: ModeList) -> np.ndarray:
-    """The model mode (0-based index) of each measured mode. A label that is a coordinate name
-    (``pitch3``) restricts its candidates to the modes whose largest amplitude is on that
-    coordinate; the rest pair by frequency, one to one."""
+    """The model mode (0-based index) of each measured mode: one to one, by frequency (minimising
+    Σ (Δf/σ)²). A label that is a coordinate name (``pitch3``) pairs preferably with a mode that
+    has an amplitude of at least 0.3 on that coordinate (of its unit-norm shape), which keeps
+    two close modes of different types (the quad's yaw1 and pitch1 modes, 0.15 % apart) apart."""
     freqs = modes.frequencies
     f = measured.frequencies
-    sigma = np.array([m.sigma if m.sigma else m.frequency for m in measured.modes])
-    out = np.full(f.size, -1)
-    taken = set()
-    names = set(modes.names)
-    labelled = [i for i, m in enumerate(measured.modes) if m.label in names]
-    for coordinate in {measured.modes[i].label for i in labelled}:
-        rows = [i for i in labelled if measured.modes[i].label == coordinate]
-        cands = [k for k, mode in enumerate(modes.modes) if mode.dominant(0.0)[0][0] == coordinate]
-        if len(cands) < len(rows):
-            raise ModelError(f"{len(rows)} measured modes labelled {coordinate!r} but the model has only "
-                             f"{len(cands)} mode(s) dominated by {coordinate}", file=measured.file,
-                             line=measured.modes[rows[0]].line)
-        sub = pair_modes(f[rows], freqs[cands], sigma[rows])
-        for i, k in zip(rows, sub):
-            out[i] = cands[k]
-            taken.add(cands[k])
-    rest = [i for i in range(f.size) if out[i] < 0]
-    free = [k for k in range(freqs.size) if k not in taken]
-    if len(rest) > len(free):
+    if f.size > freqs.size:
         raise ModelError(f"{f.size} measured modes but the model has only {freqs.size}", file=measured.file)
-    if rest:
-        sub = pair_modes(f[rest], freqs[free], sigma[rest])
-        for i, k in zip(rest, sub):
-            out[i] = free[k]
-    return out
+    sigma = np.array([m.sigma if m.sigma else m.frequency for m in measured.modes])
+    names = set(modes.names)
+    mismatch = None
+    labels = [m.label if m.label in names else None for m in measured.modes]
+    if any(labels):
+        kinds = [{name for name, _ in mode.dominant(0.3)} for mode in modes.modes]
+        mismatch = np.array([[label is not None and label not in kind for kind in kinds] for label in labels])
+    return pair_modes(f, freqs, sigma, mismatch)
 
 
 def check_mode_range(modes, measured: ModeList):

@@ -36,16 +36,21 @@ def find_peaks(f: np.ndarray, H: np.ndarray, coherence: np.ndarray | None = None
     return np.array(out)
 
 
-def pair_modes(measured: np.ndarray, model: np.ndarray, sigma: np.ndarray | None = None) -> np.ndarray:
+def pair_modes(measured: np.ndarray, model: np.ndarray, sigma: np.ndarray | None = None,
+               mismatch: np.ndarray | None = None) -> np.ndarray:
     """For each measured frequency, the index of its model mode: the one-to-one assignment that
     minimises Σ (Δf/σ)² (σ = the measured uncertainty, or the frequency itself: a relative
-    difference), so two measured modes never share a model mode. −1 where no model mode is left."""
+    difference), so two measured modes never share a model mode. ``mismatch`` (measured × model,
+    boolean) marks pairs whose types disagree: they cost 10⁶ more, so they are used only when
+    nothing else is left. −1 where no model mode is left."""
     from scipy.optimize import linear_sum_assignment
 
     measured = np.asarray(measured, dtype=float)
     model = np.asarray(model, dtype=float)
     scale = measured if sigma is None else np.asarray(sigma, dtype=float)
     cost = ((model[None, :] - measured[:, None]) / scale[:, None]) ** 2
+    if mismatch is not None:
+        cost = cost + 1e6 * np.asarray(mismatch, dtype=float)
     rows, cols = linear_sum_assignment(cost)
     out = np.full(measured.size, -1)
     out[rows] = cols
