@@ -854,7 +854,8 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
         if output is not None:
             from .report.files import write_atomic
 
-            write_atomic(output, fitting.fitted_yaml(result, extends, list(measured), __version__), force=force)
+            write_atomic(output, fitting.fitted_yaml(result, extends, list(measured), __version__,
+                                                     held=parse_assignments(set_ or [])), force=force)
             _note(f"wrote {output}")
         if plot is not None:
             _plot_fit(plot, loaded, evaluate(result.values), problem, force)

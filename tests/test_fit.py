@@ -162,6 +162,19 @@ def test_fit_command_writes_a_model_that_reproduces_the_fit(tmp_path):
     assert out.read_text() == text
 
 
+def test_fitted_file_keeps_the_set_overrides(tmp_path):
+    truth = sus_cli.load_model("quad", overrides={"m3": 41.0, "m2": 40.0, "I1y": "0.06 * 1.01"})
+    measured = mode_file(tmp_path, truth)
+    out = tmp_path / "fitted.yaml"
+    result = runner.invoke(app, ["fit", "quad", "--measured", str(measured), "--free", "m3", "--set", "m2=40",
+                                 "--set", "I1y=0.06 * 1.01", "-o", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    fitted = sus_cli.load_model(out).compiled.parameters
+    assert fitted["m2"] == 40.0 and fitted["I1y"] == pytest.approx(0.0606, rel=1e-12)
+    assert fitted["m3"] == pytest.approx(41.0, rel=1e-7)
+    assert float(np.sum(json.loads(result.stdout)["chi2"])) < 1e-6
+
+
 def test_fit_that_does_not_converge_keeps_the_best_point(tmp_path):
     truth = sus_cli.load_model("quad", overrides={"m3": 44.0, "I1y": 0.055})
     measured = mode_file(tmp_path, truth)

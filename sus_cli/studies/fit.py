@@ -23,6 +23,7 @@ with ``load_model(..., overrides=...)``; a faster compile-once path can take its
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Callable
@@ -299,9 +300,10 @@ def extends_name(model: str, output) -> str:
     return os.path.relpath(target, folder).replace(os.sep, "/")
 
 
-def fitted_yaml(result: FitResult, extends: str, files: list[str], version: str = "") -> str:
-    """A model file that extends the original and overrides only the fitted parameters, with the
-    fit's figures in its comment header."""
+def fitted_yaml(result: FitResult, extends: str, files: list[str], version: str = "",
+                held: dict | None = None) -> str:
+    """A model file that extends the original and overrides only the fitted parameters (and the
+    ``held`` overrides the fit was made with, ``--set``), with the fit's figures in its comment header."""
     names = [p.name for p in result.parameters]
     width = max(9, *(len(n) for n in names))
     plural = "s" if len(names) != 1 else ""
@@ -323,5 +325,10 @@ def fitted_yaml(result: FitResult, extends: str, files: list[str], version: str 
     for a, b, c in result.correlated:
         lines.append(f"# correlated: {a} and {b} ({c:+.4f})")
     lines += [f"extends: {extends}", "parameters:"]
+    fitted = {p.name for p in result.parameters}
+    for name, value in (held or {}).items():
+        if name not in fitted:   # an expression stays a (quoted) expression
+            shown = json.dumps(value) if isinstance(value, str) else repr(float(value))
+            lines.append(f"  {name}: {shown}   # held (--set)")
     lines += [f"  {p.name}: {float(b)!r}" for p, b in zip(result.parameters, result.best)]
     return "\n".join(lines) + "\n"
