@@ -737,8 +737,8 @@ BandMinOpt = Annotated[Optional[float], typer.Option("--fmin", help="Use only me
 BandMaxOpt = Annotated[Optional[float], typer.Option("--fmax", help="Use only measured points at or below this, Hz.")]
 
 
-@app.command(epilog="Example: sus compare quad --measured docs/examples/quad_modes_measured.yaml\n\n"
-                    "Example: sus compare tests/data/quad_damped.yaml --measured docs/examples/quad_top_pitch.csv "
+@app.command(epilog="Example: sus compare quad --measured docs/measurements/quad_modes.yaml\n\n"
+                    "Example: sus compare tests/data/quad_damped.yaml --measured docs/measurements/quad_top_pitch.csv "
                     "--plot compare.png\n\n"
                     "Example: sus compare tests/data/quad_damped.yaml --measured tests/data/quad_top_pitch_dtt.xml "
                     "--map tests/data/quad_top_dtt_map.yaml --json")
@@ -812,7 +812,7 @@ def _print_comparison(loaded, tfs, mls):
         _print(table)
 
 
-@app.command(epilog="Example: sus fit quad --measured docs/examples/quad_modes_measured.yaml --free m3=35:45 "
+@app.command(epilog="Example: sus fit quad --measured docs/measurements/quad_modes.yaml --free m3=35:45 "
                     "-o fitted.yaml\n\n"
                     "Example: sus fit tests/data/quad_damped.yaml --measured tests/data/quad_top_pitch_dtt.xml "
                     "--map tests/data/quad_top_dtt_map.yaml --free I1y --plot fit.png")

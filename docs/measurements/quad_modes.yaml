@@ -1,7 +1,8 @@
 # Measured mode frequencies of a quad (synthetic: the bundled quad with m3 = 40.5 kg instead of
 # 39.6 kg, each frequency with Gaussian noise of 0.1 %, the 1σ given as sigma). Labels name the
 # coordinate a mode is dominated by, which pairs it with the model's modes of that type.
-# Used by the examples of docs/fitting.md and `sus compare --help`, `sus fit --help`.
+# Used by the examples of docs/fitting.md, `sus compare --help` and `sus fit --help` (it lives in
+# docs/measurements/, not docs/examples/, which holds models).
 description: quad mode frequencies, synthetic (m3 = 40.5 kg)
 modes:
   - {frequency: 0.32531, sigma: 0.00033, label: pitch3}
