@@ -43,8 +43,9 @@ def bode_against(path: Path, title: str, panels: list[dict], mode_panels: list[d
     """
     plt = _pyplot()
     columns = len(panels) + len(mode_panels)
-    fig, axes = plt.subplots(4, columns, figsize=(4.2 * columns + 1, 9), squeeze=False, sharex="col",
-                             gridspec_kw={"height_ratios": [3, 2, 1.5, 1.2]})
+    rows = 4 if panels else 1      # mode lists alone need one row
+    fig, axes = plt.subplots(rows, columns, figsize=(4.2 * columns + 1, 9 if panels else 3.6), squeeze=False,
+                             sharex="col", gridspec_kw={"height_ratios": [3, 2, 1.5, 1.2][:rows]})
     for col, panel in enumerate(panels):
         mag, ph, ratio, coh = axes[:, col]
         f, meas = panel["f"], panel["measured"]
@@ -94,7 +95,7 @@ def bode_against(path: Path, title: str, panels: list[dict], mode_panels: list[d
         top.set_xlabel("measured mode frequency (Hz)")
         top.grid(True, which="both", alpha=0.3)
         _frequency_ticks(top)
-        top.tick_params(labelbottom=True)
+        top.tick_params(axis="x", which="both", labelbottom=True)
         top.legend(fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
