@@ -307,11 +307,14 @@ def read_mode_yaml(path) -> ModeList:
 # --- DTT XML -----------------------------------------------------------------------------------------
 
 def dtt_transfer_functions(path) -> list[MeasuredTF]:
-    """Every transfer function (response/excitation, with coherence when stored) of a DTT XML file."""
+    """Every transfer function (response/excitation, with coherence when stored) of a DTT XML file
+    (its results; the reference traces saved with them are left out)."""
     file = str(path)
     access = _dtt_access(file)
     out = []
     for excitation, result in sorted(access.results.get("TF", {}).items()):
+        if re.search(r"\(REF\d+\)$", str(excitation)):   # a reference trace saved with the file, not this measurement
+            continue
         for response in result.channelB:
             out.append(_dtt_tf(access, file, str(excitation), str(response)))
     if not out:
