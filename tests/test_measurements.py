@@ -236,8 +236,10 @@ def test_compare_mode_list_and_resonances(tmp_path, damped):
     for r, m in zip(rows, modes.modes):
         assert r["difference"] == pytest.approx(-0.01 * m.frequency, rel=1e-9)
         assert r["pull"] == pytest.approx(-2.0, rel=1e-6)
-    table = runner.invoke(app, ["compare", str(DAMPED), "--measured", str(path)])
+    plot = tmp_path / "modes.png"
+    table = runner.invoke(app, ["compare", str(DAMPED), "--measured", str(path), "--plot", str(plot)])
     assert table.exit_code == 0 and "Measured modes" in table.output
+    assert plot.stat().st_size > 5_000
 
 
 def test_compare_peaks_of_a_csv_are_near_model_modes(tmp_path, damped):
