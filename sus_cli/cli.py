@@ -1120,12 +1120,13 @@ def _print_comparison(loaded, tfs, mls):
     for c in mls:
         table = Table(title=f"Measured modes of {c.file} against {loaded.name}")
         for name in ("label", "measured (Hz)", "±σ (Hz)", "model mode", "model (Hz)", "difference (Hz)",
-                     "difference/σ", "type"):
+                     "difference/σ", "MAC", "type"):
             table.add_column(name, justify="left" if name in ("label", "type") else "right")
         for r in c.rows:
             table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
                           str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",
-                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–", r["dominant"])
+                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–",
+                          f"{r['mac']:.3f}" if r["mac"] is not None else "–", r["dominant"])
         _print(table)
 
 

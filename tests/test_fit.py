@@ -219,3 +219,30 @@ def test_fitted_file_must_sit_where_extends_can_find_the_model(tmp_path):
         fitting.extends_name(str(model), tmp_path / "b" / "fitted.yaml")
     with pytest.raises(UsageError, match="YAML models only"):
         fitting.extends_name(str(DATA / "kagra_typebp_pr3.json"), tmp_path / "fitted.yaml")
+
+
+def test_fit_pairs_crossing_modes_by_their_shapes():
+    """The truth's pitch1 mode (I1y 4 % low: 3.037 Hz) has crossed the yaw1 mode (3.014 Hz) that the
+    start model (2.991 Hz) has above it. Fitted to the two measured frequencies with their shapes
+    seen on the top mass, the fit pairs by shape and recovers I1y; by frequency alone it pairs the
+    measured yaw mode with the model's pitch mode and ends far off."""
+    from sus_cli.studies.measurements import ShapeEntry
+
+    true_i1y = 0.0598 * 0.96
+    truth = sus_cli.load_model("quad", overrides={"I1y": true_i1y}).modes()
+    chosen = [m for m in truth.modes if m.dominant(0.3)[0][0] in ("pitch1", "yaw1")][:2]
+    assert [m.dominant(0.3)[0][0] for m in chosen] == ["yaw1", "pitch1"]   # crossed in the truth
+    top = ["x0", "y0", "z0", "yaw0", "pitch0", "roll0"]
+    rng = np.random.default_rng(7)
+    found = {}
+    for with_shapes in (True, False):
+        ml = ModeList("crossed", [MeasuredMode(m.frequency, 1e-3 * m.frequency, shape=[
+            ShapeEntry(c, m.amplitude(c) + 0.05 * rng.standard_normal(), "crossed") for c in top] if with_shapes
+            else []) for m in chosen])
+        params = fitting.parse_free(["I1y=0.04:0.08"], {"I1y": 0.0598})
+        result = fitting.fit(fitting.variants("quad"), fitting.Problem([], [ml]), params)
+        found[with_shapes] = (result.best[0], result.sigma[0])
+    best, sigma = found[True]
+    assert abs(best - true_i1y) < 2 * sigma and sigma < 0.005 * true_i1y
+    best, sigma = found[False]
+    assert abs(best - true_i1y) > 5 * sigma, found   # biased: paired crosswise

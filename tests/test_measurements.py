@@ -306,3 +306,106 @@ def test_labels_keep_close_modes_of_different_types_apart():
     unlabelled = measurements.ModeList("m", [measurements.MeasuredMode(3.0240, 0.003),
                                              measurements.MeasuredMode(3.0215, 0.003)])
     assert compare.pair_mode_list(model, unlabelled).tolist() == [1, 0]   # by frequency alone
+
+
+# --- mode shapes and the MAC ------------------------------------------------------------------------
+
+TOP = ["x0", "y0", "z0", "yaw0", "pitch0", "roll0"]   # the top-mass coordinates a measurement sees
+
+
+def measured_shape(mode, rng, noise=0.1):
+    """A mode's shape seen on the top mass only, with Gaussian noise of ``noise`` times its largest amplitude."""
+    phi = np.array([mode.amplitude(c) for c in TOP])
+    phi = phi + noise * np.max(np.abs(phi)) * rng.standard_normal(phi.size)
+    return [measurements.ShapeEntry(c, float(a), "m") for c, a in zip(TOP, phi)]
+
+
+def test_mac_of_the_model_shapes_is_one_on_the_diagonal():
+    """MAC of a shape with itself is 1 and is blind to scale and sign; of two modes of a symmetric
+    problem (orthogonal shapes on the coordinates used) it is 0; computed here by hand."""
+    from sus_cli.analysis.modes import Mode, Modes
+
+    names = ["a", "b", "c"]
+    model = Modes(names, [Mode(1, 1.0, 0.0, np.array([1.0, 1.0, 0.0]) / np.sqrt(2), False, names=names),
+                          Mode(2, 2.0, 0.0, np.array([1.0, -1.0, 0.5]) / 1.5, False, names=names)])
+    ml = measurements.ModeList("m", [
+        measurements.MeasuredMode(1.0, shape=[measurements.ShapeEntry("a", -3.0, "m"),
+                                              measurements.ShapeEntry("b", -3.0, "m")]),
+        measurements.MeasuredMode(2.0, shape=[measurements.ShapeEntry("a", 1.0, "m"),
+                                              measurements.ShapeEntry("c", 1.0, "m")]),
+        measurements.MeasuredMode(3.0)])
+    mac = compare.mac_matrix(model, ml)
+    assert mac[0] == pytest.approx([1.0, 0.0], abs=1e-15)
+    # (a, c) = (1, 1) against (1/√2, 0): 1/2; against (1, 0.5)/1.5: (1.5)²/(2 · 1.25) = 0.9
+    assert mac[1] == pytest.approx([0.5, 0.9], rel=1e-12)
+    assert np.all(np.isnan(mac[2]))
+
+
+def test_shapes_pair_close_modes_with_swapped_frequencies():
+    """The quad's pitch1 and yaw1 modes (2.991 and 3.014 Hz) measured with noise that swaps their
+    frequencies: by frequency alone they pair crosswise; with their shapes seen on the top mass
+    (10 % noise) they pair right, for every noise seed."""
+    modes = sus_cli.load_model("quad").modes()
+    pitch, yaw = modes.modes[16], modes.modes[17]
+    assert pitch.dominant(0.3)[0][0] == "pitch1" and yaw.dominant(0.3)[0][0] == "yaw1"
+    f_pitch, f_yaw = 3.0160, 2.9950        # 1.7σ and 1.3σ of noise off their modes, crossed
+    plain = measurements.ModeList("m", [measurements.MeasuredMode(f_pitch, 0.015),
+                                        measurements.MeasuredMode(f_yaw, 0.015)])
+    assert compare.pair_mode_list(modes, plain).tolist() == [17, 16]   # crosswise
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        shaped = measurements.ModeList("m", [
+            measurements.MeasuredMode(f_pitch, 0.015, shape=measured_shape(pitch, rng)),
+            measurements.MeasuredMode(f_yaw, 0.015, shape=measured_shape(yaw, rng))])
+        assert compare.pair_mode_list(modes, shaped).tolist() == [16, 17]
+        mac = compare.mac_matrix(modes, shaped)
+        assert mac[0, 16] > 0.8 and mac[0, 17] < 0.2 and mac[1, 17] > 0.8 and mac[1, 16] < 0.2
+
+
+def test_mode_shapes_from_yaml_and_csv_and_the_compare_table(tmp_path):
+    modes = sus_cli.load_model("quad").modes()
+    pitch, yaw = modes.modes[16], modes.modes[17]
+    amp = lambda m, c: float(m.amplitude(c))  # noqa: E731
+    yaml_file = write(tmp_path, "modes.yaml", "modes:\n"
+                      f"  - {{frequency: 3.016, sigma: 0.015, shape: {{pitch0: {amp(pitch, 'pitch0')!r}, "
+                      f"yaw0: {amp(pitch, 'yaw0')!r}, x0: {amp(pitch, 'x0')!r}}}}}\n"
+                      f"  - {{frequency: 2.995, sigma: 0.015, shape: {{pitch0: {amp(yaw, 'pitch0')!r}, "
+                      f"yaw0: {amp(yaw, 'yaw0')!r}, x0: {amp(yaw, 'x0')!r}}}}}\n")
+    csv_file = write(tmp_path, "modes.csv", "frequency,sigma,shape:pitch0,shape:yaw0, shape: x0\n"
+                     + "".join(f"{f},0.015,{amp(m, 'pitch0')!r},{amp(m, 'yaw0')!r},{amp(m, 'x0')!r}\n"
+                               for f, m in ((3.016, pitch), (2.995, yaw))))
+    a, b = measurements.read_mode_yaml(yaml_file), measurements.read_csv(csv_file)
+    for ml in (a, b):
+        assert [[(e.coordinate, e.amplitude) for e in m.shape] for m in ml.modes] == \
+            [[(c, amp(m, c)) for c in ("pitch0", "yaw0", "x0")] for m in (pitch, yaw)]
+    result = runner.invoke(app, ["compare", "quad", "--measured", str(csv_file), "--json"])
+    assert result.exit_code == 0, result.output
+    rows = json.loads(result.stdout)["mode_lists"][0]["modes"]
+    assert [r["mode"] for r in rows] == [17, 18]
+    assert [r["mac"] for r in rows] == pytest.approx([1.0, 1.0], rel=1e-12)   # the model's own shapes
+    table = runner.invoke(app, ["compare", "quad", "--measured", str(yaml_file)])
+    assert table.exit_code == 0 and "MAC" in table.output and "1.000" in table.output
+    # a CSV mode without a value in a shape column simply has that coordinate unmeasured
+    partial = write(tmp_path, "partial.csv", "frequency,shape:pitch0,shape:yaw0\n3.0,1.0,\n3.1,,\n")
+    got = measurements.read_csv(partial)
+    assert [[e.coordinate for e in m.shape] for m in got.modes] == [["pitch0"], []]
+
+
+@pytest.mark.parametrize("name, text, where, what", [
+    ("m.yaml", "modes:\n  - {frequency: 3.0, shape: {pitch0: 1.0, pitch9: 0.1}}\n",
+     ":2:43: modes[0].shape.pitch9:", "unknown coordinate 'pitch9' in a measured mode shape"),
+    ("m.yaml", "modes:\n  - frequency: 3.0\n    shape:\n      pitch0: big\n", ":4:7: modes[0].shape.pitch0:",
+     "a shape amplitude is a finite number"),
+    ("m.yaml", "modes:\n  - {frequency: 3.0, shape: [1, 2]}\n", ":2:", "a mode shape is a mapping"),
+    ("m.yaml", "modes:\n  - {frequency: 3.0, shape: {pitch0: 0}}\n", ":2:", "needs a nonzero amplitude"),
+    ("m.csv", "frequency,shape:pitch0,shape:yawww\n3.0,1.0,0.2\n", ":2:9: shape:yawww:",
+     "unknown coordinate 'yawww'"),
+    ("m.csv", "frequency,shape:pitch0\n3.0,1.0\n3.1,x\n", ":3:5: shape:pitch0:",
+     "a shape amplitude is a number, m or rad (got 'x')"),
+    ("m.csv", "frequency,shape:\n3.0,1.0\n", ":1:11:", "a shape column names its coordinate"),
+    ("m.csv", "frequency,real,imag,shape:pitch0\n3.0,1.0,0,1\n", ":1:", "shape columns belong to a mode list"),
+])
+def test_bad_mode_shape_is_one_located_error(tmp_path, name, text, where, what):
+    path = write(tmp_path, name, text)
+    line = one_line_error(runner.invoke(app, ["compare", "quad", "--measured", str(path)]), what)
+    assert line.startswith(f"error: {path}{where}"), line

@@ -8,8 +8,9 @@ The numbers ``sus compare`` prints:
 * the resonances found in the data (:func:`sus_cli.studies.peaks.find_peaks`) next to the
   nearest model mode, with the frequency difference;
 * per mode list, each measured mode paired one-to-one with a model mode
-  (:func:`pair_mode_list`; a label naming a coordinate, ``pitch3``, pairs preferably with a
-  mode that moves that coordinate) and the difference in Hz and in σ.
+  (:func:`pair_mode_list`: by frequency and, where the shape is measured, by the MAC of the
+  measured and the model shape; a label naming a coordinate, ``pitch3``, pairs preferably with
+  a mode that moves that coordinate), the difference in Hz and in σ, and the MAC.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from .channelmap import BoundTF
 from .measurements import ModeList
 from .peaks import find_peaks, nearest, pair_modes
 
+MAC_SIGMA = 0.1       # a shape mismatch 1 − MAC of this costs as much in pairing as 1σ of frequency
 COHERENT = 0.9        # coherence of the band the summary numbers are taken over
 RANGE_FACTOR = 10.0   # measured frequencies up to this times the highest model mode (see check_range)
 
@@ -84,7 +86,7 @@ class TFComparison:
 @dataclass
 class ModeComparison:
     file: str
-    rows: list   # [{label, measured, sigma, model, mode, difference, pull, dominant}]
+    rows: list   # [{label, measured, sigma, model, mode, difference, pull, mac, dominant}]
 
 
 def compare_tf(model, bound: BoundTF, modes) -> TFComparison:
@@ -113,11 +115,52 @@ def _dominant(mode) -> str:
     return ", ".join(name for name, _ in mode.dominant(0.3)[:2])
 
 
-def pair_mode_list(modes, measured: ModeList) -> np.ndarray:
-    """The model mode (0-based index) of each measured mode: one to one, by frequency (minimising
-    Σ (Δf/σ)²). A label that is a coordinate name (``pitch3``) pairs preferably with a mode that
-    has an amplitude of at least 0.3 on that coordinate (of its unit-norm shape), which keeps
-    two close modes of different types (the quad's yaw1 and pitch1 modes, 0.15 % apart) apart."""
+def mac_matrix(modes, measured: ModeList) -> np.ndarray | None:
+    """The modal assurance criterion MAC = (φₘ·φ)² / ((φₘ·φₘ)(φ·φ)) of each measured shape φₘ
+    with each model shape φ, both over the measured mode's coordinates only (measured × model;
+    NaN where a measured mode has no shape, 0 for a model mode that does not move those
+    coordinates). D. J. Ewins, "Modal Testing: Theory, Practice and Application". None when no
+    measured mode has a shape."""
+    if not any(m.shape for m in measured.modes):
+        return None
+    check_shapes(modes, measured)
+    index = {name: i for i, name in enumerate(modes.names)}
+    model = np.array([mode.shape for mode in modes.modes]).T          # (coordinates, model modes)
+    out = np.full((len(measured.modes), model.shape[1]), np.nan)
+    for i, m in enumerate(measured.modes):
+        if not m.shape:
+            continue
+        phi = np.array([e.amplitude for e in m.shape])
+        sub = model[[index[e.coordinate] for e in m.shape], :]
+        norms = (phi @ phi) * np.sum(sub * sub, axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[i] = np.where(norms > 0, (phi @ sub) ** 2 / norms, 0.0)
+    return out
+
+
+def check_shapes(modes, measured: ModeList):
+    """Every measured shape coordinate must be a coordinate of the model, once per mode."""
+    names = set(modes.names)
+    for m in measured.modes:
+        seen = set()
+        for e in m.shape:
+            if e.coordinate not in names:
+                known = ", ".join(list(modes.names)[:10])
+                raise ModelError(f"unknown coordinate {e.coordinate!r} in a measured mode shape (the model's "
+                                 f"coordinates: {known}, ...)", file=e.file, line=e.line, column=e.column, key=e.key)
+            if e.coordinate in seen:
+                raise ModelError(f"coordinate {e.coordinate!r} appears twice in a mode shape", file=e.file,
+                                 line=e.line, column=e.column, key=e.key)
+            seen.add(e.coordinate)
+
+
+def pair_mode_list(modes, measured: ModeList, mac: np.ndarray | None = None) -> np.ndarray:
+    """The model mode (0-based index) of each measured mode: one to one, minimising
+    Σ (Δf/σ)² + Σ ((1 − MAC)/MAC_SIGMA)² over the measured modes (the second sum over those
+    whose shape is measured; ``mac`` is :func:`mac_matrix`'s, computed if not given). A label that
+    is a coordinate name (``pitch3``) pairs preferably with a mode that has an amplitude of at
+    least 0.3 on that coordinate (of its unit-norm shape), which keeps two close modes of
+    different types (the quad's yaw1 and pitch1 modes, 0.15 % apart) apart."""
     freqs = modes.frequencies
     f = measured.frequencies
     if f.size > freqs.size:
@@ -129,12 +172,16 @@ def pair_mode_list(modes, measured: ModeList) -> np.ndarray:
     if any(labels):
         kinds = [{name for name, _ in mode.dominant(0.3)} for mode in modes.modes]
         mismatch = np.array([[label is not None and label not in kind for kind in kinds] for label in labels])
-    return pair_modes(f, freqs, sigma, mismatch)
+    if mac is None:
+        mac = mac_matrix(modes, measured)
+    extra = None if mac is None else np.nan_to_num(((1 - mac) / MAC_SIGMA) ** 2, nan=0.0)
+    return pair_modes(f, freqs, sigma, mismatch, extra)
 
 
 def check_mode_range(modes, measured: ModeList):
     """A measured mode more than twice above the model's highest (or below half its lowest) has no
     model mode to be compared with."""
+    check_shapes(modes, measured)
     freqs = modes.frequencies[modes.frequencies > 0]
     for m in measured.modes:
         if m.frequency > 2 * freqs.max() or m.frequency < 0.5 * freqs.min():
@@ -145,14 +192,15 @@ def check_mode_range(modes, measured: ModeList):
 
 def compare_modes(modes, measured: ModeList) -> ModeComparison:
     check_mode_range(modes, measured)
-    index = pair_mode_list(modes, measured)
+    mac = mac_matrix(modes, measured)
+    index = pair_mode_list(modes, measured, mac)
     rows = []
-    for m, k in zip(measured.modes, index):
+    for i, (m, k) in enumerate(zip(measured.modes, index)):
         model_f = float(modes.frequencies[k])
         diff = model_f - m.frequency
         rows.append({"label": m.label, "measured": m.frequency, "sigma": m.sigma, "model": model_f,
                      "mode": int(k) + 1, "difference": diff, "pull": diff / m.sigma if m.sigma else None,
-                     "dominant": _dominant(modes[k])})
+                     "mac": float(mac[i, k]) if m.shape else None, "dominant": _dominant(modes[k])})
     return ModeComparison(measured.file, rows)
 
 

@@ -8,7 +8,8 @@ each parameter scaled by its start value). The residuals:
   point's relative 1σ (:meth:`MeasuredTF.uncertainty`: from the file, or from coherence and
   number of averages);
 * a measured mode: (f_model − f_measured)/σ_f, the measured mode paired with a model mode at
-  every evaluation (:func:`sus_cli.studies.compare.pair_mode_list`).
+  every evaluation (:func:`sus_cli.studies.compare.pair_mode_list`: by frequency and, where the
+  shape is measured, by its MAC with the model's shapes).
 
 Uncertainties come from the Jacobian J of the weighted residuals at the solution, the
 covariance C = (JᵀJ)⁻¹ (from its singular values; directions whose singular value is below
@@ -18,7 +19,8 @@ and C is scaled by χ²/dof.
 
 The model is evaluated through one small interface, a function {parameter: value} → model
 (anything with ``.modes()`` and ``.transfer(inputs, outputs, f)``): :func:`variants` builds it
-with ``load_model(..., overrides=...)``; a faster compile-once path can take its place.
+through the variant path (:class:`sus_cli.studies.variants.Variants`: the file read once, each
+equilibrium warm-started from the nominal one).
 """
 
 from __future__ import annotations

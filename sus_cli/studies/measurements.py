@@ -11,7 +11,10 @@ Three kinds of file hold what a suspension measurement gives:
   (channels of a map file, or model signals such as ``F_pitch0`` and ``pitch0``) and the
   number of ``averages``;
 * a measured mode list, CSV (columns ``frequency``, optional ``sigma`` in Hz, ``q``,
-  ``label``) or YAML (``modes:`` a list of ``{frequency, sigma, q, label}`` mappings);
+  ``label`` and one ``shape:COORDINATE`` column per measured coordinate of the mode shapes)
+  or YAML (``modes:`` a list of ``{frequency, sigma, q, label, shape}`` mappings, ``shape`` a
+  mapping {coordinate: amplitude}); shape amplitudes are in m and rad like the model's, their
+  overall scale and sign are free (only the MAC with a model mode is used);
 * a DTT XML file (LIGO_LW) saved by diaggui, read with the ``dttxml`` package; a
   measurement is picked by its excitation (channel A) and response channel names.
 
@@ -76,12 +79,25 @@ class MeasuredTF:
 
 
 @dataclass
+class ShapeEntry:
+    """One measured amplitude of a mode shape, with where the file gives it (for errors)."""
+
+    coordinate: str
+    amplitude: float                 # m or rad (the overall scale of a shape is free)
+    file: str
+    line: int | None = None
+    column: int | None = None
+    key: str | None = None
+
+
+@dataclass
 class MeasuredMode:
     frequency: float                 # Hz
     sigma: float | None = None       # Hz, 1σ
     q: float | None = None
     label: str | None = None
     line: int | None = None
+    shape: list[ShapeEntry] = field(default_factory=list)   # measured amplitudes (empty: none)
 
 
 @dataclass
@@ -113,6 +129,7 @@ _COLUMNS = {
     "sigma": "sigma", "uncertainty": "sigma", "q": "q", "label": "label",
 }
 _META = {"excitation", "response", "averages", "input", "output"}
+SHAPE_PREFIX = "shape:"   # a mode-list column of measured shape amplitudes: shape:pitch3
 
 
 def _header(text: str, file: str):
@@ -137,11 +154,21 @@ def _header(text: str, file: str):
                          "(frequency, real, imag | magnitude, phase, coherence, sigma)", file=file)
     columns = {}
     for i, cell in enumerate(header):
+        if cell.strip().lower().startswith(SHAPE_PREFIX):
+            coordinate = cell.strip()[len(SHAPE_PREFIX):].strip()
+            if not coordinate:
+                raise ModelError(f"column {cell!r}: a shape column names its coordinate (shape:pitch3)", file=file,
+                                 line=header_line, column=_cell_column(text, header_line, i))
+            name = SHAPE_PREFIX + coordinate
+            if name in columns:
+                raise ModelError(f"column {name!r} appears twice", file=file, line=header_line)
+            columns[name] = (i, "")
+            continue
         m = _UNIT.match(cell)
         name = _COLUMNS.get(m.group(1).strip().lower()) if m else None
         if name is None:
             raise ModelError(f"unknown column {cell!r} (known: frequency, real, imag, magnitude, phase, "
-                             "coherence, sigma, q, label)", file=file, line=header_line,
+                             "coherence, sigma, q, label, shape:COORDINATE)", file=file, line=header_line,
                              column=_cell_column(text, header_line, i))
         if name in columns:
             raise ModelError(f"column {name!r} appears twice", file=file, line=header_line)
@@ -198,6 +225,10 @@ def read_csv(path) -> MeasuredTF | ModeList:
         raise ModelError("no data rows below the header", file=file, line=header_line)
     if not is_tf_csv(columns):
         return _mode_list_csv(file, text, columns, rows)
+    shape = [name for name in columns if name.startswith(SHAPE_PREFIX)]
+    if shape:
+        raise ModelError(f"column {shape[0]!r}: shape columns belong to a mode list, not a transfer function",
+                         file=file, line=header_line)
     f = _numbers(rows, columns, "frequency", file, text)
     _check_frequencies(f, rows, file, text, columns)
     if "real" in columns or "imag" in columns:
@@ -257,15 +288,37 @@ def _mode_list_csv(file, text, columns, rows) -> ModeList:
         label = None
         if "label" in columns and columns["label"][0] < len(cells):
             label = cells[columns["label"][0]].strip() or None
+        shape = []
+        for name, (index, _) in columns.items():
+            if not name.startswith(SHAPE_PREFIX):
+                continue
+            cell = cells[index].strip() if index < len(cells) else ""
+            if not cell:
+                continue   # this coordinate not measured for this mode
+            where = dict(file=file, line=number, column=_cell_column(text, number, index), key=name)
+            try:
+                amplitude = float(cell)
+            except ValueError:
+                raise ModelError(f"a shape amplitude is a number, m or rad (got {cell!r})", **where) from None
+            if not np.isfinite(amplitude):
+                raise ModelError("a shape amplitude is a finite number", **where)
+            shape.append(ShapeEntry(name[len(SHAPE_PREFIX):], amplitude, **where))
+        _check_shape(shape, file, number)
         modes.append(MeasuredMode(float(f[k]), None if sigma is None else float(sigma[k]),
-                                  None if q is None else float(q[k]), label, number))
+                                  None if q is None else float(q[k]), label, number, shape))
     return ModeList(file, modes)
+
+
+def _check_shape(shape: list[ShapeEntry], file: str, line: int | None, key: str | None = None):
+    if shape and not any(e.amplitude != 0 for e in shape):
+        raise ModelError("a measured mode shape needs a nonzero amplitude", file=file, line=line, key=key)
 
 
 # --- YAML mode lists ---------------------------------------------------------------------------------
 
 def read_mode_yaml(path) -> ModeList:
-    """``modes:`` a list of mappings {frequency (Hz), sigma (Hz), q, label} or of plain frequencies."""
+    """``modes:`` a list of mappings {frequency (Hz), sigma (Hz), q, label, shape} or of plain
+    frequencies; ``shape`` is a mapping {coordinate: amplitude (m or rad)}."""
     file = str(path)
     source = read_yaml_source(path)
     data = source.data
@@ -283,10 +336,10 @@ def read_mode_yaml(path) -> ModeList:
         if isinstance(item, (int, float)) and not isinstance(item, bool):
             item = {"frequency": item}
         if not isinstance(item, dict):
-            raise source.error(path_, "a mode is a frequency (Hz) or a mapping {frequency, sigma, q, label}")
+            raise source.error(path_, "a mode is a frequency (Hz) or a mapping {frequency, sigma, q, label, shape}")
         for key in item:
-            if key not in ("frequency", "sigma", "q", "label"):
-                raise source.error(path_ + (key,), "unknown key (a mode has frequency, sigma, q, label)")
+            if key not in ("frequency", "sigma", "q", "label", "shape"):
+                raise source.error(path_ + (key,), "unknown key (a mode has frequency, sigma, q, label, shape)")
         if "frequency" not in item:
             raise source.error(path_, "missing frequency (Hz)")
         values = {}
@@ -299,9 +352,28 @@ def read_mode_yaml(path) -> ModeList:
                 raise source.error(path_ + (key,), f"must be a positive number (got {value!r})")
             values[key] = float(value)
         label = item.get("label")
+        shape = _yaml_shape(source, path_ + ("shape",), item["shape"]) if "shape" in item else []
         modes.append(MeasuredMode(values["frequency"], values.get("sigma"), values.get("q"),
-                                  None if label is None else str(label), source.locate(path_)[0]))
+                                  None if label is None else str(label), source.locate(path_)[0], shape))
     return ModeList(file, modes)
+
+
+def _yaml_shape(source, path, shape) -> list[ShapeEntry]:
+    """A measured shape, {coordinate: amplitude (m or rad)}."""
+    from ..model.files import format_path
+
+    if not isinstance(shape, dict) or not shape:
+        raise source.error(path, "a mode shape is a mapping {coordinate: amplitude}, e.g. {pitch3: 1.0, yaw3: 0.1}")
+    out = []
+    for coordinate, amplitude in shape.items():
+        where = path + (coordinate,)
+        if isinstance(amplitude, bool) or not isinstance(amplitude, (int, float)) or not np.isfinite(amplitude):
+            raise source.error(where, f"a shape amplitude is a finite number, m or rad (got {amplitude!r})")
+        file, line, column = source.where(where)
+        out.append(ShapeEntry(str(coordinate), float(amplitude), file, line, column, format_path(where)))
+    file, line, _ = source.where(path)
+    _check_shape(out, file, line, format_path(path))
+    return out
 
 
 # --- DTT XML -----------------------------------------------------------------------------------------

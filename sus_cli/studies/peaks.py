@@ -37,12 +37,13 @@ def find_peaks(f: np.ndarray, H: np.ndarray, coherence: np.ndarray | None = None
 
 
 def pair_modes(measured: np.ndarray, model: np.ndarray, sigma: np.ndarray | None = None,
-               mismatch: np.ndarray | None = None) -> np.ndarray:
+               mismatch: np.ndarray | None = None, extra: np.ndarray | None = None) -> np.ndarray:
     """For each measured frequency, the index of its model mode: the one-to-one assignment that
     minimises Σ (Δf/σ)² (σ = the measured uncertainty, or the frequency itself: a relative
     difference), so two measured modes never share a model mode. ``mismatch`` (measured × model,
     boolean) marks pairs whose types disagree: they cost 10⁶ more, so they are used only when
-    nothing else is left. −1 where no model mode is left."""
+    nothing else is left. ``extra`` (measured × model) is added to the cost (the shape mismatch
+    of :func:`sus_cli.studies.compare.pair_mode_list`). −1 where no model mode is left."""
     from scipy.optimize import linear_sum_assignment
 
     measured = np.asarray(measured, dtype=float)
@@ -51,6 +52,8 @@ def pair_modes(measured: np.ndarray, model: np.ndarray, sigma: np.ndarray | None
     cost = ((model[None, :] - measured[:, None]) / scale[:, None]) ** 2
     if mismatch is not None:
         cost = cost + 1e6 * np.asarray(mismatch, dtype=float)
+    if extra is not None:
+        cost = cost + np.asarray(extra, dtype=float)
     rows, cols = linear_sum_assignment(cost)
     out = np.full(measured.size, -1)
     out[rows] = cols
