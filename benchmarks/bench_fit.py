@@ -2,9 +2,11 @@
 
 Speed: a fit of 5 free parameters (m3, I1y, d0, d4, kb1) of tests/data/quad_damped.yaml against
 3 measured TFs of 500 points each (top-mass pitch, longitudinal and vertical driving points,
-Gaussian noise of 2 %), from the model file's values (offsets of 1.5 to 30 %). Reported as
-wall time and as a ratio to one model evaluation (load_model + the 3 TFs) in the same run:
-the ratio is what a compile-once variant path would cut (the evaluations themselves).
+Gaussian noise of 2 %), from the model file's values (offsets of 1.5 to 30 %). The fit
+evaluates its models through the variant path (sus_cli.studies.variants.Variants: the file
+read once, each equilibrium warm-started). Reported as wall time and as ratios, in the same
+run, to one evaluation the plain way (load_model + the 3 TFs) and to one variant evaluation
+(Variants.model + the 3 TFs).
 
 Coverage (--coverage N): N noise seeds of a fit of the same 5 parameters to the quad's first
 24 mode frequencies with 0.1 % uncertainties, each labelled with its largest coordinate; the scatter of (best − true)/σ should be 1 (±20 %).
@@ -43,23 +45,37 @@ def speed(points: int = 500, seed: int = 1):
         tfs.append(BoundTF(MeasuredTF("synthetic", f, H, i, o, sigma=np.full(f.size, 0.02)), i, o))
     problem = fitting.Problem(tfs, [])
 
-    def one_evaluation():
-        problem.residuals(sus_cli.load_model(DAMPED))
-
-    one = []
-    for _ in range(5):
-        start = time.perf_counter()
-        one_evaluation()
-        one.append(time.perf_counter() - start)
     params = fitting.parse_free(list(TRUTH), sus_cli.load_model(DAMPED).compiled.parameters)
+    nominal = {p.name: p.start for p in params}
+    family = fitting.variants(DAMPED)
+
+    def timed(repeats=7):
+        """Wall times (s) of building a model 0.2–1.4 % off the start values and its residuals, the
+        plain way and by the variant path, interleaved (so both see the same machine load)."""
+        plain, variant = [], []
+        for k in range(repeats):
+            values = {name: value * (1 + 0.002 * (k + 1)) for name, value in nominal.items()}
+            for times, make_model in ((plain, lambda v: sus_cli.load_model(DAMPED, overrides=v)), (variant, family)):
+                start = time.perf_counter()
+                problem.residuals(make_model(values))
+                times.append(time.perf_counter() - start)
+        return plain, variant
+
+    plain_times, variant_times = timed()
+    plain, variant = statistics.median(plain_times), statistics.median(variant_times)
     start = time.perf_counter()
-    result = fitting.fit(fitting.variants(DAMPED), problem, params)
+    result = fitting.fit(fitting.variants(DAMPED), problem, params)   # includes reading the file once
     total = time.perf_counter() - start
-    per = statistics.median(one)
-    print(f"fit: {total:.1f} s, {result.evaluations} evaluations, chi2/dof {result.reduced_chi2:.4f}, "
+    print(f"fit: {total:.1f} s, {result.evaluations} evaluations ({total / result.evaluations * 1e3:.0f} ms each, "
+          f"with the set-up), chi2/dof {result.reduced_chi2:.4f}, "
           f"{'converged' if result.converged else 'NOT converged'}")
-    print(f"one evaluation (load_model + 3 TFs of {points} points): {per * 1e3:.0f} ms (median of 5)")
-    print(f"ratio fit / one evaluation: {total / per:.1f}")
+    print(f"one evaluation, load_model + 3 TFs of {points} points: median {plain * 1e3:.0f} ms, best "
+          f"{min(plain_times) * 1e3:.0f} ms (of 7)")
+    print(f"one evaluation, variant path + 3 TFs of {points} points: median {variant * 1e3:.0f} ms, best "
+          f"{min(variant_times) * 1e3:.0f} ms (of 7); load_model / variant: median {plain / variant:.2f}, best "
+          f"{min(plain_times) / min(variant_times):.2f}")
+    print(f"ratio fit / one load_model evaluation: {total / plain:.1f}; fit / one variant evaluation: "
+          f"{total / variant:.1f}")
     for p, b, s in zip(params, result.best, result.sigma):
         print(f"  {p.name:4s} true {TRUTH[p.name]:.6g}  best {b:.6g} ± {s:.2g}  pull {(b - TRUTH[p.name]) / s:+.2f}")
 
