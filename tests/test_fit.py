@@ -246,3 +246,93 @@ def test_fit_pairs_crossing_modes_by_their_shapes():
     assert abs(best - true_i1y) < 2 * sigma and sigma < 0.005 * true_i1y
     best, sigma = found[False]
     assert abs(best - true_i1y) > 5 * sigma, found   # biased: paired crosswise
+
+
+# --- the issue's bad-input cases, through `sus fit` ---------------------------------------------------
+
+DTT = DATA / "quad_top_pitch_dtt.xml"
+DTT_MAP = DATA / "quad_top_dtt_map.yaml"
+MAP = """channels:
+  X1:SUS-QUAD_M0_TEST_P_EXC: {signal: F_pitch0, gain: 100}
+  X1:SUS-QUAD_M0_DAMP_P_IN1: {signal: pitch0, gain: 1.0e6, sign: -1}
+  X1:SUS-QUAD_M0_DAMP_L_IN1: {signal: x0, gain: 1.0e6}
+"""
+
+
+def fit_error(args, *needles):
+    result = runner.invoke(app, ["fit", *map(str, args)])
+    assert result.exit_code == 1, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in result.output, result.output
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    return lines[0]
+
+
+def test_fit_dtt_with_a_channel_map_end_to_end(tmp_path):
+    """The DTT file holds the damped quad's own TFs (through the map's gains); a fit of I1y from 3 %
+    off comes back to the file's value, and the fitted file reproduces the fit's χ²."""
+    out = tmp_path / "fitted.yaml"
+    model = tmp_path / "quad_damped.yaml"
+    model.write_text(DAMPED.read_text())
+    result = runner.invoke(app, ["fit", str(model), "--measured", str(DTT), "--map", str(DTT_MAP), "--free",
+                                 "I1y", "--set", "I1y=0.0616", "-o", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["converged"] and data["residuals"] == 2 * 2 * 60
+    assert data["parameters"][0]["start"] == 0.0616
+    # float32 storage of the file: I1y back to a few parts in 1e6
+    assert data["parameters"][0]["best"] == pytest.approx(0.0598, rel=1e-5)
+    fitted = sus_cli.load_model(out)
+    from sus_cli.studies import compare
+
+    tfs, _ = compare.gather(fitted, [str(DTT)], DTT_MAP)
+    r = fitting.Problem(tfs, []).residuals(fitted)
+    assert float(r @ r) == pytest.approx(data["chi2"], rel=1e-6)
+
+
+@pytest.mark.parametrize("replace, where, what", [
+    (("signal: pitch0", "signal: pitch9"), ":3:31: channels.X1:SUS-QUAD_M0_DAMP_P_IN1.signal:", "not a model output"),
+    (("signal: F_pitch0", "signal: F_nope"), ":2:31: channels.X1:SUS-QUAD_M0_TEST_P_EXC.signal:",
+     "not a model input"),
+    (("X1:SUS-QUAD_M0_DAMP_L_IN1", "X1:SUS-QUAD_M0_DAMP_Y_IN1"), "", "response channel 'X1:SUS-QUAD_M0_DAMP_L_IN1' "
+     "is not in the channel map"),
+])
+def test_fit_unknown_channel_or_signal_in_the_map(tmp_path, replace, where, what):
+    path = tmp_path / "map.yaml"
+    path.write_text(MAP.replace(*replace))
+    line = fit_error([DAMPED, "--measured", DTT, "--map", path, "--free", "I1y"], what)
+    assert line.startswith(f"error: {path if where else DTT}{where}"), line
+
+
+def test_fit_measured_frequencies_outside_the_model_range(tmp_path):
+    tf = tmp_path / "hf.csv"
+    tf.write_text("# excitation: F_x0\n# response: x0\nfrequency,real,imag,sigma\n1,1,0,0.1\n500,1,0,0.1\n")
+    fit_error(["quad", "--measured", tf, "--free", "m3"], str(tf), "500 Hz is outside the model's range", "--fmax")
+    modes = tmp_path / "m.yaml"
+    modes.write_text("modes:\n  - 0.44\n  - {frequency: 90.0, sigma: 0.1}\n")
+    fit_error(["quad", "--measured", modes, "--free", "m3"], f"{modes}:3:",
+              "measured mode 90 Hz is outside the model's range")
+    low = tmp_path / "low.yaml"
+    low.write_text("modes:\n  - 0.01\n")
+    fit_error(["quad", "--measured", low, "--free", "m3"], f"{low}:2:", "measured mode 0.01 Hz is outside")
+
+
+def test_fit_bound_that_excludes_the_start_value(tmp_path):
+    """Refused before any work, above, below or at a bound; --set moves the start inside, as the error says."""
+    truth = sus_cli.load_model("quad", overrides={"m3": 52.0})
+    measured = mode_file(tmp_path, truth, n=4)
+    for bounds in ("50:60", "20:30", "39.6:45", ":39.6"):
+        fit_error(["quad", "--measured", measured, "--free", f"m3={bounds}"],
+                  f"--free m3={bounds}: the start value 39.6 is outside the bounds", "--set m3=VALUE")
+    ok = runner.invoke(app, ["fit", "quad", "--measured", str(measured), "--free", "m3=50:60", "--set", "m3=55",
+                             "--json"])
+    assert ok.exit_code == 0, ok.output
+    assert json.loads(ok.stdout)["parameters"][0]["best"] == pytest.approx(52.0, rel=1e-7)
+
+
+def test_fit_bad_shape_entry_is_one_located_error(tmp_path):
+    path = tmp_path / "m.yaml"
+    path.write_text("modes:\n  - {frequency: 3.0, sigma: 0.01, shape: {pitch0: 1.0, pitch9: 0.1}}\n")
+    line = fit_error(["quad", "--measured", path, "--free", "m3"], "unknown coordinate 'pitch9'")
+    assert line.startswith(f"error: {path}:2:56: modes[0].shape.pitch9:"), line
