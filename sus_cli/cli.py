@@ -1133,10 +1133,14 @@ def _print_comparison(loaded, tfs, mls):
 @app.command(epilog="Example: sus fit quad --measured docs/measurements/quad_modes.yaml --free m3=35:45 "
                     "-o fitted.yaml\n\n"
                     "Example: sus fit tests/data/quad_damped.yaml --measured tests/data/quad_top_pitch_dtt.xml "
-                    "--map tests/data/quad_top_dtt_map.yaml --free I1y --plot fit.png")
+                    "--map tests/data/quad_top_dtt_map.yaml --free I1y --plot fit.png\n\n"
+                    "Example: sus fit tests/data/quad_damped.yaml --measured tests/data/quad_top_pitch_dtt.xml "
+                    "--map tests/data/quad_top_dtt_map.yaml --free I1y --free-gain X1:SUS-QUAD_M0_DAMP_P_IN1")
 def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = None,
         free: Annotated[Optional[list[str]], typer.Option("--free", metavar="NAME[=LO:HI]", help="A model "
             "parameter to fit, with optional bounds (either may be empty). Repeatable.")] = None,
+        free_gain: Annotated[Optional[list[str]], typer.Option("--free-gain", metavar="CHANNEL[=LO:HI]", help="A "
+            "calibration gain of the --map file to fit as well, from the map's value. Repeatable.")] = None,
         output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.yaml", help="Write the "
             "fitted model: extends the original, overrides only the fitted parameters.")] = None,
         input_: MeasuredInOpt = None, output_: MeasuredOutOpt = None, fmin: BandMinOpt = None,
@@ -1162,9 +1166,10 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
             raise UsageError(f"-o {output}: the fitted model is a .yaml file")
         _check_files(force, output, plot)
         loaded = _load(model, set_)
-        params = fitting.parse_free(free or [], loaded.compiled.parameters)
+        params = fitting.parse_free(free or [], loaded.compiled.parameters, required=not free_gain)
         extends = fitting.extends_name(model, output) if output is not None else None
         bounds, mode_lists = cmp.gather(loaded, measured, map_, input_, output_, fmin, fmax)
+        params += fitting.parse_free_gains(free_gain or [], bounds)
         problem = fitting.Problem(bounds, mode_lists)
         evaluate = fitting.variants(model, parse_assignments(set_ or []))
         with _fit_progress() as progress:
@@ -1176,7 +1181,7 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
                                                      held=parse_assignments(set_ or [])), force=force)
             _note(f"wrote {output}")
         if plot is not None:
-            _plot_fit(plot, loaded, evaluate(result.values), problem, force)
+            _plot_fit(plot, loaded, evaluate(result.model_values), problem, force, result.gains)
         if json_:
             _print_json(fitting.fit_dict(result, list(measured)))
         else:
@@ -1208,11 +1213,11 @@ class _fit_progress:
         return None
 
 
-def _plot_fit(plot, start_model, best_model, problem, force):
+def _plot_fit(plot, start_model, best_model, problem, force, gains=None):
     from .studies import compare as cmp, figures
 
     panels = [{"label": b.label, "f": b.measured.f, "measured": b.measured.H, "coherence": b.measured.coherence,
-               "models": [("start", cmp.predict(start_model, b)), ("fitted", cmp.predict(best_model, b))]}
+               "models": [("start", cmp.predict(start_model, b)), ("fitted", cmp.predict(best_model, b, gains))]}
               for b in problem.tfs]
     mode_panels = []
     for ml in problem.mode_lists:

@@ -252,6 +252,7 @@ def test_fit_pairs_crossing_modes_by_their_shapes():
 
 DTT = DATA / "quad_top_pitch_dtt.xml"
 DTT_MAP = DATA / "quad_top_dtt_map.yaml"
+DOCS_CSV = Path(__file__).parents[1] / "docs" / "measurements" / "quad_top_pitch.csv"
 MAP = """channels:
   X1:SUS-QUAD_M0_TEST_P_EXC: {signal: F_pitch0, gain: 100}
   X1:SUS-QUAD_M0_DAMP_P_IN1: {signal: pitch0, gain: 1.0e6, sign: -1}
@@ -336,3 +337,79 @@ def test_fit_bad_shape_entry_is_one_located_error(tmp_path):
     path.write_text("modes:\n  - {frequency: 3.0, sigma: 0.01, shape: {pitch0: 1.0, pitch9: 0.1}}\n")
     line = fit_error(["quad", "--measured", path, "--free", "m3"], "unknown coordinate 'pitch9'")
     assert line.startswith(f"error: {path}:2:56: modes[0].shape.pitch9:"), line
+
+
+# --- channel gains as free parameters -----------------------------------------------------------------
+
+def test_fit_recovers_a_miscalibrated_channel_gain(tmp_path):
+    """The map says the pitch OSEM reads 1.05e6 counts/rad, the DTT file was made with 1e6: fitted
+    with I1y (from 3 % off), the gain comes back to 1e6 and I1y to the file's value; the written
+    model holds I1y only, the gain goes to its header for the map file."""
+    path = tmp_path / "map.yaml"
+    path.write_text(MAP.replace("gain: 1.0e6, sign: -1", "gain: 1.05e6, sign: -1"))
+    model = tmp_path / "quad_damped.yaml"
+    model.write_text(DAMPED.read_text())
+    out = tmp_path / "fitted.yaml"
+    result = runner.invoke(app, ["fit", str(model), "--measured", str(DTT), "--map", str(path), "--free", "I1y",
+                                 "--set", "I1y=0.0616", "--free-gain", "X1:SUS-QUAD_M0_DAMP_P_IN1=5e5:2e6",
+                                 "-o", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    i1y, gain = data["parameters"]
+    assert (i1y["channel"], gain["channel"]) == (None, "X1:SUS-QUAD_M0_DAMP_P_IN1")
+    assert gain["name"] == "gain:X1:SUS-QUAD_M0_DAMP_P_IN1" and gain["start"] == 1.05e6
+    assert gain["best"] == pytest.approx(1e6, rel=1e-5) and i1y["best"] == pytest.approx(0.0598, rel=1e-5)
+    text = out.read_text()
+    assert "#   X1:SUS-QUAD_M0_DAMP_P_IN1: {gain: " in text
+    assert sus_cli.load_model(out).compiled.parameters["I1y"] == i1y["best"]
+    assert "gain" not in text.split("extends:")[1]   # no gain among the model's parameters
+
+
+def test_gains_that_only_enter_as_a_ratio_are_unconstrained():
+    """One measured TF sees its excitation and response gains only as g_r/g_e: both free are
+    reported unconstrained and fully correlated (scaling both together changes nothing)."""
+    from sus_cli.studies import compare
+
+    damped = sus_cli.load_model(DAMPED)
+    cmap_path = DATA / "quad_top_dtt_map.yaml"
+    tfs, _ = compare.gather(damped, [str(DTT)], cmap_path)
+    pitch = [b for b in tfs if b.output == "pitch0"]
+    params = fitting.parse_free_gains(["X1:SUS-QUAD_M0_TEST_P_EXC", "X1:SUS-QUAD_M0_DAMP_P_IN1"], pitch)
+    assert [p.start for p in params] == [100.0, 1e6]
+    calls = []
+
+    def evaluate(values):
+        calls.append(values)
+        return damped
+
+    result = fitting.fit(evaluate, fitting.Problem(pitch, []), params)
+    assert set(result.unconstrained) == set(p.name for p in params)
+    assert result.correlation[0, 1] > 0.999
+    assert calls == [{}]    # gain steps need no new model
+
+
+@pytest.mark.parametrize("args, what", [
+    (["--free-gain", "X1:NOPE"], "--free-gain X1:NOPE: no measured transfer function uses a mapped channel 'X1:NOPE'"),
+    (["--free-gain", "X1:SUS-QUAD_M0_TEST_P_EXC=200:300"], "the map's gain 100 is outside the bounds"),
+    (["--free-gain", "X1:SUS-QUAD_M0_TEST_P_EXC", "--free-gain", "X1:SUS-QUAD_M0_TEST_P_EXC"], "given twice"),
+    (["--free-gain", "X1:SUS-QUAD_M0_TEST_P_EXC=a:b"], "bounds are numbers"),
+])
+def test_bad_free_gain_is_one_line_error(args, what):
+    fit_error([DAMPED, "--measured", DTT, "--map", DTT_MAP, *args], what)
+
+
+def test_free_gain_needs_a_map():
+    fit_error([DAMPED, "--measured", DOCS_CSV, "--free-gain", "F_pitch0"], "channels in use: none",
+              "give the channel map with --map")
+
+
+def test_only_gains_free_writes_a_model_without_overrides(tmp_path):
+    model = tmp_path / "quad_damped.yaml"
+    model.write_text(DAMPED.read_text())
+    out = tmp_path / "fitted.yaml"
+    result = runner.invoke(app, ["fit", str(model), "--measured", str(DTT), "--map", str(DTT_MAP), "--free-gain",
+                                 "X1:SUS-QUAD_M0_DAMP_L_IN1", "-o", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["parameters"][0]["best"] == pytest.approx(1e6, rel=1e-6)
+    assert out.read_text().endswith("extends: quad_damped.yaml\nparameters: {}\n")
+    assert sus_cli.load_model(out).compiled.parameters == sus_cli.load_model(model).compiled.parameters

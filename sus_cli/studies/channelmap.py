@@ -55,6 +55,17 @@ class BoundTF:
     input: str
     output: str
     factor: float = 1.0
+    excitation_channel: str | None = None   # the map's channel of each end (None: not mapped)
+    response_channel: str | None = None
+    channel_gains: dict | None = None       # {channel: the map's gain} of the mapped ends
+
+    def factor_with(self, gains: dict | None = None) -> float:
+        """``factor`` with some channels' gains replaced (``gains``: {channel: gain}, e.g. fitted)."""
+        factor = self.factor
+        for channel, power in ((self.response_channel, 1), (self.excitation_channel, -1)):
+            if gains and channel is not None and channel in gains:
+                factor *= (gains[channel] / self.channel_gains[channel]) ** power
+        return factor
 
     @property
     def label(self) -> str:
@@ -128,6 +139,7 @@ def bind(tf: MeasuredTF, cmap: ChannelMap | None, model, input_signal: str | Non
     dyn = model.dynamics
     factor = 1.0
     ends = []
+    mapped = {}
     for role, name, given, check in (("excitation", tf.excitation, input_signal, dyn.input),
                                      ("response", tf.response, output_signal, dyn.output)):
         if given is not None:
@@ -139,6 +151,7 @@ def bind(tf: MeasuredTF, cmap: ChannelMap | None, model, input_signal: str | Non
             channel = cmap.channels[name]
             signal, where = channel.signal, channel.path + ("signal",)
             factor *= channel.factor if role == "response" else 1 / channel.factor
+            mapped[role] = channel
         elif cmap is not None:
             raise ModelError(f"{role} channel {name!r} is not in the channel map {cmap.source.file}",
                              file=tf.file, line=tf.line)
@@ -153,4 +166,6 @@ def bind(tf: MeasuredTF, cmap: ChannelMap | None, model, input_signal: str | Non
             raise ModelError(f"{role} {signal!r} is not a model {what} ({exc}); map measured channel names "
                              "to model signals with --map", file=tf.file, line=tf.line) from None
         ends.append(signal)
-    return BoundTF(tf, ends[0], ends[1], factor)
+    exc, resp = mapped.get("excitation"), mapped.get("response")
+    return BoundTF(tf, ends[0], ends[1], factor, None if exc is None else exc.name, None if resp is None else resp.name,
+                   {c.name: c.gain for c in (exc, resp) if c is not None})

@@ -41,10 +41,11 @@ def check_range(f: np.ndarray, mode_frequencies: np.ndarray, file: str, line: in
                          "no violin modes): use --fmax to drop the points above it", file=file, line=line)
 
 
-def predict(model, bound: BoundTF) -> np.ndarray:
-    """The model's transfer function in the measurement's units at the measured frequencies (complex)."""
+def predict(model, bound: BoundTF, gains: dict | None = None) -> np.ndarray:
+    """The model's transfer function in the measurement's units at the measured frequencies (complex);
+    ``gains`` ({channel: gain}) replace the map's calibration gains of those channels."""
     tf = model.transfer(bound.input, bound.output, bound.measured.f)
-    return bound.factor * tf.data[:, 0, 0]
+    return bound.factor_with(gains) * tf.data[:, 0, 0]
 
 
 def band(bound: BoundTF, fmin: float | None, fmax: float | None) -> BoundTF:

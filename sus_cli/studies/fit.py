@@ -40,48 +40,80 @@ CORRELATED = 0.95     # |correlation| above this is reported
 FAILED = 1e6          # the residual of a parameter vector whose model cannot be evaluated
 
 
+GAIN_PREFIX = "gain:"   # the name of a free channel gain: gain:CHANNEL
+
+
 @dataclass
 class FreeParameter:
     name: str
     start: float
     lower: float = -math.inf
     upper: float = math.inf
+    channel: str | None = None   # a channel of the map whose calibration gain this is (None: a model parameter)
 
     @property
     def scale(self) -> float:
         return abs(self.start) if self.start != 0 else 1.0
 
 
-def parse_free(texts: list[str], parameters: dict[str, float]) -> list[FreeParameter]:
+def _bounds(text: str, flag: str) -> tuple[str, float, float]:
+    """(name, lower, upper) of ``NAME`` or ``NAME=LO:HI`` (either bound may be empty)."""
+    name, sep, bounds = text.partition("=")
+    lo, hi = -math.inf, math.inf
+    if sep:
+        left, colon, right = bounds.partition(":")
+        if not colon:
+            raise UsageError(f"{flag} {text}: bounds are LO:HI (e.g. m3=35:45; either may be empty)")
+        try:
+            lo = float(left) if left.strip() else -math.inf
+            hi = float(right) if right.strip() else math.inf
+        except ValueError:
+            raise UsageError(f"{flag} {text}: bounds are numbers, LO:HI") from None
+        if not lo < hi:
+            raise UsageError(f"{flag} {text}: the lower bound must be below the upper bound")
+    return name.strip(), lo, hi
+
+
+def parse_free(texts: list[str], parameters: dict[str, float], required: bool = True) -> list[FreeParameter]:
     """``NAME`` or ``NAME=LO:HI`` (either bound may be empty) for parameters of the model."""
     out = []
     for text in texts:
-        name, sep, bounds = text.partition("=")
-        name = name.strip()
+        name, lo, hi = _bounds(text, "--free")
         if name not in parameters:
             known = ", ".join(list(parameters)[:12])
             raise UsageError(f"--free {text}: the model has no parameter {name!r} (it has {known}, ...)")
         if any(p.name == name for p in out):
             raise UsageError(f"--free {name} is given twice")
-        lo, hi = -math.inf, math.inf
-        if sep:
-            left, colon, right = bounds.partition(":")
-            if not colon:
-                raise UsageError(f"--free {text}: bounds are LO:HI (e.g. m3=35:45; either may be empty)")
-            try:
-                lo = float(left) if left.strip() else -math.inf
-                hi = float(right) if right.strip() else math.inf
-            except ValueError:
-                raise UsageError(f"--free {text}: bounds are numbers, LO:HI") from None
-            if not lo < hi:
-                raise UsageError(f"--free {text}: the lower bound must be below the upper bound")
         start = float(parameters[name])
         if not lo < start < hi:
             raise UsageError(f"--free {text}: the start value {start:g} is outside the bounds: widen them or "
                              f"start elsewhere with --set {name}=VALUE")
         out.append(FreeParameter(name, start, lo, hi))
-    if not out:
+    if not out and required:
         raise UsageError("give at least one --free NAME[=LO:HI] (a model parameter to fit)")
+    return out
+
+
+def parse_free_gains(texts: list[str], bounds: list) -> list[FreeParameter]:
+    """``CHANNEL`` or ``CHANNEL=LO:HI``: calibration gains of the channel map to fit, each starting
+    at the map's value, for channels the measured transfer functions (``bounds``, BoundTF) use."""
+    gains = {}
+    for b in bounds:
+        gains.update(b.channel_gains or {})
+    out = []
+    for text in texts:
+        channel, lo, hi = _bounds(text, "--free-gain")
+        if channel not in gains:
+            used = ", ".join(list(gains)[:6]) or "none: give the channel map with --map"
+            raise UsageError(f"--free-gain {text}: no measured transfer function uses a mapped channel "
+                             f"{channel!r} (channels in use: {used})")
+        if any(p.channel == channel for p in out):
+            raise UsageError(f"--free-gain {channel} is given twice")
+        start = gains[channel]
+        if not lo < start < hi:
+            raise UsageError(f"--free-gain {text}: the map's gain {start:g} is outside the bounds: widen them "
+                             "or change the gain in the map file")
+        out.append(FreeParameter(GAIN_PREFIX + channel, start, max(lo, 0.0), hi, channel=channel))
     return out
 
 
@@ -129,11 +161,12 @@ class Problem:
         return all(b.measured.uncertainty() is not None for b in self.tfs) and \
             all(m.sigma for ml in self.mode_lists for m in ml.modes)
 
-    def residuals(self, model) -> np.ndarray:
-        """The weighted residuals of a model (dimensionless)."""
+    def residuals(self, model, gains: dict | None = None) -> np.ndarray:
+        """The weighted residuals of a model (dimensionless); ``gains`` ({channel: gain}) replace the
+        map's calibration gains of those channels."""
         out = []
         for b in self.tfs:
-            H = predict(model, b)
+            H = predict(model, b, gains)
             with np.errstate(divide="ignore", invalid="ignore"):
                 r = np.log(H / b.measured.H)
             sigma = b.measured.uncertainty()
@@ -184,6 +217,16 @@ class FitResult:
         return {p.name: float(v) for p, v in zip(self.parameters, self.best)}
 
     @property
+    def model_values(self) -> dict[str, float]:
+        """The fitted model parameters (without the channel gains)."""
+        return {p.name: float(v) for p, v in zip(self.parameters, self.best) if p.channel is None}
+
+    @property
+    def gains(self) -> dict[str, float]:
+        """The fitted channel gains, {channel: gain}."""
+        return {p.channel: float(v) for p, v in zip(self.parameters, self.best) if p.channel is not None}
+
+    @property
     def reduced_chi2(self) -> float:
         return self.chi2 / self.dof if self.dof > 0 else float("nan")
 
@@ -201,9 +244,23 @@ def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[F
     u0 = np.array([p.start for p in parameters]) / scale
     lower = np.array([p.lower for p in parameters]) / scale
     upper = np.array([p.upper for p in parameters]) / scale
-    start_model = evaluate({p.name: p.start for p in parameters})
+    def split(x):
+        """({model parameter: value}, {channel: gain}) of a parameter vector (in its units)."""
+        values = {p.name: float(v) for p, v in zip(parameters, x) if p.channel is None}
+        return values, {p.channel: float(v) for p, v in zip(parameters, x) if p.channel is not None}
+
+    last = {}   # the last model built: a step in a channel gain only needs no new model
+
+    def model_for(values):
+        key = tuple(values.items())
+        if last.get("key") != key:
+            last.update(key=key, model=evaluate(values))
+        return last["model"]
+
+    start_values, start_gains = split([p.start for p in parameters])
+    start_model = model_for(start_values)
     problem.check(start_model)
-    r0 = problem.residuals(start_model)
+    r0 = problem.residuals(start_model, start_gains)
     if not np.all(np.isfinite(r0)):
         raise UsageError("the model's residuals at the start values are not finite (a measured value of 0?)")
     count = [1]   # the start model
@@ -212,9 +269,9 @@ def fit(evaluate: Callable[[dict], object], problem: Problem, parameters: list[F
         if np.array_equal(u, u0):   # least_squares starts where the checks above already evaluated
             return r0
         count[0] += 1
-        values = {p.name: float(x) for p, x in zip(parameters, u * scale)}
+        values, gains = split(u * scale)
         try:
-            r = problem.residuals(evaluate(values))
+            r = problem.residuals(model_for(values), gains)
         except SusError:   # e.g. no equilibrium for this parameter vector: a very bad point
             return np.full(r0.size, FAILED)
         if not np.all(np.isfinite(r)):
@@ -264,7 +321,7 @@ def fit_dict(result: FitResult, files: list[str]) -> dict:
         "chi2": result.chi2, "reduced_chi2": result.reduced_chi2 if result.dof > 0 else None,
         "start_chi2": result.start_chi2,
         "uncertainties": "measured" if result.absolute else "scaled by chi2/dof (a measurement has no uncertainty)",
-        "parameters": [{"name": p.name, "start": p.start, "best": float(b), "sigma": float(s),
+        "parameters": [{"name": p.name, "channel": p.channel, "start": p.start, "best": float(b), "sigma": float(s),
                         "lower": None if math.isinf(p.lower) else p.lower,
                         "upper": None if math.isinf(p.upper) else p.upper,
                         "unconstrained": p.name in result.unconstrained}
@@ -324,11 +381,16 @@ def fitted_yaml(result: FitResult, extends: str, files: list[str], version: str 
         lines.append(f"# not constrained by the data: {', '.join(result.unconstrained)}")
     for a, b, c in result.correlated:
         lines.append(f"# correlated: {a} and {b} ({c:+.4f})")
-    lines += [f"extends: {extends}", "parameters:"]
+    gains = [(p, b, s) for p, b, s in zip(result.parameters, result.best, result.sigma) if p.channel is not None]
+    if gains:
+        lines += ["#", "# fitted channel gains (not model parameters: put them in the channel map file):"]
+        lines += [f"#   {p.channel}: {{gain: {float(b)!r}}}   # map: {p.start:.8g}, 1 sigma {s:.3g}" for p, b, s in gains]
     fitted = {p.name for p in result.parameters}
+    entries = []
     for name, value in (held or {}).items():
         if name not in fitted:   # an expression stays a (quoted) expression
             shown = json.dumps(value) if isinstance(value, str) else repr(float(value))
-            lines.append(f"  {name}: {shown}   # held (--set)")
-    lines += [f"  {p.name}: {float(b)!r}" for p, b in zip(result.parameters, result.best)]
+            entries.append(f"  {name}: {shown}   # held (--set)")
+    entries += [f"  {p.name}: {float(b)!r}" for p, b in zip(result.parameters, result.best) if p.channel is None]
+    lines += [f"extends: {extends}", "parameters:" if entries else "parameters: {}", *entries]
     return "\n".join(lines) + "\n"
