@@ -14,6 +14,9 @@ from ..errors import EquilibriumError
 ZERO_MODE_TOLERANCE = 64 * np.finfo(float).eps
 # modes living on bodies without an elastic path: zero below this fraction of the largest eigenvalue
 HELD_TOLERANCE = 1e-10
+# eigenvalues of one block within this many roundings of each other are one degenerate
+# eigenvalue: its shapes are any basis of the eigenspace, chosen by rounding unless fixed
+DEGENERATE = 1e3
 
 
 @dataclass
@@ -88,6 +91,7 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
         raise EquilibriumError("the linearised stiffness or mass matrix is not finite (NaN or inf): "
                                "check the model's parameters")
     w, v, rounding = _eigh_by_blocks(k_eff, mass)
+    _canonical_degenerate(w, v, rounding)
     if magnitude is None:
         s_mat = np.full(k_eff.shape, np.max(np.abs(k_eff), initial=0.0))
     else:
@@ -106,13 +110,54 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
             zero = on_held >= 0.99 and abs(lam) <= HELD_TOLERANCE * largest
         zero = bool(zero or largest == 0.0)
         shape = e / np.linalg.norm(e)
-        big = int(np.argmax(np.abs(shape)))
+        # positive where largest; of a mirrored pair's equal amplitudes (to rounding), the first
+        big = int(np.argmax(np.abs(shape) >= (1 - 1e-9) * np.max(np.abs(shape))))
         if shape[big] < 0:
             shape = -shape
         freq = 0.0 if zero else float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
         modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
                           shape=shape, zero=zero, names=list(names)))
     return Modes(names=list(names), modes=modes)
+
+
+def _canonical_degenerate(w, v, rounding) -> None:
+    """Give each degenerate eigenspace (a symmetric model's mirrored pair) a basis fixed by the
+    model rather than by the eigensolver's rounding, in place: the same model gives the same
+    shapes whatever the order of the floating-point operations that built K.
+
+    Within the eigenspace (columns B, M-orthonormal), the first shape is the one largest on the
+    first coordinate (in coordinate order) whose amplitude is at least half the largest, the
+    next ones likewise in what remains; an orthogonal change of basis keeps them M-orthonormal.
+    (A basis the solver already gave keeps its order.)
+    """
+    order = np.argsort(w, kind="stable")
+    i = 0
+    while i < order.size:
+        j = i + 1
+        while j < order.size and (w[order[j]] - w[order[j - 1]]
+                                  <= DEGENERATE * max(rounding[order[j]], rounding[order[j - 1]])):
+            j += 1
+        if j - i > 1:
+            cols = order[i:j]
+            basis = v[:, cols]
+            out = []
+            while basis.shape[1]:
+                rows = np.linalg.norm(basis, axis=1)
+                pivot = int(np.argmax(rows >= 0.5 * rows.max()))
+                c = basis[pivot] / rows[pivot]
+                out.append(basis @ c)
+                # the rest of the eigenspace: the coefficient vectors orthogonal to c
+                _, _, vt = np.linalg.svd(c[None, :])
+                basis = basis @ vt[1:].T
+            fixed = np.array(out).T
+            # a basis the solver already gave (each of its shapes one of these) keeps the
+            # solver's order; otherwise the order is the pivots' (coordinate order)
+            unit = v[:, cols] / np.linalg.norm(v[:, cols], axis=0)
+            overlap = np.abs(unit.T @ (fixed / np.linalg.norm(fixed, axis=0)))
+            same = np.all(overlap.max(axis=1) > 0.999) and np.unique(overlap.argmax(axis=1)).size == cols.size
+            placed = fixed[:, overlap.argmax(axis=1)] if same else fixed
+            v[:, cols] = placed
+        i = j
 
 
 def connected_groups(link: np.ndarray) -> np.ndarray:

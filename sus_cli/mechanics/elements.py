@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .jet import Jet, stack
+from .jet import Jet, quadratic, stack
 from .kinematics import Context, Frame, euler_angles
 
 
@@ -89,7 +89,7 @@ class Gravity(Term):
         self.deps = frame_deps(self.frame)
 
     def energy(self, ctx):
-        origin, _ = self.frame.pose(ctx)
+        origin = self.frame.point(ctx, np.zeros(3))  # the origin alone (its rotation is not needed)
         return (origin @ (-self.mass * self.g_vector))
 
 
@@ -137,7 +137,7 @@ class Spring(Term):
 
     def energy(self, ctx):
         delta = relative_pose(self.frame_a, self.frame_b, ctx)
-        return (delta @ (self.stiffness_matrix @ delta)) * 0.5 - delta @ self.preload
+        return quadratic(delta, self.stiffness_matrix, self.preload)
 
     def elastic_parts(self, ctx):
         jac = relative_pose(self.frame_a, self.frame_b, ctx).grad

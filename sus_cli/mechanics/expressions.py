@@ -12,6 +12,7 @@ once instead of running for minutes. The evaluation itself is simpleeval's, neve
 from __future__ import annotations
 
 import ast
+import functools
 import math
 import operator as op
 
@@ -51,8 +52,13 @@ def _power(a, b):
 OPERATORS[ast.Pow] = _power
 
 
+@functools.lru_cache(maxsize=4096)
 def parse_expression(text: str) -> ast.expr:
-    """The checked syntax tree of an expression (integer literals turned into floats)."""
+    """The checked syntax tree of an expression (integer literals turned into floats).
+
+    Cached by text: a model's expressions are parsed again for every variant of a study and
+    every compilation (the tree is only read afterwards, never changed; errors are not cached).
+    """
     if len(text) > MAX_LENGTH:
         raise ExpressionError(f"expression is too long ({len(text)} characters, at most {MAX_LENGTH}): "
                               f"split it into parameters")

@@ -273,3 +273,60 @@ def cross(a: Jet, b: Jet) -> Jet:
     """Cross product of two 3-vector jets."""
     n = a.n
     return stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], n)
+
+
+# -- closed forms of the few compound quantities the energy terms need -------------------
+# Each gives the same exact derivatives as the composed jet operations above, in a handful of
+# array operations instead of dozens (the energy terms are evaluated thousands of times).
+
+def norm(d: Jet) -> Jet:
+    """|d| of a 3-vector jet: ∇l = u·∇d, ∇²l = u·∇²d + (∇dᵀ∇d − ∇l ∇lᵀ)/l, u = d/l."""
+    length = float(np.sqrt(d.val @ d.val))
+    u = d.val / length
+    grad = u @ d.grad
+    hess = np.tensordot(u, d.hess, axes=1) + (d.grad.T @ d.grad - np.outer(grad, grad)) / length
+    return Jet(np.asarray(length), grad, hess)
+
+
+_VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
+
+
+def twist_vector(r2: Jet, r1: Jet) -> Jet:
+    """½ vee(Q − Qᵀ), Q = R2 R1ᵀ, of two 3×3 rotation jets (a 3-vector jet): the small-angle
+    rotation vector of frame 2 relative to frame 1 (exactly (Q21 − Q12, Q02 − Q20, Q10 − Q01)/2)."""
+    q = r2.val @ r1.val.T
+    qg = np.einsum("ikn,jk->ijn", r2.grad, r1.val) + np.einsum("ik,jkn->ijn", r2.val, r1.grad)
+    cross = np.einsum("ikn,jkm->ijnm", r2.grad, r1.grad)
+    qh = (np.einsum("iknm,jk->ijnm", r2.hess, r1.val) + np.einsum("ik,jknm->ijnm", r2.val, r1.hess)
+          + cross + cross.transpose(0, 1, 3, 2))
+    a, b = _VEE_ROWS, _VEE_COLS
+    return Jet(0.5 * (q[a, b] - q[b, a]), 0.5 * (qg[a, b] - qg[b, a]), 0.5 * (qh[a, b] - qh[b, a]))
+
+
+def dot(a: Jet, b: Jet) -> Jet:
+    """a·b of two vector jets (1-D, same length)."""
+    grad = a.val @ b.grad + b.val @ a.grad
+    cross = a.grad.T @ b.grad
+    hess = np.tensordot(a.val, b.hess, axes=1) + np.tensordot(b.val, a.hess, axes=1) + cross + cross.T
+    return Jet(np.asarray(float(a.val @ b.val)), grad, hess)
+
+
+def quotient(a: Jet, b: Jet) -> Jet:
+    """a/b of two scalar jets: ∇(a/b) = (∇a − r ∇b)/b, ∇²(a/b) = (∇²a − r ∇²b − ∇r ∇bᵀ − ∇b ∇rᵀ)/b."""
+    bv = float(b.val)
+    r = float(a.val) / bv
+    grad = (a.grad - r * b.grad) / bv
+    outer = np.outer(grad, b.grad)
+    hess = (a.hess - r * b.hess - outer - outer.T) / bv
+    return Jet(np.asarray(r), grad, hess)
+
+
+def quadratic(delta: Jet, stiffness: np.ndarray, load: np.ndarray) -> Jet:
+    """½ Δᵀ K Δ − fᵀ Δ of a vector jet Δ: ∇ = (K_s Δ − f)·∇Δ, ∇² = ∇Δᵀ K_s ∇Δ + (K_s Δ − f)·∇²Δ,
+    K_s = (K + Kᵀ)/2 (the energy sees only the symmetric part)."""
+    ks = 0.5 * (stiffness + stiffness.T)
+    force = ks @ delta.val - load
+    val = 0.5 * float(delta.val @ (stiffness @ delta.val)) - float(load @ delta.val)
+    grad = force @ delta.grad
+    hess = delta.grad.T @ ks @ delta.grad + np.tensordot(force, delta.hess, axes=1)
+    return Jet(np.asarray(val), grad, hess)

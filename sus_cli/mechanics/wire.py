@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .elements import Term, frame_deps
-from .jet import cross, sqrt, stack
+from .jet import Jet, cross, dot, norm, quotient, twist_vector
 from .kinematics import Frame
 
 
@@ -98,29 +98,41 @@ class Wire(Term):
         if key not in ctx.cache:  # energy, length and bending share one chord per evaluation
             p1, p2 = self.ends()
             d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
-            ctx.cache[key] = (d, sqrt(d @ d))
+            ctx.cache[key] = (d, norm(d))
         return ctx.cache[key]
 
     def _twist(self, ctx, d, length):
-        _, r1 = self.frame1.pose(ctx)
-        _, r2 = self.frame2.pose(ctx)
-        q = r2 @ r1.T
-        v = stack([q[2, 1] - q[1, 2], q[0, 2] - q[2, 0], q[1, 0] - q[0, 1]], ctx.n) * 0.5
-        return (d @ v) / length
+        key = ("twist", id(self))
+        if key not in ctx.cache:  # energy and elastic parts share it
+            _, r1 = self.frame1.pose(ctx)
+            _, r2 = self.frame2.pose(ctx)
+            ctx.cache[key] = quotient(dot(d, twist_vector(r2, r1)), length)
+        return ctx.cache[key]
 
     def energy(self, ctx):
+        """½ k s² + ½ κ θ², s = l − l0, κ = κ0 + T J_p/(A l0) with T = k s; derivatives in closed form
+        (the chain rule written out: the same exact values as the composed jets, in few array operations)."""
         d, length = self._chord(ctx)
         k, l0 = self.stiffness, self.unstretched_length
-        stretch = length - l0
-        e = stretch * stretch * (0.5 * k)
+        s = float(length.val) - l0
+        gl, hl = length.grad, length.hess
+        val = 0.5 * k * s * s
+        grad = (k * s) * gl
+        hess = k * (np.outer(gl, gl) + s * hl)
         if self.torsion:
             theta = self._twist(ctx, d, length)
-            tension = stretch * k
+            th, gt, ht = float(theta.val), theta.grad, theta.hess
             kappa = self.torsion_stiffness
+            dkappa = 0.0   # dκ/dl
             if self.fixed_torsion_stiffness is None:
-                kappa = kappa + tension * (self.polar_moment / self.area) / l0
-            e = e + kappa * theta * theta * 0.5
-        return e
+                dkappa = k * (self.polar_moment / self.area) / l0
+                kappa = kappa + dkappa * s
+            val += 0.5 * kappa * th * th
+            grad = grad + (0.5 * dkappa * th * th) * gl + (kappa * th) * gt
+            cross = np.outer(gl, gt)
+            hess = hess + ((0.5 * dkappa * th * th) * hl + (dkappa * th) * (cross + cross.T)
+                           + kappa * (np.outer(gt, gt) + th * ht))
+        return Jet(np.asarray(val), grad, hess)
 
     def elastic_parts(self, ctx):
         d, length = self._chord(ctx)
