@@ -284,8 +284,14 @@ def norm(d: Jet) -> Jet:
     length = float(np.sqrt(d.val @ d.val))
     u = d.val / length
     grad = u @ d.grad
-    hess = np.tensordot(u, d.hess, axes=1) + (d.grad.T @ d.grad - np.outer(grad, grad)) / length
+    hess = _contract(u, d.hess) + (d.grad.T @ d.grad - np.outer(grad, grad)) / length
     return Jet(np.asarray(length), grad, hess)
+
+
+def _contract(vec: np.ndarray, hess: np.ndarray) -> np.ndarray:
+    """Σ_i vec_i hess_i of a stack of Hessians (k, n, n), as one matrix product."""
+    n = hess.shape[-1]
+    return (vec @ hess.reshape(vec.shape[0], n * n)).reshape(n, n)
 
 
 _VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
@@ -307,7 +313,7 @@ def dot(a: Jet, b: Jet) -> Jet:
     """a·b of two vector jets (1-D, same length)."""
     grad = a.val @ b.grad + b.val @ a.grad
     cross = a.grad.T @ b.grad
-    hess = np.tensordot(a.val, b.hess, axes=1) + np.tensordot(b.val, a.hess, axes=1) + cross + cross.T
+    hess = _contract(a.val, b.hess) + _contract(b.val, a.hess) + cross + cross.T
     return Jet(np.asarray(float(a.val @ b.val)), grad, hess)
 
 
@@ -328,5 +334,5 @@ def quadratic(delta: Jet, stiffness: np.ndarray, load: np.ndarray) -> Jet:
     force = ks @ delta.val - load
     val = 0.5 * float(delta.val @ (stiffness @ delta.val)) - float(load @ delta.val)
     grad = force @ delta.grad
-    hess = delta.grad.T @ ks @ delta.grad + np.tensordot(force, delta.hess, axes=1)
+    hess = delta.grad.T @ ks @ delta.grad + _contract(force, delta.hess)
     return Jet(np.asarray(val), grad, hess)

@@ -47,29 +47,38 @@ def rotation(angles, order=ORDER_LIGO) -> np.ndarray:
 
 
 def rotation_derivatives(angles, order=ORDER_LIGO):
-    """R, dR/dθ (3,3,3: last index = angle slot) and d²R/dθdθ (3,3,3,3), exactly."""
+    """R, dR/dθ (3,3,3: last index = angle slot) and d²R/dθdθ (3,3,3,3), exactly.
+
+    R = A0 A1 A2; each derivative replaces factors by their derivatives (A_k G_k, A_k G_k²):
+    all 13 products (R, 3 first, 9 second derivatives) in one stacked matrix product.
+    """
     factors = []
+    slots = []
     for axis, slot in order:
         r = axis_rotation(axis, angles[slot])
         g = _GENERATORS[axis]
-        factors.append((slot, r, r @ g, r @ g @ g))
-
-    def product(replace):
-        out = np.eye(3)
-        for k, (_, r, d, dd) in enumerate(factors):
-            out = out @ (r if k not in replace else (d if replace[k] == 1 else dd))
-        return out
-
-    rot = product({})
+        rg = r @ g
+        factors.append((r, rg, rg @ g))
+        slots.append(slot)
+    stack = np.array([[factors[k][c[k]] for k in range(3)] for c in _DERIVATIVE_CHOICES])
+    products = stack[:, 0] @ stack[:, 1] @ stack[:, 2]
     d1 = np.zeros((3, 3, 3))
     d2 = np.zeros((3, 3, 3, 3))
-    for k, (sk, *_rest) in enumerate(factors):
-        d1[:, :, sk] = product({k: 1})
-        d2[:, :, sk, sk] = product({k: 2})
-        for m, (sm, *_r) in enumerate(factors):
-            if m != k:
-                d2[:, :, sk, sm] = product({k: 1, m: 1})
-    return rot, d1, d2
+    for (k, m), p in zip(_DERIVATIVE_SLOTS, products[1:]):
+        if m is None:
+            d1[:, :, slots[k]] = p
+        else:
+            d2[:, :, slots[k], slots[m]] = p
+    return products[0], d1, d2
+
+
+# which factors are differentiated (0: A_k, 1: A_k G_k, 2: A_k G_k²) in each product above,
+# and the (first, second) factor each derivative is taken by: R, dR/dθ_k, d²R/dθ_k dθ_m
+_DERIVATIVE_SLOTS = ([(k, None) for k in range(3)]
+                     + [(k, m) for k in range(3) for m in range(3)])
+_DERIVATIVE_CHOICES = [(0, 0, 0)] + [tuple(1 if i == k else 0 for i in range(3)) for k in range(3)] + [
+    tuple(2 if i == k else 0 for i in range(3)) if k == m else tuple(1 if i in (k, m) else 0 for i in range(3))
+    for k in range(3) for m in range(3)]
 
 
 def euler_angles(rot: Jet, order=ORDER_LIGO):
@@ -137,11 +146,10 @@ def _rotation_jet(ctx: Context, angles, slots_to_globals: dict, key=None) -> Jet
     n = ctx.n
     grad = np.zeros((3, 3, n))
     hess = np.zeros((3, 3, n, n))
-    for sa, ga in slots_to_globals.items():
-        la = ctx.loc[ga]
-        grad[:, :, la] = d1[:, :, sa]
-        for sb, gb in slots_to_globals.items():
-            hess[:, :, la, ctx.loc[gb]] = d2[:, :, sa, sb]
+    slots = list(slots_to_globals)
+    local = [ctx.loc[g] for g in slots_to_globals.values()]
+    grad[:, :, local] = d1[:, :, slots]
+    hess[:, :, np.array(local)[:, None], np.array(local)[None, :]] = d2[:, :, np.array(slots)[:, None], np.array(slots)[None, :]]
     return Jet(rot, grad, hess)
 
 

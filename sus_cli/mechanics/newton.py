@@ -89,10 +89,11 @@ def evaluate(terms, x, order, budget: Budget | None = None):
         idx = list(term.deps)
         e = term.energy(Context(x, idx, order, shared))
         energy += float(e.val)
+        block = np.ix_(idx, idx)
         grad[idx] += e.grad
         gabs[idx] += np.abs(e.grad)
-        hess[np.ix_(idx, idx)] += e.hess
-        habs[np.ix_(idx, idx)] += np.abs(e.hess)
+        hess[block] += e.hess
+        habs[block] += np.abs(e.hess)
     if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
         raise FloatingPointError("the potential is not finite (NaN or inf)")
     return energy, grad, hess, gabs, habs
@@ -188,10 +189,11 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
             idx = list(term.deps)
             ctx = Context(x, idx, order, shared)
             e = term.energy(ctx)
+            block = np.ix_(idx, idx)
             grad[idx] += e.grad
-            hess[np.ix_(idx, idx)] += e.hess
+            hess[block] += e.hess
             gabs[idx] += np.abs(e.grad)
-            habs[np.ix_(idx, idx)] += np.abs(e.hess)
+            habs[block] += np.abs(e.hess)
             j = loaded_index.get(id(term))
             if j is not None:
                 lengths[j], jac[j] = term.length_gradient(ctx)

@@ -89,8 +89,9 @@ class Variants:
         solved = self.nominal_equilibrium
         for w in compiled.wires:
             if w.loaded_length is not None:
-                w.term.unstretched_length = (solved.unstretched[w.name] + w.loaded_length
-                                             - nominal[w.name].loaded_length)
+                # the change of the loaded length first: an unchanged wire keeps l0 to the bit
+                w.term.unstretched_length = (solved.unstretched[w.name]
+                                             + (w.loaded_length - nominal[w.name].loaded_length))
                 w.loaded_length = None
         for spring in compiled.springs:
             if spring.flat_slots:
