@@ -116,11 +116,26 @@ def _spine(node) -> list:
     return out
 
 
+_EVALUATORS: dict = {}
+
+
+def _evaluator(functions: dict) -> simpleeval.SimpleEval:
+    """One evaluator per functions table, reused (building one costs more than most evaluations;
+    the table is held, so its id stays its own). Evaluation never nests: the functions are plain
+    numeric ones."""
+    cached = _EVALUATORS.get(id(functions))
+    if cached is None or cached.functions is not functions:
+        cached = simpleeval.SimpleEval(operators=OPERATORS, names={}, functions=functions)
+        _EVALUATORS[id(functions)] = cached
+    return cached
+
+
 def evaluate_expression(text: str, names: dict, functions: dict, tree: ast.expr | None = None):
     """The value of an expression (a float, or an array for array names); ExpressionError otherwise."""
     if tree is None:
         tree = parse_expression(text)
-    evaluator = simpleeval.SimpleEval(operators=OPERATORS, names=names, functions=functions)
+    evaluator = _evaluator(functions)
+    evaluator.names = names
     try:
         with np.errstate(all="ignore"):   # inf and nan are caught by the caller's finiteness check
             spine = _spine(tree)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .elements import Term, frame_deps
-from .jet import Jet, cross, dot, norm, quotient, twist_vector
+from .jet import Jet, dot, norm, quotient, twist_vector
 from .kinematics import Frame
 
 
@@ -154,17 +154,19 @@ class Wire(Term):
         if not self.bending_ends or tension <= 0:
             return []
         d, length = self._chord(ctx)
-        u = d / length
+        u_val = d.val / length.val
+        u_grad = (d.grad - np.outer(u_val, length.grad)) / length.val   # ∇(d/l), first order only
         out = []
         for end in self.bending_ends:
             frame = self.frame1 if end == 1 else self.frame2
             clamp = self.clamp1 if end == 1 else self.clamp2
             _, rot = frame.pose(ctx)
             if clamp is None:
-                clamp = rot.val.T @ u.val  # the static chord, fixed in the end's frame
-            c = rot @ clamp
-            jac = cross(c, u).grad  # 3 × n: rotation vector of the chord relative to the clamp
-            c0 = c.val
+                clamp = rot.val.T @ u_val  # the static chord, fixed in the end's frame
+            c0 = rot.val @ clamp
+            c_grad = np.einsum("ijn,j->in", rot.grad, clamp)
+            # 3 × n: ∇(c × u), the rotation vector of the chord relative to the clamp
+            jac = np.cross(c_grad, u_val, axisa=0, axisc=0) + np.cross(c0, u_grad, axisb=0, axisc=0)
             _, rot1 = self.frame1.pose(ctx)
             width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
             e1 = width - (width @ c0) * c0
