@@ -165,18 +165,18 @@ class Wire(Term):
                 clamp = rot.val.T @ u_val  # the static chord, fixed in the end's frame
             c0 = rot.val @ clamp
             c_grad = np.einsum("ijn,j->in", rot.grad, clamp)
-            # 3 × n: ∇(c × u), the rotation vector of the chord relative to the clamp
-            jac = np.cross(c_grad, u_val, axisa=0, axisc=0) + np.cross(c0, u_grad, axisb=0, axisc=0)
             _, rot1 = self.frame1.pose(ctx)
             width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
             e1 = width - (width @ c0) * c0
             if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
-                e1 = np.cross(c0, [0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0])
+                e1 = _cross(c0, np.array([0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0]))
             e1 /= np.linalg.norm(e1)
-            e2 = np.cross(c0, e1)
+            e2 = _cross(c0, e1)
             mat = np.zeros((ctx.n, ctx.n))
             for axis, moment in zip((e1, e2), self.bending_moments):
-                j = axis @ jac
+                # axis · ∇(c × u), c × u the rotation vector of the chord relative to the clamp,
+                # by the triple product: (u × axis)·∇c + (axis × c)·∇u
+                j = _cross(u_val, axis) @ c_grad + _cross(axis, c0) @ u_grad
                 mat += 0.5 * np.sqrt(tension * self.youngs_modulus * moment) * np.outer(j, j)
             out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
         return out
@@ -203,3 +203,6 @@ class Wire(Term):
         return (self.shift1 if self.clamp1 is not None else 0.0) + (self.shift2 if self.clamp2 is not None else 0.0)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors (numpy's cross costs more than this for one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
