@@ -130,6 +130,18 @@ class Frame:
         origin, rot = self.pose(ctx)
         return origin + rot @ np.asarray(b, dtype=float)
 
+    def rotation(self, ctx: Context) -> Jet:
+        """The orientation alone (a wire's twist needs no origin); the pose's when it is at hand."""
+        if id(self) in ctx.cache:
+            return ctx.cache[id(self)][1]
+        key = ("rotation", id(self))
+        if key not in ctx.cache:
+            ctx.cache[key] = self._rotation(ctx)
+        return ctx.cache[key]
+
+    def _rotation(self, ctx: Context) -> Jet:
+        return self.pose(ctx)[1]
+
 
 def _derivatives(ctx: Context, angles, key=None):
     """rotation_derivatives, shared by all terms evaluated at the same x when ``key`` is given."""
@@ -167,9 +179,11 @@ class BodyFrame(Frame):
         for k in range(3):
             grad[k, ctx.loc[self.index6[k]]] = 1.0
         origin = Jet(ctx.x[list(self.index6[:3])].astype(float), grad, np.zeros((3, n, n)))
+        return origin, self.rotation(ctx)
+
+    def _rotation(self, ctx):
         angles = ctx.x[list(self.index6[3:])]
-        rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
-        return origin, rot
+        return _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
 
     def point(self, ctx: Context, b) -> Jet:
         """p = X + R b, built straight from the rotation's derivatives (no 3×3 jet products)."""
@@ -235,7 +249,11 @@ class OffsetFrame(Frame):
     def _pose(self, ctx):
         o, r = self.base.pose(ctx)
         origin = o + r @ self.at
-        return origin, (r if self.rot is None else r @ self.rot)
+        return origin, self.rotation(ctx)
+
+    def _rotation(self, ctx):
+        r = self.base.rotation(ctx)
+        return r if self.rot is None else r @ self.rot
 
     def point(self, ctx: Context, b) -> Jet:
         local = self.at + (np.asarray(b, dtype=float) if self.rot is None else self.rot @ np.asarray(b, dtype=float))

@@ -104,8 +104,7 @@ class Wire(Term):
     def _twist(self, ctx, d, length):
         key = ("twist", id(self))
         if key not in ctx.cache:  # energy and elastic parts share it
-            _, r1 = self.frame1.pose(ctx)
-            _, r2 = self.frame2.pose(ctx)
+            r1, r2 = self.frame1.rotation(ctx), self.frame2.rotation(ctx)
             ctx.cache[key] = quotient(dot(d, twist_vector(r2, r1)), length)
         return ctx.cache[key]
 
