@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.conventions import FRAMES
-from .plots3d import default_views
 
 
 def modes_dict(model, modes, threshold: float) -> dict:
@@ -114,6 +113,8 @@ def noise_dict(model, output, f, asd, unit, temperatures, contributions=None, st
 
 def plot_dict(model, files, mode, views, frequency=None, amplitude=None) -> dict:
     """`sus plot --json`: what was drawn."""
+    from .plots3d import default_views   # only `sus plot` needs it: kept off the start-up of the rest
+
     data = {"model": model.name, "files": [str(p) for p in files], "mode": mode,
             "views": [v if isinstance(v, str) else list(v) for v in (views or default_views(mode))]}
     if mode is not None:
