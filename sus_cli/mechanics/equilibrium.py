@@ -165,8 +165,11 @@ def _solve(model, budget, start=None) -> Equilibrium:
             term.shift1, term.shift2 = a1, a2
     else:
         raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
+    # the solver's last evaluation was at x with these flexure shifts (the clamp loop stops
+    # before changing them): its contexts (chords, poses) serve the checks and the linearisation
+    solved_contexts = (budget.contexts_at(x) if budget.x is x else None) or {}
     # one context per wire at x: its chord is computed once for the checks and the tensions below
-    contexts = {name: Context(x, t.deps, order) for name, t in wire_terms.items()}
+    contexts = {name: solved_contexts.get(id(t)) or Context(x, t.deps, order) for name, t in wire_terms.items()}
     for term, length, name in loaded:
         target = length - term.clamp_shift
         length = term.length(contexts[name])
@@ -201,7 +204,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
         others = f" (also slack: {', '.join(n for n, _ in slack if n != name)})" if len(slack) > 1 else ""
         raise EquilibriumError(_slack_message(model, name, tension) + others)
 
-    matrices = linearise(model, x, terms)
+    matrices = linearise(model, x, terms, solved_contexts)
     if not (np.all(np.isfinite(matrices.K)) and np.all(np.isfinite(matrices.M))):
         raise EquilibriumError(f"{model.file}: the linearised stiffness or mass matrix is not finite "
                                "(NaN or inf) at the equilibrium: check the model's parameters")

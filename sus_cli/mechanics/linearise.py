@@ -155,9 +155,14 @@ class Matrices:
         return out
 
 
-def linearise(model, x: np.ndarray, terms=None) -> Matrices:
-    """Exact master stiffness, mass and damping matrices at coordinates ``x``, with loss parts."""
+def linearise(model, x: np.ndarray, terms=None, contexts: dict | None = None) -> Matrices:
+    """Exact master stiffness, mass and damping matrices at coordinates ``x``, with loss parts.
+
+    ``contexts`` (id(term) → Context at this ``x``, with these terms' flexure shifts): the
+    contexts of the solver's last evaluation, whose chords and poses are reused.
+    """
     terms = model.terms if terms is None else terms
+    contexts = contexts or {}
     n = x.shape[0]
     K = np.zeros((n, n))
     magnitude = np.zeros((n, n))
@@ -165,7 +170,7 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
     shared: dict = {}
     for term in terms:
         idx = np.array(term.deps, dtype=int)
-        ctx = Context(x, list(idx), model.order, shared)
+        ctx = contexts.get(id(term)) or Context(x, list(idx), model.order, shared)
         hess = term.energy(ctx).hess
         K[np.ix_(idx, idx)] += hess
         magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)

@@ -49,6 +49,7 @@ class Budget:
         self.iterations = 0
         self.start = time.monotonic()
         self.x = self.grad = self.tolerance = None
+        self.contexts: dict = {}   # id(x) -> (x, {id(term): Context}): the evaluations kept for reuse
 
     def spend(self, terms: int = 1):
         if self.work + terms > self.max_work:
@@ -60,6 +61,19 @@ class Budget:
 
     def record(self, x, grad, tolerance):
         self.x, self.grad, self.tolerance = x, grad, tolerance
+        self.contexts = {k: v for k, v in self.contexts.items() if v[0] is x}
+
+    def remember(self, x, contexts: dict) -> None:
+        """Keep the term contexts of an evaluation at ``x`` (its chords, twists, relative poses),
+        so that the linearisation at the solution reuses them; only the recorded iterate's and the
+        newest are kept."""
+        self.contexts = {k: v for k, v in self.contexts.items() if v[0] is self.x}
+        self.contexts[id(x)] = (x, contexts)
+
+    def contexts_at(self, x) -> dict | None:
+        """The term contexts of the evaluation at this very array ``x``, if kept."""
+        entry = self.contexts.get(id(x))
+        return entry[1] if entry is not None and entry[0] is x else None
 
 
 def force_tolerance(gabs: np.ndarray, habs: np.ndarray, x: np.ndarray, ulps: float = ROUNDING_ULPS) -> np.ndarray:
@@ -85,9 +99,11 @@ def evaluate(terms, x, order, budget: Budget | None = None):
     grad, hess = np.zeros(n), np.zeros((n, n))
     gabs, habs = np.zeros(n), np.zeros((n, n))
     shared: dict = {}
+    contexts = {}
     for term in terms:
         idx = list(term.deps)
-        e = term.energy(Context(x, idx, order, shared))
+        ctx = contexts[id(term)] = Context(x, idx, order, shared)
+        e = term.energy(ctx)
         energy += float(e.val)
         block = np.ix_(idx, idx)
         grad[idx] += e.grad
@@ -96,6 +112,8 @@ def evaluate(terms, x, order, budget: Budget | None = None):
         habs[block] += np.abs(e.hess)
     if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
         raise FloatingPointError("the potential is not finite (NaN or inf)")
+    if budget is not None:
+        budget.remember(x, contexts)
     return energy, grad, hess, gabs, habs
 
 
@@ -185,9 +203,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         lengths, jac = np.zeros(nl), [None] * nl
         deltas, djac = np.zeros(nfl), [None] * nfl
         shared: dict = {}
+        contexts = {}
         for term in terms:
             idx = list(term.deps)
-            ctx = Context(x, idx, order, shared)
+            ctx = contexts[id(term)] = Context(x, idx, order, shared)
             e = term.energy(ctx)
             block = np.ix_(idx, idx)
             grad[idx] += e.grad
@@ -202,6 +221,8 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
                 deltas[m], djac[m] = delta.val[slot], delta.grad[slot]
         if not (np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
             raise FloatingPointError("the potential is not finite (NaN or inf)")
+        if budget is not None:
+            budget.remember(x, contexts)
         res = np.r_[grad[free] / weight, (lengths - targets) / targets, deltas]
         return res, grad, hess, lengths, jac, djac, force_tolerance(gabs, habs, x)
 
