@@ -154,6 +154,22 @@ def _names(signals) -> list[str]:
     return [signals] if isinstance(signals, str) else list(signals)
 
 
+def read_model_source(model: str | Path):
+    """(path, note, source) of a model file or bundled model name: the file read and parsed,
+    by its kind (YAML, a SUMCON save file ``.m``/``.m.gz``, or SUMCON JSON); ``note`` says
+    which file a bare name resolved to (or is None)."""
+    path, note = locate_model(model)
+    if path.suffix == ".json":  # a model saved by SUMCON, see sus_cli/model/sumcon.py
+        from .model.sumcon import read_sumcon
+
+        return path, note, read_sumcon(path)
+    if path.name.endswith((".m", ".m.gz")):  # a SUMCON save file, see sus_cli/model/sumcon_save.py
+        from .model.sumcon_save import read_sumcon_save
+
+        return path, note, read_sumcon_save(path)
+    return path, note, read_yaml(path)
+
+
 def load_model(model: str | Path = "quad", overrides: dict | None = None, without=(),
                temperature: float | None = None) -> Model:
     """Load a model file or bundled model.
@@ -162,13 +178,7 @@ def load_model(model: str | Path = "quad", overrides: dict | None = None, withou
     for this run ("torsion", "bending", "losses", "dampers", "couplings"); ``temperature``
     (K) replaces the model's and every element's temperature (cryogenic studies).
     """
-    path, note = locate_model(model)
-    if path.suffix == ".json":  # a model saved by SUMCON, see sus_cli/model/sumcon.py
-        from .model.sumcon import read_sumcon
-
-        source = read_sumcon(path)
-    else:
-        source = read_yaml(path)
+    path, note, source = read_model_source(model)
     compiled = compile_model(source, overrides, without, temperature)
     if note:
         compiled.warnings.insert(0, note)

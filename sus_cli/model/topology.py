@@ -25,6 +25,18 @@ class _Placeholder(Frame):
         self.deps = ()
 
 
+class PendulumTop(BodyFrame):
+    """The frame of an inverted pendulum's top: slots ``own`` (horizontal and yaw, global
+    indices) are its own, the others its base's (filled by :func:`_share` once they exist)."""
+
+    def __init__(self, name: str, own: dict, base: str, anchor, position):
+        super().__init__(name, [-1] * 6, offset=[0.0, 0.0, anchor[2]])
+        self.own = own              # slot -> global coordinate index
+        self.base = base            # the base's id
+        self.anchor = anchor        # top − base at nominal, internal axes (m)
+        self.position = position    # nominal position, model-frame axes (m)
+
+
 class Topology:
     """The coordinate list, the frames by id, and the mirrored copies of blades and floats."""
 
@@ -36,6 +48,7 @@ class Topology:
         self.nominal: list[float] = []
         self.frames: dict[str, Frame] = {}
         self.copies: dict[str, dict[str, Copy]] = {}  # section -> full name -> copy
+        self.pendulum_tops: set[str] = set()          # bodies whose frame is an inverted pendulum's top
 
     # -- coordinates -------------------------------------------------------------------
     def add_coords(self, owner: str, kind: str, dofs, values) -> list[int]:
@@ -46,8 +59,10 @@ class Topology:
             self.nominal.append(float(value))
         return out
 
-    def nominal_of(self, frame: BodyFrame) -> np.ndarray:
+    def nominal_of(self, frame: Frame) -> np.ndarray:
         """Nominal position of a body frame's origin, in model-frame axes."""
+        if isinstance(frame, PendulumTop):
+            return frame.position
         g0 = min(frame.index6)  # a body's coordinates are consecutive, in model order
         return np.array(self.nominal[g0:g0 + 3])
 
@@ -59,17 +74,51 @@ class Topology:
     # -- bodies, floats, blade tips, support ------------------------------------------
     def bodies(self) -> list[BodyInfo]:
         q, out = self.q, []
+        self.frames[self.model.support.id] = _Placeholder(self.model.support.id)
+        tops = {}
+        for k, ip in enumerate(self.model.inverted_pendulums):
+            if ip.top in tops:
+                raise q.error(("inverted_pendulums", k, "top"), f"body '{ip.top}' is the top of two inverted pendulums")
+            tops[ip.top] = (ip.base, ("inverted_pendulums", k))
         for i, b in enumerate(self.model.bodies):
             path = ("bodies", i)
             if b.id in self.frames or b.id == self.model.support.id:
                 raise q.error(path + ("id",), f"duplicate id '{b.id}'")
             mass = q.positive(b.mass, path + ("mass",), "mass")
             inertia = q.inertia(b.inertia, path + ("inertia",))
-            frame = self.body_frame(b.id, "var", q.vec(b.position, path + ("position",)))
+            position = q.vec(b.position, path + ("position",))
+            if b.id in tops:
+                frame = self.pendulum_top(b.id, position, *tops[b.id])
+                self.pendulum_tops.add(b.id)
+            else:
+                frame = self.body_frame(b.id, "var", position)
             self.frames[b.id] = frame
             out.append(BodyInfo(b.id, b.label, mass, inertia, frame, q.shape(b.shape, path + ("shape",))))
-        self.frames[self.model.support.id] = _Placeholder(self.model.support.id)
         return out
+
+    def pendulum_top(self, top: str, position, base: str, path) -> PendulumTop:
+        """The top of an inverted pendulum (SUMCON's save$IP): its own horizontal position and yaw
+        (vars, absolute like any body's), its base's height + the leg length, pitch and roll.
+
+        A top on the support gets the support's coordinates in :meth:`support`.
+        """
+        q, conv = self.q, self.convention
+        if base == self.model.support.id:
+            base_position = q.vec(self.model.support.position, ("support", "position"))
+        elif isinstance(self.frames.get(base), BodyFrame) and base not in self.pendulum_tops:
+            base_position = self.nominal_of(self.frames[base])
+        else:
+            raise q.error(path + ("base",), f"the base '{base}' must be the support or a 6-DOF body declared "
+                                            "before the top" + self.known_bodies())
+        own = [d for d in conv.dofs if conv.slot(d) in (0, 1, 3)]   # horizontal translations and yaw
+        idx = self.add_coords(top, "var", own, [position[conv.dofs.index(d)] if conv.slot(d) < 3 else 0.0
+                                                for d in own])
+        anchor = conv.axes @ (np.asarray(position) - base_position)
+        frame = PendulumTop(top, {conv.slot(d): g for d, g in zip(own, idx)}, base, anchor,
+                            np.asarray(position, dtype=float))
+        if base != self.model.support.id:
+            _share(frame, self.frames[base])
+        return frame
 
     def floats(self, float_copies: list[Copy], blade_copies: list[Copy], blade_kind: dict) -> list[str]:
         """Float frames: declared floats and the tips of xtra-lite and lite blades."""
@@ -133,8 +182,12 @@ class Topology:
         placeholder = self.frames[m.support.id]
         self.frames[m.support.id] = frame
         for fr in self.frames.values():
+            if isinstance(fr, PendulumTop) and fr.base == m.support.id:
+                _share(fr, frame)
+        for fr in self.frames.values():
             if isinstance(fr, FloatFrame):
                 _replace_parent(fr, placeholder, frame)
+                _refresh(fr)   # a float on an inverted pendulum's top: the top's coordinates are final now
         return BodyInfo(m.support.id, m.support.label, 0.0, np.zeros((3, 3)), frame,
                         q.shape(m.support.shape, ("support", "shape")))
 
@@ -193,6 +246,18 @@ class Topology:
     def known(self) -> str:
         names = list(self.frames)
         return f" (known: {', '.join(names)})" if names else ""
+
+
+def _share(top: PendulumTop, base: BodyFrame):
+    """Give an inverted pendulum's top its own slots and the base's vertical, pitch and roll."""
+    top.index6 = tuple(top.own.get(slot, base.index6[slot]) for slot in range(6))
+    top.deps = tuple(dict.fromkeys(top.index6))
+
+
+def _refresh(frame: FloatFrame):
+    if isinstance(frame.parent, FloatFrame):
+        _refresh(frame.parent)
+    frame.deps = tuple(frame.parent.deps) + tuple(frame.free.values())
 
 
 def _replace_parent(frame: FloatFrame, old, new):
