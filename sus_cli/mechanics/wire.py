@@ -53,6 +53,7 @@ class Wire(Term):
     clamp2: np.ndarray | None = None
     shift1: float = 0.0             # flexure point shift a = sqrt(E I / T) along the clamp, m
     shift2: float = 0.0
+    density: float = 0.0            # kg/m³ of the wire's material; 0: massless (no violin modes)
 
     kind = "wire"
 

@@ -25,7 +25,7 @@ from .topology import Topology, unsupported_bodies
 from .validate import validate
 from .wires import wire
 
-SWITCHES = ("torsion", "bending", "losses", "dampers", "couplings")
+SWITCHES = ("torsion", "bending", "losses", "dampers", "couplings", "violin")
 
 
 def compile_model(source: Source, overrides: dict | None = None, without=(), temperature: float | None = None,
@@ -36,7 +36,7 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     ``without`` switches terms off for this run (Barton's toolkit omits bending "for speed";
     comparing with the old MATLAB models needs torsion off): any of "torsion" (wire torsion),
     "bending" (wire bending loss), "losses" (every loss), "dampers", "couplings" (inertial
-    couplings). ``temperature`` (K) replaces the model's and every element's temperature.
+    couplings), "violin" (the wires' mass: every wire massless). ``temperature`` (K) replaces the model's and every element's temperature.
     """
     without = frozenset(without)
     unknown = without - set(SWITCHES)

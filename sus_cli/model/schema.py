@@ -201,6 +201,7 @@ class Wire(Mirrored):
     length: Length
     torsion: bool = True
     bending: Union[bool, Literal["from", "to"]] = True  # bending loss at these ends (no real stiffness)
+    violin: bool = True  # the wire's mass (violin, longitudinal, torsion waves) when its density is known
     loss: Union[LossRef, WireLoss, None] = None
     temperature: Num | None = None  # K
 

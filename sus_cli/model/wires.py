@@ -92,10 +92,19 @@ def wire(c: Copy, topo: Topology, mats: Materials, without=frozenset()) -> WireI
             raise q.error(path + ("torsion_stiffness",), "torsion_stiffness with torsion: false")
         term.fixed_torsion_stiffness = q.positive(w.torsion_stiffness, path + ("torsion_stiffness",),
                                                   "torsion_stiffness")
+    if w.violin and "violin" not in without:
+        term.density = _density(c, q, material)
     nominal_length = _nominal_length(term, np.array(topo.nominal), topo.convention.order)
     if nominal_length < 1e-9:
         raise q.error(path, "wire has zero length: its two ends coincide in the nominal geometry")
     return WireInfo(c.name, term, loaded, nominal_length, material=w.material)
+
+
+def _density(c: Copy, q, material: dict) -> float:
+    """ρ of the wire's material (kg/m³), or 0 (massless) when the material does not give it."""
+    if material.get("density") is None:
+        return 0.0
+    return q.positive(material["density"], ("materials", c.item.material, "density"), "density")
 
 
 def _shear_modulus(c: Copy, q, material: dict, youngs: float) -> float:

@@ -1,0 +1,179 @@
+"""Wires with mass in a model: their dynamic stiffness in A(f), and their own modes.
+
+For every wire whose material gives a density (and that is not switched off with
+``violin: false`` or ``--without violin``), the exact dynamic stiffness of the tensioned
+beam between its clamps (:mod:`sus_cli.mechanics.violin`) replaces the massless wire at
+every frequency. Only its increment over the static limit is added,
+
+    ΔK(ω) = K_beam(ω) − K_beam(0),      ΔD_j(ω) = D_j(ω) − D_j(0),
+
+mapped through the clamps' displacements and rotations (J, 12 × the wire's coordinates):
+A(f) gains Jᵀ ΔK J + i Σ_j φ_j(f) Jᵀ ΔD_j J. At ω → 0 both vanish, so the low-frequency
+model is today's massless wire exactly (same K, same flexure points, same losses); the
+static part, including the tension × geometry terms of a tilted wire, stays the exact
+Hessian of the potential. The loss of part j (bending, stretch, torsion) is the wire's own
+loss of that part, at its static tension, so each violin mode gets its own Q with its
+dilution, and the noise budget keeps its per-element split.
+
+Units: SI; frequencies in Hz.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mechanics.kinematics import Context, angular_velocity_jacobian
+from ..mechanics.violin import PARTS, Beam, flexure_shifts, loss_derivatives, local_stiffness, wire_beam, wire_modes
+
+KINDS = ("violin", "longitudinal", "torsion")
+
+
+@dataclass
+class MassiveWire:
+    """One wire with mass about the equilibrium: its beam, the clamps' Jacobian and its losses."""
+
+    name: str            # the copy's name: "fibre.+x+y"
+    element: str         # "wire fibre.+x+y"
+    group: str           # "wire fibre"
+    beam: Beam
+    idx: np.ndarray      # global coordinate indices (the wire's deps)
+    jacobian: np.ndarray  # 12 × len(idx): local clamp coordinates per unit coordinate
+    parts: dict          # part -> the static loss Part of that family (its φ(f), temperature), if lossy
+    axes: np.ndarray     # 3 × 3: rows e₁, e₂, u in internal axes
+
+
+def massive_wires(compiled, eq) -> list[MassiveWire]:
+    """The wires of a model that have mass (density known, violin not switched off)."""
+    out = []
+    for info in compiled.wires:
+        if not info.term.density > 0:
+            continue
+        term = eq.solved(info.term)
+        tension = eq.tensions[info.name]
+        if not tension > 0:
+            continue
+        idx = np.array(term.deps, dtype=int)
+        ctx = Context(eq.x, list(idx), compiled.order)
+        d, length = _chord(term, ctx)
+        beam = wire_beam(term, tension, length)
+        parts = {}
+        for part in eq.matrices.parts:
+            if part.element == term.name and part.family in PARTS and part.loss is not None:
+                parts.setdefault(part.family, part)
+        jac, axes = clamp_jacobian(term, ctx, tension, d / length)
+        out.append(MassiveWire(info.name, term.name, term.group or term.name, beam, idx, jac, parts, axes))
+    return out
+
+
+def _chord(term, ctx):
+    """(chord vector between the flexure points, its length) at the context's point, m."""
+    p1, p2 = term.ends()
+    d = term.frame2.point(ctx, p2).val - term.frame1.point(ctx, p1).val
+    return d, float(np.linalg.norm(d))
+
+
+def clamp_jacobian(term, ctx, tension: float, u: np.ndarray):
+    """(12 × n Jacobian of the local clamp coordinates, rows e₁, e₂, u of the wire's axes).
+
+    Per end: (w_b, θ_b, w_a, θ_a, u, ψ) = (e₁·δp, e₂·δφ, e₂·δp, −e₁·δφ, u·δp, u·δφ), with δp the
+    clamp point's displacement and δφ the end frame's small rotation (internal axes). A clamp
+    end's clamp is its given point; a given flexure point's clamp lies a behind it on the chord.
+    """
+    _, rot1 = term.frame1.pose(ctx)
+    width = rot1.val @ (term.width_axis if term.width_axis is not None else np.array([1.0, 0, 0]))
+    e1 = width - (width @ u) * u
+    if np.linalg.norm(e1) < 1e-9:
+        e1 = np.cross(u, [0.0, 1.0, 0.0] if abs(u[1]) < 0.9 else [1.0, 0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(u, e1)
+    a1, a2 = flexure_shifts(term, tension)
+    rows = []
+    for end, frame, point, clamp, a, sign in ((1, term.frame1, term.point1, term.clamp1, a1, -1.0),
+                                              (2, term.frame2, term.point2, term.clamp2, a2, 1.0)):
+        _, rot = frame.pose(ctx)
+        b = np.asarray(point, dtype=float)
+        if clamp is None:   # the clamp a given flexure point stands for: a behind it, on the chord
+            b = b + rot.val.T @ (sign * a * u)
+        jp = frame.point(ctx, b).grad                              # 3 × n
+        jw = rot.val @ angular_velocity_jacobian(rot)              # space-frame rotation, 3 × n
+        rows += [e1 @ jp, e2 @ jw, e2 @ jp, -(e1 @ jw), u @ jp, u @ jw]
+    return np.array(rows), np.array([e1, e2, u])
+
+
+class WireDynamics:
+    """The wires' dynamic-stiffness increments over a frequency grid, over the global coordinates."""
+
+    def __init__(self, wires: list[MassiveWire]):
+        self.wires = wires
+
+    def increments(self, f: np.ndarray) -> list:
+        """[(wire, ΔK (F, n, n) real, {part: ΔD_j (F, n, n)})] over each wire's coordinates ``idx``."""
+        w = 2 * np.pi * np.asarray(f, dtype=float)
+        local: dict = {}
+        out = []
+        for wire in self.wires:
+            if wire.beam not in local:
+                stiffness = local_stiffness(wire.beam, np.r_[0.0, w]).real
+                derivs = loss_derivatives(wire.beam, np.r_[0.0, w])
+                local[wire.beam] = (stiffness[1:] - stiffness[:1],
+                                    {p: d[1:] - d[:1] for p, d in derivs.items()})
+            dk, dd = local[wire.beam]
+            j = wire.jacobian
+            out.append((wire, _congruence(j, dk), {p: _congruence(j, dd[p]) for p in wire.parts}))
+        return out
+
+
+def _congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
+    """Jᵀ M J for every frequency, symmetrised."""
+    out = np.einsum("ai,fab,bj->fij", j, mat, j, optimize=True)
+    return 0.5 * (out + np.swapaxes(out, -1, -2))
+
+
+# -- the wires' own modes --------------------------------------------------------------------
+
+def mode_table(model, fmax: float) -> list[dict]:
+    """Per wire copy: its violin, longitudinal and torsion modes with both clamps held, to ``fmax`` Hz.
+
+    Each mode: kind, number n, direction (transverse: the displacement's unit vector in the
+    model's axes), frequency (Hz) and Q = 1 / Σ_j φ_j(f) E_j/E (null without losses), with the
+    energy fraction of bending (the inverse of the mode's dissipation dilution).
+    """
+    from ..model.conventions import FRAMES
+
+    compiled = model.compiled
+    eq = model.equilibrium()
+    convention = FRAMES[compiled.frame]
+    out = []
+    cache: dict = {}
+    for wire in massive_wires(compiled, eq):
+        if wire.beam not in cache:
+            cache[wire.beam] = wire_modes(wire.beam, fmax)
+        rows = []
+        for mode in cache[wire.beam]:
+            direction = None
+            if mode.kind == "violin":   # plane 0 bends about e₁ (moves along e₂), plane 1 along e₁
+                direction = convention.axes.T @ wire.axes[1 if mode.plane == 0 else 0]
+            elif mode.kind == "longitudinal":
+                direction = convention.axes.T @ wire.axes[2]
+            inverse_q = 0.0
+            for part, fraction in mode.fractions.items():
+                if part in wire.parts and fraction > 0:
+                    inverse_q += float(wire.parts[part].phi(np.array([mode.frequency]))[0]) * fraction
+            rows.append({"kind": mode.kind, "number": mode.number,
+                         "direction": None if direction is None else _direction(direction, convention),
+                         "frequency": mode.frequency, "q": 1 / inverse_q if inverse_q > 0 else None,
+                         "bending_fraction": mode.fractions["bending"] if mode.kind == "violin" else None})
+        rows.sort(key=lambda r: r["frequency"])
+        out.append({"wire": wire.name, "group": wire.group, "tension": wire.beam.tension,
+                    "length": wire.beam.length, "mass": wire.beam.mass, "modes": rows})
+    return out
+
+
+def _direction(vector: np.ndarray, convention) -> str:
+    """A model-frame axis name (with its sign) when the vector is along one, else the vector."""
+    k = int(np.argmax(np.abs(vector)))
+    if abs(vector[k]) > 1 - 1e-6:
+        return convention.dofs[k]
+    return "(" + ", ".join(f"{v:.3f}" for v in vector) + ")"

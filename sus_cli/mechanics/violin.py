@@ -1,0 +1,405 @@
+"""The exact dynamic stiffness of a wire with mass: violin, longitudinal and torsion waves.
+
+A wire between two clamps is a chain of uniform segments (a tapered fibre: neck, thin
+part, neck), each a tensioned Euler–Bernoulli beam for transverse motion,
+
+    EI w'''' − T w'' − μ ω² w = 0          (μ: mass per loaded length, kg/m)
+
+a rod for longitudinal motion (E A u'' + ρ A ω² u = 0 along the unstretched length) and a
+torsion rod ((G J + T J_p/A) ψ'' + ρ J_p ω² ψ = 0). For each, the dynamic stiffness is the
+matrix K(ω) that maps the displacements (and slopes) held at the two ends to the forces
+(and moments) that hold them there; its quadratic form is the stationary value of
+∫ (potential − ω² kinetic) over the wire, so it is real and symmetric for real moduli and
+reduces at ω = 0 to the static (massless) stiffness.
+
+Transverse solutions are e^{−s x}, e^{−s(ℓ−x)}, cos k x and sin(k x)/k with
+s² = (T + √(T² + 4 EI μ ω²))/(2 EI) and k² = (−T + √(T² + 4 EI μ ω²))/(2 EI): the decaying
+exponentials keep every entry finite for any ℓ s (a steel wire has ℓ/a ≈ 100–300), and
+sin(kx)/k makes ω = 0 the exact static beam (1, x and the two boundary layers).
+
+Losses: each part's modulus X_j (E I for bending, E A for stretch, G J for torsion) carries
+its loss angle as X_j (1 + i φ_j). To first order in φ (the small-loss model used for every
+other element), Im K = Σ_j φ_j D_j with D_j = X_j ∂K/∂X_j, computed exactly by a complex
+step. D_j is the Hessian of twice the energy stored in part j (for the bending part:
+∫ E I w''² over the wire), so it is positive semidefinite at every frequency.
+
+Units: SI (m, kg, N, rad, s); frequencies ω in rad/s here, Hz at every interface above.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+
+STEP = 1e-30   # complex step (relative): X (1 + i·STEP) gives X ∂K/∂X to rounding
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One uniform piece of a wire.
+
+    length: loaded length (transverse waves), m; material_length: unstretched length (rod and
+    torsion waves, which the static wire also measures along its unstretched length), m.
+    """
+
+    length: float
+    material_length: float
+    mass_per_length: float       # μ, kg per loaded length (ρ A l0 / L: mass is conserved)
+    mass_per_material_length: float  # ρ A, kg/m (rod)
+    bending: tuple               # (E I₁, E I₂), N·m²: about the width axis, about the other
+    axial: float                 # E A, N
+    shear: float                 # G J, N·m²
+    polar_inertia: float         # ρ J_p, kg·m (torsion inertia per unstretched length)
+    tension_torsion: float       # T J_p / A, N·m² (the tension's torsion stiffness)
+
+
+@dataclass(frozen=True)
+class Beam:
+    """A wire as a chain of segments under tension T (N), clamped at both ends."""
+
+    segments: tuple
+    tension: float
+
+    @property
+    def length(self) -> float:
+        """Loaded length between the clamps, m."""
+        return sum(s.length for s in self.segments)
+
+    @property
+    def mass(self) -> float:
+        """kg."""
+        return sum(s.mass_per_length * s.length for s in self.segments)
+
+
+def uniform_beam(length: float, tension: float, density: float, area: float, youngs: float,
+                 moments=(0.0, 0.0), shear_modulus: float = 0.0, torsion_constant: float = 0.0,
+                 polar_moment: float = 0.0, strain: float = 0.0) -> Beam:
+    """A uniform wire of loaded length ``length`` (m); ``strain`` T/(E A) sets its unstretched length."""
+    l0 = length / (1 + strain)
+    return Beam((Segment(length, l0, density * area * l0 / length, density * area,
+                         (youngs * moments[0], youngs * moments[1]), youngs * area,
+                         shear_modulus * torsion_constant, density * polar_moment,
+                         tension * polar_moment / area if area else 0.0),), tension)
+
+
+# -- one segment ---------------------------------------------------------------------------
+
+def _sinc(x):
+    """sin(x)/x, also for complex x (the complex step), 1 at 0."""
+    x = np.asarray(x)
+    small = np.abs(x) < 1e-4
+    safe = np.where(small, 1.0, x)
+    return np.where(small, 1 - x * x / 6 + x**4 / 120, np.sin(safe) / safe)
+
+
+def transverse_segment(w: np.ndarray, ell: float, mu: float, ei, tension: float) -> np.ndarray:
+    """(F, 4, 4) dynamic stiffness of one tensioned beam segment over (w₁, w₁', w₂, w₂').
+
+    The generalised forces conjugate to them are (EI w''' − T w', −EI w'', −EI w''' + T w',
+    EI w'') at x = 0 and ℓ. ``ei`` may be complex (the complex step); ``w`` in rad/s.
+    """
+    w = np.asarray(w)
+    root = np.sqrt(tension**2 + 4 * ei * mu * w**2 + 0j)
+    s = np.sqrt((tension + root) / (2 * ei))
+    k = np.sqrt((root - tension) / (2 * ei))
+    e = np.exp(-s * ell)
+    c, sn = np.cos(k * ell), ell * _sinc(k * ell)      # cos kℓ, sin(kℓ)/k
+    one, zero = np.ones_like(s), np.zeros_like(s)
+    ksin = k * k * sn                                   # k sin kℓ
+    # basis φ = (e^{−sx}, e^{−s(ℓ−x)}, cos kx, sin(kx)/k): value, slope, curvature, third derivative
+    val0 = [one, e, one, zero]
+    der0 = [-s, s * e, zero, one]
+    cur0 = [s**2, s**2 * e, -k**2, zero]
+    thr0 = [-s**3, s**3 * e, zero, -k**2]
+    val1 = [e, one, c, sn]
+    der1 = [-s * e, s, -ksin, c]
+    cur1 = [s**2 * e, s**2, -k**2 * c, -ksin]
+    thr1 = [-s**3 * e, s**3, k**2 * ksin, -k**2 * c]
+    disp = np.stack([np.stack(r, -1) for r in (val0, der0, val1, der1)], -2)
+    force = np.stack([np.stack([ei * a - tension * b for a, b in zip(thr0, der0)], -1),
+                      np.stack([-ei * a for a in cur0], -1),
+                      np.stack([-ei * a + tension * b for a, b in zip(thr1, der1)], -1),
+                      np.stack([ei * a for a in cur1], -1)], -2)
+    # K = force · disp⁻¹  ⇔  dispᵀ Kᵀ = forceᵀ
+    return np.swapaxes(np.linalg.solve(np.swapaxes(disp, -1, -2), np.swapaxes(force, -1, -2)), -1, -2)
+
+
+def rod_segment(w: np.ndarray, ell: float, inertia: float, stiffness) -> np.ndarray:
+    """(F, 2, 2) dynamic stiffness of a uniform rod (or torsion rod) over its two end displacements.
+
+    ``stiffness``: E A (or G J + T J_p/A), ``inertia``: ρ A (or ρ J_p) per length ``ell``.
+    """
+    kl = np.asarray(w) * np.sqrt(inertia / stiffness + 0j) * ell
+    sinc = _sinc(kl)
+    k11 = stiffness / ell * np.cos(kl) / sinc
+    k12 = -stiffness / ell / sinc
+    return np.stack([np.stack([k11, k12], -1), np.stack([k12, k11], -1)], -2)
+
+
+# -- chains of segments ----------------------------------------------------------------------
+
+def _chain(blocks: list, dofs: int) -> np.ndarray:
+    """Assemble segment matrices (F, 2d, 2d) in a chain and condense the inner nodes exactly."""
+    if len(blocks) == 1:
+        return blocks[0]
+    nodes = len(blocks) + 1
+    f = blocks[0].shape[0]
+    big = np.zeros((f, nodes * dofs, nodes * dofs), dtype=np.result_type(*blocks))
+    for k, b in enumerate(blocks):
+        big[:, k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += b
+    ends = np.r_[np.arange(dofs), np.arange((nodes - 1) * dofs, nodes * dofs)]
+    inner = np.arange(dofs, (nodes - 1) * dofs)
+    a_ee = big[:, ends][:, :, ends]
+    a_ei = big[:, ends][:, :, inner]
+    a_ii = big[:, inner][:, :, inner]
+    return a_ee - a_ei @ np.linalg.solve(a_ii, np.swapaxes(a_ei, -1, -2))
+
+
+def transverse(beam: Beam, w, plane: int, bending_scale=1.0) -> np.ndarray:
+    """(F, 4, 4) transverse dynamic stiffness of the whole wire in one bending plane (0: E I₁, 1: E I₂)."""
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    return _chain([transverse_segment(w, s.length, s.mass_per_length, s.bending[plane] * bending_scale,
+                                      beam.tension) for s in beam.segments], 2)
+
+
+def longitudinal(beam: Beam, w, axial_scale=1.0) -> np.ndarray:
+    """(F, 2, 2) longitudinal (rod) dynamic stiffness of the whole wire."""
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    return _chain([rod_segment(w, s.material_length, s.mass_per_material_length, s.axial * axial_scale)
+                   for s in beam.segments], 1)
+
+
+def torsional(beam: Beam, w, shear_scale=1.0) -> np.ndarray:
+    """(F, 2, 2) torsional dynamic stiffness of the whole wire (G J + T J_p/A per segment)."""
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    return _chain([rod_segment(w, s.material_length, s.polar_inertia, s.shear * shear_scale + s.tension_torsion)
+                   for s in beam.segments], 1)
+
+
+# -- the 12 × 12 matrix over the two clamps --------------------------------------------------
+# Local end coordinates, per end: (w_b, θ_b, w_a, θ_a, u, ψ) with (e₁, e₂, u) right-handed,
+# u along the wire from end 1 to end 2: w_b = e₁·δp, θ_b = e₂·δφ (bending about e₂, E I₂);
+# w_a = e₂·δp, θ_a = −e₁·δφ (bending about e₁, the width axis, E I₁); u = u·δp; ψ = u·δφ.
+TRANSVERSE_B = [0, 1, 6, 7]
+TRANSVERSE_A = [2, 3, 8, 9]
+AXIAL = [4, 10]
+TWIST = [5, 11]
+
+PARTS = ("bending", "stretch", "torsion")
+
+
+def local_stiffness(beam: Beam, w, scales=None) -> np.ndarray:
+    """(F, 12, 12) dynamic stiffness over the two clamps' local coordinates (see above).
+
+    ``scales`` maps a part ("bending", "stretch", "torsion") to a factor on its modulus.
+    """
+    scales = scales or {}
+    bend = scales.get("bending", 1.0)
+    parts = [(TRANSVERSE_A, transverse(beam, w, 0, bend)), (TRANSVERSE_B, transverse(beam, w, 1, bend)),
+             (AXIAL, longitudinal(beam, w, scales.get("stretch", 1.0))),
+             (TWIST, torsional(beam, w, scales.get("torsion", 1.0)))]
+    out = np.zeros((parts[0][1].shape[0], 12, 12), dtype=np.result_type(*[p[1] for p in parts]))
+    for idx, mat in parts:
+        out[:, np.array(idx)[:, None], np.array(idx)[None, :]] = mat
+    return out
+
+
+def loss_derivatives(beam: Beam, w) -> dict:
+    """{part: (F, 12, 12) D_j = X_j ∂K/∂X_j}, by a complex step on the part's modulus."""
+    return {part: local_stiffness(beam, w, {part: 1 + 1j * STEP}).imag / STEP for part in PARTS}
+
+
+# -- modes of the wire with its ends held ------------------------------------------------------
+
+def _transverse_system(beam: Beam, w, plane: int, scale=1.0) -> np.ndarray:
+    """Boundary and continuity equations (4n × 4n) of the clamped–clamped chain; singular at a mode."""
+    n = len(beam.segments)
+    w = complex(w)
+    parts = []
+    for seg in beam.segments:
+        ei = seg.bending[plane] * scale
+        root = np.sqrt(beam.tension**2 + 4 * ei * seg.mass_per_length * w**2 + 0j)
+        s = np.sqrt((beam.tension + root) / (2 * ei))
+        k = np.sqrt((root - beam.tension) / (2 * ei))
+        e = np.exp(-s * seg.length)
+        c, sn = np.cos(k * seg.length), seg.length * _sinc(k * seg.length)
+        ksin = k * k * sn
+        at0 = np.array([[1, e, 1, 0], [-s, s * e, 0, 1], [s**2, s**2 * e, -k**2, 0],
+                        [-s**3, s**3 * e, 0, -k**2]])
+        at1 = np.array([[e, 1, c, sn], [-s * e, s, -ksin, c], [s**2 * e, s**2, -k**2 * c, -ksin],
+                        [-s**3 * e, s**3, k**2 * ksin, -k**2 * c]])
+        weights = np.array([1, 1, ei, ei])[:, None]   # continuity of w, w', EI w'', EI w''' (T w' is continuous)
+        parts.append((at0 * weights, at1 * weights))
+    mat = np.zeros((4 * n, 4 * n), dtype=complex)
+    mat[0:2, 0:4] = parts[0][0][:2]
+    for j in range(n - 1):
+        r = 2 + 4 * j
+        mat[r:r + 4, 4 * j:4 * j + 4] = parts[j][1]
+        mat[r:r + 4, 4 * j + 4:4 * j + 8] = -parts[j + 1][0]
+    mat[4 * n - 2:, 4 * n - 4:] = parts[-1][1][:2]
+    return mat
+
+
+def _rod_system(beam: Beam, w, inertia, stiffness) -> np.ndarray:
+    """Fixed–fixed equations (2n × 2n) of a chain of rods; singular at a mode."""
+    n = len(beam.segments)
+    mat = np.zeros((2 * n, 2 * n), dtype=complex)
+    blocks = []
+    for j, seg in enumerate(beam.segments):
+        ell = seg.material_length
+        k = complex(w) * np.sqrt(inertia[j] / stiffness[j] + 0j)
+        blocks.append((np.array([[1, 0], [0, stiffness[j]]]),
+                       np.array([[np.cos(k * ell), ell * _sinc(k * ell)],
+                                 [-stiffness[j] * k * np.sin(k * ell), stiffness[j] * np.cos(k * ell)]])))
+    mat[0, 0:2] = blocks[0][0][0]
+    for j in range(n - 1):
+        mat[1 + 2 * j:3 + 2 * j, 2 * j:2 * j + 2] = blocks[j][1]
+        mat[1 + 2 * j:3 + 2 * j, 2 * j + 2:2 * j + 4] = -blocks[j + 1][0]
+    mat[2 * n - 1, 2 * n - 2:] = blocks[-1][1][0]
+    return mat
+
+
+def _scaled_det(mat: np.ndarray):
+    """det of the matrix with each row scaled to unit maximum (same roots, no overflow)."""
+    scale = np.max(np.abs(mat), axis=1)
+    return np.linalg.det(mat / np.where(scale > 0, scale, 1.0)[:, None])
+
+
+@dataclass
+class WireMode:
+    """One mode of a wire with both clamps held: frequency (Hz), number, kind, fraction of each part's energy."""
+
+    kind: str          # "violin" (transverse), "longitudinal", "torsion"
+    number: int        # n = 1, 2, ...
+    plane: int | None  # transverse: 0 (bending about the width axis e₁), 1 (about e₂)
+    frequency: float   # Hz
+    fractions: dict    # part -> ∂ ln ω² / ∂ ln X_j = the part's share of the stored energy
+
+
+def _system(beam: Beam, kind: str, plane, scales=None):
+    scales = scales or {}
+    if kind == "violin":
+        return lambda w: _transverse_system(beam, w, plane, scales.get("bending", 1.0))
+    if kind == "longitudinal":
+        return lambda w: _rod_system(beam, w, [s.mass_per_material_length for s in beam.segments],
+                                     [s.axial * scales.get("stretch", 1.0) for s in beam.segments])
+    return lambda w: _rod_system(beam, w, [s.polar_inertia for s in beam.segments],
+                                 [s.shear * scales.get("torsion", 1.0) + s.tension_torsion for s in beam.segments])
+
+
+def wire_modes(beam: Beam, fmax: float, kinds=("violin", "longitudinal", "torsion")) -> list[WireMode]:
+    """The modes of a wire with both clamps held, up to ``fmax`` (Hz), from the roots of the
+    determinant of its boundary and continuity equations (the poles of its dynamic stiffness).
+
+    Roots are bracketed on a grid of 1/40 of the string (or rod) fundamental and refined by
+    Brent's method to rounding; each part's energy fraction ∂ ln ω²/∂ ln X_j comes from the
+    implicit derivative of the determinant (complex steps in X_j and in ω).
+    """
+    out = []
+    for kind in kinds:
+        planes = (0, 1) if kind == "violin" else (None,)
+        base = _fundamental(beam, kind)
+        if not np.isfinite(base) or base <= 0 or base > fmax:
+            continue
+        for plane in planes:
+            det = _system(beam, kind, plane)
+            grid = np.arange(0.0, fmax * 1.02 + base / 40, base / 40) * 2 * np.pi
+            grid[0] = 1e-3 * grid[1]
+            values = np.array([_scaled_det(det(x)).real for x in grid])
+            number = 0
+            for a, b, va, vb in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
+                if va == 0 or np.sign(va) == np.sign(vb):
+                    continue
+                root = scipy.optimize.brentq(lambda x: _scaled_det(det(x)).real, a, b, xtol=1e-14 * b, rtol=1e-15)
+                if root / (2 * np.pi) > fmax:
+                    break
+                number += 1
+                out.append(WireMode(kind, number, plane, root / (2 * np.pi), _fractions(beam, kind, plane, root)))
+    return out
+
+
+def _fundamental(beam: Beam, kind: str) -> float:
+    """The uniform-wire estimate of the fundamental (Hz), for the root-bracketing grid."""
+    mass = sum(s.mass_per_material_length * s.material_length for s in beam.segments)
+    length = sum(s.material_length for s in beam.segments)
+    if kind == "violin":
+        return np.sqrt(beam.tension / (beam.mass / beam.length)) / (2 * beam.length)
+    if kind == "longitudinal":
+        stiffness = 1 / sum(s.material_length / s.axial for s in beam.segments)
+        return np.sqrt(stiffness * length / (mass / length)) / (2 * length)
+    stiffness = 1 / sum(s.material_length / (s.shear + s.tension_torsion) for s in beam.segments)
+    inertia = sum(s.polar_inertia * s.material_length for s in beam.segments) / length
+    return np.sqrt(stiffness * length / inertia) / (2 * length)
+
+
+def _fractions(beam: Beam, kind: str, plane, root: float) -> dict:
+    """∂ ln ω²/∂ ln X_j at a root ω of det S(ω, X) = 0: −2 (∂det/∂ ln X_j) / (ω ∂det/∂ω).
+
+    Both derivatives by complex steps (the determinant is analytic in ω and in each modulus),
+    with one fixed real scaling of the rows, which does not move the root.
+    """
+    det = _system(beam, kind, plane)
+    mat = det(root)
+    scale = np.max(np.abs(mat), axis=1)
+    scale = np.where(scale > 0, scale, 1.0)[:, None]
+    h = STEP
+    d_omega = np.linalg.det(det(root * (1 + 1j * h)) / scale).imag / (h * root)
+    out = {}
+    for part in PARTS:
+        d_part = np.linalg.det(_system(beam, kind, plane, {part: 1 + 1j * h})(root) / scale).imag / h
+        out[part] = float(-2 * d_part / (root * d_omega)) if d_omega else 0.0
+    return out
+
+
+# -- a model's wire as a beam ------------------------------------------------------------------
+
+def flexure_shifts(wire, tension: float) -> tuple[float, float]:
+    """How far each clamp lies behind its flexure point, m: the solved shift at a clamp end,
+    a = √(E I_min / T) behind a given flexure point (the clamp the flexure point stands for)."""
+    a = wire.flexure_shift(tension) if tension > 0 and min(wire.bending_moments) > 0 else 0.0
+    return (wire.shift1 if wire.clamp1 is not None else a, wire.shift2 if wire.clamp2 is not None else a)
+
+
+def wire_beam(wire, tension: float, chord: float) -> Beam:
+    """The beam of a :class:`~sus_cli.mechanics.wire.Wire` with mass, at its static tension (N) and
+    chord (m, between its flexure points).
+
+    Transverse waves run between the clamps (chord + both flexure shifts, loaded), with the mass
+    conserved: μ = ρ A/(1 + T/(E A)) per loaded length. Longitudinal and torsion waves run along
+    the unstretched length l0 between the flexure points, as the static stretch and torsion do,
+    so that their static limits are the static wire's k and torsion stiffness. Necks (length as
+    unstretched) sit at both ends with their own section, mass and bending stiffness.
+    """
+    rho, youngs = wire.density, wire.youngs_modulus
+    thin_area = wire.area
+    thin_moments = wire.bending_moments if not wire.neck_length else (thin_area**2 / (4 * np.pi),) * 2
+    shear = wire.shear_modulus if wire.torsion else 0.0
+    l0 = wire.unstretched_length
+    axial_scale = 1.0
+    if wire.fixed_stiffness is not None:   # a given stiffness: E A l0 / compliance → that stiffness
+        axial_scale = wire.fixed_stiffness * wire.compliance / youngs
+
+    def piece(length_loaded, length_material, area, moments, torsion_constant):
+        strain = tension / (youngs * area)
+        polar = torsion_constant   # round sections: J_p = J; ribbons use the wire's own polar moment
+        if wire.neck_length == 0:
+            polar = wire.polar_moment
+        gj = shear * torsion_constant
+        tension_torsion = tension * polar / area if wire.torsion else 0.0
+        if wire.fixed_torsion_stiffness is not None:
+            gj, tension_torsion = wire.fixed_torsion_stiffness * l0, 0.0
+        return Segment(length_loaded, length_material, rho * area / (1 + strain), rho * area,
+                       (youngs * moments[0], youngs * moments[1]), youngs * area * axial_scale, gj,
+                       rho * polar if wire.torsion else 0.0, tension_torsion)
+
+    a1, a2 = flexure_shifts(wire, tension)
+    total = chord + a1 + a2
+    if not wire.neck_length:
+        return Beam((piece(total, l0, thin_area, thin_moments, wire.torsion_constant),), tension)
+    neck = wire.neck_length
+    neck_loaded = neck * (1 + tension / (youngs * wire.neck_area))
+    ends = piece(neck_loaded, neck, wire.neck_area, wire.bending_moments, wire.neck_torsion_constant)
+    middle = piece(total - 2 * neck_loaded, l0 - 2 * neck, thin_area, thin_moments, wire.torsion_constant)
+    return Beam((ends, middle, ends), tension)
