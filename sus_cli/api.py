@@ -71,6 +71,15 @@ class Model:
         return with_losses(normal_modes(keff, mats.block(mats.M, "var", "var"), self.var_names,
                                         magnitude=mats.block(mats.magnitude, "var", "var"), held=eq.held), mats)
 
+    def wire_modes(self, fmax: float = 5000.0) -> list[dict]:
+        """Each wire copy's violin, longitudinal and torsion modes with both clamps held, up to
+        ``fmax`` Hz (:func:`sus_cli.analysis.violin.mode_table`); wires without density have none."""
+        from .analysis.violin import mode_table
+
+        if not fmax > 0:
+            raise UsageError(f"the highest wire-mode frequency must be positive (got {fmax:g} Hz)")
+        return mode_table(self, fmax)
+
     @cached_property
     def dynamics(self):
         """The frequency-domain dynamics (:class:`sus_cli.analysis.response.Dynamics`)."""

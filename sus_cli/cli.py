@@ -106,8 +106,8 @@ SetOpt = Annotated[Optional[list[str]], typer.Option(
     "--set", metavar="NAME=VALUE", help="Override a parameter (repeatable); dependants are re-evaluated.")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object to stdout.")]
 WithoutOpt = Annotated[Optional[list[str]], typer.Option(
-    "--without", metavar="TERM", help="Switch off for this run: torsion, bending, losses, dampers or "
-                                      "couplings (repeatable).")]
+    "--without", metavar="TERM", help="Switch off for this run: torsion, bending, losses, dampers, "
+                                      "couplings or violin (the wires' mass) (repeatable).")]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show a traceback on errors.")]
 ForceOpt = Annotated[bool, typer.Option("--force", help="Overwrite files that exist.")]
 CsvOpt = Annotated[Optional[str], typer.Option("--csv", metavar="FILE",
@@ -262,6 +262,7 @@ def _show(json_: bool, csv, data, table):
 
 @app.command(epilog="Example: sus modes quad --set m3=40 --threshold 0.3\n\n"
                     "Example: sus modes quad --shape 1   # mode 1 per body and DOF\n\n"
+                    "Example: sus modes quad --violin --violin-fmax 2000   # and each wire's own modes\n\n"
                     "Example: sus modes quad --csv modes.csv")
 def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None,
           threshold: Annotated[float, typer.Option(help="Show coordinates with |amplitude| above this "
@@ -271,6 +272,10 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
           body_fixed: Annotated[bool, typer.Option("--body-fixed", help="With --shape: rotations about "
               "each body's own axes (as in Barton's Mathematica toolkit, e2ni) instead of Euler-angle "
               "increments.")] = False,
+          violin: Annotated[bool, typer.Option("--violin", help="Also list each wire's violin, longitudinal "
+              "and torsion modes (both clamps held), with Q and dilution; JSON key \"violin\".")] = False,
+          violin_fmax: Annotated[float, typer.Option("--violin-fmax", help="Highest wire-mode frequency, "
+                                                                           "Hz.")] = 5000.0,
           json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
     from .report import json as contracts, tables
@@ -293,6 +298,15 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
             return
         if csv is not None:
             _write_csv(csv, tables.modes_csv(loaded, result), force)
+        if violin:   # the wires' own modes (report/violin.py)
+            from .report.violin import violin_dict, violin_table
+
+            wires = loaded.wire_modes(violin_fmax)
+            _show(json_, csv, lambda: {**contracts.modes_dict(loaded, result, threshold),
+                                       "violin": violin_dict(wires, violin_fmax)},
+                  lambda: (_print(tables.modes_table(loaded, result, threshold)),
+                           _print(violin_table(loaded, wires, violin_fmax))))
+            return
         _show(json_, csv, lambda: contracts.modes_dict(loaded, result, threshold),
               lambda: _print(tables.modes_table(loaded, result, threshold)))
 

@@ -23,8 +23,9 @@ def test_simple_pendulum_support_to_mass():
     assert np.allclose(Hf, 1 / (2.0 * w0sq - 2.0 * w**2), rtol=1e-9)
 
 
-def test_quad_support_to_optic_falls_as_f_to_the_minus_8(quad):
-    dyn = Dynamics(quad)
+def test_quad_support_to_optic_falls_as_f_to_the_minus_8():
+    """The massless chain (with mass, the wires transmit more toward their violin modes: test_violin)."""
+    dyn = Dynamics(sus_cli.load_model("quad", without=("violin",)))
     f = np.logspace(np.log10(20), 2, 50)
     H = np.abs(dyn.transfer([dyn.input("x00")], [dyn.output("x3")], f)[:, 0, 0])
     slope = np.polyfit(np.log(f), np.log(H), 1)[0]

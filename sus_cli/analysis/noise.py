@@ -8,7 +8,9 @@ dissipative element j at its own temperature T_j contributes
 
 and the total is their sum; with a single temperature it equals
 −4 k_B T Im(oᵀ H o) / ω. A negative contribution would be a bookkeeping bug and
-is refused (|Im| would hide it). The wires are massless, so violin modes are absent.
+is refused (|Im| would hide it). A wire with mass adds, at each frequency, its part j's
+dynamic increment φ_j ΔD_j(ω) to that part's block (:mod:`sus_cli.analysis.violin`), so the
+violin peaks appear in the contributions of the wires' bending (and stretch, torsion).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
+from .violin import LOCAL_ROWS
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
 
@@ -68,11 +71,20 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
             merged[key] = (label, phi, temperature, np.zeros((ns, ns)))
         merged[key][3][np.ix_(q[keep], q[keep])] += local[np.ix_(keep, keep)]
 
+    massive = {w.element for w in dyn.wires}
+
+    def part_label(part):
+        if group_by != "element":
+            return f"{part.group} {part.family}"
+        if part.element in massive and part.family == "bending":   # a wire with mass bends along all of it
+            return f"{part.element}/bending"
+        return part.tag
+
     for part in dyn.mats.parts:
         if part.loss is None:
             continue
         phi = dyn.phi(part, f)
-        label = part.tag if group_by == "element" else f"{part.group} {part.family}"
+        label = part_label(part)
         add((label, phi.tobytes(), part.temperature), label, phi, part.temperature, part.idx, part.local)
     for damper in dyn.mats.dampers:
         label = damper.element if group_by == "element" else damper.group
@@ -81,11 +93,30 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     contributions: dict[str, np.ndarray] = {}
     temperatures: dict[str, float] = {}
     uc = u.conj()
-    for label, phi, temperature, block in merged.values():
+    # the wires' mass: uᴴ ΔD_j(ω) u at each frequency, added to the energy of part j's entry
+    extra: dict = {}
+    rounding: dict = {}
+    for qpos, _, jac, _, losses in dyn.wire_increments(f):
+        at = np.where(qpos >= 0, where[np.maximum(qpos, 0)], -1)
+        keep = np.nonzero(at >= 0)[0]
+        if not keep.size:
+            continue
+        v = u[:, at[keep]] @ jac[:, keep].T      # the clamps' local motion, (F, 12)
+        for part, phi, d in losses:
+            key = (part_label(part), phi.tobytes(), part.temperature)
+            if key not in merged:
+                merged[key] = (key[0], phi, part.temperature, np.zeros((ns, ns)))
+            vp = v[:, LOCAL_ROWS[part.family]]   # the part's own waves: a block of the 12 × 12
+            de = np.sum(vp.conj()[:, :, None] * d * vp[:, None, :], axis=(1, 2)).real
+            extra[key] = extra.get(key, 0.0) + de
+            # within ~1e-8 of a wire's own mode ΔD has entries ~1/(ω − ω_n)²: its rounding, not a sign error
+            rounding[key] = rounding.get(key, 0.0) + np.max(np.abs(d), axis=(1, 2)) * np.sum(np.abs(vp)**2, axis=1)
+    for key, (label, phi, temperature, block) in merged.items():
         energy = np.einsum("fa,fa->f", uc @ block, u).real          # uᴴ K_j u
+        energy = energy + extra.get(key, 0.0)
         # elastic and bending parts dissipate φ uᴴ K_j u per radian; a damper ω uᴴ G u
         dissipation = phi * energy / w if phi is not None else energy
-        _check(dissipation, label)
+        _check(dissipation, label, 1e-10 * phi * rounding[key] / w if key in rounding else 0.0)
         contributions[label] = contributions.get(label, 0.0) + 4 * K_BOLTZMANN * temperature * dissipation
         temperatures[label] = temperature
     total = np.zeros(f.size)
@@ -94,7 +125,8 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
 
 
-def _check(dissipation: np.ndarray, tag: str) -> None:
+def _check(dissipation: np.ndarray, tag: str, rounding=0.0) -> None:
+    """Refuse a negative dissipation beyond rounding (1e-9 of the largest, or ``rounding`` per frequency)."""
     scale = np.max(np.abs(dissipation), initial=0.0)
-    if np.min(dissipation, initial=0.0) < -1e-9 * scale:
+    if np.any(dissipation < -np.maximum(1e-9 * scale, rounding)):
         raise SusError(f"negative dissipation in {tag}: a loss bookkeeping bug, please report it")

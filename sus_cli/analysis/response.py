@@ -5,6 +5,9 @@ zero mass, which is equivalent to the Schur complement and keeps the float
 coordinates available):
 
     A(f) = K_real + i Σ_j φ_j(f) K_j + i Σ_b φ_b(f) B_b − ω² M + i ω G
+           + Σ_wires Jᵀ [ΔK(ω) + i Σ_j φ_j(f) ΔD_j(ω)] J
+
+the last line being the wires' mass (:mod:`sus_cli.analysis.violin`): zero at ω = 0.
 
 An input on a support coordinate s (params) is a displacement: the system feels
 −A_qs(f) s through stiffness, dampers and any inertial coupling. An input on a
@@ -19,6 +22,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .signals import Signal, input_signal, output_signal
+from .violin import congruence
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -50,6 +54,7 @@ class Dynamics:
         self._param_row[self.param] = np.arange(self.param.size)
         self._grid = None         # the frequency grid the cache below belongs to
         self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
+        self._wires = None         # the wires with mass (analysis.violin.MassiveWire), when first asked
 
     # -- signals -------------------------------------------------------------------
     def input(self, text: str) -> Signal:
@@ -105,6 +110,41 @@ class Dynamics:
         cache["groups"] = list(groups.values())
         return cache["groups"]
 
+    @property
+    def wires(self) -> list:
+        """The wires with mass (:class:`sus_cli.analysis.violin.MassiveWire`)."""
+        if self._wires is None:
+            from .violin import massive_wires
+
+            self._wires = massive_wires(self.compiled, self.eq)
+        return self._wires
+
+    def wire_increments(self, f: np.ndarray) -> list:
+        """[(positions in the solved coordinates, positions in the params, J (12 × n),
+        L = ΔK + i Σ_j φ_j ΔD_j (F, 12, 12), [(part, φ_j(f), ΔD_j on its own local rows)])] per wire
+        with mass, over its local clamp coordinates; computed once per frequency grid."""
+        if not self.wires:
+            return []
+        cache = self._for_grid(f)
+        if "wires" not in cache:
+            from .violin import WireDynamics
+
+            out = []
+            shared: dict = {}   # mirrored copies: the same arrays and the same φ give the same L
+            for wire, dk, dd in WireDynamics(self.wires).increments(f):
+                q, p = self.positions(wire.idx)
+                losses = [(wire.parts[j], self.phi(wire.parts[j], f), d) for j, d in dd.items()]
+                key = (id(dk),) + tuple(phi.tobytes() for _, phi, _ in losses)
+                if key not in shared:
+                    total = dk.astype(complex)
+                    for _, phi, (full, _) in losses:
+                        total += 1j * phi[:, None, None] * full
+                    shared[key] = total
+                out.append((q, p, wire.jacobian, shared[key],
+                            [(part, phi, reduced) for part, phi, (_, reduced) in losses]))
+            cache["wires"] = out
+        return cache["wires"]
+
     def dynamic_matrix(self, f: np.ndarray, sub: np.ndarray | None = None) -> np.ndarray:
         """A(f) over the solved coordinates (vars and floats), shape (F, ns, ns), complex.
 
@@ -128,6 +168,14 @@ class Dynamics:
             imag[...] = 0.0
         if G.any():
             imag += w[:, None, None] * G[None]
+        if self.wires:
+            where = np.full(self.solved.size, -1)
+            where[pos] = np.arange(pos.size)
+            for qpos, _, jac, total, _ in self.wire_increments(f):
+                at = np.where(qpos >= 0, where[np.maximum(qpos, 0)], -1)
+                keep = np.nonzero(at >= 0)[0]
+                if keep.size:
+                    A[:, at[keep][:, None], at[keep][None, :]] += congruence(jac[:, keep], total)
         return A
 
     def blocks(self, f: np.ndarray) -> np.ndarray:
@@ -159,6 +207,13 @@ class Dynamics:
                 imag = np.einsum("gs,gab->sab", phis, np.array([g[1] for g in groups]))
                 scale = np.max(phis, axis=0)[:, None, None] * noise[None]
                 adjacency |= np.any(np.abs(imag) > scale, axis=0)
+            picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
+            for qpos, _, jac, total, _ in self.wire_increments(f):   # the wires' mass couples what it touches
+                keep = np.nonzero(qpos >= 0)[0]
+                j = jac[:, keep]
+                mat = np.abs(j.T @ total[picks] @ j)
+                mat = np.max(mat / np.maximum(np.max(mat, axis=(1, 2), keepdims=True), 1e-300), axis=0)
+                adjacency[np.ix_(qpos[keep], qpos[keep])] |= mat > 1e4 * np.finfo(float).eps
             cache["blocks"] = connected_components(adjacency, directed=False)[1]
         return cache["blocks"]
 
@@ -205,6 +260,10 @@ class Dynamics:
         out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
         for phi, _, block, _ in self.loss_groups(f):
             out = out - 1j * phi[:, None] * coupling(block)[None]
+        for qpos, ppos, jac, total, _ in self.wire_increments(f):   # a wire hanging from the support
+            rows, cols = np.nonzero(qpos >= 0)[0], np.nonzero(ppos >= 0)[0]
+            if rows.size and cols.size:
+                out[:, qpos[rows]] -= (total @ (jac[:, cols] @ s[ppos[cols]])) @ jac[:, rows]
         return out
 
     def support_stiffness(self, f: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -215,6 +274,11 @@ class Dynamics:
         out = (K - w**2 * M + 1j * w * G).astype(complex)
         for phi, _, _, block in self.loss_groups(f):
             out = out + 1j * phi * (r @ block @ s)
+        for _, ppos, jac, total, _ in self.wire_increments(f):
+            cols = np.nonzero(ppos >= 0)[0]
+            if cols.size:
+                j = jac[:, cols]
+                out = out + np.einsum("a,fab,b->f", j @ r[ppos[cols]], total, j @ s[ppos[cols]])
         return out
 
     def solve(self, A: np.ndarray, rhs: np.ndarray) -> np.ndarray:

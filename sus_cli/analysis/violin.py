@@ -25,9 +25,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mechanics.kinematics import Context, angular_velocity_jacobian
-from ..mechanics.violin import PARTS, Beam, flexure_shifts, loss_derivatives, local_stiffness, wire_beam, wire_modes
+from ..mechanics.violin import (AXIAL, PARTS, TRANSVERSE_A, TRANSVERSE_B, TWIST, Beam, beam_key, flexure_shifts, stiffness_and_derivatives, wire_beam,
+                                wire_modes)
 
 KINDS = ("violin", "longitudinal", "torsion")
+# the local clamp coordinates each loss part acts on (its D_j is zero elsewhere)
+LOCAL_ROWS = {"bending": np.r_[TRANSVERSE_A, TRANSVERSE_B], "stretch": np.array(AXIAL), "torsion": np.array(TWIST)}
 
 
 @dataclass
@@ -63,6 +66,7 @@ def massive_wires(compiled, eq) -> list[MassiveWire]:
             if part.element == term.name and part.family in PARTS and part.loss is not None:
                 parts.setdefault(part.family, part)
         jac, axes = clamp_jacobian(term, ctx, tension, d / length)
+        jac[np.abs(jac) < 1e-13 * np.max(np.abs(jac))] = 0.0   # rounding of symmetric geometry: exact zeros
         out.append(MassiveWire(info.name, term.name, term.group or term.name, beam, idx, jac, parts, axes))
     return out
 
@@ -109,26 +113,31 @@ class WireDynamics:
         self.wires = wires
 
     def increments(self, f: np.ndarray) -> list:
-        """[(wire, ΔK (F, n, n) real, {part: ΔD_j (F, n, n)})] over each wire's coordinates ``idx``."""
+        """[(wire, ΔK (F, 12, 12), {part: (ΔD_j (F, 12, 12), ΔD_j on LOCAL_ROWS[part] only)})] over
+        each wire's local clamp coordinates (map with ``wire.jacobian``); copies share their arrays."""
         w = 2 * np.pi * np.asarray(f, dtype=float)
         local: dict = {}
         out = []
         for wire in self.wires:
-            if wire.beam not in local:
-                stiffness = local_stiffness(wire.beam, np.r_[0.0, w]).real
-                derivs = loss_derivatives(wire.beam, np.r_[0.0, w])
-                local[wire.beam] = (stiffness[1:] - stiffness[:1],
-                                    {p: d[1:] - d[:1] for p, d in derivs.items()})
-            dk, dd = local[wire.beam]
-            j = wire.jacobian
-            out.append((wire, _congruence(j, dk), {p: _congruence(j, dd[p]) for p in wire.parts}))
+            key = beam_key(wire.beam)
+            if key not in local:
+                stiffness, derivs = stiffness_and_derivatives(wire.beam, np.r_[0.0, w])
+                parts = {}
+                for p, d in derivs.items():
+                    full = d[1:] - d[:1]
+                    rows = LOCAL_ROWS[p]
+                    parts[p] = (full, np.ascontiguousarray(full[:, rows][:, :, rows]))
+                local[key] = (stiffness[1:] - stiffness[:1], parts)
+            dk, dd = local[key]
+            out.append((wire, dk, {p: dd[p] for p in wire.parts}))
         return out
 
 
-def _congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
-    """Jᵀ M J for every frequency, symmetrised."""
-    out = np.einsum("ai,fab,bj->fij", j, mat, j, optimize=True)
-    return 0.5 * (out + np.swapaxes(out, -1, -2))
+def congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
+    """Jᵀ M J for every frequency, (F, k, k), as two single matrix products (no per-frequency loop)."""
+    f, m = mat.shape[0], mat.shape[1]
+    right = (mat.reshape(f * m, m) @ j).reshape(f, m, j.shape[1])     # M J
+    return np.tensordot(j, right, axes=(0, 1)).transpose(1, 0, 2)     # Jᵀ (M J)
 
 
 # -- the wires' own modes --------------------------------------------------------------------
@@ -148,10 +157,11 @@ def mode_table(model, fmax: float) -> list[dict]:
     out = []
     cache: dict = {}
     for wire in massive_wires(compiled, eq):
-        if wire.beam not in cache:
-            cache[wire.beam] = wire_modes(wire.beam, fmax)
+        key = beam_key(wire.beam)
+        if key not in cache:
+            cache[key] = wire_modes(wire.beam, fmax)
         rows = []
-        for mode in cache[wire.beam]:
+        for mode in cache[key]:
             direction = None
             if mode.kind == "violin":   # plane 0 bends about e₁ (moves along e₂), plane 1 along e₁
                 direction = convention.axes.T @ wire.axes[1 if mode.plane == 0 else 0]
@@ -176,4 +186,4 @@ def _direction(vector: np.ndarray, convention) -> str:
     k = int(np.argmax(np.abs(vector)))
     if abs(vector[k]) > 1 - 1e-6:
         return convention.dofs[k]
-    return "(" + ", ".join(f"{v:.3f}" for v in vector) + ")"
+    return "(" + ",".join(f"{v + 0.0:.2f}" for v in np.round(vector, 2) + 0.0) + ")"

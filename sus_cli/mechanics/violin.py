@@ -131,6 +131,8 @@ def rod_segment(w: np.ndarray, ell: float, inertia: float, stiffness) -> np.ndar
 
     ``stiffness``: E A (or G J + T J_p/A), ``inertia``: ρ A (or ρ J_p) per length ``ell``.
     """
+    if not stiffness:   # no such wave (torsion switched off): no stiffness and, with it, no mass
+        return np.zeros(np.shape(w) + (2, 2), dtype=np.result_type(stiffness, float))
     kl = np.asarray(w) * np.sqrt(inertia / stiffness + 0j) * ell
     sinc = _sinc(kl)
     k11 = stiffness / ell * np.cos(kl) / sinc
@@ -208,7 +210,36 @@ def local_stiffness(beam: Beam, w, scales=None) -> np.ndarray:
 
 def loss_derivatives(beam: Beam, w) -> dict:
     """{part: (F, 12, 12) D_j = X_j ∂K/∂X_j}, by a complex step on the part's modulus."""
-    return {part: local_stiffness(beam, w, {part: 1 + 1j * STEP}).imag / STEP for part in PARTS}
+    return stiffness_and_derivatives(beam, w)[1]
+
+
+def stiffness_and_derivatives(beam: Beam, w):
+    """(K (F, 12, 12) real, {part: D_j}) in one complex-step evaluation per wave type: the real
+    part of K(X_j (1 + i h)) is K to O(h²), its imaginary part h D_j."""
+    step = 1 + 1j * STEP
+    blocks = {"bending": [(TRANSVERSE_A, transverse(beam, w, 0, step)), (TRANSVERSE_B, transverse(beam, w, 1, step))],
+              "stretch": [(AXIAL, longitudinal(beam, w, step))],
+              "torsion": [(TWIST, torsional(beam, w, step))]}
+    f = np.atleast_1d(w).shape[0]
+    K = np.zeros((f, 12, 12))
+    derivs = {}
+    for part, items in blocks.items():
+        D = np.zeros((f, 12, 12))
+        for idx, mat in items:
+            ix = np.array(idx)
+            K[:, ix[:, None], ix[None, :]] = mat.real
+            D[:, ix[:, None], ix[None, :]] = mat.imag / STEP
+        derivs[part] = D
+    return K, derivs
+
+
+def beam_key(beam: Beam) -> tuple:
+    """The beam's numbers to 9 significant digits: mirrored copies whose tensions differ only by
+    rounding share one computation."""
+    values = [beam.tension] + [v for s in beam.segments for v in
+                               (s.length, s.material_length, s.mass_per_length, s.mass_per_material_length,
+                                *s.bending, s.axial, s.shear, s.polar_inertia, s.tension_torsion)]
+    return tuple(float(f"{v:.9g}") for v in values)
 
 
 # -- modes of the wire with its ends held ------------------------------------------------------
