@@ -143,6 +143,49 @@ def test_gwinc_quad_violin_peaks_and_noise():
     assert np.all(np.abs(ratio[low] - 1) < 0.005), (ratio[low].min(), ratio[low].max())
 
 
+def zoom_peak(asd, lo, hi, points=101):
+    """(f, asd) at the maximum of a narrow resonance in [lo, hi] (Hz): grids shrunk around the largest
+    sample until the step is below 1e-12 of the frequency (a violin line is ~1e-9 wide)."""
+    while True:
+        grid = np.linspace(lo, hi, points)
+        values = asd(grid)
+        k = int(np.argmax(values))
+        if grid[1] - grid[0] < 1e-12 * grid[k]:
+            return grid[k], values[k]
+        lo, hi = grid[max(k - 2, 0)], grid[min(k + 2, points - 1)]
+
+
+def test_gwinc_quad_violin_peak_heights():
+    """Heights against pygwinc's own susceptibility with every loss on (suspQuad's fifth output):
+    its per-joint sum of |Im h| (each joint's loss alone) overestimates a high-Q line by orders of
+    magnitude, since with the fibre's loss off the line is nearly undamped (docs/dynamics.md)."""
+    gwinc = pytest.importorskip("gwinc")
+    import copy
+
+    from gwinc.suspension import suspQuad
+
+    ifo = copy.deepcopy(gwinc.load_budget("aLIGO").ifo.Suspension)
+    for stage in ifo.Stage:
+        stage.Dilution = float("nan")
+
+    def theirs(f):
+        return np.sqrt(4 * K_BOLTZMANN * ifo.Temp * np.abs(suspQuad(f, ifo)[4].imag) / (2 * np.pi * f))
+
+    sus = gwinc_variant()
+    dyn = sus.dynamics
+    out = dyn.output("x3")
+
+    def ours(f):
+        return np.sqrt(thermal_noise(dyn, out, f).psd)
+
+    for mode in fibre_modes(sus)[:3]:
+        f0 = mode["frequency"]
+        f_ours, h_ours = zoom_peak(ours, f0 * (1 + 1e-9), f0 * (1 + 3e-5))   # just above the clamped mode
+        f_theirs, h_theirs = zoom_peak(theirs, f_ours * (1 - 3e-4), f_ours * (1 + 3e-4), points=601)
+        assert f_ours == pytest.approx(f_theirs, rel=2e-3)
+        assert h_ours == pytest.approx(h_theirs, rel=0.3)
+
+
 def test_cli_lists_wire_modes(tmp_path):
     from typer.testing import CliRunner
 
