@@ -36,8 +36,9 @@ def test_quad_support_to_optic_falls_as_f_to_the_minus_8():
 
 
 def test_full_solve_equals_schur_complement(quad):
-    """The batched vars+floats solve against SUMCON's H_force and H_ground built from K_eff."""
-    lossless = sus_cli.load_model("quad")
+    """The batched vars+floats solve against SUMCON's H_force and H_ground built from K_eff
+    (massless wires: K_eff is the static model's)."""
+    lossless = sus_cli.load_model("quad", without=("violin",))
     dyn = Dynamics(lossless)
     for part in dyn.mats.parts:
         part.loss = None  # real matrices only, for the closed-form comparison
@@ -162,8 +163,9 @@ def test_blocks_follow_the_symmetry():
 def test_reaction_force_on_the_support():
     """F_x00: the force of the suspension on the support. Static limit: a force on the optic
     reaches the support whole, and moving the support moves everything with it (no force);
-    at every frequency it equals the state-space model's reaction output (a second method)."""
-    quad = sus_cli.load_model("quad")
+    at every frequency it equals the state-space model's reaction output (a second method; both
+    with massless wires, as the state space is)."""
+    quad = sus_cli.load_model("quad", without=("violin",))
     dyn = Dynamics(quad)
     for part in dyn.mats.parts:
         part.loss = None
@@ -186,7 +188,10 @@ def test_reaction_force_on_the_support():
 
 def _dense_transfer(model, f, inp, out):
     """The support-to-output response by one dense solve of the full complex system (every
-    part's loss assembled on its own, no blocks, no merged loss groups, no rounding filter)."""
+    part's loss assembled on its own, every wire's mass too; no blocks, no merged loss groups,
+    no rounding filter)."""
+    from sus_cli.analysis.violin import WireDynamics, massive_wires
+
     mats = model.equilibrium().matrices
     dyn = Dynamics(model)
     q, p = dyn.solved, mats.param
@@ -196,6 +201,9 @@ def _dense_transfer(model, f, inp, out):
     for part in mats.parts:
         if part.loss is not None:
             A[:, part.idx[:, None], part.idx[None, :]] += 1j * part.phi(f)[:, None, None] * part.local[None]
+    for wire, dk, dd in WireDynamics(massive_wires(model.compiled, model.equilibrium())).increments(f):
+        local = dk + 1j * sum(wire.parts[j].phi(f)[:, None, None] * full for j, (full, _) in dd.items())
+        A[:, wire.idx[:, None], wire.idx[None, :]] += wire.jacobian.T @ local @ wire.jacobian
     s = dyn.input(inp).vector[p]
     c = dyn.output(out).vector[q]
     rhs = -(A[:, q][:, :, p] @ s)

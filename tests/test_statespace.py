@@ -25,7 +25,8 @@ runner = CliRunner()
 
 @pytest.fixture(scope="module")
 def quad_model():
-    return sus_cli.load_model("quad")
+    """Massless wires: the state space has no violin states, and its checks compare with sus tf."""
+    return sus_cli.load_model("quad", without=("violin",))
 
 
 def test_eigenvalues_are_the_modes(quad_model):

@@ -207,13 +207,17 @@ class Dynamics:
                 imag = np.einsum("gs,gab->sab", phis, np.array([g[1] for g in groups]))
                 scale = np.max(phis, axis=0)[:, None, None] * noise[None]
                 adjacency |= np.any(np.abs(imag) > scale, axis=0)
-            picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
-            for qpos, _, jac, total, _ in self.wire_increments(f):   # the wires' mass couples what it touches
-                keep = np.nonzero(qpos >= 0)[0]
-                j = jac[:, keep]
-                mat = np.abs(j.T @ total[picks] @ j)
-                mat = np.max(mat / np.maximum(np.max(mat, axis=(1, 2), keepdims=True), 1e-300), axis=0)
-                adjacency[np.ix_(qpos[keep], qpos[keep])] |= mat > 1e4 * np.finfo(float).eps
+            if self.wires:   # the wires' mass, summed over the wires as K is: their symmetric parts cancel
+                picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
+                summed = np.zeros((picks.size, q.size, q.size), dtype=complex)
+                rounding = np.zeros((picks.size, q.size, q.size))
+                for qpos, _, jac, total, _ in self.wire_increments(f):
+                    keep = np.nonzero(qpos >= 0)[0]
+                    mat = congruence(jac[:, keep], total[picks])
+                    at = np.ix_(np.arange(picks.size), qpos[keep], qpos[keep])
+                    summed[at] += mat
+                    rounding[at] += np.max(np.abs(mat), axis=(1, 2))[:, None, None]
+                adjacency |= np.any(np.abs(summed) > 1e4 * np.finfo(float).eps * rounding, axis=0)
             cache["blocks"] = connected_components(adjacency, directed=False)[1]
         return cache["blocks"]
 
