@@ -134,10 +134,20 @@ class WireDynamics:
 
 
 def congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
-    """Jᵀ M J for every frequency, (F, k, k), as two single matrix products (no per-frequency loop)."""
-    f, m = mat.shape[0], mat.shape[1]
-    right = (mat.reshape(f * m, m) @ j).reshape(f, m, j.shape[1])     # M J
-    return np.tensordot(j, right, axes=(0, 1)).transpose(1, 0, 2)     # Jᵀ (M J)
+    """Jᵀ M J for every frequency, (F, k, k), for a symmetric M (F, m, m).
+
+    Only the local coordinates that J moves take part (in one of a symmetric suspension's
+    blocks, often 4 of the 12), and each product is one matrix multiplication over all
+    frequencies at once (no per-frequency loop).
+    """
+    rows = np.nonzero(np.any(j != 0, axis=1))[0]
+    f, k = mat.shape[0], j.shape[1]
+    if rows.size == 0:
+        return np.zeros((f, k, k), dtype=mat.dtype)
+    jr, r = j[rows], rows.size
+    sub = mat[:, rows][:, :, rows] if r < mat.shape[1] else mat
+    right = (sub.reshape(f * r, r) @ jr).reshape(f, r, k)                        # M J
+    return (right.transpose(0, 2, 1).reshape(f * k, r) @ jr).reshape(f, k, k)    # (M J)ᵀ J = Jᵀ M J
 
 
 # -- the wires' own modes --------------------------------------------------------------------

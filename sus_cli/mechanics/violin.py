@@ -217,7 +217,10 @@ def stiffness_and_derivatives(beam: Beam, w):
     """(K (F, 12, 12) real, {part: D_j}) in one complex-step evaluation per wave type: the real
     part of K(X_j (1 + i h)) is K to O(h²), its imaginary part h D_j."""
     step = 1 + 1j * STEP
-    blocks = {"bending": [(TRANSVERSE_A, transverse(beam, w, 0, step)), (TRANSVERSE_B, transverse(beam, w, 1, step))],
+    plane_a = transverse(beam, w, 0, step)
+    round_section = all(s.bending[0] == s.bending[1] for s in beam.segments)
+    plane_b = plane_a if round_section else transverse(beam, w, 1, step)   # a round wire: one plane twice
+    blocks = {"bending": [(TRANSVERSE_A, plane_a), (TRANSVERSE_B, plane_b)],
               "stretch": [(AXIAL, longitudinal(beam, w, step))],
               "torsion": [(TWIST, torsional(beam, w, step))]}
     f = np.atleast_1d(w).shape[0]
