@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
-from .violin import LOCAL_ROWS
+from .violin import pair_operator
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
 
@@ -93,24 +93,27 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     contributions: dict[str, np.ndarray] = {}
     temperatures: dict[str, float] = {}
     uc = u.conj()
-    # the wires' mass: uᴴ ΔD_j(ω) u at each frequency, added to the energy of part j's entry
+    # the wires' mass: uᴴ ΔD_j(ω) u at each frequency, added to the energy of part j's entry; the
+    # copies of a wire that share its arrays and its entry take one product (analysis.violin.pair_operator)
     extra: dict = {}
     rounding: dict = {}
-    for qpos, _, jac, _, losses in dyn.wire_increments(f):
-        at = np.where(qpos >= 0, where[np.maximum(qpos, 0)], -1)
-        keep = np.nonzero(at >= 0)[0]
-        if not keep.size:
-            continue
-        v = u[:, at[keep]] @ jac[:, keep].T      # the clamps' local motion, (F, 12)
-        for part, phi, d in losses:
-            key = (part_label(part), phi.tobytes(), part.temperature)
-            if key not in merged:
-                merged[key] = (key[0], phi, part.temperature, np.zeros((ns, ns)))
-            vp = v[:, LOCAL_ROWS[part.family]]   # the part's own waves: a block of the 12 × 12
-            de = np.sum(vp.conj()[:, :, None] * d * vp[:, None, :], axis=(1, 2)).real
-            extra[key] = extra.get(key, 0.0) + de
-            # within ~1e-8 of a wire's own mode ΔD has entries ~1/(ω − ω_n)²: its rounding, not a sign error
-            rounding[key] = rounding.get(key, 0.0) + np.max(np.abs(d), axis=(1, 2)) * np.sum(np.abs(vp)**2, axis=1)
+    if dyn.wires:
+        uu = (uc[:, :, None] * u[:, None, :]).reshape(f.size, ns * ns)    # u* ⊗ u
+
+        def entry_keys(losses):
+            return tuple((part_label(part), phi.tobytes(), part.temperature) for part, phi, _ in losses)
+
+        for total, entries, losses in dyn.wire_entries(f, sub, key=entry_keys).values():
+            pairs, q_op = pair_operator(entries, ns)
+            weights = uu @ q_op.T                                           # (F, pairs): uᴴ Q_p u
+            for part, phi, (full, _) in losses[0]:
+                key = (part_label(part), phi.tobytes(), part.temperature)
+                if key not in merged:
+                    merged[key] = (key[0], phi, part.temperature, np.zeros((ns, ns)))
+                d = full.reshape(f.size, 144)[:, pairs]
+                extra[key] = extra.get(key, 0.0) + np.sum(d * weights, axis=1).real
+                # within ~1e-8 of a wire's own mode ΔD ~ 1/(ω − ω_n)²: its rounding, not a sign error
+                rounding[key] = rounding.get(key, 0.0) + np.sum(np.abs(d) * np.abs(weights), axis=1)
     for key, (label, phi, temperature, block) in merged.items():
         energy = np.einsum("fa,fa->f", uc @ block, u).real          # uᴴ K_j u
         energy = energy + extra.get(key, 0.0)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .signals import Signal, input_signal, output_signal
-from .violin import congruence
+from .violin import congruence, pair_operator
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -121,8 +121,8 @@ class Dynamics:
 
     def wire_increments(self, f: np.ndarray) -> list:
         """[(positions in the solved coordinates, positions in the params, J (12 × n),
-        L = ΔK + i Σ_j φ_j ΔD_j (F, 12, 12), [(part, φ_j(f), ΔD_j on its own local rows)])] per wire
-        with mass, over its local clamp coordinates; computed once per frequency grid."""
+        L = ΔK + i Σ_j φ_j ΔD_j (F, 12, 12), [(part, φ_j(f), (ΔD_j, ΔD_j on its own local rows))])]
+        per wire with mass, over its local clamp coordinates; computed once per frequency grid."""
         if not self.wires:
             return []
         cache = self._for_grid(f)
@@ -140,8 +140,7 @@ class Dynamics:
                     for _, phi, (full, _) in losses:
                         total += 1j * phi[:, None, None] * full
                     shared[key] = total
-                out.append((q, p, wire.jacobian, shared[key],
-                            [(part, phi, reduced) for part, phi, (_, reduced) in losses]))
+                out.append((q, p, wire.jacobian, shared[key], losses))
             cache["wires"] = out
         return cache["wires"]
 
@@ -168,15 +167,41 @@ class Dynamics:
             imag[...] = 0.0
         if G.any():
             imag += w[:, None, None] * G[None]
-        if self.wires:
-            where = np.full(self.solved.size, -1)
-            where[pos] = np.arange(pos.size)
-            for qpos, _, jac, total, _ in self.wire_increments(f):
-                at = np.where(qpos >= 0, where[np.maximum(qpos, 0)], -1)
-                keep = np.nonzero(at >= 0)[0]
-                if keep.size:
-                    A[:, at[keep][:, None], at[keep][None, :]] += congruence(jac[:, keep], total)
+        for total, pairs, q_op in self.wire_operators(f, pos):   # copies of one wire in one product
+            A += (total.reshape(f.size, 144)[:, pairs] @ q_op).reshape(f.size, q.size, q.size)
         return A
+
+    def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
+        """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
+        (L, [(positions within ``pos``, J over them)], [losses of each wire])}."""
+        where = np.full(self.solved.size, -1)
+        where[pos] = np.arange(pos.size)
+        groups: dict = {}
+        for qpos, _, jac, total, losses in self.wire_increments(f):
+            at = np.where(qpos >= 0, where[np.maximum(qpos, 0)], -1)
+            keep = np.nonzero(at >= 0)[0]
+            if not keep.size:
+                continue
+            group = (id(total),) + (() if key is None else key(losses))
+            entry = groups.setdefault(group, (total, [], []))
+            entry[1].append((at[keep], jac[:, keep]))
+            entry[2].append(losses)
+        return groups
+
+    def wire_operators(self, f: np.ndarray, pos: np.ndarray) -> list:
+        """[(L (F, 12, 12), pairs, Q complex)] per wire type touching the block ``pos``
+        (:func:`sus_cli.analysis.violin.pair_operator`); Q is cached per block."""
+        if not self.wires:
+            return []
+        cache = self._for_grid(f)
+        key = ("operators", pos.tobytes())
+        if key not in cache:
+            out = []
+            for total, entries, _ in self.wire_entries(f, pos).values():
+                pairs, q_op = pair_operator(entries, pos.size)
+                out.append((total, pairs, q_op.astype(complex)))
+            cache[key] = out
+        return cache[key]
 
     def blocks(self, f: np.ndarray) -> np.ndarray:
         """Label of the independent block of each solved coordinate.

@@ -150,6 +150,23 @@ def congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
     return (right.transpose(0, 2, 1).reshape(f * k, r) @ jr).reshape(f, k, k)    # (M J)ᵀ J = Jᵀ M J
 
 
+def pair_operator(entries: list, size: int):
+    """The frequency-independent part of Σ_w J_wᵀ L J_w for wires that share one L (F, 12, 12).
+
+    ``entries``: [(positions within a block of ``size`` coordinates, J over them: 12 × k)].
+    Returns (pairs, Q): the local index pairs a·12 + b that some J moves, and
+    Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(pairs), size²), so that the sum is
+    L.reshape(F, 144)[:, pairs] @ Q: one matrix product for every frequency and copy.
+    """
+    full = np.zeros((144, size, size))
+    for at, j in entries:
+        spread = np.zeros((12, size))
+        spread[:, at] = j
+        full += np.einsum("ai,bj->abij", spread, spread).reshape(144, size, size)
+    pairs = np.nonzero(np.any(full != 0, axis=(1, 2)))[0]
+    return pairs, full[pairs].reshape(pairs.size, size * size)
+
+
 # -- the wires' own modes --------------------------------------------------------------------
 
 def mode_table(model, fmax: float) -> list[dict]:
