@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
-from .violin import pair_operator
+from .violin import pair_operator, phi_key
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
 
@@ -100,8 +100,8 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     if dyn.wires:
         uu = (uc[:, :, None] * u[:, None, :]).reshape(f.size, ns * ns)    # u* ⊗ u
 
-        def entry_keys(losses):
-            return tuple((part_label(part), phi.tobytes(), part.temperature) for part, phi, _ in losses)
+        def entry_keys(losses):   # copies whose φ differ by rounding only share one product
+            return tuple((part_label(part), phi_key(phi), part.temperature) for part, phi, _ in losses)
 
         for total, entries, losses in dyn.wire_entries(f, sub, key=entry_keys).values():
             pairs, q_op = pair_operator(entries, ns)

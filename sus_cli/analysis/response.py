@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .signals import Signal, input_signal, output_signal
-from .violin import congruence, pair_operator
+from .violin import congruence, pair_operator, phi_key
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -134,7 +134,7 @@ class Dynamics:
             for wire, dk, dd in WireDynamics(self.wires).increments(f):
                 q, p = self.positions(wire.idx)
                 losses = [(wire.parts[j], self.phi(wire.parts[j], f), d) for j, d in dd.items()]
-                key = (id(dk),) + tuple(phi.tobytes() for _, phi, _ in losses)
+                key = (id(dk),) + tuple(phi_key(phi) for _, phi, _ in losses)
                 if key not in shared:
                     total = dk.astype(complex)
                     for _, phi, (full, _) in losses:

@@ -150,6 +150,12 @@ def congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
     return (right.transpose(0, 2, 1).reshape(f * k, r) @ jr).reshape(f, k, k)    # (M J)ᵀ J = Jᵀ M J
 
 
+def phi_key(phi: np.ndarray) -> bytes:
+    """φ(f) to 1e-10 relative: mirrored copies whose tensions (hence thermoelastic φ) differ only by
+    rounding share their dynamic-stiffness products (the difference is ~1e-12 of a loss)."""
+    return np.round(np.log(np.maximum(phi, 1e-300)) * 1e10).astype(np.int64).tobytes()
+
+
 def pair_operator(entries: list, size: int):
     """The frequency-independent part of Σ_w J_wᵀ L J_w for wires that share one L (F, 12, 12).
 

@@ -34,6 +34,7 @@ import numpy as np
 import scipy.optimize
 
 STEP = 1e-30   # complex step (relative): X (1 + i·STEP) gives X ∂K/∂X to rounding
+MAX_GRID = 4000  # samples of the determinant per wave type and plane when bracketing a wire's modes
 
 
 @dataclass(frozen=True)
@@ -339,7 +340,8 @@ def wire_modes(beam: Beam, fmax: float, kinds=("violin", "longitudinal", "torsio
             continue
         for plane in planes:
             det = _system(beam, kind, plane)
-            grid = np.arange(0.0, fmax * 1.02 + base / 40, base / 40) * 2 * np.pi
+            step = max(base / 40, fmax / MAX_GRID)   # a heavy, slack wire: at most MAX_GRID samples
+            grid = np.arange(0.0, fmax * 1.02 + step, step) * 2 * np.pi
             grid[0] = 1e-3 * grid[1]
             values = np.array([_scaled_det(det(x)).real for x in grid])
             number = 0
@@ -363,6 +365,8 @@ def _fundamental(beam: Beam, kind: str) -> float:
     if kind == "longitudinal":
         stiffness = 1 / sum(s.material_length / s.axial for s in beam.segments)
         return np.sqrt(stiffness * length / (mass / length)) / (2 * length)
+    if any(not s.shear + s.tension_torsion > 0 or not s.polar_inertia > 0 for s in beam.segments):
+        return np.nan   # torsion switched off: no torsion waves
     stiffness = 1 / sum(s.material_length / (s.shear + s.tension_torsion) for s in beam.segments)
     inertia = sum(s.polar_inertia * s.material_length for s in beam.segments) / length
     return np.sqrt(stiffness * length / inertia) / (2 * length)
