@@ -25,12 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mechanics.kinematics import Context, angular_velocity_jacobian
-from ..mechanics.violin import (AXIAL, PARTS, TRANSVERSE_A, TRANSVERSE_B, TWIST, Beam, beam_key, flexure_shifts, stiffness_and_derivatives, wire_beam,
+from ..mechanics.violin import (PARTS, Beam, beam_key, flexure_shifts, stiffness_and_derivatives, wire_beam,
                                 wire_modes)
 
 KINDS = ("violin", "longitudinal", "torsion")
-# the local clamp coordinates each loss part acts on (its D_j is zero elsewhere)
-LOCAL_ROWS = {"bending": np.r_[TRANSVERSE_A, TRANSVERSE_B], "stretch": np.array(AXIAL), "torsion": np.array(TWIST)}
 
 
 @dataclass
@@ -113,7 +111,7 @@ class WireDynamics:
         self.wires = wires
 
     def increments(self, f: np.ndarray) -> list:
-        """[(wire, ΔK (F, 12, 12), {part: (ΔD_j (F, 12, 12), ΔD_j on LOCAL_ROWS[part] only)})] over
+        """[(wire, ΔK (F, 12, 12), {part: (ΔD_j (F, 12, 12), None)})] over
         each wire's local clamp coordinates (map with ``wire.jacobian``); copies share their arrays."""
         w = 2 * np.pi * np.asarray(f, dtype=float)
         local: dict = {}
@@ -122,11 +120,7 @@ class WireDynamics:
             key = beam_key(wire.beam)
             if key not in local:
                 stiffness, derivs = stiffness_and_derivatives(wire.beam, np.r_[0.0, w])
-                parts = {}
-                for p, d in derivs.items():
-                    full = d[1:] - d[:1]
-                    rows = LOCAL_ROWS[p]
-                    parts[p] = (full, np.ascontiguousarray(full[:, rows][:, :, rows]))
+                parts = {p: (d[1:] - d[:1], None) for p, d in derivs.items()}
                 local[key] = (stiffness[1:] - stiffness[:1], parts)
             dk, dd = local[key]
             out.append((wire, dk, {p: dd[p] for p in wire.parts}))

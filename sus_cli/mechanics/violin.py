@@ -225,16 +225,17 @@ def stiffness_and_derivatives(beam: Beam, w):
               "stretch": [(AXIAL, longitudinal(beam, w, step))],
               "torsion": [(TWIST, torsional(beam, w, step))]}
     f = np.atleast_1d(w).shape[0]
-    K = np.zeros((f, 12, 12))
+    K = np.zeros((f, 144))
     derivs = {}
     for part, items in blocks.items():
-        D = np.zeros((f, 12, 12))
+        D = np.zeros((f, 144))
         for idx, mat in items:
-            ix = np.array(idx)
-            K[:, ix[:, None], ix[None, :]] = mat.real
-            D[:, ix[:, None], ix[None, :]] = mat.imag / STEP
-        derivs[part] = D
-    return K, derivs
+            flat = (np.array(idx)[:, None] * 12 + np.array(idx)[None, :]).ravel()
+            values = mat.reshape(f, -1)
+            K[:, flat] = values.real
+            D[:, flat] = values.imag / STEP
+        derivs[part] = D.reshape(f, 12, 12)
+    return K.reshape(f, 12, 12), derivs
 
 
 def beam_key(beam: Beam) -> tuple:
