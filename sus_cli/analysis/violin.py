@@ -28,8 +28,6 @@ from ..mechanics.kinematics import Context, angular_velocity_jacobian
 from ..mechanics.violin import (PARTS, Beam, beam_key, flexure_shifts, stiffness_and_derivatives, wire_beam,
                                 wire_modes)
 
-KINDS = ("violin", "longitudinal", "torsion")
-
 
 @dataclass
 class MassiveWire:
