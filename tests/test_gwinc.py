@@ -5,11 +5,12 @@ tapered fibres, blades and materials (see its header). Measured on 2026-12-13, t
 ratio sus/pygwinc of the horizontal test-mass thermal noise over 10–100 Hz is 0.988–1.018
 with pygwinc's dilution computed from the geometry, as sus does (0.959–1.018 with the
 stock ifo.yaml dilution factors 106/80/87 for the upper stages, which sus does not use).
-The residual is physics sus leaves out on purpose: pygwinc's bottom stage is a massive
-continuum fibre, K = N T k (cos kL + ka sin kL)/(sin kL − 2ka cos kL), whose violin modes
-(~490 Hz) raise the response by ~(f/f_violin)² toward 100 Hz, and whose static stiffness is
-N T/(L − 2a) rather than the massless flexure-point wire's N T/L (1.3 % at 10 Hz). The test
-allows 5 %.
+That was with massless wires. With the wires' mass (the default when the materials give a
+density) the ratio is 0.964–0.988: this file's fibres have 45 mm necks with their mass,
+which pygwinc's uniform continuum fibre, K = N T k (cos kL + ka sin kL)/(sin kL − 2ka cos kL),
+does not have (its EndLength only sets the bounce mode), and flexure points 0.59 m apart
+where pygwinc's clamps are. Declared as pygwinc idealises it, the ratio is 1.0005–1.001
+(tests/test_violin_models.py, docs/dynamics.md). The test allows 5 %.
 """
 
 import copy
