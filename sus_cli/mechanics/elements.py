@@ -93,6 +93,44 @@ class Gravity(Term):
         return (origin @ (-self.mass * self.g_vector))
 
 
+@dataclass(eq=False)
+class LegWeight(Term):
+    """The weight an inverted-pendulum leg carries, at the leg's tip: W z_tip, with
+    p_tip = p_pivot + L (p_head − p_pivot)/|p_head − p_pivot|.
+
+    The tip lies at the leg length L from the pivot (on the base) towards the head (on the
+    top), so its height falls as L − h²/(2L) with the head's horizontal offset h: the
+    gravitational anti-spring −W/L, measured from the true vertical. A leg spring of
+    stiffness k + W/L about the base's own vertical then gives the effective stiffness k
+    on a level base, and the tilt coupling k L + W on a tilted one (the physics of SUMCON's
+    inverted pendulums).
+    """
+
+    name: str
+    pivot: Frame
+    head: Frame
+    length: float          # L, m
+    weight: float          # W, N (the load this leg carries)
+    up: np.ndarray         # unit vertical, internal axes
+
+    kind = "gravity"
+
+    def __post_init__(self):
+        self.deps = frame_deps(self.pivot, self.head)
+
+    def owners(self):
+        return (self.pivot, self.head)
+
+    def energy(self, ctx):
+        from .jet import sqrt
+
+        pivot, _ = self.pivot.pose(ctx)
+        head, _ = self.head.pose(ctx)
+        leg = head - pivot
+        tip = pivot + leg * (self.length / sqrt(leg @ leg))
+        return (tip @ self.up) * self.weight
+
+
 def relative_pose(frame_a: Frame, frame_b: Frame, ctx: Context) -> Jet:
     """6-vector Δ = (R_Aᵀ(p_B − p_A), yaw, pitch, roll of R_Aᵀ R_B): the pose of B in A."""
     key = ("relative pose", id(frame_a), id(frame_b))
@@ -154,6 +192,10 @@ class Damper:
     damping_matrix: np.ndarray  # 6×6, internal slot order
     group: str = ""             # the declared element (mirrored copies share it)
     temperature: float = 290.0  # K, for its thermal noise
+    # "pose": the rate of B's pose in A (A's rotation carries the line between the points);
+    # "points": the velocity of B's point minus that of A's point and ω_B − ω_A, in the
+    # support's axes (SUMCON's damperlist)
+    velocity: str = "pose"
 
     kind = "damper"
 
@@ -161,8 +203,22 @@ class Damper:
         self.deps = frame_deps(self.frame_a, self.frame_b)
 
     def local_matrix(self, ctx) -> np.ndarray:
-        jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
+        if self.velocity == "points":
+            jac = point_velocity_jacobian(self.frame_a, self.frame_b, ctx)
+        else:
+            jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
         return jac.T @ self.damping_matrix @ jac
+
+
+def point_velocity_jacobian(frame_a: Frame, frame_b: Frame, ctx: Context) -> np.ndarray:
+    """6×n: (ṗ_B − ṗ_A, ω_B − ω_A) per unit coordinate rate, in the support's axes and slot order
+    (x, y, z, then the rotations about z, y, x: yaw, pitch, roll)."""
+    from .kinematics import angular_velocity_jacobian
+
+    oa, ra = frame_a.pose(ctx)
+    ob, rb = frame_b.pose(ctx)
+    w = rb.val @ angular_velocity_jacobian(rb) - ra.val @ angular_velocity_jacobian(ra)
+    return np.vstack([ob.grad - oa.grad, w[2], w[1], w[0]])
 
 
 @dataclass(eq=False)

@@ -18,7 +18,7 @@ from .conventions import FRAMES
 from .copies import fresh_name
 from .files import Source
 from .materials import Materials
-from .mirroring import expand
+from .mirroring import Copy, expand
 from .parameters import resolve_parameters
 from .plausibility import plausibility_warnings
 from .quantities import Quantities
@@ -81,12 +81,18 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         inertias += tip_inertias
     springs += [builders.spring(c, topo, mats)
                 for c in expand("springs", model.springs, schema.Spring, source, model.frame, renames=renames)]
-    terms += springs
+    couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
+    pendulum_terms = []
+    for k, ip in enumerate(model.inverted_pendulums):
+        legs, percussion = builders.inverted_pendulum(Copy(ip.name, ip.name, {}, ip, ("inverted_pendulums", k)),
+                                                      topo, mats, g_vector)
+        pendulum_terms += legs
+        couplings += percussion
+    terms += springs + pendulum_terms
     wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame, renames=renames)]
     terms += [w.term for w in wires]
     dampers = [builders.damper(c, topo, mats)
                for c in expand("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)]
-    couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
     actuators = [builders.actuator(c, topo)
                  for c in expand("actuators", model.actuators, schema.Actuator, source, model.frame, renames=renames)]
 
