@@ -16,12 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..api import Model
+from ..api import Model, read_model_source
 from ..analysis.modes import normal_modes, with_losses
 from ..errors import UsageError
 from ..model.compiler import compile_model
 from ..model.copies import dependants, expression_names
-from ..model.files import locate_model, read_yaml
 
 
 @dataclass
@@ -37,13 +36,7 @@ class Variants:
     """One model file, read once; :meth:`model` compiles a variant of it and warm-starts it."""
 
     def __init__(self, model, overrides: dict | None = None, without=(), temperature: float | None = None):
-        path, self.note = locate_model(model)
-        if path.suffix == ".json":  # a model saved by SUMCON
-            from ..model.sumcon import read_sumcon
-
-            self.source = read_sumcon(path)
-        else:
-            self.source = read_yaml(path)
+        path, self.note, self.source = read_model_source(model)
         self.name = str(model)
         self.path = str(path.resolve())   # what worker processes and Dask workers load
         self.overrides = dict(overrides or {})
