@@ -208,8 +208,8 @@ def test_hopeless_quad_gives_up_early_naming_coordinates(monkeypatch):
     from sus_cli.mechanics.newton import MAX_WORK
 
     budget = made[-1]
-    assert budget.work <= MAX_WORK == 8000
-    assert budget.evaluations <= MAX_WORK / len(m.compiled.terms) <= 400
+    assert budget.work <= MAX_WORK == 4000
+    assert budget.evaluations <= MAX_WORK / len(m.compiled.terms) <= 200
     assert budget.iterations <= 200
 
 

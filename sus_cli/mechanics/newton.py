@@ -18,10 +18,11 @@ from .kinematics import Context
 
 MAX_NEWTON = 200
 MAX_BACKTRACK = 30
-MAX_WORK = 8000          # term evaluations (energy evaluations × terms) for one equilibrium, clamp
-                         # iterations included: ~330 evaluations of the quad (24 terms), 4000 of a pendulum
+MAX_WORK = 4000          # term evaluations (energy evaluations × terms) for one equilibrium, clamp
+                         # iterations included: ~170 evaluations of the quad (24 terms), 2000 of a pendulum;
+                         # the bundled models and SUMCON files need at most ~300
 TIME_LIMIT = 30.0        # s, wall clock, a backstop only: the work budget above is what bounds a search,
-                         # so a result never depends on how busy the machine is (quad-full: 720 of 8000)
+                         # so a result never depends on how busy the machine is
 GEOMETRY_TOLERANCE = 1e-14  # loaded lengths (relative) and flat-spring strains met to this
 FORCE_TOLERANCE = 1e-11  # converged: |∂V/∂q_i| ≤ this × Σ_terms |∂V_term/∂q_i| (+ the rounding floor)
 ROUNDING_ULPS = 64       # the rounding floor: this many ε × Σ_j |∂²V/∂q_i∂q_j| × the length scale
