@@ -44,7 +44,7 @@ Dof = Literal["x", "y", "z", "yaw", "pitch", "roll"]
 
 
 class Base(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, defer_build=True)
 
 
 class LossSpec(Base):
