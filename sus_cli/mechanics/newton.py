@@ -18,10 +18,11 @@ from .kinematics import Context
 
 MAX_NEWTON = 200
 MAX_BACKTRACK = 30
-MAX_WORK = 8000          # term evaluations (energy evaluations × terms) for one equilibrium, clamp
-                         # iterations included: ~330 evaluations of the quad (24 terms), 4000 of a pendulum
+MAX_WORK = 4000          # term evaluations (energy evaluations × terms) for one equilibrium, clamp
+                         # iterations included: ~170 evaluations of the quad (24 terms), 2000 of a pendulum;
+                         # the bundled models and SUMCON files need at most ~300
 TIME_LIMIT = 30.0        # s, wall clock, a backstop only: the work budget above is what bounds a search,
-                         # so a result never depends on how busy the machine is (quad-full: 720 of 8000)
+                         # so a result never depends on how busy the machine is
 GEOMETRY_TOLERANCE = 1e-14  # loaded lengths (relative) and flat-spring strains met to this
 FORCE_TOLERANCE = 1e-11  # converged: |∂V/∂q_i| ≤ this × Σ_terms |∂V_term/∂q_i| (+ the rounding floor)
 ROUNDING_ULPS = 64       # the rounding floor: this many ε × Σ_j |∂²V/∂q_i∂q_j| × the length scale
@@ -50,6 +51,7 @@ class Budget:
         self.iterations = 0
         self.start = time.monotonic()
         self.x = self.grad = self.tolerance = None
+        self.contexts: dict = {}   # id(x) -> (x, {id(term): Context}): the evaluations kept for reuse
 
     def spend(self, terms: int = 1):
         if self.work + terms > self.max_work:
@@ -61,6 +63,19 @@ class Budget:
 
     def record(self, x, grad, tolerance):
         self.x, self.grad, self.tolerance = x, grad, tolerance
+        self.contexts = {k: v for k, v in self.contexts.items() if v[0] is x}
+
+    def remember(self, x, contexts: dict) -> None:
+        """Keep the term contexts of an evaluation at ``x`` (its chords, twists, relative poses),
+        so that the linearisation at the solution reuses them; only the recorded iterate's and the
+        newest are kept."""
+        self.contexts = {k: v for k, v in self.contexts.items() if v[0] is self.x}
+        self.contexts[id(x)] = (x, contexts)
+
+    def contexts_at(self, x) -> dict | None:
+        """The term contexts of the evaluation at this very array ``x``, if kept."""
+        entry = self.contexts.get(id(x))
+        return entry[1] if entry is not None and entry[0] is x else None
 
 
 def force_tolerance(gabs: np.ndarray, habs: np.ndarray, x: np.ndarray, ulps: float = ROUNDING_ULPS) -> np.ndarray:
@@ -86,16 +101,21 @@ def evaluate(terms, x, order, budget: Budget | None = None):
     grad, hess = np.zeros(n), np.zeros((n, n))
     gabs, habs = np.zeros(n), np.zeros((n, n))
     shared: dict = {}
+    contexts = {}
     for term in terms:
         idx = list(term.deps)
-        e = term.energy(Context(x, idx, order, shared))
+        ctx = contexts[id(term)] = Context(x, idx, order, shared)
+        e = term.energy(ctx)
         energy += float(e.val)
+        block = np.ix_(idx, idx)
         grad[idx] += e.grad
         gabs[idx] += np.abs(e.grad)
-        hess[np.ix_(idx, idx)] += e.hess
-        habs[np.ix_(idx, idx)] += np.abs(e.hess)
+        hess[block] += e.hess
+        habs[block] += np.abs(e.hess)
     if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
         raise FloatingPointError("the potential is not finite (NaN or inf)")
+    if budget is not None:
+        budget.remember(x, contexts)
     return energy, grad, hess, gabs, habs
 
 
@@ -185,14 +205,16 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         lengths, jac = np.zeros(nl), [None] * nl
         deltas, djac = np.zeros(nfl), [None] * nfl
         shared: dict = {}
+        contexts = {}
         for term in terms:
             idx = list(term.deps)
-            ctx = Context(x, idx, order, shared)
+            ctx = contexts[id(term)] = Context(x, idx, order, shared)
             e = term.energy(ctx)
+            block = np.ix_(idx, idx)
             grad[idx] += e.grad
-            hess[np.ix_(idx, idx)] += e.hess
+            hess[block] += e.hess
             gabs[idx] += np.abs(e.grad)
-            habs[np.ix_(idx, idx)] += np.abs(e.hess)
+            habs[block] += np.abs(e.hess)
             j = loaded_index.get(id(term))
             if j is not None:
                 lengths[j], jac[j] = term.length_gradient(ctx)
@@ -201,6 +223,8 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
                 deltas[m], djac[m] = delta.val[slot], delta.grad[slot]
         if not (np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
             raise FloatingPointError("the potential is not finite (NaN or inf)")
+        if budget is not None:
+            budget.remember(x, contexts)
         res = np.r_[grad[free] / weight, (lengths - targets) / targets, deltas]
         return res, grad, hess, lengths, jac, djac, force_tolerance(gabs, habs, x)
 

@@ -44,7 +44,7 @@ Dof = Literal["x", "y", "z", "yaw", "pitch", "roll"]
 
 
 class Base(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, defer_build=True)
 
 
 class LossSpec(Base):
@@ -201,6 +201,7 @@ class Wire(Mirrored):
     length: Length
     torsion: bool = True
     bending: Union[bool, Literal["from", "to"]] = True  # bending loss at these ends (no real stiffness)
+    violin: bool = True  # the wire's mass (violin, longitudinal, torsion waves) when its density is known
     loss: Union[LossRef, WireLoss, None] = None
     temperature: Num | None = None  # K
 
