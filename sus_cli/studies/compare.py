@@ -31,14 +31,16 @@ RANGE_FACTOR = 10.0   # measured frequencies up to this times the highest model 
 
 def check_range(f: np.ndarray, mode_frequencies: np.ndarray, file: str, line: int | None = None,
                 what: str = "measured frequency"):
-    """Refuse measured frequencies far above the model's modes: sus's wires are massless (no violin
-    modes), so above ten times the highest mode frequency the model is not meant to hold."""
+    """Refuse measured frequencies far above the model's modes: above ten times the highest
+    mode frequency of the suspension (its bodies rigid; wires with a density add their violin
+    modes to the transfer functions, wires without are massless) the comparison is not what the
+    model is made for, and a measurement that reaches there is more likely a wrong file."""
     top = float(np.max(mode_frequencies)) * RANGE_FACTOR
     bad = np.asarray(f) > top
     if np.any(bad):
         raise ModelError(f"{what} {float(np.asarray(f)[bad][0]):g} Hz is outside the model's range (up to "
-                         f"{top:.3g} Hz, {RANGE_FACTOR:g} × its highest mode; the wires are massless, so there are "
-                         "no violin modes): use --fmax to drop the points above it", file=file, line=line)
+                         f"{top:.3g} Hz, {RANGE_FACTOR:g} × its highest mode): use --fmax to drop the points "
+                         "above it", file=file, line=line)
 
 
 def predict(model, bound: BoundTF, gains: dict | None = None) -> np.ndarray:
