@@ -122,8 +122,9 @@ def test_every_element_kind_is_covered(files, checks):
     # the eddy-current dampers: SUMCON's G reproduced exactly (velocities of the two points)
     assert checks["TypeB_SR2_190801"].damping < 1e-12
     assert checks["ETMX_wHL200707"].damping < 1e-12
-    # heat links enter only SUMCON's complex Kc: listed as not rebuilt, K and modes still agree
-    assert any("save$HL" in n for n in checks["ETMX_wHL200707"].not_rebuilt)
+    # heat links enter only SUMCON's complex Kc: sus rebuilds their loss (test_heat_links), lists the
+    # real part of their Kc as not rebuilt; K and the modes still agree
+    assert any("save$HL" in n and "real part" in n for n in checks["ETMX_wHL200707"].not_rebuilt)
 
 
 @pytest.mark.parametrize("name", FILES[:4])

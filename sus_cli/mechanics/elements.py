@@ -52,6 +52,7 @@ class Term:
 
 
     kind = "term"        # what the term is: "gravity", "wire", "spring"
+    loss_only_family = "bending"   # the ``losses`` entry of the parts from bending_parts
     deps: tuple = field(init=False, default=())  # global coordinate indices, set from the frames
 
     def energy(self, ctx: Context) -> Jet:
@@ -62,7 +63,8 @@ class Term:
         return []
 
     def bending_parts(self, ctx: Context, tension: float) -> list[tuple[str, np.ndarray]]:
-        """(part name, local matrix) of loss-only bending terms (wires through flexure points)."""
+        """(part name, local matrix) of loss-only terms (a wire's bending through its flexure
+        points, a heat link); their loss is the ``losses`` entry ``loss_only_family``."""
         return []
 
     def tension(self, ctx: Context) -> float:
@@ -180,6 +182,43 @@ class Spring(Term):
     def elastic_parts(self, ctx):
         jac = relative_pose(self.frame_a, self.frame_b, ctx).grad
         return [("elastic", jac.T @ self.stiffness_matrix @ jac)]
+
+
+@dataclass(eq=False)
+class HeatLink(Term):
+    """A loss-only spring between two points (SUMCON's heat links, ``save$HL``).
+
+    SUMCON puts a heat link only into its complex stiffness Kc, which its transfer functions
+    and thermal noise use, and not into its potential (equilibrium, K, eigenfrequencies).
+    sus keeps it out of the potential as well (zero energy) and gives it a loss-only part
+    ``Jᵀ k J`` (its loss angle, 1/Q, multiplies it, as a wire's bending part), with J the
+    rates (ṗ_B − ṗ_A, ω_B − ω_A) of the two points in the support's axes: the imaginary part
+    N k (1/Q) of SUMCON's k (1 + i/Q). ``stiffness_matrix`` is 6×6 in the internal slot order,
+    N/m and N·m/rad (SUMCON's number of strands times each strand's matrix).
+    """
+
+    name: str
+    frame_a: Frame
+    frame_b: Frame
+    stiffness_matrix: np.ndarray
+
+    kind = "heat link"
+    loss_only_family = "loss"
+
+    def __post_init__(self):
+        self.deps = frame_deps(self.frame_a, self.frame_b)
+
+    def owners(self):
+        return ()   # it holds nothing up: not an elastic path for the support check
+
+    def energy(self, ctx):
+        oa, _ = self.frame_a.pose(ctx)
+        ob, _ = self.frame_b.pose(ctx)
+        return (ob - oa) @ np.zeros(3)   # not in the potential: a zero jet over the same coordinates
+
+    def bending_parts(self, ctx, tension):
+        jac = point_velocity_jacobian(self.frame_a, self.frame_b, ctx)
+        return [("loss", jac.T @ self.stiffness_matrix @ jac)]
 
 
 @dataclass(eq=False)

@@ -171,7 +171,7 @@ def linearise(model, x: np.ndarray, terms=None) -> Matrices:
         magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
         tension = term.tension(ctx)
         blocks = [(part, "elastic", part, local) for part, local in term.elastic_parts(ctx)]
-        blocks += [(part, "bending", "bending", local) for part, local in term.bending_parts(ctx, tension)]
+        blocks += [(part, "bending", term.loss_only_family, local) for part, local in term.bending_parts(ctx, tension)]
         for part, kind, family, local in blocks:
             loss, context = term.losses.get(family, (None, None))
             if context is not None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mechanics.elements import Actuator, Damper, Gravity, Inertia, InertialCoupling, LegWeight, Spring
+from ..mechanics.elements import Actuator, Damper, Gravity, HeatLink, Inertia, InertialCoupling, LegWeight, Spring
 from ..mechanics.kinematics import FloatFrame, Frame, OffsetFrame
 from ..mechanics.sections import Section
 from . import schema
@@ -110,6 +110,16 @@ def damper(c: Copy, topo: Topology, mats: Materials) -> Damper:
                   group=f"damper {c.base}",
                   temperature=mats.element_temperature(d.temperature, c.path + ("temperature",)),
                   velocity=d.velocity)
+
+
+def heat_link(c: Copy, topo: Topology, mats: Materials) -> HeatLink:
+    """A loss-only spring between two points (SUMCON's heat link), with its loss and temperature."""
+    h, q = c.item, topo.q
+    fa = topo.end_frame(h.from_, c, "from")
+    fb = topo.end_frame(h.to, c, "to")
+    kmat = q.semidefinite(h.stiffness, c.path + ("stiffness",), "stiffness")
+    return HeatLink(f"heat link {c.name}", fa, fb, kmat, group=f"heat link {c.base}",
+                    losses=mats.part_losses({"loss": h.loss}, c, None, Section("none"), h.temperature))
 
 
 def inertial_coupling(k: int, ic: schema.InertialCoupling, topo: Topology) -> InertialCoupling:

@@ -90,6 +90,8 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     terms += springs + pendulum_terms
     wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame, renames=renames)]
     terms += [w.term for w in wires]
+    terms += [builders.heat_link(c, topo, mats)
+              for c in expand("heat_links", model.heat_links, schema.HeatLink, source, model.frame, renames=renames)]
     dampers = [builders.damper(c, topo, mats)
                for c in expand("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)]
     actuators = [builders.actuator(c, topo)

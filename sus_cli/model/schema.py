@@ -255,6 +255,18 @@ class Damper(Mirrored):
     temperature: Num | None = None
 
 
+class HeatLink(Mirrored):
+    """A loss-only spring between two points (SUMCON's heat links): adds i·loss·Jᵀ k J to the
+    dynamic stiffness, nothing to the potential (equilibrium, K, modes), as SUMCON's Kc."""
+
+    name: str
+    from_: End = Field(alias="from")
+    to: End
+    stiffness: Union[Vec6, Mat6]       # N/m, N·m/rad, between the two points' displacements
+    loss: LossRef                      # its loss angle (SUMCON: structural 1/Q)
+    temperature: Num | None = None
+
+
 class Actuator(Mirrored):
     """A force between two points along a direction (SUMCON's actuatorlist): coil-magnet pairs."""
 
@@ -312,6 +324,7 @@ class ModelFile(Base):
     wires: list[Wire] = []
     springs: list[Spring] = []
     dampers: list[Damper] = []
+    heat_links: list[HeatLink] = []
     actuators: list[Actuator] = []
     inertial_couplings: list[InertialCoupling] = []
     inverted_pendulums: list[InvertedPendulum] = []

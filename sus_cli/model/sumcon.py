@@ -115,6 +115,14 @@ def convert(d: dict, name: str) -> dict:
     dampers = [{"name": dm["name"], "from": end(dm["body1"], dm["p1"]), "to": end(dm["body2"], dm["p2"]),
                 "damping": dm["damping"], "velocity": "points"}
                for dm in d.get("dampers", []) if isinstance(dm, dict) and "damping" in dm]
+    # a heat link: N strands of stiffness k between its two points, in SUMCON's Kc only (k (1 + i/Q)):
+    # sus's loss-only spring, N k with loss 1/Q (Virgo axes and SUMCON's x, y, z, pitch, yaw, roll order)
+    heat_links = []
+    for h in d.get("heat_links", []):
+        k = h["strands"] * np.asarray(h["stiffness"], dtype=float)
+        heat_links.append({"name": h["name"], "from": end(h["body1"], h["p1"]), "to": end(h["body2"], h["p2"]),
+                           "stiffness": (np.diag(k) if np.array_equal(k, np.diag(np.diag(k))) else k).tolist(),
+                           "loss": {"structural": 1 / h["Q"]}})
     pendulums = []
     for ip in ips:
         base = end(ip["base"], [0, 0, 0])["body"]
@@ -131,6 +139,6 @@ def convert(d: dict, name: str) -> dict:
         "name": name, "description": "SUMCON model (" + d.get("source", {}).get("file", "JSON") + ")",
         "frame": "virgo", "gravity": g, "support": {"id": gid, "position": list(ground.get("init_position", [0, 0, 0]))},
         "bodies": bodies, "floats": floats, "springs": springs, "wires": wires,
-        "inertial_couplings": couplings, "dampers": dampers,
+        "inertial_couplings": couplings, "dampers": dampers, "heat_links": heat_links,
         "inverted_pendulums": pendulums,
     }

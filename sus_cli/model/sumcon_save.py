@@ -25,8 +25,9 @@ Layout of each list, from SUMCON's own interface (``Interface.m``: ``mod$SetList
 * ``calc$tnT``: the temperature (K) of SUMCON's last thermal-noise plot, a setting of its
   interface (20 K in some room-temperature files too): not the model's temperature, which is
   sus's default unless ``--temperature`` (or ``temperature:`` in the imported YAML) sets it.
-* ``save$HL``: {body1, body2, p1, p2, …, 6×6 stiffness, comments, name}: heat links, which
-  SUMCON adds to its complex stiffness ``Kc`` only. ``save$damp``: {name, body1, body2, p1,
+* ``save$HL``: {body1, body2, p1, p2, span {x, depth y, z}, number of strands N, Q, 6×6
+  stiffness of one strand, 6×6 names of measured stiffness tables, name}: heat links, which
+  SUMCON adds to its complex stiffness ``Kc`` only (``mod$NewHeatLinks``, ``mod$LoadkHL``). ``save$damp``: {name, body1, body2, p1,
   p2, 6×6 damping}: magnet and eddy-current dampers (SUMCON's matrix ``G``).
   ``save$viscous``: a factor per frequency point for its state-space export.
 """
@@ -190,10 +191,11 @@ def unsupported(save: SaveFile) -> list[str]:
     out = []
     hls = save.value("save$HL", [])
     if hls:
-        out.append(f"save$HL: {len(hls)} heat link(s), which SUMCON puts into its complex stiffness Kc only "
-                   "(not into K, the equilibrium or the eigenfrequencies)")
+        out.append(f"save$HL: the real part of {len(hls)} heat link(s) in SUMCON's Kc (N k and a geometric term); "
+                   "their loss, Kc's imaginary part, is rebuilt (loss-only springs)")
     if save.has("save$viscous"):
-        out.append("save$viscous: factors of SUMCON's state-space export (no effect on K, M or eigenfrequencies)")
+        out.append("save$viscous: conversion frequencies of SUMCON's MATLAB state-space export (structural to "
+                   "viscous damping); not part of the model")
     return out
 
 
@@ -288,6 +290,27 @@ def model_dict(save: SaveFile, start: str = "stored") -> dict:
                         "body2": _body_index(save, k, (i, 2), d[2], bodies), "p1": _vector(save, k, (i, 3), d[3]),
                         "p2": _vector(save, k, (i, 4), d[4]),
                         "damping": [_vector(save, k, (i, 5, r), row, 6) for r, row in enumerate(matrix)]})
+    heat_links = []
+    for i, h in enumerate(_entries(save, "save$HL", 10, default=[])):
+        k = "save$HL"
+        strands = _number(save, k, (i, 5), h[5])
+        quality = _number(save, k, (i, 6), h[6])
+        matrix, tables = h[7], h[8]
+        if not (isinstance(matrix, list) and len(matrix) == 6):
+            raise save.error(k, (i, 7), "expected a 6×6 stiffness matrix")
+        stiffness = [_vector(save, k, (i, 7, r), row, 6) for r, row in enumerate(matrix)]
+        if any(isinstance(row, list) and any(v != "" for v in row) for row in (tables if isinstance(tables, list) else [])):
+            raise save.error(k, (i, 8), "a heat link with measured stiffness tables (SUMCON's HeatLink/*.txt files, "
+                                        "not in the save file) is not supported")
+        if any(stiffness[r][c] for r in range(6) for c in range(6) if r >= 3 or c >= 3):
+            raise save.error(k, (i, 7), "only translational heat-link stiffness is supported (no save file here "
+                                        "tests the rotational one)")
+        if strands <= 0 or quality <= 0:
+            raise save.error(k, (i, 5), "a heat link needs a positive number of strands and Q")
+        heat_links.append({"name": str(h[9]), "body1": _body_index(save, k, (i, 0), h[0], bodies),
+                           "body2": _body_index(save, k, (i, 1), h[1], bodies), "p1": _vector(save, k, (i, 2), h[2]),
+                           "p2": _vector(save, k, (i, 3), h[3]), "span": _vector(save, k, (i, 4), h[4]),
+                           "strands": strands, "Q": quality, "stiffness": stiffness})
     ips = []
     for i, ip in enumerate(_entries(save, "save$IP", 11, default=[])):
         k = "save$IP"
@@ -315,7 +338,8 @@ def model_dict(save: SaveFile, start: str = "stored") -> dict:
     if temperature is not None and not (_is_number(temperature) and temperature > 0):
         raise save.error("calc$tnT", (), f"the thermal-noise temperature must be a positive number of kelvin, "
                                          f"found {_short(temperature)}")
-    return {"bodies": bodies, "wires": wires, "gas_springs": gas, "dampers": dampers, "g": GRAVITY,
+    return {"bodies": bodies, "wires": wires, "gas_springs": gas, "dampers": dampers, "heat_links": heat_links,
+            "g": GRAVITY,
             "noise_temperature": temperature,
             "inverted_pendulums": ips,
             "materials": materials,

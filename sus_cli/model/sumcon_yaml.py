@@ -45,7 +45,7 @@ def model_yaml(save: SaveFile, name: str) -> str:
              "# along the clamp direction (d the neck diameter, T the nominal tension); unstretched length L - 2 lambda.",
              "# Loss angles: the wire material's (stretch, torsion, bending); 1/Q of GAS filters and IP legs."]
     for note in unsupported(save):
-        lines.append(f"# not imported: {note}")
+        lines.append(f"# {note}")
     lines += ["", f"name: {_value(data['name'])}", f"description: {_value(data['description'])}",
               f"frame: {data['frame']}", f"gravity: {_value(data['gravity'])}"]
     if raw.get("noise_temperature"):
@@ -91,6 +91,7 @@ def model_yaml(save: SaveFile, name: str) -> str:
                   f"  - {_value(item)}"]
     for key, origin, what in (("inertial_couplings", "save$vspr", "centre of percussion c = 10^(dB/20) F/g"),
                               ("dampers", "save$damp", "damper (velocities of its two points, as SUMCON)"),
+                              ("heat_links", "save$HL", "heat link"),
                               ("inverted_pendulums", "save$IP", "inverted pendulum")):
         if data.get(key):
             lines += ["", f"{key}:"]
@@ -101,6 +102,9 @@ def model_yaml(save: SaveFile, name: str) -> str:
                 if key == "inverted_pendulums":
                     extra = (f"; leg length {src['length']!r} m, load {src['load_mass']!r} kg, CoP {src['CoP_dB']!r} dB"
                              f"{' (overcompensated: negative)' if src['overcompensated'] else ''}; legs at (x, 0, z)")
+                elif key == "heat_links":
+                    extra = (f" {src['name']}: {src['strands']!r} strands x each strand's k, loss 1/Q (Q = {src['Q']!r}); "
+                             "loss only, as in SUMCON's Kc")
                 elif key == "inertial_couplings":
                     extra = f": {src['name']}, {src['CoP_dB']!r} dB"
                 lines += [f"  # {origin} {what}{extra}", f"  - {_value(item)}"]
