@@ -142,3 +142,49 @@ def test_imported_yaml_keeps_the_heat_links(tmp_path):
     assert sorted(ours) == sorted(theirs) and len(ours) == 4
     for tag in ours:
         assert np.allclose(ours[tag], theirs[tag], rtol=1e-9, atol=1e-12)
+
+
+def test_save_viscous_is_the_state_space_conversion():
+    """save$viscous: SUMCON's MATLAB export damps with G + Im Kc · diag(1/(2π f_n)) (mod$SaveMATLAB),
+    all f_n = 1 Hz here: sus's state space at --damping-frequency 1 has the same damping between
+    the heat-link chains and MNR (only heat links act there), from SUMCON's stored matrices."""
+    from sus_cli.analysis.statespace import build_state_space
+
+    path = DATA / "ETMX_wHL200707.m.gz"
+    save = sumcon_save.load(path)
+    stored = sumcon_save.stored_results(save)
+    viscous = np.array(save.value("save$viscous"), dtype=float)
+    assert viscous.size == len(stored["allvars"]) and np.all(viscous == 1.0)
+    note = sumcon_save.viscous_note(save)
+    assert "--damping-frequency 1" in note and "\n" not in note
+    theirs = stored["matGvv"] + stored["matKvvc"].imag @ np.diag(1 / (2 * np.pi * viscous))
+    model_ = sus_cli.load_model(path)
+    ss = build_state_space(model_, inputs=["x" + model_.compiled.support.id], outputs=["xTM"],
+                           damping="viscous", damping_frequency=1.0)
+    names = stored["allvars"]
+    chains = [i for i, n in enumerate(names) if n.endswith(("HL3", "HL23"))]
+    mnr = [i for i, n in enumerate(names) if n.endswith("MNR")]
+    block = np.ix_(chains, mnr)
+    assert np.abs(theirs[block]).max() == pytest.approx(0.07 / (2 * np.pi))
+    assert np.abs(ss.G[block] - theirs[block]).max() < 1e-9 * np.abs(theirs[block]).max()
+    # the eddy-current damper MDeddy (only it joins MD and F1): its G, as SUMCON exports it
+    md = [i for i, n in enumerate(names) if n.endswith("MD")]
+    f1 = [i for i, n in enumerate(names) if n.endswith("F1")]
+    block = np.ix_(md, f1)
+    assert np.abs(theirs[block]).max() > 0
+    assert np.abs(ss.G[block] - theirs[block]).max() < 1e-9 * np.abs(theirs[block]).max()
+
+
+def test_a_bad_save_viscous_is_a_located_error(tmp_path):
+    target = _edited(tmp_path, "save$viscous = {1., ", "save$viscous = {0., ")
+    with pytest.raises(ModelError) as err:
+        sumcon_save.unsupported(sumcon_save.load(target))
+    text = str(err.value)
+    assert "edited.m:" in text and "save$viscous" in text and "positive frequencies" in text and "\n" not in text
+    from typer.testing import CliRunner
+
+    from sus_cli.cli import app
+
+    result = CliRunner().invoke(app, ["import", "sumcon", str(target), "-o", str(tmp_path / "x.yaml")])
+    assert result.exit_code == 1 and "save$viscous" in result.stderr and "Traceback" not in result.output
+    assert not (tmp_path / "x.yaml").exists()

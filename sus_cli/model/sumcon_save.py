@@ -194,9 +194,28 @@ def unsupported(save: SaveFile) -> list[str]:
         out.append(f"save$HL: the real part of {len(hls)} heat link(s) in SUMCON's Kc (N k and a geometric term); "
                    "their loss, Kc's imaginary part, is rebuilt (loss-only springs)")
     if save.has("save$viscous"):
-        out.append("save$viscous: conversion frequencies of SUMCON's MATLAB state-space export (structural to "
-                   "viscous damping); not part of the model")
+        out.append(viscous_note(save))
     return out
+
+
+def viscous_note(save: SaveFile) -> str:
+    """What ``save$viscous`` is, and the sus export that does the same.
+
+    It holds one frequency f_n (Hz) per coordinate for SUMCON's MATLAB state-space export
+    (``mod$SaveMATLAB``), which turns the structural damping Im Kc into the viscous damping
+    Im Kc / (2π f_n): a setting of that export, not of the model. With one f for every
+    coordinate, sus's ``export --damping viscous --damping-frequency f`` is the same conversion.
+    """
+    values = save.value("save$viscous")
+    if not (isinstance(values, list) and values and all(_is_number(v) and v > 0 for v in values)):
+        raise save.error("save$viscous", (), f"expected a list of positive frequencies (Hz), found {_short(values)}")
+    freqs = sorted({float(v) for v in values})
+    if len(freqs) == 1:
+        return (f"save$viscous: SUMCON's state-space export converts structural to viscous damping at {freqs[0]:g} Hz "
+                f"(not part of the model): sus export --damping viscous --damping-frequency {freqs[0]:g} does the same")
+    return (f"save$viscous: SUMCON's state-space export converts structural to viscous damping at per-coordinate "
+            f"frequencies {freqs[0]:g}..{freqs[-1]:g} Hz (not part of the model); sus's export takes one "
+            "(--damping-frequency)")
 
 
 def model_dict(save: SaveFile, start: str = "stored") -> dict:
