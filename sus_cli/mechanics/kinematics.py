@@ -47,29 +47,38 @@ def rotation(angles, order=ORDER_LIGO) -> np.ndarray:
 
 
 def rotation_derivatives(angles, order=ORDER_LIGO):
-    """R, dR/dθ (3,3,3: last index = angle slot) and d²R/dθdθ (3,3,3,3), exactly."""
+    """R, dR/dθ (3,3,3: last index = angle slot) and d²R/dθdθ (3,3,3,3), exactly.
+
+    R = A0 A1 A2; each derivative replaces factors by their derivatives (A_k G_k, A_k G_k²):
+    all 13 products (R, 3 first, 9 second derivatives) in one stacked matrix product.
+    """
     factors = []
+    slots = []
     for axis, slot in order:
         r = axis_rotation(axis, angles[slot])
         g = _GENERATORS[axis]
-        factors.append((slot, r, r @ g, r @ g @ g))
-
-    def product(replace):
-        out = np.eye(3)
-        for k, (_, r, d, dd) in enumerate(factors):
-            out = out @ (r if k not in replace else (d if replace[k] == 1 else dd))
-        return out
-
-    rot = product({})
+        rg = r @ g
+        factors.append((r, rg, rg @ g))
+        slots.append(slot)
+    stack = np.array([[factors[k][c[k]] for k in range(3)] for c in _DERIVATIVE_CHOICES])
+    products = stack[:, 0] @ stack[:, 1] @ stack[:, 2]
     d1 = np.zeros((3, 3, 3))
     d2 = np.zeros((3, 3, 3, 3))
-    for k, (sk, *_rest) in enumerate(factors):
-        d1[:, :, sk] = product({k: 1})
-        d2[:, :, sk, sk] = product({k: 2})
-        for m, (sm, *_r) in enumerate(factors):
-            if m != k:
-                d2[:, :, sk, sm] = product({k: 1, m: 1})
-    return rot, d1, d2
+    for (k, m), p in zip(_DERIVATIVE_SLOTS, products[1:]):
+        if m is None:
+            d1[:, :, slots[k]] = p
+        else:
+            d2[:, :, slots[k], slots[m]] = p
+    return products[0], d1, d2
+
+
+# which factors are differentiated (0: A_k, 1: A_k G_k, 2: A_k G_k²) in each product above,
+# and the (first, second) factor each derivative is taken by: R, dR/dθ_k, d²R/dθ_k dθ_m
+_DERIVATIVE_SLOTS = ([(k, None) for k in range(3)]
+                     + [(k, m) for k in range(3) for m in range(3)])
+_DERIVATIVE_CHOICES = [(0, 0, 0)] + [tuple(1 if i == k else 0 for i in range(3)) for k in range(3)] + [
+    tuple(2 if i == k else 0 for i in range(3)) if k == m else tuple(1 if i in (k, m) else 0 for i in range(3))
+    for k in range(3) for m in range(3)]
 
 
 def euler_angles(rot: Jet, order=ORDER_LIGO):
@@ -121,6 +130,18 @@ class Frame:
         origin, rot = self.pose(ctx)
         return origin + rot @ np.asarray(b, dtype=float)
 
+    def rotation(self, ctx: Context) -> Jet:
+        """The orientation alone (a wire's twist needs no origin); the pose's when it is at hand."""
+        if id(self) in ctx.cache:
+            return ctx.cache[id(self)][1]
+        key = ("rotation", id(self))
+        if key not in ctx.cache:
+            ctx.cache[key] = self._rotation(ctx)
+        return ctx.cache[key]
+
+    def _rotation(self, ctx: Context) -> Jet:
+        return self.pose(ctx)[1]
+
 
 def _derivatives(ctx: Context, angles, key=None):
     """rotation_derivatives, shared by all terms evaluated at the same x when ``key`` is given."""
@@ -137,11 +158,10 @@ def _rotation_jet(ctx: Context, angles, slots_to_globals: dict, key=None) -> Jet
     n = ctx.n
     grad = np.zeros((3, 3, n))
     hess = np.zeros((3, 3, n, n))
-    for sa, ga in slots_to_globals.items():
-        la = ctx.loc[ga]
-        grad[:, :, la] = d1[:, :, sa]
-        for sb, gb in slots_to_globals.items():
-            hess[:, :, la, ctx.loc[gb]] = d2[:, :, sa, sb]
+    slots = list(slots_to_globals)
+    local = [ctx.loc[g] for g in slots_to_globals.values()]
+    grad[:, :, local] = d1[:, :, slots]
+    hess[:, :, np.array(local)[:, None], np.array(local)[None, :]] = d2[:, :, np.array(slots)[:, None], np.array(slots)[None, :]]
     return Jet(rot, grad, hess)
 
 
@@ -165,9 +185,11 @@ class BodyFrame(Frame):
         for k in range(3):
             grad[k, ctx.loc[self.index6[k]]] = 1.0
         origin = Jet(ctx.x[list(self.index6[:3])].astype(float) + self.offset, grad, np.zeros((3, n, n)))
+        return origin, self.rotation(ctx)
+
+    def _rotation(self, ctx):
         angles = ctx.x[list(self.index6[3:])]
-        rot = _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
-        return origin, rot
+        return _rotation_jet(ctx, angles, {s: self.index6[3 + s] for s in range(3)}, key=self.index6)
 
     def point(self, ctx: Context, b) -> Jet:
         """p = X + R b, built straight from the rotation's derivatives (no 3×3 jet products)."""
@@ -233,7 +255,11 @@ class OffsetFrame(Frame):
     def _pose(self, ctx):
         o, r = self.base.pose(ctx)
         origin = o + r @ self.at
-        return origin, (r if self.rot is None else r @ self.rot)
+        return origin, self.rotation(ctx)
+
+    def _rotation(self, ctx):
+        r = self.base.rotation(ctx)
+        return r if self.rot is None else r @ self.rot
 
     def point(self, ctx: Context, b) -> Jet:
         local = self.at + (np.asarray(b, dtype=float) if self.rot is None else self.rot @ np.asarray(b, dtype=float))

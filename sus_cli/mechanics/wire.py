@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .elements import Term, frame_deps
-from .jet import cross, sqrt, stack
+from .jet import Jet, dot, norm, quotient, twist_vector
 from .kinematics import Frame
 
 
@@ -53,6 +53,7 @@ class Wire(Term):
     clamp2: np.ndarray | None = None
     shift1: float = 0.0             # flexure point shift a = sqrt(E I / T) along the clamp, m
     shift2: float = 0.0
+    density: float = 0.0            # kg/m³ of the wire's material; 0: massless (no violin modes)
 
     kind = "wire"
 
@@ -98,29 +99,40 @@ class Wire(Term):
         if key not in ctx.cache:  # energy, length and bending share one chord per evaluation
             p1, p2 = self.ends()
             d = self.frame2.point(ctx, p2) - self.frame1.point(ctx, p1)
-            ctx.cache[key] = (d, sqrt(d @ d))
+            ctx.cache[key] = (d, norm(d))
         return ctx.cache[key]
 
     def _twist(self, ctx, d, length):
-        _, r1 = self.frame1.pose(ctx)
-        _, r2 = self.frame2.pose(ctx)
-        q = r2 @ r1.T
-        v = stack([q[2, 1] - q[1, 2], q[0, 2] - q[2, 0], q[1, 0] - q[0, 1]], ctx.n) * 0.5
-        return (d @ v) / length
+        key = ("twist", id(self))
+        if key not in ctx.cache:  # energy and elastic parts share it
+            r1, r2 = self.frame1.rotation(ctx), self.frame2.rotation(ctx)
+            ctx.cache[key] = quotient(dot(d, twist_vector(r2, r1)), length)
+        return ctx.cache[key]
 
     def energy(self, ctx):
+        """½ k s² + ½ κ θ², s = l − l0, κ = κ0 + T J_p/(A l0) with T = k s; derivatives in closed form
+        (the chain rule written out: the same exact values as the composed jets, in few array operations)."""
         d, length = self._chord(ctx)
         k, l0 = self.stiffness, self.unstretched_length
-        stretch = length - l0
-        e = stretch * stretch * (0.5 * k)
+        s = float(length.val) - l0
+        gl, hl = length.grad, length.hess
+        val = 0.5 * k * s * s
+        grad = (k * s) * gl
+        hess = k * (np.outer(gl, gl) + s * hl)
         if self.torsion:
             theta = self._twist(ctx, d, length)
-            tension = stretch * k
+            th, gt, ht = float(theta.val), theta.grad, theta.hess
             kappa = self.torsion_stiffness
+            dkappa = 0.0   # dκ/dl
             if self.fixed_torsion_stiffness is None:
-                kappa = kappa + tension * (self.polar_moment / self.area) / l0
-            e = e + kappa * theta * theta * 0.5
-        return e
+                dkappa = k * (self.polar_moment / self.area) / l0
+                kappa = kappa + dkappa * s
+            val += 0.5 * kappa * th * th
+            grad = grad + (0.5 * dkappa * th * th) * gl + (kappa * th) * gt
+            cross = np.outer(gl, gt)
+            hess = hess + ((0.5 * dkappa * th * th) * hl + (dkappa * th) * (cross + cross.T)
+                           + kappa * (np.outer(gt, gt) + th * ht))
+        return Jet(np.asarray(val), grad, hess)
 
     def elastic_parts(self, ctx):
         d, length = self._chord(ctx)
@@ -142,27 +154,29 @@ class Wire(Term):
         if not self.bending_ends or tension <= 0:
             return []
         d, length = self._chord(ctx)
-        u = d / length
+        u_val = d.val / length.val
+        u_grad = (d.grad - np.outer(u_val, length.grad)) / length.val   # ∇(d/l), first order only
         out = []
         for end in self.bending_ends:
             frame = self.frame1 if end == 1 else self.frame2
             clamp = self.clamp1 if end == 1 else self.clamp2
             _, rot = frame.pose(ctx)
             if clamp is None:
-                clamp = rot.val.T @ u.val  # the static chord, fixed in the end's frame
-            c = rot @ clamp
-            jac = cross(c, u).grad  # 3 × n: rotation vector of the chord relative to the clamp
-            c0 = c.val
+                clamp = rot.val.T @ u_val  # the static chord, fixed in the end's frame
+            c0 = rot.val @ clamp
+            c_grad = np.einsum("ijn,j->in", rot.grad, clamp)
             _, rot1 = self.frame1.pose(ctx)
             width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
             e1 = width - (width @ c0) * c0
             if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
-                e1 = np.cross(c0, [0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0])
+                e1 = _cross(c0, np.array([0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0]))
             e1 /= np.linalg.norm(e1)
-            e2 = np.cross(c0, e1)
+            e2 = _cross(c0, e1)
             mat = np.zeros((ctx.n, ctx.n))
             for axis, moment in zip((e1, e2), self.bending_moments):
-                j = axis @ jac
+                # axis · ∇(c × u), c × u the rotation vector of the chord relative to the clamp,
+                # by the triple product: (u × axis)·∇c + (axis × c)·∇u
+                j = _cross(u_val, axis) @ c_grad + _cross(axis, c0) @ u_grad
                 mat += 0.5 * np.sqrt(tension * self.youngs_modulus * moment) * np.outer(j, j)
             out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
         return out
@@ -189,3 +203,6 @@ class Wire(Term):
         return (self.shift1 if self.clamp1 is not None else 0.0) + (self.shift2 if self.clamp2 is not None else 0.0)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors (numpy's cross costs more than this for one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
