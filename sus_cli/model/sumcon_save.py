@@ -29,7 +29,8 @@ Layout of each list, from SUMCON's own interface (``Interface.m``: ``mod$SetList
   stiffness of one strand, 6×6 names of measured stiffness tables, name}: heat links, which
   SUMCON adds to its complex stiffness ``Kc`` only (``mod$NewHeatLinks``, ``mod$LoadkHL``). ``save$damp``: {name, body1, body2, p1,
   p2, 6×6 damping}: magnet and eddy-current dampers (SUMCON's matrix ``G``).
-  ``save$viscous``: a factor per frequency point for its state-space export.
+  ``save$viscous``: one conversion frequency (Hz) per coordinate for its MATLAB state-space
+  export (:func:`viscous_note`).
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ SAVE_KEYS = {
     "save$IP": "inverted pendulums",
     "save$HL": "heat links",
     "save$damp": "magnet and eddy-current dampers",
-    "save$viscous": "viscous-damping factors of the state-space export",
+    "save$viscous": "conversion frequencies (structural to viscous damping) of the state-space export",
 }
 
 
