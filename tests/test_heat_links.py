@@ -188,3 +188,21 @@ def test_a_bad_save_viscous_is_a_located_error(tmp_path):
     result = CliRunner().invoke(app, ["import", "sumcon", str(target), "-o", str(tmp_path / "x.yaml")])
     assert result.exit_code == 1 and "save$viscous" in result.stderr and "Traceback" not in result.output
     assert not (tmp_path / "x.yaml").exists()
+
+
+@pytest.mark.parametrize("link, where, what", [
+    ('stiffness: [3, 3, 3, 0, 0, 0]}', "8:5", "missing required key 'loss'"),
+    ('stiffness: [3, -3, 3, 0, 0, 0], loss: {structural: 0.01}}', "8:68", "positive semi-definite"),
+])
+def test_a_bad_heat_link_is_a_located_error(tmp_path, link, where, what):
+    from typer.testing import CliRunner
+
+    from sus_cli.cli import app
+
+    target = tmp_path / "bad.yaml"
+    target.write_text(SPRING.format(extra_name="", extra="heat_links:\n  - {name: h, from: {body: \"00\", at: "
+                                    "[0, 0, -0.1]}, to: {body: 1}, " + link).lstrip("\n"))
+    result = CliRunner().invoke(app, ["modes", str(target)])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and f"bad.yaml:{where}: heat_links[0]" in lines[0] and what in lines[0]
