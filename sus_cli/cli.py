@@ -760,16 +760,14 @@ def _run_study(study, runner, workers, scheduler, output, resume, force, json_):
     from .errors import UsageError
     from .studies import results as res
     from .studies.executors import executor
-    from .studies.study import check_model_names
-    from .studies.variants import Variants
+    from .studies.study import study_variants
 
     if resume and output is None:
         raise UsageError("--resume completes the study written with -o FILE: give -o")
     res.check_output_path(output, force or resume)
-    variants = Variants(study.model, study.overrides, study.without, study.temperature)
+    variants = study_variants(study)
     for warning in variants.nominal.compiled.warnings:
         _note(f"warning: {warning}")
-    check_model_names(study, variants)
     run = executor(workers, scheduler, study.size)
     with _study_progress(json_) as progress:
         result = runner(study, variants, executor=run, output=output, resume=resume, force=force,
@@ -838,7 +836,7 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
         from .errors import UsageError
         from .model.parameters import parse_assignments
         from .studies import plots as study_plots
-        from .studies.study import Study, parse_vary
+        from .studies.study import Study, check_grid, parse_vary
         from .studies.sweep import run_sweep
         from .studies.tables import sweep_dict, sweep_table
 
@@ -847,6 +845,7 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
                 raise UsageError("give at least one --vary NAME=START:STOP:N (or --study FILE)")
             logs = set(log or [])
             grid = tuple(parse_vary(v, logs) for v in vary)
+            check_grid(grid)
             unknown = logs - {v.name for v in grid}
             if unknown:
                 raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
@@ -895,14 +894,17 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
         from .studies import plots as study_plots
         from .studies.distributions import parse_tolerance
         from .studies.mc import broken, run_mc
-        from .studies.study import Study, parse_limit
+        from .studies.study import Study, check_seed, parse_limit
         from .studies.tables import mc_dict, mc_table
 
         def build(name):
             if not tolerance:
                 raise UsageError("give at least one --tolerance NAME=normal(mu,sigma) (or --study FILE)")
-            if samples is None or samples < 1:
+            if samples is None:
+                raise UsageError("give --samples N (the number of samples to draw)")
+            if samples < 1:
                 raise UsageError(f"--samples must be at least 1 (got {samples})")
+            check_seed(seed)
             return Study("mc", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
                          tolerances=tuple(parse_tolerance(t) for t in tolerance), samples=samples, seed=seed,
                          limits=tuple(parse_limit(x) for x in limit or []), build=_build_mode(as_built))
@@ -911,6 +913,8 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
                                                   or as_built is not None), build)
         _check_plot_path(plot)
         _check_files(force, plot)
+        if histogram is not None and plot is None:
+            raise UsageError("--histogram chooses what --plot FILE draws: give --plot")
         variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_)
         for lim in st.limits:
             result.output(lim.output)   # an unknown output name is an error before anything is shown
@@ -937,16 +941,14 @@ def sensitivity(model: ModelArg = None, params: Annotated[Optional[list[str]], t
     def job():
         from .model.parameters import parse_assignments
         from .studies.sensitivity import sensitivities
-        from .studies.study import Study, check_model_names
+        from .studies.study import Study, study_variants
         from .studies.tables import sensitivity_dict, sensitivity_table
-        from .studies.variants import Variants
 
         st = _study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
                          lambda name: Study("sensitivity", name, parse_assignments(set_ or []),
                                             tuple(without or ()), what=tuple(what or ()),
                                             params=tuple(params or ()), step=step))
-        variants = Variants(st.model, st.overrides, st.without, st.temperature)
-        check_model_names(st, variants)
+        variants = study_variants(st)
         with _progress("sensitivities"):
             result = sensitivities(variants, st.params, st.what, st.step)
         _show(json_, None, lambda: sensitivity_dict(result, st.record()), lambda: _print(sensitivity_table(result)))

@@ -102,4 +102,8 @@ def evaluate(model, outputs: list[Output]) -> np.ndarray:
 
 def check_signals(model, outputs: list[Output]) -> None:
     """Refuse unknown signal names before any sample runs (evaluates each output once)."""
-    evaluate(model, outputs)
+    for o in outputs:
+        try:
+            evaluate(model, [o])
+        except UsageError as exc:   # name the --what value, not the --in/--out of sus tf
+            raise UsageError(f"--what {o.text}: {exc}") from None

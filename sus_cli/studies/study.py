@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import re
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -84,6 +85,7 @@ class Study:
     file: str | None = None                     # the study file, if any
     build: str | None = None                    # "as-built" or "design"; default: mc as-built, sweep design
     locations: dict = field(default_factory=dict)  # parameter -> (file, line, column, key) in the study file
+    keys: dict = field(default_factory=dict)       # (key, index or None) -> (file, line, column, key) in the file
 
     @property
     def built(self) -> bool:
@@ -136,6 +138,20 @@ def parse_vary(text: str, log_names=()) -> Vary:
     return Vary(name, start, stop, points, log)
 
 
+def check_grid(vary) -> None:
+    """A parameter varied twice would be a grid whose second axis silently overrides the first."""
+    seen = set()
+    for v in vary:
+        if v.name in seen:
+            raise UsageError(f"--vary {v.name} is given twice: give each parameter one grid")
+        seen.add(v.name)
+
+
+def check_seed(seed: int) -> None:
+    if seed < 0:
+        raise UsageError(f"--seed must be a whole number ≥ 0 (got {seed})")
+
+
 def parse_limit(text: str) -> Limit:
     m = re.match(rf"^\s*(\S+?)\s*([<>])\s*({_NUMBER})\s*$", text)
     if not m:
@@ -168,7 +184,15 @@ def read_study(path: Path, kind: str | None = None) -> Study:
     from ..model.files import read_text, parse_yaml
     from ..model.validate import pydantic_error
 
-    source = parse_yaml(read_text(Path(path), regular_only=True), file=str(path))
+    try:
+        text = read_text(Path(path), regular_only=True)
+    except ModelError as exc:
+        exc.message = exc.message.replace("model file", "study file")
+        raise
+    if not text.strip():
+        raise ModelError("the study file is empty: it is a mapping of keys (study, model, vary, tolerances, ...)",
+                         file=str(path), line=1, column=1)
+    source = parse_yaml(text, file=str(path))
     if not isinstance(source.data, dict):
         raise source.error((), "a study file is a mapping of keys (study, model, vary, tolerances, ...)")
     try:
@@ -190,6 +214,9 @@ def read_study(path: Path, kind: str | None = None) -> Study:
     if candidate.suffix in (".yaml", ".yml", ".json") and candidate.exists():
         model = str(candidate.resolve())
     vary = tuple(located("vary", i, lambda t=t: parse_vary(t, data.log)) for i, t in enumerate(data.vary))
+    for i in range(len(vary)):
+        located("vary", i, lambda i=i: check_grid(vary[:i + 1]))
+    located("seed", None, lambda: check_seed(data.seed))
     tolerances = tuple(located("tolerances", i, lambda t=t: parse_tolerance(t)) for i, t in enumerate(data.tolerances))
     limits = tuple(located("limits", i, lambda t=t: parse_limit(t)) for i, t in enumerate(data.limits))
     located("what", None, lambda: parse_outputs(data.what))
@@ -203,6 +230,12 @@ def read_study(path: Path, kind: str | None = None) -> Study:
                                "a Monte Carlo study needs samples ≥ 1")
     if data.step <= 0 or data.step >= 0.1:
         raise source.error(("step",), f"step must be between 0 and 0.1 (got {data.step:g})")
+    keys = {}
+    for key in ("model", "set", "without", "temperature", "what", "limits"):
+        if key in source.data:
+            keys[(key, None)] = source.where((key,)) + (key,)
+            for i in range(len(source.data[key]) if isinstance(source.data[key], list) else 0):
+                keys[(key, i)] = source.where((key, i)) + (f"{key}[{i}]",)
     locations = {}
     for key, items, name_of in (("vary", vary, lambda v: v.name), ("tolerances", tolerances, lambda t: t.parameter),
                                 ("params", data.params, lambda p: p)):
@@ -211,7 +244,50 @@ def read_study(path: Path, kind: str | None = None) -> Study:
     return Study(kind=data.study, model=model, overrides=dict(data.set), without=tuple(data.without),
                  temperature=data.temperature, what=tuple(data.what), vary=vary, tolerances=tolerances,
                  samples=data.samples or 0, seed=data.seed, limits=limits, params=tuple(data.params),
-                 step=data.step, file=str(path), build=data.build, locations=locations)
+                 step=data.step, file=str(path), build=data.build, locations=locations, keys=keys)
+
+
+@contextmanager
+def located(study: Study, key: str, index: int | None = None):
+    """An unlocated error about ``key`` of a study file becomes one at that key's line in the file."""
+    try:
+        yield
+    except (UsageError, ModelError) as exc:
+        where = study.keys.get((key, index)) or study.keys.get((key, None))
+        if where is None or getattr(exc, "line", None) is not None:   # no file, or located (in the model file)
+            raise
+        file, line, column, name = where
+        message = re.sub(rf"^(--[\w-]+:? |{key}: )", "", str(exc))
+        raise ModelError(message, file=file, line=line, column=column, key=name) from None
+
+
+def study_variants(study: Study):
+    """The study's :class:`~.variants.Variants`, with every name the study uses checked before
+    any sample runs: parameters, copies, ``--what`` signals and ``--limit`` outputs (in a study
+    file, each error at its key)."""
+    from .outputs import check_signals
+    from .results import output_columns
+    from .variants import Variants
+
+    try:
+        variants = Variants(study.model, study.overrides, study.without, study.temperature)
+    except (UsageError, ModelError) as exc:
+        text = str(exc)
+        key = ("set" if "override" in text else "without" if text.startswith("without") else
+               "temperature" if text.startswith("temperature") else "model")
+        with located(study, key):
+            raise
+    check_model_names(study, variants)
+    for i, text in enumerate(study.what):
+        with located(study, "what", i):
+            check_signals(variants.nominal, parse_outputs([text])[1])
+    _, others = parse_outputs(study.what)
+    known = [f"f{k + 1}" for k in range(len(variants.nominal.var_names))] + [k for k, _ in output_columns(others)]
+    for i, lim in enumerate(study.limits):
+        if lim.output not in known:
+            with located(study, "limits", i):
+                raise UsageError(f"--limit {lim.text}: unknown output '{lim.output}' (outputs: {', '.join(known)})")
+    return variants
 
 
 def check_model_names(study: Study, variants) -> None:

@@ -1,0 +1,68 @@
+"""Bad input to the studies as a careless user gives it (found in an audit of sweep, mc and
+sensitivity): each is one line naming the flag, or the study file's line and key, exit code 1,
+no traceback, and nothing is computed or written first."""
+
+import re
+
+import pytest
+from typer.testing import CliRunner
+
+from sus_cli.cli import app
+
+cli = CliRunner()
+
+
+def one_line_error(result) -> str:
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
+    return lines[0]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["mc", "quad", "--tolerance", "m3=normal(40,1)", "--samples", "2", "--seed", "-1"], "--seed must be"),
+    (["mc", "quad", "--tolerance", "m3=normal(40,1)"], "give --samples N"),
+    (["mc", "quad", "--tolerance", "m3=normal(40,1)", "--samples", "2", "--histogram", "f1"], "give --plot"),
+    (["mc", "quad", "--tolerance", "m3=normal(40,1)", "--samples", "2", "--limit", "f99>1"],
+     "--limit f99>1: unknown output 'f99'"),
+    (["sweep", "quad", "--vary", "m3=30:50:2", "--vary", "m3=1:2:2"], "--vary m3 is given twice"),
+    (["sweep", "quad", "--vary", "m3=30:50:2", "--what", "tf:x00:x33@1"], "--what tf:x00:x33@1: output 'x33'"),
+])
+def test_bad_command_lines(args, message):
+    assert message in one_line_error(cli.invoke(app, args))
+
+
+def test_an_unknown_limit_writes_nothing(tmp_path):
+    out = tmp_path / "mc.csv"
+    one_line_error(cli.invoke(app, ["mc", "quad", "--tolerance", "m3=normal(40,1)", "--samples", "2",
+                                    "--limit", "f99>1", "-o", str(out)]))
+    assert list(tmp_path.iterdir()) == []
+
+
+STUDY = "study: sweep\nmodel: quad\nvary: ['m3=30:50:2']\n"
+MC = "study: mc\nmodel: quad\ntolerances: ['m3=normal(40,1)']\nsamples: 2\n"
+
+
+@pytest.mark.parametrize("text, message", [
+    (MC + "seed: -1\n", r"study.yaml:5:1: seed: must be a whole number ≥ 0"),
+    ("", r"study.yaml:1:1: the study file is empty"),
+    (STUDY + "what: ['tf:x00:x33@1']\n", r"study.yaml:4:\d+: what\[0\]: tf:x00:x33@1: output 'x33'"),
+    ("study: sweep\nmodel: nosuch.yaml\nvary: ['m3=30:50:2']\n", r"study.yaml:2:\d+: model: nosuch.yaml: no such"),
+    (STUDY + "set: {m33: 4}\n", r"study.yaml:4:\d+: set: .*unknown parameter 'm33'"),
+    (STUDY + "without: [torsoin]\n", r"study.yaml:4:\d+: without: unknown term 'torsoin'"),
+    (STUDY + "temperature: -4\n", r"study.yaml:4:\d+: temperature: .*positive"),
+    (MC + "limits: ['f99>1']\n", r"study.yaml:5:\d+: limits\[0\]: f99>1: unknown output 'f99'"),
+    ("study: sweep\nmodel: quad\nvary: ['m3=30:50:2', 'm3=1:2:2']\n", r"study.yaml:3:\d+: vary\[1\]: m3 is given twice"),
+])
+def test_bad_study_files(tmp_path, text, message):
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    kind = "mc" if text.startswith("study: mc") else "sweep"
+    line = one_line_error(cli.invoke(app, [kind, "--study", str(path)]))
+    assert re.search(message, line), line
+
+
+def test_a_missing_study_file_is_named_a_study_file(tmp_path):
+    line = one_line_error(cli.invoke(app, ["sweep", "--study", str(tmp_path / "nosuch.yaml")]))
+    assert "cannot read study file" in line
