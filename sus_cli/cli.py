@@ -868,9 +868,9 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
     _run(debug, job)
 
 
-@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 4 --seed 1 "
+@app.command(epilog="Example: sus mc quad --tolerance 'd0+=normal(0,1e-4)' --samples 4 --seed 1 "
                     "--what coupling:F_yaw3:pitch3/yaw3@1\n\n"
-                    "Example: sus mc quad --tolerance m3@all=uniform(39,40) --samples 4 --limit f1>0.33 -o mc.csv\n\n"
+                    "Example: sus mc quad --tolerance 'm3@all=uniform(39,40)' --samples 4 --limit 'f1>0.33' -o mc.csv\n\n"
                     "Example: sus mc --study docs/examples/studies/mc.yaml --workers 1\n\n"
                     "Run on a Dask cluster: sus mc --study study.yaml --scheduler tcp://HOST:8786 -o mc.parquet")
 def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.Option(

@@ -83,6 +83,20 @@ def parse(line: str):
     return argv, redirect, named
 
 
+def shell_words(line: str) -> list[str]:
+    """The words a POSIX shell makes of a line: unquoted ( ) < > | ; & are its own tokens."""
+    lexer = shlex.shlex(line, posix=True, punctuation_chars=True)
+    lexer.whitespace_split, lexer.commenters = True, "#"
+    return list(lexer)
+
+
+@pytest.mark.parametrize("where, line", COMMANDS, ids=[f"{w}: {c}" for w, c in COMMANDS])
+def test_documented_command_is_one_shell_command(where, line):
+    """Pasted into bash it runs as written: `normal(0,1e-4)` unquoted is a syntax error and
+    `--limit f1>0.33` a redirection to a file named 0.33, so such words must be quoted."""
+    assert shell_words(line) == shlex.split(line, comments=True), f"{where}: {line}: quote the shell characters"
+
+
 def test_the_docs_and_the_help_have_commands():
     where = {w for w, _ in ALL}
     assert "README.md" in where and "docs/dynamics.md" in where
