@@ -66,3 +66,20 @@ def test_bad_study_files(tmp_path, text, message):
 def test_a_missing_study_file_is_named_a_study_file(tmp_path):
     line = one_line_error(cli.invoke(app, ["sweep", "--study", str(tmp_path / "nosuch.yaml")]))
     assert "cannot read study file" in line
+
+
+def test_the_tidy_table_has_the_units_of_the_signals(tmp_path):
+    """A force input's TF is in m/N and a noise ASD of x3 in m/√Hz (they were "1" and "1/√Hz")."""
+    import csv
+
+    out = tmp_path / "sweep.csv"
+    result = cli.invoke(app, ["sweep", "quad", "--vary", "m3=39:40:1", "--what", "tf:F_x3:x3@1", "--what",
+                              "noise:pitch3@10", "--what", "coupling:F_yaw3:pitch3/x3@1", "--what",
+                              "coupling:F_yaw3:pitch3/yaw3@1", "--what", "tf:x00:pitch3@1", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    rows = list(csv.DictReader(line for line in out.read_text().splitlines() if not line.startswith("#")))
+    units = {r["output"]: r["unit"] for r in rows}
+    assert units["tf:F_x3:x3@1"] == "m/N" and units["phase:tf:F_x3:x3@1"] == "deg"
+    assert units["noise:pitch3@10"] == "rad/√Hz"
+    assert units["coupling:F_yaw3:pitch3/x3@1"] == "rad/m" and units["coupling:F_yaw3:pitch3/yaw3@1"] == "1"
+    assert units["tf:x00:pitch3@1"] == "rad/m"

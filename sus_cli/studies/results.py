@@ -75,16 +75,21 @@ class StudyResult:
         return {"sus_version": __version__, "study": self.record}
 
 
-def output_columns(outputs) -> list[tuple[str, str]]:
-    """(key, unit) of every number of the non-mode outputs."""
+def output_columns(outputs, model=None) -> list[tuple[str, str]]:
+    """(key, unit) of every number of the non-mode outputs, the units those of ``model``'s
+    signals (``m/N``, ``rad/√Hz``); without a model, the keys only (units empty)."""
+    def tf_unit(o, out):
+        return model.transfer(o.input, out, f=[o.frequency]).unit(out, o.input) if model is not None else ""
+
     cols = []
     for o in outputs:
         if o.kind == "tf":
-            cols += [(o.text, "1"), ("phase:" + o.text, "deg")]
+            cols += [(o.text, tf_unit(o, o.output)), ("phase:" + o.text, "deg")]
         elif o.kind == "noise":
-            cols.append((o.text, "1/√Hz"))
-        else:
-            cols.append((o.text, "1"))
+            cols.append((o.text, f"{model.noise(o.output, f=[o.frequency]).unit}/√Hz" if model is not None else ""))
+        else:   # |OUT/IN| / |REF/IN|: the input's unit cancels
+            out, ref = (tf_unit(o, name).partition("/")[0] for name in (o.output, o.reference))
+            cols.append((o.text, "1" if out == ref else f"{out}/{ref}"))
     return cols
 
 

@@ -139,7 +139,7 @@ def execute(study, variants, samples, inputs, varied, *, reference_of=None, exec
               temperature=study.temperature, outputs=tuple(others), as_built=study.built)
     nominal = mode_set(variants.nominal)
     outs.check_signals(variants.nominal, others)
-    columns = output_columns(others)
+    columns = output_columns(others, variants.nominal)
     n_modes, n_vars = nominal.frequencies.size, nominal.shapes.shape[0]
     chunks = None
     if output is not None:
