@@ -148,6 +148,10 @@ def _header(text: str, file: str):
         columns[name] = (i, (m.group(2) or "").strip())
     if "frequency" not in columns:
         raise ModelError("no frequency column", file=file, line=header_line)
+    for number, cells in rows:   # a cell beyond the header's columns is data the reader would drop
+        if len(cells) > len(header):
+            raise ModelError(f"{len(cells)} cells, but the header (line {header_line}) names {len(header)} columns",
+                             file=file, line=number, column=_cell_column(text, number, len(header)))
     return meta, header_line, columns, rows
 
 
@@ -220,6 +224,10 @@ def read_csv(path) -> MeasuredTF | ModeList:
                              key="phase")
         phase = _numbers(rows, columns, "phase", file, text)
         H = mag * np.exp(1j * (phase if punit.startswith("rad") else np.radians(phase)))
+    if np.any(H == 0):   # the comparison and the fit are on ln(model/measured)
+        k = int(np.argmax(H == 0))
+        raise ModelError("a measured transfer function of 0 has no logarithm: drop the point or give its value",
+                         file=file, line=rows[k][0])
     coherence = _numbers(rows, columns, "coherence", file, text)
     if coherence is not None and not np.all((coherence >= 0) & (coherence <= 1)):
         k = int(np.argmax((coherence < 0) | (coherence > 1)))
