@@ -963,10 +963,10 @@ import_app = typer.Typer(no_args_is_help=True, rich_markup_mode="rich",
 app.add_typer(import_app, name="import")
 
 
-@import_app.command("sumcon", epilog="Example: sus import sumcon 170704_TypeBpPR3.m -o pr3.yaml\n\n"
-                                     "Example: sus import sumcon save/*.m --check\n\n"
-                                     "Example: sus import sumcon ETMX.m.gz --check --json\n\n"
-                                     "Example: sus modes ETMX.m.gz")
+@import_app.command("sumcon", epilog="Example: sus import sumcon tests/data/sumcon/170704_TypeBpPR3.m.gz -o pr3.yaml\n\n"
+                                     "Example: sus import sumcon tests/data/sumcon/ETMX_wHL200707.m.gz --check --json\n\n"
+                                     "Example: sus modes tests/data/sumcon/ETMX_wHL200707.m.gz\n\n"
+                                     "Over a directory of save files: sus import sumcon save/*.m --check")
 def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...",
                       help="SUMCON save files (.m or .m.gz).")],
                   output: Annotated[Optional[str], typer.Option("-o", "--output", metavar="FILE.yaml",
@@ -989,6 +989,8 @@ def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...
                 raise UsageError(f"{name}: a SUMCON save file ends in .m or .m.gz")
         if output is not None and len(files) != 1:
             raise UsageError("-o/--output takes one input file")
+        if output is not None and Path(output).suffix.lower() not in (".yaml", ".yml"):
+            raise UsageError(f"-o {output}: the model is written as YAML: give a .yaml file name")
         if output is not None:
             _check_files(force, output)
         if check:

@@ -43,9 +43,12 @@ def examples() -> list[tuple[str, str]]:
     """(where, command line) for every `Example: sus ...` in the app's and the commands' help."""
     group = typer.main.get_command(app)
     found = [("sus --help", m) for m in EXAMPLE.findall(group.help or "")]
-    for name, command in group.commands.items():
+    commands = list(group.commands.items())
+    while commands:   # and of the subcommands of a group (sus import sumcon)
+        name, command = commands.pop(0)
         for text in (command.help or "", command.epilog or ""):
             found += [(f"sus {name} --help", m.strip()) for m in EXAMPLE.findall(text)]
+        commands += [(f"{name} {sub}", c) for sub, c in getattr(command, "commands", {}).items()]
     return found
 
 
