@@ -37,3 +37,32 @@ def test_a_truncated_save_file_is_located(tmp_path, monkeypatch, command):
     line = one_line_error(cli.invoke(app, argv))
     assert line.startswith("error: cut.m:") and "truncated" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.m"]
+
+
+
+def test_a_study_file_finds_a_save_file_beside_it(tmp_path, monkeypatch):
+    """`model:` in a study file is relative to the study file for SUMCON save files too, as for
+    YAML (it was 'not a file and not a bundled model'). A save file has no parameters, so the
+    sensitivity study says so rather than printing an empty table."""
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "fabian_test.m.gz").write_bytes((DATA / "fabian_test.m.gz").read_bytes())
+    (tmp_path / "sub" / "s.yaml").write_text("study: sensitivity\nmodel: fabian_test.m.gz\n")
+    monkeypatch.chdir(tmp_path)
+    for argv in (["sensitivity", "sub/fabian_test.m.gz"], ["sensitivity", "--study", "sub/s.yaml"]):
+        line = one_line_error(cli.invoke(app, argv))
+        assert "fabian_test.m.gz has no parameters" in line, line
+
+
+def test_a_parameter_named_twice_is_one_column():
+    import json
+
+    result = cli.invoke(app, ["sensitivity", "quad", "--params", "m3", "--params", "m3", "--json"])
+    assert result.exit_code == 0, result.output
+    assert list(json.loads(result.stdout)["modes"][0]["difference"]) == ["m3"]
+
+
+def test_fit_of_a_save_file_says_it_has_no_parameters():
+    line = one_line_error(cli.invoke(app, ["fit", str(DATA / "fabian_test.m.gz"), "--measured",
+                                           str(DATA.parents[2] / "docs" / "measurements" / "quad_modes.yaml"),
+                                           "--free", "m1"]))
+    assert "the model has no parameters" in line and "(it has ," not in line

@@ -57,8 +57,11 @@ def parse_free(texts: list[str], parameters: dict[str, float]) -> list[FreeParam
         name, sep, bounds = text.partition("=")
         name = name.strip()
         if name not in parameters:
-            known = ", ".join(list(parameters)[:12])
-            raise UsageError(f"--free {text}: the model has no parameter {name!r} (it has {known}, ...)")
+            if not parameters:
+                raise UsageError(f"--free {text}: the model has no parameters (a SUMCON save file has none: "
+                                 "import it with sus import sumcon and name its numbers under parameters:)")
+            known = ", ".join(list(parameters)[:12]) + (", ..." if len(parameters) > 12 else "")
+            raise UsageError(f"--free {text}: the model has no parameter {name!r} (it has {known})")
         if any(p.name == name for p in out):
             raise UsageError(f"--free {name} is given twice")
         lo, hi = -math.inf, math.inf

@@ -33,6 +33,7 @@ from typing import Literal
 import pydantic
 
 from ..errors import ModelError, UsageError
+from ..model.sumcon_save import is_save_file
 from .distributions import Tolerance, parse_tolerance
 from .outputs import parse_outputs
 
@@ -211,7 +212,7 @@ def read_study(path: Path, kind: str | None = None) -> Study:
 
     model = data.model
     candidate = Path(path).parent / model
-    if candidate.suffix in (".yaml", ".yml", ".json") and candidate.exists():
+    if (candidate.suffix in (".yaml", ".yml", ".json") or is_save_file(candidate)) and candidate.exists():
         model = str(candidate.resolve())
     vary = tuple(located("vary", i, lambda t=t: parse_vary(t, data.log)) for i, t in enumerate(data.vary))
     for i in range(len(vary)):
