@@ -1122,10 +1122,15 @@ def _print_comparison(loaded, tfs, mls):
             table.caption = "no resonance peak found in the data"
         _print(table)
     for c in mls:
-        table = Table(title=f"Measured modes of {c.file} against {loaded.name}")
-        for name in ("label", "measured (Hz)", "±σ (Hz)", "model mode", "model (Hz)", "difference (Hz)",
-                     "difference/σ", "type"):
-            table.add_column(name, justify="left" if name in ("label", "type") else "right")
+        from rich import box
+
+        # without vertical rules, numbers stay whole on an 80-column terminal (headers and types wrap)
+        table = Table(title=f"Measured modes of {c.file} against {loaded.name}", box=box.SIMPLE_HEAVY,
+                      caption="Δf = model − measured")
+        for name in ("label", "measured\n(Hz)", "±σ\n(Hz)", "model\nmode", "model\n(Hz)", "Δf\n(Hz)", "Δf/σ",
+                     "type"):
+            numeric = name not in ("label", "type")
+            table.add_column(name, justify="right" if numeric else "left", no_wrap=numeric)
         for r in c.rows:
             table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
                           str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",

@@ -72,8 +72,8 @@ def mc_table(result, breaks):
 
     table = Table(title=f"Monte Carlo: {result.n} samples, {int((~result.ok).sum())} failed")
     for name, justify in (("output", "left"), ("dof", "left"), ("mean", "right"), ("std", "right"),
-                          ("p5", "right"), ("p50", "right"), ("p95", "right")):
-        table.add_column(name, justify=justify)
+                          ("p5", "right"), ("p50", "right"), ("p95", "right")):   # a long output name folds, whole
+        table.add_column(name, justify=justify, overflow="fold" if name == "output" else "ellipsis")
     for e in summary(result):
         table.add_row(e["output"], e.get("dof", ""), *[_fmt(e.get(k)) for k in ("mean", "std", "p5", "p50", "p95")])
     parts = [table]
