@@ -756,16 +756,18 @@ def _study_from(kind, study_file, model, flags_given, build):
     return build(model or "quad")
 
 
-def _run_study(study, runner, workers, scheduler, output, resume, force, json_):
+def _run_study(study, runner, workers, scheduler, output, resume, force, json_, histogram=None):
     from .errors import UsageError
     from .studies import results as res
     from .studies.executors import executor
-    from .studies.study import study_variants
+    from .studies.study import output_keys, study_variants
 
     if resume and output is None:
         raise UsageError("--resume completes the study written with -o FILE: give -o")
     res.check_output_path(output, force or resume)
     variants = study_variants(study)
+    if histogram is not None and histogram not in output_keys(study, variants):   # before the run, not after
+        raise UsageError(f"--histogram {histogram}: unknown output (outputs: {', '.join(output_keys(study, variants))})")
     for warning in variants.nominal.compiled.warnings:
         _note(f"warning: {warning}")
     run = executor(workers, scheduler, study.size)
@@ -915,7 +917,8 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
         _check_files(force, plot)
         if histogram is not None and plot is None:
             raise UsageError("--histogram chooses what --plot FILE draws: give --plot")
-        variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_)
+        variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_,
+                                      histogram=(histogram or "f1") if plot is not None else None)
         for lim in st.limits:
             result.output(lim.output)   # an unknown output name is an error before anything is shown
         breaks = broken(result, st.limits)

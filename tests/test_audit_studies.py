@@ -83,3 +83,24 @@ def test_the_tidy_table_has_the_units_of_the_signals(tmp_path):
     assert units["noise:pitch3@10"] == "rad/√Hz"
     assert units["coupling:F_yaw3:pitch3/x3@1"] == "rad/m" and units["coupling:F_yaw3:pitch3/yaw3@1"] == "1"
     assert units["tf:x00:pitch3@1"] == "rad/m"
+
+
+def test_an_unknown_histogram_output_writes_nothing(tmp_path):
+    out, plot = tmp_path / "mc.csv", tmp_path / "h.png"
+    line = one_line_error(cli.invoke(app, ["mc", "quad", "--tolerance", "m3=normal(40,1)", "--samples", "2",
+                                           "--plot", str(plot), "--histogram", "f99", "-o", str(out)]))
+    assert "--histogram f99: unknown output" in line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_histogram_axis_has_the_unit(tmp_path, monkeypatch):
+    from sus_cli.studies import plots
+
+    labels = []
+    real = plots.save_figure
+    monkeypatch.setattr(plots, "save_figure", lambda fig, *a, **k: (labels.append(fig.axes[0].get_xlabel()),
+                                                                      real(fig, *a, **k)))
+    result = cli.invoke(app, ["mc", "quad", "--tolerance", "m3=normal(40,1)", "--samples", "2", "--plot",
+                              str(tmp_path / "h.png"), "--histogram", "f1"])
+    assert result.exit_code == 0, result.output
+    assert labels == ["f1 (Hz)"]

@@ -54,6 +54,11 @@ class StudyResult:
             return self.values[:, keys.index(key)]
         raise UsageError(f"unknown output '{key}' (outputs: {', '.join(self.labels + keys)})")
 
+    def unit(self, key: str) -> str:
+        """The unit of one output (Hz for a mode frequency)."""
+        self.output(key)
+        return "Hz" if key in self.labels else dict(self.columns)[key]
+
     def rows(self):
         """The tidy table, one dict per sample × output."""
         for s in range(self.n):

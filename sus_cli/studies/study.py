@@ -267,7 +267,6 @@ def study_variants(study: Study):
     any sample runs: parameters, copies, ``--what`` signals and ``--limit`` outputs (in a study
     file, each error at its key)."""
     from .outputs import check_signals
-    from .results import output_columns
     from .variants import Variants
 
     try:
@@ -282,13 +281,20 @@ def study_variants(study: Study):
     for i, text in enumerate(study.what):
         with located(study, "what", i):
             check_signals(variants.nominal, parse_outputs([text])[1])
-    _, others = parse_outputs(study.what)
-    known = [f"f{k + 1}" for k in range(len(variants.nominal.var_names))] + [k for k, _ in output_columns(others)]
+    known = output_keys(study, variants)
     for i, lim in enumerate(study.limits):
         if lim.output not in known:
             with located(study, "limits", i):
                 raise UsageError(f"--limit {lim.text}: unknown output '{lim.output}' (outputs: {', '.join(known)})")
     return variants
+
+
+def output_keys(study: Study, variants) -> list[str]:
+    """The names of the outputs a study's result will have (``f1`` …, ``tf:x00:x3@1``, ``phase:…``)."""
+    from .results import output_columns
+
+    _, others = parse_outputs(study.what)
+    return [f"f{k + 1}" for k in range(len(variants.nominal.var_names))] + [k for k, _ in output_columns(others)]
 
 
 def check_model_names(study: Study, variants) -> None:
