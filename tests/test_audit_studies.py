@@ -28,6 +28,8 @@ def one_line_error(result) -> str:
      "--limit f99>1: unknown output 'f99'"),
     (["sweep", "quad", "--vary", "m3=30:50:2", "--vary", "m3=1:2:2"], "--vary m3 is given twice"),
     (["sweep", "quad", "--vary", "m3=30:50:2", "--what", "tf:x00:x33@1"], "--what tf:x00:x33@1: output 'x33'"),
+    (["sweep", "quad", "--vary", "m3=30:50:2", "--what", "coupling:F_yaw3:pitch3/x3@1"],
+     "x3 does not respond to F_yaw3 at 1 Hz"),
 ])
 def test_bad_command_lines(args, message):
     assert message in one_line_error(cli.invoke(app, args))
@@ -74,14 +76,14 @@ def test_the_tidy_table_has_the_units_of_the_signals(tmp_path):
 
     out = tmp_path / "sweep.csv"
     result = cli.invoke(app, ["sweep", "quad", "--vary", "m3=39:40:1", "--what", "tf:F_x3:x3@1", "--what",
-                              "noise:pitch3@10", "--what", "coupling:F_yaw3:pitch3/x3@1", "--what",
+                              "noise:pitch3@10", "--what", "coupling:F_x3:pitch3/x3@1", "--what",
                               "coupling:F_yaw3:pitch3/yaw3@1", "--what", "tf:x00:pitch3@1", "-o", str(out)])
     assert result.exit_code == 0, result.output
     rows = list(csv.DictReader(line for line in out.read_text().splitlines() if not line.startswith("#")))
     units = {r["output"]: r["unit"] for r in rows}
     assert units["tf:F_x3:x3@1"] == "m/N" and units["phase:tf:F_x3:x3@1"] == "deg"
     assert units["noise:pitch3@10"] == "rad/√Hz"
-    assert units["coupling:F_yaw3:pitch3/x3@1"] == "rad/m" and units["coupling:F_yaw3:pitch3/yaw3@1"] == "1"
+    assert units["coupling:F_x3:pitch3/x3@1"] == "rad/m" and units["coupling:F_yaw3:pitch3/yaw3@1"] == "1"
     assert units["tf:x00:pitch3@1"] == "rad/m"
 
 

@@ -96,7 +96,8 @@ def evaluate(model, outputs: list[Output]) -> np.ndarray:
             values.append(float(model.noise(o.output, f=[o.frequency]).asd[0]))
         else:
             tf = model.transfer(o.input, [o.output, o.reference], f=[o.frequency])
-            values.append(abs(tf[o.output, o.input][0]) / abs(tf[o.reference, o.input][0]))
+            reference = abs(tf[o.reference, o.input][0])
+            values.append(abs(tf[o.output, o.input][0]) / reference if reference else math.nan)
     return np.array(values, dtype=float)
 
 
@@ -104,6 +105,9 @@ def check_signals(model, outputs: list[Output]) -> None:
     """Refuse unknown signal names before any sample runs (evaluates each output once)."""
     for o in outputs:
         try:
-            evaluate(model, [o])
+            value = evaluate(model, [o])
         except UsageError as exc:   # name the --what value, not the --in/--out of sus tf
             raise UsageError(f"--what {o.text}: {exc}") from None
+        if o.kind == "coupling" and np.isnan(value[0]):
+            raise UsageError(f"--what {o.text}: {o.reference} does not respond to {o.input} at {o.frequency:g} Hz "
+                             f"in the nominal model, so the ratio is undefined: choose another reference")
