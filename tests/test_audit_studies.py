@@ -106,3 +106,13 @@ def test_the_histogram_axis_has_the_unit(tmp_path, monkeypatch):
                               str(tmp_path / "h.png"), "--histogram", "f1"])
     assert result.exit_code == 0, result.output
     assert labels == ["f1 (Hz)"]
+
+
+def test_sensitivity_outputs_show_their_units():
+    """An output's value sat under the header 'f (Hz)' with no unit (|x3/x00| is m/m, its phase deg)."""
+    result = cli.invoke(app, ["sensitivity", "quad", "--params", "m3", "--what", "tf:x00:x3@1"],
+                        env={"COLUMNS": "120"})
+    assert result.exit_code == 0, result.output
+    rows = {line.split("│")[1].strip(): line.split("│")[3].strip() for line in result.stdout.splitlines()
+            if line.startswith("│")}
+    assert rows["tf:x00:x3@1"] == "m/m" and rows["phase:tf:x00:x3@1"] == "deg"

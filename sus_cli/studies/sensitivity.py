@@ -109,4 +109,4 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
     eig[zero] = np.nan
     return Sensitivities(params=params, nominal={p: nominal[p] for p in params}, frequencies=modes.frequencies,
                          dofs=[dominant_dof(phi[:, k], names) for k in range(nm)], difference=diff, eigen=eig,
-                         columns=output_columns(others), values=values0, output_difference=out_diff)
+                         columns=output_columns(others, nominal_model), values=values0, output_difference=out_diff)

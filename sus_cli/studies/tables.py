@@ -111,7 +111,9 @@ def sensitivity_table(result):
     for k, f in enumerate(result.frequencies):
         table.add_row(str(k + 1), _fmt(f), result.dofs[k], *[_fmt(result.difference[k, j], 4)
                                                              for j in range(len(result.params))])
-    for i, (key, _) in enumerate(result.columns):
-        table.add_row(key, _fmt(result.values[i]), "", *[_fmt(result.output_difference[i, j], 4)
-                                                          for j in range(len(result.params))])
+    if result.columns:   # the outputs' values are not frequencies: their units go beside them
+        table.add_section()
+    for i, (key, unit) in enumerate(result.columns):
+        table.add_row(key, _fmt(result.values[i]), unit, *[_fmt(result.output_difference[i, j], 4)
+                                                            for j in range(len(result.params))])
     return table
