@@ -66,3 +66,14 @@ def test_fit_of_a_save_file_says_it_has_no_parameters():
                                            str(DATA.parents[2] / "docs" / "measurements" / "quad_modes.yaml"),
                                            "--free", "m1"]))
     assert "the model has no parameters" in line and "(it has ," not in line
+
+
+def test_check_of_several_files_names_each_error_once(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    text = gzip.decompress((DATA / "fabian_test.m.gz").read_bytes()).decode()
+    (tmp_path / "cut.m").write_text(text[:3000])
+    result = cli.invoke(app, ["import", "sumcon", "cut.m", "nosuch.m", str(DATA / "fabian_test.m.gz"), "--check"])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    assert "cut.m: cut.m:" not in result.output and "cut.m:51:23: file ends" in result.output
+    assert "nosuch.m: cannot read SUMCON save file: No such file or directory\n" in result.output
+    assert "[Errno" not in result.output and "reproduced" in result.output

@@ -74,7 +74,8 @@ def read_save_file(path: Path) -> tuple[dict, str]:
             with open(path, "rb") as stream:
                 raw = stream.read(MAX_BYTES + 1)
     except (OSError, EOFError, gzip.BadGzipFile) as exc:
-        raise ModelError(f"cannot read SUMCON save file: {exc}", file=str(path)) from None
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc   # not "[Errno 2] ... 'x.m'"
+        raise ModelError(f"cannot read SUMCON save file: {reason}", file=str(path)) from None
     if len(raw) > MAX_BYTES:
         raise ModelError(f"SUMCON save file larger than {MAX_BYTES // 2**20} MB", file=str(path))
     try:

@@ -34,6 +34,7 @@ def notes(rows: list[dict]) -> list[str]:
     """One line per file: the verdict and what was not rebuilt."""
     out = []
     for r in rows:
-        out.append(f"{r['file']}: {r['message']}")
+        message = r["message"]   # an error's message names its file (and line) already
+        out.append(message if message.startswith(f"{r['file']}:") else f"{r['file']}: {message}")
         out += [f"{r['file']}: not rebuilt: {n}" for n in r.get("not_rebuilt", [])]
     return out
