@@ -770,20 +770,20 @@ def _study_from(kind, study_file, model, flags_given, build):
     return build(model or "quad")
 
 
-def _run_study(study, runner, workers, scheduler, output, resume, force, json_):
+def _run_study(study, runner, workers, scheduler, output, resume, force, json_, histogram=None):
     from .errors import UsageError
     from .studies import results as res
     from .studies.executors import executor
-    from .studies.study import check_model_names
-    from .studies.variants import Variants
+    from .studies.study import output_keys, study_variants
 
     if resume and output is None:
         raise UsageError("--resume completes the study written with -o FILE: give -o")
     res.check_output_path(output, force or resume)
-    variants = Variants(study.model, study.overrides, study.without, study.temperature)
+    variants = study_variants(study)
+    if histogram is not None and histogram not in output_keys(study, variants):   # before the run, not after
+        raise UsageError(f"--histogram {histogram}: unknown output (outputs: {', '.join(output_keys(study, variants))})")
     for warning in variants.nominal.compiled.warnings:
         _note(f"warning: {warning}")
-    check_model_names(study, variants)
     run = executor(workers, scheduler, study.size)
     with _study_progress(json_) as progress:
         result = runner(study, variants, executor=run, output=output, resume=resume, force=force,
@@ -852,7 +852,7 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
         from .errors import UsageError
         from .model.parameters import parse_assignments
         from .studies import plots as study_plots
-        from .studies.study import Study, parse_vary
+        from .studies.study import Study, check_grid, parse_vary
         from .studies.sweep import run_sweep
         from .studies.tables import sweep_dict, sweep_table
 
@@ -861,6 +861,7 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
                 raise UsageError("give at least one --vary NAME=START:STOP:N (or --study FILE)")
             logs = set(log or [])
             grid = tuple(parse_vary(v, logs) for v in vary)
+            check_grid(grid)
             unknown = logs - {v.name for v in grid}
             if unknown:
                 raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
@@ -883,9 +884,9 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
     _run(debug, job)
 
 
-@app.command(epilog="Example: sus mc quad --tolerance d0+=normal(0,1e-4) --samples 4 --seed 1 "
+@app.command(epilog="Example: sus mc quad --tolerance 'd0+=normal(0,1e-4)' --samples 4 --seed 1 "
                     "--what coupling:F_yaw3:pitch3/yaw3@1\n\n"
-                    "Example: sus mc quad --tolerance m3@all=uniform(39,40) --samples 4 --limit f1>0.33 -o mc.csv\n\n"
+                    "Example: sus mc quad --tolerance 'm3@all=uniform(39,40)' --samples 4 --limit 'f1>0.33' -o mc.csv\n\n"
                     "Example: sus mc --study docs/examples/studies/mc.yaml --workers 1\n\n"
                     "Run on a Dask cluster: sus mc --study study.yaml --scheduler tcp://HOST:8786 -o mc.parquet")
 def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.Option(
@@ -909,14 +910,17 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
         from .studies import plots as study_plots
         from .studies.distributions import parse_tolerance
         from .studies.mc import broken, run_mc
-        from .studies.study import Study, parse_limit
+        from .studies.study import Study, check_seed, parse_limit
         from .studies.tables import mc_dict, mc_table
 
         def build(name):
             if not tolerance:
                 raise UsageError("give at least one --tolerance NAME=normal(mu,sigma) (or --study FILE)")
-            if samples is None or samples < 1:
+            if samples is None:
+                raise UsageError("give --samples N (the number of samples to draw)")
+            if samples < 1:
                 raise UsageError(f"--samples must be at least 1 (got {samples})")
+            check_seed(seed)
             return Study("mc", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
                          tolerances=tuple(parse_tolerance(t) for t in tolerance), samples=samples, seed=seed,
                          limits=tuple(parse_limit(x) for x in limit or []), build=_build_mode(as_built))
@@ -925,7 +929,10 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
                                                   or as_built is not None), build)
         _check_plot_path(plot)
         _check_files(force, plot)
-        variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_)
+        if histogram is not None and plot is None:
+            raise UsageError("--histogram chooses what --plot FILE draws: give --plot")
+        variants, result = _run_study(st, run_mc, workers, scheduler, output, resume, force, json_,
+                                      histogram=(histogram or "f1") if plot is not None else None)
         for lim in st.limits:
             result.output(lim.output)   # an unknown output name is an error before anything is shown
         breaks = broken(result, st.limits)
@@ -951,16 +958,14 @@ def sensitivity(model: ModelArg = None, params: Annotated[Optional[list[str]], t
     def job():
         from .model.parameters import parse_assignments
         from .studies.sensitivity import sensitivities
-        from .studies.study import Study, check_model_names
+        from .studies.study import Study, study_variants
         from .studies.tables import sensitivity_dict, sensitivity_table
-        from .studies.variants import Variants
 
         st = _study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
                          lambda name: Study("sensitivity", name, parse_assignments(set_ or []),
                                             tuple(without or ()), what=tuple(what or ()),
                                             params=tuple(params or ()), step=step))
-        variants = Variants(st.model, st.overrides, st.without, st.temperature)
-        check_model_names(st, variants)
+        variants = study_variants(st)
         with _progress("sensitivities"):
             result = sensitivities(variants, st.params, st.what, st.step)
         _show(json_, None, lambda: sensitivity_dict(result, st.record()), lambda: _print(sensitivity_table(result)))
@@ -975,10 +980,10 @@ import_app = typer.Typer(no_args_is_help=True, rich_markup_mode="rich",
 app.add_typer(import_app, name="import")
 
 
-@import_app.command("sumcon", epilog="Example: sus import sumcon 170704_TypeBpPR3.m -o pr3.yaml\n\n"
-                                     "Example: sus import sumcon save/*.m --check\n\n"
-                                     "Example: sus import sumcon ETMX.m.gz --check --json\n\n"
-                                     "Example: sus modes ETMX.m.gz")
+@import_app.command("sumcon", epilog="Example: sus import sumcon tests/data/sumcon/170704_TypeBpPR3.m.gz -o pr3.yaml\n\n"
+                                     "Example: sus import sumcon tests/data/sumcon/ETMX_wHL200707.m.gz --check --json\n\n"
+                                     "Example: sus modes tests/data/sumcon/ETMX_wHL200707.m.gz\n\n"
+                                     "Over a directory of save files: sus import sumcon save/*.m --check")
 def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...",
                       help="SUMCON save files (.m or .m.gz).")],
                   output: Annotated[Optional[str], typer.Option("-o", "--output", metavar="FILE.yaml",
@@ -1001,6 +1006,8 @@ def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...
                 raise UsageError(f"{name}: a SUMCON save file ends in .m or .m.gz")
         if output is not None and len(files) != 1:
             raise UsageError("-o/--output takes one input file")
+        if output is not None and Path(output).suffix.lower() not in (".yaml", ".yml"):
+            raise UsageError(f"-o {output}: the model is written as YAML: give a .yaml file name")
         if output is not None:
             _check_files(force, output)
         if check:
@@ -1132,15 +1139,21 @@ def _print_comparison(loaded, tfs, mls):
             table.caption = "no resonance peak found in the data"
         _print(table)
     for c in mls:
-        table = Table(title=f"Measured modes of {c.file} against {loaded.name}")
-        for name in ("label", "measured (Hz)", "±σ (Hz)", "model mode", "model (Hz)", "difference (Hz)",
-                     "difference/σ", "MAC", "type"):
-            table.add_column(name, justify="left" if name in ("label", "type") else "right")
+        from rich import box
+
+        # without vertical rules, numbers stay whole on an 80-column terminal (headers and types wrap)
+        table = Table(title=f"Measured modes of {c.file} against {loaded.name}", box=box.SIMPLE_HEAVY,
+                      caption="Δf = model − measured")
+        shapes = any(r["mac"] is not None for r in c.rows)   # a MAC column only for measured shapes
+        for name in ("label", "measured\n(Hz)", "±σ\n(Hz)", "model\nmode", "model\n(Hz)", "Δf\n(Hz)", "Δf/σ",
+                     *(["MAC"] if shapes else []), "type"):
+            numeric = name not in ("label", "type")
+            table.add_column(name, justify="right" if numeric else "left", no_wrap=numeric)
         for r in c.rows:
+            mac = [f"{r['mac']:.3f}" if r["mac"] is not None else "–"] if shapes else []
             table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
                           str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",
-                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–",
-                          f"{r['mac']:.3f}" if r["mac"] is not None else "–", r["dominant"])
+                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–", *mac, r["dominant"])
         _print(table)
 
 

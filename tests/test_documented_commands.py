@@ -43,9 +43,12 @@ def examples() -> list[tuple[str, str]]:
     """(where, command line) for every `Example: sus ...` in the app's and the commands' help."""
     group = typer.main.get_command(app)
     found = [("sus --help", m) for m in EXAMPLE.findall(group.help or "")]
-    for name, command in group.commands.items():
+    commands = list(group.commands.items())
+    while commands:   # and of the subcommands of a group (sus import sumcon)
+        name, command = commands.pop(0)
         for text in (command.help or "", command.epilog or ""):
             found += [(f"sus {name} --help", m.strip()) for m in EXAMPLE.findall(text)]
+        commands += [(f"{name} {sub}", c) for sub, c in getattr(command, "commands", {}).items()]
     return found
 
 
@@ -81,6 +84,20 @@ def parse(line: str):
     named = [argv[k + 1] for k, word in enumerate(argv[:-1])
              if word in FILE_OPTIONS and argv[k + 1] != "-"]
     return argv, redirect, named
+
+
+def shell_words(line: str) -> list[str]:
+    """The words a POSIX shell makes of a line: unquoted ( ) < > | ; & are its own tokens."""
+    lexer = shlex.shlex(line, posix=True, punctuation_chars=True)
+    lexer.whitespace_split, lexer.commenters = True, "#"
+    return list(lexer)
+
+
+@pytest.mark.parametrize("where, line", COMMANDS, ids=[f"{w}: {c}" for w, c in COMMANDS])
+def test_documented_command_is_one_shell_command(where, line):
+    """Pasted into bash it runs as written: `normal(0,1e-4)` unquoted is a syntax error and
+    `--limit f1>0.33` a redirection to a file named 0.33, so such words must be quoted."""
+    assert shell_words(line) == shlex.split(line, comments=True), f"{where}: {line}: quote the shell characters"
 
 
 def test_the_docs_and_the_help_have_commands():

@@ -66,7 +66,10 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
     lam = (2 * np.pi * modes.frequencies) ** 2
     values0 = outs.evaluate(nominal_model, others)
     names = nominal_model.var_names
-    params = list(params) or [p for p in variants.parameters]
+    params = list(dict.fromkeys(params)) or [p for p in variants.parameters]   # each once
+    if not params:   # an empty table would look like an answer
+        raise UsageError(f"{variants.file} has no parameters to differentiate by (a SUMCON save file has none: "
+                         "import it with sus import sumcon and name its numbers under parameters:)")
     nominal = variants.parameters
     nm = modes.frequencies.size
     diff = np.full((nm, len(params)), np.nan)
@@ -106,4 +109,4 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
     eig[zero] = np.nan
     return Sensitivities(params=params, nominal={p: nominal[p] for p in params}, frequencies=modes.frequencies,
                          dofs=[dominant_dof(phi[:, k], names) for k in range(nm)], difference=diff, eigen=eig,
-                         columns=output_columns(others), values=values0, output_difference=out_diff)
+                         columns=output_columns(others, nominal_model), values=values0, output_difference=out_diff)

@@ -72,8 +72,8 @@ def mc_table(result, breaks):
 
     table = Table(title=f"Monte Carlo: {result.n} samples, {int((~result.ok).sum())} failed")
     for name, justify in (("output", "left"), ("dof", "left"), ("mean", "right"), ("std", "right"),
-                          ("p5", "right"), ("p50", "right"), ("p95", "right")):
-        table.add_column(name, justify=justify)
+                          ("p5", "right"), ("p50", "right"), ("p95", "right")):   # a long output name folds, whole
+        table.add_column(name, justify=justify, overflow="fold" if name == "output" else "ellipsis")
     for e in summary(result):
         table.add_row(e["output"], e.get("dof", ""), *[_fmt(e.get(k)) for k in ("mean", "std", "p5", "p50", "p95")])
     parts = [table]
@@ -111,7 +111,9 @@ def sensitivity_table(result):
     for k, f in enumerate(result.frequencies):
         table.add_row(str(k + 1), _fmt(f), result.dofs[k], *[_fmt(result.difference[k, j], 4)
                                                              for j in range(len(result.params))])
-    for i, (key, _) in enumerate(result.columns):
-        table.add_row(key, _fmt(result.values[i]), "", *[_fmt(result.output_difference[i, j], 4)
-                                                          for j in range(len(result.params))])
+    if result.columns:   # the outputs' values are not frequencies: their units go beside them
+        table.add_section()
+    for i, (key, unit) in enumerate(result.columns):
+        table.add_row(key, _fmt(result.values[i]), unit, *[_fmt(result.output_difference[i, j], 4)
+                                                            for j in range(len(result.params))])
     return table
