@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
-from .violin import pair_operator, phi_key
+from .violin import ENTRY_PART, pair_operator, phi_key
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
 
@@ -98,22 +98,24 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     extra: dict = {}
     rounding: dict = {}
     if dyn.wires:
-        uu = (uc[:, :, None] * u[:, None, :]).reshape(f.size, ns * ns)    # u* ⊗ u
+        uu = (uc[:, :, None] * u[:, None, :]).reshape(f.size, ns * ns).real   # Re(u* ⊗ u): ΔD is real
 
         def entry_keys(losses):   # copies whose φ differ by rounding only share one product
-            return tuple((part_label(part), phi_key(phi), part.temperature) for part, phi, _ in losses)
+            return tuple((part_label(part), phi_key(phi), part.temperature) for part, phi in losses)
 
-        for total, entries, losses in dyn.wire_entries(f, sub, key=entry_keys).values():
-            pairs, q_op = pair_operator(entries, ns)
-            weights = uu @ q_op.T                                           # (F, pairs): uᴴ Q_p u
-            for part, phi, (full, _) in losses[0]:
+        for inc, entries, losses in dyn.wire_entries(f, sub, key=entry_keys).values():
+            columns, q_op = pair_operator(entries, ns)
+            weights = uu @ q_op.T                                           # (F, pairs): Re uᴴ Q_p u
+            for part, phi in losses[0]:
                 key = (part_label(part), phi.tobytes(), part.temperature)
                 if key not in merged:
                     merged[key] = (key[0], phi, part.temperature, np.zeros((ns, ns)))
-                d = full.reshape(f.size, 144)[:, pairs]
-                extra[key] = extra.get(key, 0.0) + np.sum(d * weights, axis=1).real
+                mine = ENTRY_PART[columns] == part.family
+                d = inc.derivative[:, columns[mine]]
+                weight = weights[:, mine]
+                extra[key] = extra.get(key, 0.0) + np.einsum("fp,fp->f", d, weight)
                 # within ~1e-8 of a wire's own mode ΔD ~ 1/(ω − ω_n)²: its rounding, not a sign error
-                rounding[key] = rounding.get(key, 0.0) + np.sum(np.abs(d) * np.abs(weights), axis=1)
+                rounding[key] = rounding.get(key, 0.0) + np.einsum("fp,fp->f", np.abs(d), np.abs(weight))
     for key, (label, phi, temperature, block) in merged.items():
         energy = np.einsum("fa,fa->f", uc @ block, u).real          # uᴴ K_j u
         energy = energy + extra.get(key, 0.0)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .signals import Signal, input_signal, output_signal
-from .violin import congruence, pair_operator, phi_key
+from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, phi_key
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -120,9 +120,8 @@ class Dynamics:
         return self._wires
 
     def wire_increments(self, f: np.ndarray) -> list:
-        """[(positions in the solved coordinates, positions in the params, J (12 × n),
-        L = ΔK + i Σ_j φ_j ΔD_j (F, 12, 12), [(part, φ_j(f), (ΔD_j, ΔD_j on its own local rows))])]
-        per wire with mass, over its local clamp coordinates; computed once per frequency grid."""
+        """[:class:`~sus_cli.analysis.violin.WireIncrement`] per wire with mass: L = ΔK + i Σ_j φ_j ΔD_j
+        over its 40 local entries, with its positions and J; computed once per frequency grid."""
         if not self.wires:
             return []
         cache = self._for_grid(f)
@@ -131,16 +130,16 @@ class Dynamics:
 
             out = []
             shared: dict = {}   # mirrored copies: the same arrays and the same φ give the same L
-            for wire, dk, dd in WireDynamics(self.wires).increments(f):
+            for wire, dk, dd in WireDynamics(self.wires).entry_increments(f):
                 q, p = self.positions(wire.idx)
-                losses = [(wire.parts[j], self.phi(wire.parts[j], f), d) for j, d in dd.items()]
-                key = (id(dk),) + tuple(phi_key(phi) for _, phi, _ in losses)
+                losses = [(part, self.phi(part, f)) for part in wire.parts.values()]
+                key = (id(dk),) + tuple(phi_key(phi) for _, phi in losses)
                 if key not in shared:
-                    total = dk.astype(complex)
-                    for _, phi, (full, _) in losses:
-                        total += 1j * phi[:, None, None] * full
-                    shared[key] = total
-                out.append((q, p, wire.jacobian, shared[key], losses))
+                    phis = np.zeros(dd.shape)
+                    for part, phi in losses:
+                        phis[:, ENTRY_PART == part.family] = phi[:, None]
+                    shared[key] = phis * dd
+                out.append(WireIncrement(q, p, wire.jacobian, dk, shared[key], dd, losses, key))
             cache["wires"] = out
         return cache["wires"]
 
@@ -167,40 +166,44 @@ class Dynamics:
             imag[...] = 0.0
         if G.any():
             imag += w[:, None, None] * G[None]
-        for total, pairs, q_op in self.wire_operators(f, pos):   # copies of one wire in one product
-            A += (total.reshape(f.size, 144)[:, pairs] @ q_op).reshape(f.size, q.size, q.size)
+        for real_part, imag_part, q_op in self.wire_operators(f, pos):   # every wire in one product
+            real += (real_part @ q_op).reshape(f.size, q.size, q.size)
+            imag += (imag_part @ q_op).reshape(f.size, q.size, q.size)
         return A
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
-        (L, [(positions within ``pos``, J over them)], [losses of each wire])}."""
+        (its first WireIncrement, [(positions within ``pos``, J over them)], [losses of each wire])}."""
         where = np.full(self.solved.size, -1)
         where[pos] = np.arange(pos.size)
         groups: dict = {}
-        for qpos, _, jac, total, losses in self.wire_increments(f):
-            at = np.where(qpos >= 0, where[np.maximum(qpos, 0)], -1)
+        for inc in self.wire_increments(f):
+            at = np.where(inc.q >= 0, where[np.maximum(inc.q, 0)], -1)
             keep = np.nonzero(at >= 0)[0]
             if not keep.size:
                 continue
-            group = (id(total),) + (() if key is None else key(losses))
-            entry = groups.setdefault(group, (total, [], []))
-            entry[1].append((at[keep], jac[:, keep]))
-            entry[2].append(losses)
+            group = inc.key + (() if key is None else key(inc.losses))
+            entry = groups.setdefault(group, (inc, [], []))
+            entry[1].append((at[keep], inc.jacobian[:, keep]))
+            entry[2].append(inc.losses)
         return groups
 
     def wire_operators(self, f: np.ndarray, pos: np.ndarray) -> list:
-        """[(L (F, 12, 12), pairs, Q complex)] per wire type touching the block ``pos``
-        (:func:`sus_cli.analysis.violin.pair_operator`); Q is cached per block."""
+        """[(Re L[:, columns], Im L[:, columns], Q)] for the block ``pos``: every wire type's pair
+        operator (:func:`sus_cli.analysis.violin.pair_operator`) stacked, so that the wires'
+        increment of A(f) is two real matrix products; cached per block."""
         if not self.wires:
             return []
         cache = self._for_grid(f)
         key = ("operators", pos.tobytes())
         if key not in cache:
-            out = []
-            for total, entries, _ in self.wire_entries(f, pos).values():
-                pairs, q_op = pair_operator(entries, pos.size)
-                out.append((total, pairs, q_op.astype(complex)))
-            cache[key] = out
+            reals, imags, ops = [], [], []
+            for inc, entries, _ in self.wire_entries(f, pos).values():
+                columns, q_op = pair_operator(entries, pos.size)
+                reals.append(inc.stiffness[:, columns])
+                imags.append(inc.loss[:, columns])
+                ops.append(q_op)
+            cache[key] = [(np.hstack(reals), np.hstack(imags), np.vstack(ops))] if ops else []
         return cache[key]
 
     def blocks(self, f: np.ndarray) -> np.ndarray:
@@ -236,9 +239,10 @@ class Dynamics:
                 picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
                 summed = np.zeros((picks.size, q.size, q.size), dtype=complex)
                 rounding = np.zeros((picks.size, q.size, q.size))
-                for qpos, _, jac, total, _ in self.wire_increments(f):
+                for inc in self.wire_increments(f):
+                    qpos, jac = inc.q, inc.jacobian
                     keep = np.nonzero(qpos >= 0)[0]
-                    mat = congruence(jac[:, keep], total[picks])
+                    mat = congruence(jac[:, keep], inc.matrix(picks))
                     at = np.ix_(np.arange(picks.size), qpos[keep], qpos[keep])
                     summed[at] += mat
                     rounding[at] += np.max(np.abs(mat), axis=(1, 2))[:, None, None]
@@ -289,10 +293,11 @@ class Dynamics:
         out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
         for phi, _, block, _ in self.loss_groups(f):
             out = out - 1j * phi[:, None] * coupling(block)[None]
-        for qpos, ppos, jac, total, _ in self.wire_increments(f):   # a wire hanging from the support
+        for inc in self.wire_increments(f):   # a wire hanging from the support
+            qpos, ppos, jac = inc.q, inc.p, inc.jacobian
             rows, cols = np.nonzero(qpos >= 0)[0], np.nonzero(ppos >= 0)[0]
             if rows.size and cols.size:
-                out[:, qpos[rows]] -= (total @ (jac[:, cols] @ s[ppos[cols]])) @ jac[:, rows]
+                out[:, qpos[rows]] -= (inc.matrix() @ (jac[:, cols] @ s[ppos[cols]])) @ jac[:, rows]
         return out
 
     def support_stiffness(self, f: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -303,11 +308,12 @@ class Dynamics:
         out = (K - w**2 * M + 1j * w * G).astype(complex)
         for phi, _, _, block in self.loss_groups(f):
             out = out + 1j * phi * (r @ block @ s)
-        for _, ppos, jac, total, _ in self.wire_increments(f):
+        for inc in self.wire_increments(f):
+            ppos = inc.p
             cols = np.nonzero(ppos >= 0)[0]
             if cols.size:
-                j = jac[:, cols]
-                out = out + np.einsum("a,fab,b->f", j @ r[ppos[cols]], total, j @ s[ppos[cols]])
+                j = inc.jacobian[:, cols]
+                out = out + np.einsum("a,fab,b->f", j @ r[ppos[cols]], inc.matrix(), j @ s[ppos[cols]])
         return out
 
     def solve(self, A: np.ndarray, rhs: np.ndarray) -> np.ndarray:

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mechanics.kinematics import Context, angular_velocity_jacobian
-from ..mechanics.violin import (PARTS, Beam, beam_key, flexure_shifts, stiffness_and_derivatives, wire_beam,
-                                wire_modes)
+from ..mechanics.violin import (ENTRIES, ENTRY_PART, PARTS, Beam, beam_key, entry_stiffness_and_derivatives,
+                                flexure_shifts, wire_beam, wire_modes)
 
 
 @dataclass
@@ -102,27 +102,62 @@ def clamp_jacobian(term, ctx, tension: float, u: np.ndarray):
     return np.array(rows), np.array([e1, e2, u])
 
 
+@dataclass
+class WireIncrement:
+    """One wire with mass over a frequency grid: L = ΔK + i Σ_j φ_j(f) ΔD_j over its 40 local entries."""
+
+    q: np.ndarray          # positions of the wire's coordinates in the solved coordinates (−1: not one)
+    p: np.ndarray          # … in the params
+    jacobian: np.ndarray   # 12 × n
+    stiffness: np.ndarray  # ΔK, (F, 40) real
+    loss: np.ndarray       # Σ_j φ_j ΔD_j, (F, 40) real (shared by copies with the same arrays and φ)
+    derivative: np.ndarray  # ΔD = Σ_j ΔD_j, (F, 40): entries of part j are ΔD_j's (ENTRY_PART)
+    losses: list           # [(the part's static loss Part, φ_j(f))]
+    key: tuple             # copies with equal keys share stiffness and loss
+
+    def matrix(self, rows=slice(None)) -> np.ndarray:
+        """L as (F, 12, 12) complex (at the frequency positions ``rows``)."""
+        return to_matrix(self.stiffness[rows] + 1j * self.loss[rows])
+
+
 class WireDynamics:
     """The wires' dynamic-stiffness increments over a frequency grid, over the global coordinates."""
 
     def __init__(self, wires: list[MassiveWire]):
         self.wires = wires
 
+    def entry_increments(self, f: np.ndarray) -> list:
+        """[(wire, ΔK (F, 40), ΔD (F, 40))] over the local entries ``ENTRIES`` (ΔD = Σ_j ΔD_j, each
+        entry in one part's ``ENTRY_PART``); copies share their arrays, and the distinct beams
+        are computed together."""
+        w = 2 * np.pi * np.asarray(f, dtype=float)
+        keys = [beam_key(wire.beam) for wire in self.wires]
+        distinct = list(dict.fromkeys(keys))
+        first = [keys.index(key) for key in distinct]
+        stiffness, derivs = entry_stiffness_and_derivatives([self.wires[i].beam for i in first], np.r_[0.0, w])
+        local = {key: (stiffness[b, 1:] - stiffness[b, :1], derivs[b, 1:] - derivs[b, :1])
+                 for b, key in enumerate(distinct)}
+        return [(wire, *local[key]) for wire, key in zip(self.wires, keys)]
+
     def increments(self, f: np.ndarray) -> list:
         """[(wire, ΔK (F, 12, 12), {part: (ΔD_j (F, 12, 12), None)})] over
         each wire's local clamp coordinates (map with ``wire.jacobian``); copies share their arrays."""
-        w = 2 * np.pi * np.asarray(f, dtype=float)
-        local: dict = {}
+        dense: dict = {}
         out = []
-        for wire in self.wires:
-            key = beam_key(wire.beam)
-            if key not in local:
-                stiffness, derivs = stiffness_and_derivatives(wire.beam, np.r_[0.0, w])
-                parts = {p: (d[1:] - d[:1], None) for p, d in derivs.items()}
-                local[key] = (stiffness[1:] - stiffness[:1], parts)
-            dk, dd = local[key]
-            out.append((wire, dk, {p: dd[p] for p in wire.parts}))
+        for wire, dk, dd in self.entry_increments(f):
+            if id(dk) not in dense:
+                dense[id(dk)] = (to_matrix(dk), {part: (to_matrix(np.where(ENTRY_PART == part, dd, 0.0)), None)
+                                                for part in PARTS})
+            full_k, full_d = dense[id(dk)]
+            out.append((wire, full_k, {p: full_d[p] for p in wire.parts}))
         return out
+
+
+def to_matrix(entries: np.ndarray) -> np.ndarray:
+    """(F, 12, 12) from values (F, 40) over ``ENTRIES``."""
+    out = np.zeros((entries.shape[0], 144), dtype=entries.dtype)
+    out[:, ENTRIES] = entries
+    return out.reshape(-1, 12, 12)
 
 
 def congruence(j: np.ndarray, mat: np.ndarray) -> np.ndarray:
@@ -149,20 +184,21 @@ def phi_key(phi: np.ndarray) -> bytes:
 
 
 def pair_operator(entries: list, size: int):
-    """The frequency-independent part of Σ_w J_wᵀ L J_w for wires that share one L (F, 12, 12).
+    """The frequency-independent part of Σ_w J_wᵀ L J_w for wires that share one L (F, 40) over ``ENTRIES``.
 
     ``entries``: [(positions within a block of ``size`` coordinates, J over them: 12 × k)].
-    Returns (pairs, Q): the local index pairs a·12 + b that some J moves, and
-    Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(pairs), size²), so that the sum is
-    L.reshape(F, 144)[:, pairs] @ Q: one matrix product for every frequency and copy.
+    Returns (columns, Q): the positions in ``ENTRIES`` of the local index pairs a·12 + b that
+    some J moves, and Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(columns), size²), so that
+    the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
     """
-    full = np.zeros((144, size, size))
+    full = np.zeros((ENTRIES.size, size, size))
+    rows, cols = ENTRIES // 12, ENTRIES % 12
     for at, j in entries:
         spread = np.zeros((12, size))
         spread[:, at] = j
-        full += np.einsum("ai,bj->abij", spread, spread).reshape(144, size, size)
-    pairs = np.nonzero(np.any(full != 0, axis=(1, 2)))[0]
-    return pairs, full[pairs].reshape(pairs.size, size * size)
+        full += spread[rows][:, :, None] * spread[cols][:, None, :]
+    columns = np.nonzero(np.any(full != 0, axis=(1, 2)))[0]
+    return columns, full[columns].reshape(columns.size, size * size)
 
 
 # -- the wires' own modes --------------------------------------------------------------------

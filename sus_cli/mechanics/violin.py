@@ -148,15 +148,15 @@ def _chain(blocks: list, dofs: int) -> np.ndarray:
     if len(blocks) == 1:
         return blocks[0]
     nodes = len(blocks) + 1
-    f = blocks[0].shape[0]
-    big = np.zeros((f, nodes * dofs, nodes * dofs), dtype=np.result_type(*blocks))
+    lead = blocks[0].shape[:-2]   # (F,) or (beams, F)
+    big = np.zeros(lead + (nodes * dofs, nodes * dofs), dtype=np.result_type(*blocks))
     for k, b in enumerate(blocks):
-        big[:, k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += b
+        big[..., k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += b
     ends = np.r_[np.arange(dofs), np.arange((nodes - 1) * dofs, nodes * dofs)]
     inner = np.arange(dofs, (nodes - 1) * dofs)
-    a_ee = big[:, ends][:, :, ends]
-    a_ei = big[:, ends][:, :, inner]
-    a_ii = big[:, inner][:, :, inner]
+    a_ee = big[..., ends, :][..., ends]
+    a_ei = big[..., ends, :][..., inner]
+    a_ii = big[..., inner, :][..., inner]
     return a_ee - a_ei @ np.linalg.solve(a_ii, np.swapaxes(a_ei, -1, -2))
 
 
@@ -209,6 +209,16 @@ def local_stiffness(beam: Beam, w, scales=None) -> np.ndarray:
     return out
 
 
+def _flat(idx) -> np.ndarray:
+    return (np.array(idx)[:, None] * 12 + np.array(idx)[None, :]).ravel()
+
+
+# The 40 entries of the 12 × 12 matrix a wire can have (flat indices a·12 + b), and the part whose
+# modulus each belongs to: the four wave types do not couple, so K and every D_j live on them.
+ENTRIES = np.r_[_flat(TRANSVERSE_A), _flat(TRANSVERSE_B), _flat(AXIAL), _flat(TWIST)]
+ENTRY_PART = np.array(["bending"] * 32 + ["stretch"] * 4 + ["torsion"] * 4)
+
+
 def loss_derivatives(beam: Beam, w) -> dict:
     """{part: (F, 12, 12) D_j = X_j ∂K/∂X_j}, by a complex step on the part's modulus."""
     return stiffness_and_derivatives(beam, w)[1]
@@ -217,25 +227,63 @@ def loss_derivatives(beam: Beam, w) -> dict:
 def stiffness_and_derivatives(beam: Beam, w):
     """(K (F, 12, 12) real, {part: D_j}) in one complex-step evaluation per wave type: the real
     part of K(X_j (1 + i h)) is K to O(h²), its imaginary part h D_j."""
-    step = 1 + 1j * STEP
-    plane_a = transverse(beam, w, 0, step)
-    round_section = all(s.bending[0] == s.bending[1] for s in beam.segments)
-    plane_b = plane_a if round_section else transverse(beam, w, 1, step)   # a round wire: one plane twice
-    blocks = {"bending": [(TRANSVERSE_A, plane_a), (TRANSVERSE_B, plane_b)],
-              "stretch": [(AXIAL, longitudinal(beam, w, step))],
-              "torsion": [(TWIST, torsional(beam, w, step))]}
-    f = np.atleast_1d(w).shape[0]
+    k_entries, d_entries = entry_stiffness_and_derivatives([beam], w)
+    f = k_entries.shape[1]
     K = np.zeros((f, 144))
+    K[:, ENTRIES] = k_entries[0]
     derivs = {}
-    for part, items in blocks.items():
+    for part in PARTS:
         D = np.zeros((f, 144))
-        for idx, mat in items:
-            flat = (np.array(idx)[:, None] * 12 + np.array(idx)[None, :]).ravel()
-            values = mat.reshape(f, -1)
-            K[:, flat] = values.real
-            D[:, flat] = values.imag / STEP
+        mine = ENTRY_PART == part
+        D[:, ENTRIES[mine]] = d_entries[0][:, mine]
         derivs[part] = D.reshape(f, 12, 12)
     return K.reshape(f, 12, 12), derivs
+
+
+def entry_stiffness_and_derivatives(beams: list, w):
+    """(K, D), each (beams, F, 40) real over :data:`ENTRIES`: the beams' dynamic stiffness and
+    D = Σ_j D_j (each entry belongs to one part, :data:`ENTRY_PART`), by the complex step of
+    :func:`stiffness_and_derivatives`. Beams with the same number of segments are computed
+    together (one batched solve per wave type and plane), so that a model's few distinct wires
+    cost one evaluation.
+    """
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    out = np.zeros((len(beams), w.size, ENTRIES.size), dtype=complex)
+    by_count: dict = {}
+    for b, beam in enumerate(beams):
+        by_count.setdefault(len(beam.segments), []).append(b)
+    step = 1 + 1j * STEP
+    for count, members in by_count.items():
+        chain = [beams[b] for b in members]
+
+        def column(values):   # one number per beam: (beams, 1), broadcast against ω
+            return np.array(values, dtype=float)[:, None]
+
+        tension = column([beam.tension for beam in chain])
+        round_sections = all(s.bending[0] == s.bending[1] for beam in chain for s in beam.segments)
+        planes = []
+        for plane in (0,) if round_sections else (0, 1):   # a round wire: one plane twice
+            planes.append(_chain([transverse_segment(w, column([beam.segments[k].length for beam in chain]),
+                                                     column([beam.segments[k].mass_per_length for beam in chain]),
+                                                     column([beam.segments[k].bending[plane] for beam in chain]) * step,
+                                                     tension) for k in range(count)], 2))
+        axial = _chain([_rod_segments(w, [beam.segments[k].material_length for beam in chain],
+                                      [beam.segments[k].mass_per_material_length for beam in chain],
+                                      [beam.segments[k].axial * step for beam in chain]) for k in range(count)], 1)
+        twist = _chain([_rod_segments(w, [beam.segments[k].material_length for beam in chain],
+                                      [beam.segments[k].polar_inertia for beam in chain],
+                                      [beam.segments[k].shear * step + beam.segments[k].tension_torsion
+                                       for beam in chain]) for k in range(count)], 1)
+        n, f = len(chain), w.size
+        out[members] = np.concatenate([planes[0].reshape(n, f, 16), planes[-1].reshape(n, f, 16),
+                                       axial.reshape(n, f, 4), twist.reshape(n, f, 4)], axis=-1)
+    return out.real.copy(), out.imag / STEP
+
+
+def _rod_segments(w, ells, inertias, stiffnesses) -> np.ndarray:
+    """(beams, F, 2, 2): :func:`rod_segment` for one segment of each beam."""
+    return np.stack([rod_segment(w, ell, inertia, stiffness)
+                     for ell, inertia, stiffness in zip(ells, inertias, stiffnesses)])
 
 
 def beam_key(beam: Beam) -> tuple:
