@@ -20,6 +20,7 @@ Units: SI; frequencies in Hz.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,8 +44,26 @@ class MassiveWire:
     axes: np.ndarray     # 3 × 3: rows e₁, e₂, u in internal axes
 
 
+_STATIC: dict = {}   # id(equilibrium) -> (weak reference to it, compiled model, its wires with mass)
+
+
 def massive_wires(compiled, eq) -> list[MassiveWire]:
-    """The wires of a model that have mass (density known, violin not switched off)."""
+    """The wires of a model that have mass (density known, violin not switched off).
+
+    Static (the beams at their tensions, the clamps' Jacobians), so computed once per
+    equilibrium, as its matrices are: every Dynamics of a model shares them.
+    """
+    hit = _STATIC.get(id(eq))
+    if hit is not None and hit[0]() is eq and hit[1] is compiled:
+        return hit[2]
+    out = _massive_wires(compiled, eq)
+    for key in [k for k, v in _STATIC.items() if v[0]() is None]:   # equilibria gone
+        del _STATIC[key]
+    _STATIC[id(eq)] = (weakref.ref(eq), compiled, out)
+    return out
+
+
+def _massive_wires(compiled, eq) -> list[MassiveWire]:
     out = []
     for info in compiled.wires:
         if not info.term.density > 0:

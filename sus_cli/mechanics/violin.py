@@ -95,36 +95,49 @@ def _sinc(x):
     return np.where(small, 1 - x * x / 6 + x**4 / 120, np.sin(safe) / safe)
 
 
-def transverse_segment(w: np.ndarray, ell: float, mu: float, ei, tension: float) -> np.ndarray:
+def transverse_segment(w: np.ndarray, ell, mu, ei, tension) -> np.ndarray:
     """(F, 4, 4) dynamic stiffness of one tensioned beam segment over (w₁, w₁', w₂, w₂').
 
     The generalised forces conjugate to them are (EI w''' − T w', −EI w'', −EI w''' + T w',
-    EI w'') at x = 0 and ℓ. ``ei`` may be complex (the complex step); ``w`` in rad/s.
+    EI w'') at x = 0 and ℓ. ``ei`` may be complex (the complex step); ``w`` in rad/s. The
+    numbers may be arrays (beams, 1) against ``w`` (F,): then (beams, F, 4, 4).
+
+    In closed form, by the segment's mirror symmetry about its middle: an even motion
+    (w₁ = w₂, w₁' = −w₂') is A cosh(sξ)/cosh(sh) + B cos kξ and an odd one A sinh(sξ)/cosh(sh)
+    + B sin(kξ)/k (ξ from the middle, h = ℓ/2), each a 2 × 2 map from end 2's (w, w') to its
+    (force, moment); tanh(sh) keeps every entry finite for any ℓ s, sin(kh)/k makes ω = 0 the
+    static beam. (EI s² − T = EI k² and EI k² + T = EI s² simplify the forces.)
     """
     w = np.asarray(w)
     root = np.sqrt(tension**2 + 4 * ei * mu * w**2 + 0j)
     s = np.sqrt((tension + root) / (2 * ei))
     k = np.sqrt((root - tension) / (2 * ei))
-    e = np.exp(-s * ell)
-    c, sn = np.cos(k * ell), ell * _sinc(k * ell)      # cos kℓ, sin(kℓ)/k
-    one, zero = np.ones_like(s), np.zeros_like(s)
-    ksin = k * k * sn                                   # k sin kℓ
-    # basis φ = (e^{−sx}, e^{−s(ℓ−x)}, cos kx, sin(kx)/k): value, slope, curvature, third derivative
-    val0 = [one, e, one, zero]
-    der0 = [-s, s * e, zero, one]
-    cur0 = [s**2, s**2 * e, -k**2, zero]
-    thr0 = [-s**3, s**3 * e, zero, -k**2]
-    val1 = [e, one, c, sn]
-    der1 = [-s * e, s, -ksin, c]
-    cur1 = [s**2 * e, s**2, -k**2 * c, -ksin]
-    thr1 = [-s**3 * e, s**3, k**2 * ksin, -k**2 * c]
-    disp = np.stack([np.stack(r, -1) for r in (val0, der0, val1, der1)], -2)
-    force = np.stack([np.stack([ei * a - tension * b for a, b in zip(thr0, der0)], -1),
-                      np.stack([-ei * a for a in cur0], -1),
-                      np.stack([-ei * a + tension * b for a, b in zip(thr1, der1)], -1),
-                      np.stack([ei * a for a in cur1], -1)], -2)
-    # K = force · disp⁻¹  ⇔  dispᵀ Kᵀ = forceᵀ
-    return np.swapaxes(np.linalg.solve(np.swapaxes(disp, -1, -2), np.swapaxes(force, -1, -2)), -1, -2)
+    h = np.asarray(ell) / 2
+    t = np.tanh(s * h)
+    c = np.cos(k * h)
+    sn = h * _sinc(k * h)               # sin(kh)/k
+    k2, s2, st = k * k, s * s, s * t
+    ksin = k2 * sn                      # k sin kh
+    # even, at ξ = h: (w, w') = D (A, B) with D = [[1, c], [s t, −k sin]],
+    # (F₂, M₂) = EI [[−s t k², −k sin s²], [s², −k² c]] (A, B); the map is their product with D⁻¹
+    det = ei / (-ksin - st * c)
+    e11 = (st * k2 * ksin + ksin * s2 * st) * det
+    e12 = (st * k2 * c - ksin * s2) * det
+    e21 = (-s2 * ksin + k2 * c * st) * det
+    e22 = (-s2 * c - k2 * c) * det
+    # odd: D = [[t, sin/k], [s, c]], (F₂, M₂) = EI [[−s k², c s²], [s² t, −k sin]] (A, B)
+    det = ei / (t * c - s * sn)
+    o11 = (-s * k2 * c - c * s2 * s) * det
+    o12 = (s * k2 * sn + c * s2 * t) * det
+    o21 = (s2 * t * c + ksin * s) * det
+    o22 = (-s2 * t * sn - ksin * t) * det
+    # rows (F₁, M₁, F₂, M₂): even a = (w₁ + w₂)/2, b = (w₂' − w₁')/2; odd a = (w₂ − w₁)/2, b = (w₁' + w₂')/2
+    out = np.empty(np.shape(s) + (4, 4), dtype=s.dtype)
+    out[..., 0, :] = np.stack([e11 + o11, -e12 - o12, e11 - o11, e12 - o12], -1) / 2
+    out[..., 1, :] = np.stack([-e21 - o21, e22 + o22, -e21 + o21, -e22 + o22], -1) / 2
+    out[..., 2, :] = np.stack([e11 - o11, -e12 + o12, e11 + o11, e12 + o12], -1) / 2
+    out[..., 3, :] = np.stack([e21 - o21, -e22 + o22, e21 + o21, e22 + o22], -1) / 2
+    return out
 
 
 def rod_segment(w: np.ndarray, ell: float, inertia: float, stiffness) -> np.ndarray:
