@@ -261,7 +261,8 @@ def entry_stiffness_and_derivatives(beams: list, w):
     cost one evaluation.
     """
     w = np.atleast_1d(np.asarray(w, dtype=float))
-    out = np.zeros((len(beams), w.size, ENTRIES.size), dtype=complex)
+    stiffness = np.empty((len(beams), w.size, ENTRIES.size))
+    derivative = np.empty((len(beams), w.size, ENTRIES.size))
     by_count: dict = {}
     for b, beam in enumerate(beams):
         by_count.setdefault(len(beam.segments), []).append(b)
@@ -287,16 +288,30 @@ def entry_stiffness_and_derivatives(beams: list, w):
                                       [beam.segments[k].polar_inertia for beam in chain],
                                       [beam.segments[k].shear * step + beam.segments[k].tension_torsion
                                        for beam in chain]) for k in range(count)], 1)
-        n, f = len(chain), w.size
-        out[members] = np.concatenate([planes[0].reshape(n, f, 16), planes[-1].reshape(n, f, 16),
-                                       axial.reshape(n, f, 4), twist.reshape(n, f, 4)], axis=-1)
-    return out.real.copy(), out.imag / STEP
+        at = slice(members[0], members[-1] + 1) if members == list(range(members[0], members[-1] + 1)) else members
+        for block, columns in ((planes[0], slice(0, 16)), (planes[-1], slice(16, 32)), (axial, slice(32, 36)),
+                               (twist, slice(36, 40))):
+            block = block.reshape(len(chain), w.size, -1)
+            stiffness[at, :, columns] = block.real
+            derivative[at, :, columns] = block.imag / STEP
+    return stiffness, derivative
 
 
 def _rod_segments(w, ells, inertias, stiffnesses) -> np.ndarray:
-    """(beams, F, 2, 2): :func:`rod_segment` for one segment of each beam."""
-    return np.stack([rod_segment(w, ell, inertia, stiffness)
-                     for ell, inertia, stiffness in zip(ells, inertias, stiffnesses)])
+    """(beams, F, 2, 2): :func:`rod_segment` for one segment of each beam, at once."""
+    ell = np.array(ells, dtype=float)[:, None]
+    inertia = np.array(inertias, dtype=float)[:, None]
+    stiffness = np.array(stiffnesses, dtype=complex)[:, None]
+    waves = stiffness != 0          # no such wave (torsion switched off): no stiffness and no mass
+    stiffness = np.where(waves, stiffness, 1.0)
+    kl = np.asarray(w) * np.sqrt(inertia / stiffness + 0j) * ell
+    sinc = _sinc(kl)
+    k11 = np.where(waves, stiffness / ell * np.cos(kl) / sinc, 0.0)
+    k12 = np.where(waves, -stiffness / ell / sinc, 0.0)
+    out = np.empty(k11.shape + (2, 2), dtype=complex)
+    out[..., 0, 0] = out[..., 1, 1] = k11
+    out[..., 0, 1] = out[..., 1, 0] = k12
+    return out
 
 
 def beam_key(beam: Beam) -> tuple:
