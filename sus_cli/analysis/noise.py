@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
-from .violin import ENTRY_PART, pair_operator, phi_key
+from .violin import ENTRY_PART, pair_operator
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
 
@@ -101,7 +101,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         uu = (uc[:, :, None] * u[:, None, :]).reshape(f.size, ns * ns).real   # Re(u* ⊗ u): ΔD is real
 
         def entry_keys(losses):   # copies whose φ differ by rounding only share one product
-            return tuple((part_label(part), phi_key(phi), part.temperature) for part, phi in losses)
+            return tuple((part_label(part), dyn.phi_key(part, f), part.temperature) for part, _ in losses)
 
         for inc, entries, losses in dyn.wire_entries(f, sub, key=entry_keys).values():
             columns, q_op = pair_operator(entries, ns)

@@ -79,6 +79,14 @@ class Dynamics:
             cache[key] = part.phi(f)
         return cache[key]
 
+    def phi_key(self, part, f: np.ndarray) -> bytes:
+        """:func:`sus_cli.analysis.violin.phi_key` of a part's φ(f), once per frequency grid."""
+        cache = self._for_grid(f)
+        key = ("phi key", id(part))
+        if key not in cache:
+            cache[key] = phi_key(self.phi(part, f))
+        return cache[key]
+
     def _for_grid(self, f: np.ndarray) -> dict:
         """The cache of quantities that depend on the frequency grid, reset when it changes."""
         grid = (f.size, float(f[0]), float(f[-1]))
@@ -133,7 +141,7 @@ class Dynamics:
             for wire, dk, dd in WireDynamics(self.wires).entry_increments(f):
                 q, p = self.positions(wire.idx)
                 losses = [(part, self.phi(part, f)) for part in wire.parts.values()]
-                key = (id(dk),) + tuple(phi_key(phi) for _, phi in losses)
+                key = (id(dk),) + tuple(self.phi_key(part, f) for part, _ in losses)
                 if key not in shared:
                     phis = np.zeros(dd.shape)
                     for part, phi in losses:
@@ -166,9 +174,9 @@ class Dynamics:
             imag[...] = 0.0
         if G.any():
             imag += w[:, None, None] * G[None]
-        for real_part, imag_part, q_op in self.wire_operators(f, pos):   # every wire in one product
-            real += (real_part @ q_op).reshape(f.size, q.size, q.size)
-            imag += (imag_part @ q_op).reshape(f.size, q.size, q.size)
+        for real_part, imag_part, q_op, touched in self.wire_operators(f, pos):   # every wire in one product
+            real.reshape(f.size, -1)[:, touched] += real_part @ q_op
+            imag.reshape(f.size, -1)[:, touched] += imag_part @ q_op
         return A
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
@@ -189,9 +197,10 @@ class Dynamics:
         return groups
 
     def wire_operators(self, f: np.ndarray, pos: np.ndarray) -> list:
-        """[(Re L[:, columns], Im L[:, columns], Q)] for the block ``pos``: every wire type's pair
-        operator (:func:`sus_cli.analysis.violin.pair_operator`) stacked, so that the wires'
-        increment of A(f) is two real matrix products; cached per block."""
+        """[(Re L[:, columns], Im L[:, columns], Q, touched)] for the block ``pos``: every wire type's
+        pair operator (:func:`sus_cli.analysis.violin.pair_operator`) stacked and restricted to the
+        entries of the block's A(f) that some wire reaches (flat positions ``touched``), so that the
+        wires' increment of A(f) is two real matrix products; cached per block."""
         if not self.wires:
             return []
         cache = self._for_grid(f)
@@ -203,7 +212,12 @@ class Dynamics:
                 reals.append(inc.stiffness[:, columns])
                 imags.append(inc.loss[:, columns])
                 ops.append(q_op)
-            cache[key] = [(np.hstack(reals), np.hstack(imags), np.vstack(ops))] if ops else []
+            if ops:
+                q_op = np.vstack(ops)
+                touched = np.nonzero(np.any(q_op != 0, axis=0))[0]   # the entries of A some wire reaches
+                cache[key] = [(np.hstack(reals), np.hstack(imags), q_op[:, touched], touched)]
+            else:
+                cache[key] = []
         return cache[key]
 
     def blocks(self, f: np.ndarray) -> np.ndarray:

@@ -154,8 +154,9 @@ class WireDynamics:
         distinct = list(dict.fromkeys(keys))
         first = [keys.index(key) for key in distinct]
         stiffness, derivs = entry_stiffness_and_derivatives([self.wires[i].beam for i in first], np.r_[0.0, w])
-        local = {key: (stiffness[b, 1:] - stiffness[b, :1], derivs[b, 1:] - derivs[b, :1])
-                 for b, key in enumerate(distinct)}
+        stiffness[:, 1:] -= stiffness[:, :1]   # the increments over ω = 0, in place
+        derivs[:, 1:] -= derivs[:, :1]
+        local = {key: (stiffness[b, 1:], derivs[b, 1:]) for b, key in enumerate(distinct)}
         return [(wire, *local[key]) for wire, key in zip(self.wires, keys)]
 
     def increments(self, f: np.ndarray) -> list:

@@ -133,10 +133,11 @@ def transverse_segment(w: np.ndarray, ell, mu, ei, tension) -> np.ndarray:
     o22 = (-s2 * t * sn - ksin * t) * det
     # rows (F₁, M₁, F₂, M₂): even a = (w₁ + w₂)/2, b = (w₂' − w₁')/2; odd a = (w₂ − w₁)/2, b = (w₁' + w₂')/2
     out = np.empty(np.shape(s) + (4, 4), dtype=s.dtype)
-    out[..., 0, :] = np.stack([e11 + o11, -e12 - o12, e11 - o11, e12 - o12], -1) / 2
-    out[..., 1, :] = np.stack([-e21 - o21, e22 + o22, -e21 + o21, -e22 + o22], -1) / 2
-    out[..., 2, :] = np.stack([e11 - o11, -e12 + o12, e11 + o11, e12 + o12], -1) / 2
-    out[..., 3, :] = np.stack([e21 - o21, -e22 + o22, e21 + o21, e22 + o22], -1) / 2
+    for (r, c_), value in (((0, 0), e11 + o11), ((0, 1), -(e12 + o12)), ((0, 2), e11 - o11), ((0, 3), e12 - o12),
+                           ((1, 0), -(e21 + o21)), ((1, 1), e22 + o22), ((1, 2), o21 - e21), ((1, 3), o22 - e22),
+                           ((2, 0), e11 - o11), ((2, 1), o12 - e12), ((2, 2), e11 + o11), ((2, 3), e12 + o12),
+                           ((3, 0), e21 - o21), ((3, 1), o22 - e22), ((3, 2), e21 + o21), ((3, 3), e22 + o22)):
+        np.multiply(value, 0.5, out=out[..., r, c_])
     return out
 
 
