@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .response import Dynamics, Signal
-from .violin import ENTRY_PART, pair_operator
+from .violin import ENTRY_PART
 
 K_BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
 
@@ -103,8 +103,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         def entry_keys(losses):   # copies whose φ differ by rounding only share one product
             return tuple((part_label(part), dyn.phi_key(part, f), part.temperature) for part, _ in losses)
 
-        for inc, entries, losses in dyn.wire_entries(f, sub, key=entry_keys).values():
-            columns, q_op = pair_operator(entries, ns)
+        for inc, (columns, q_op), losses in dyn.wire_entries(f, sub, key=entry_keys).values():
             weights = uu @ q_op.T                                           # (F, pairs): Re uᴴ Q_p u
             for part, phi in losses[0]:
                 key = (part_label(part), phi.tobytes(), part.temperature)

@@ -55,6 +55,7 @@ class Dynamics:
         self._grid = None         # the frequency grid the cache below belongs to
         self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
         self._wires = None         # the wires with mass (analysis.violin.MassiveWire), when first asked
+        self._pairs: dict = {}     # (block, wires) -> their pair operator (static: any frequency grid)
 
     # -- signals -------------------------------------------------------------------
     def input(self, text: str) -> Signal:
@@ -181,20 +182,28 @@ class Dynamics:
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
-        (its first WireIncrement, [(positions within ``pos``, J over them)], [losses of each wire])}."""
+        (its first WireIncrement, their pair operator (columns, Q) over the block ``pos``
+        (:func:`sus_cli.analysis.violin.pair_operator`), [losses of each wire])}."""
         where = np.full(self.solved.size, -1)
         where[pos] = np.arange(pos.size)
         groups: dict = {}
-        for inc in self.wire_increments(f):
+        for n, inc in enumerate(self.wire_increments(f)):
             at = np.where(inc.q >= 0, where[np.maximum(inc.q, 0)], -1)
             keep = np.nonzero(at >= 0)[0]
             if not keep.size:
                 continue
             group = inc.key + (() if key is None else key(inc.losses))
-            entry = groups.setdefault(group, (inc, [], []))
-            entry[1].append((at[keep], inc.jacobian[:, keep]))
-            entry[2].append(inc.losses)
-        return groups
+            entry = groups.setdefault(group, (inc, [], [], []))
+            entry[1].append(n)
+            entry[2].append((at[keep], inc.jacobian[:, keep]))
+            entry[3].append(inc.losses)
+        out = {}
+        for group, (inc, members, entries, losses) in groups.items():
+            static = (pos.tobytes(), tuple(members))   # the same wires over the same block: the same Q
+            if static not in self._pairs:
+                self._pairs[static] = pair_operator(entries, pos.size)
+            out[group] = (inc, self._pairs[static], losses)
+        return out
 
     def wire_operators(self, f: np.ndarray, pos: np.ndarray) -> list:
         """[(Re L[:, columns], Im L[:, columns], Q, touched)] for the block ``pos``: every wire type's
@@ -207,8 +216,7 @@ class Dynamics:
         key = ("operators", pos.tobytes())
         if key not in cache:
             reals, imags, ops = [], [], []
-            for inc, entries, _ in self.wire_entries(f, pos).values():
-                columns, q_op = pair_operator(entries, pos.size)
+            for inc, (columns, q_op), _ in self.wire_entries(f, pos).values():
                 reals.append(inc.stiffness[:, columns])
                 imags.append(inc.loss[:, columns])
                 ops.append(q_op)
