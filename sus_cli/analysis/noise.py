@@ -105,16 +105,18 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
 
         for inc, (columns, q_op), losses in dyn.wire_entries(f, sub, key=entry_keys).values():
             weights = uu @ q_op.T                                           # (F, pairs): Re uᴴ Q_p u
-            for part, phi in losses[0]:
+            d = inc.derivative[:, columns]
+            parts = [part for part, _ in losses[0]]
+            split = (ENTRY_PART[columns][:, None] == np.array([p.family for p in parts])[None]).astype(float)
+            energies = (d * weights) @ split                                # (F, parts): uᴴ ΔD_j u
+            # within ~1e-8 of a wire's own mode ΔD ~ 1/(ω − ω_n)²: its rounding, not a sign error
+            scales = (np.abs(d) * np.abs(weights)) @ split
+            for n, (part, phi) in enumerate(losses[0]):
                 key = (part_label(part), phi.tobytes(), part.temperature)
                 if key not in merged:
                     merged[key] = (key[0], phi, part.temperature, np.zeros((ns, ns)))
-                mine = ENTRY_PART[columns] == part.family
-                d = inc.derivative[:, columns[mine]]
-                weight = weights[:, mine]
-                extra[key] = extra.get(key, 0.0) + np.einsum("fp,fp->f", d, weight)
-                # within ~1e-8 of a wire's own mode ΔD ~ 1/(ω − ω_n)²: its rounding, not a sign error
-                rounding[key] = rounding.get(key, 0.0) + np.einsum("fp,fp->f", np.abs(d), np.abs(weight))
+                extra[key] = extra.get(key, 0.0) + energies[:, n]
+                rounding[key] = rounding.get(key, 0.0) + scales[:, n]
     for key, (label, phi, temperature, block) in merged.items():
         energy = np.einsum("fa,fa->f", uc @ block, u).real          # uᴴ K_j u
         energy = energy + extra.get(key, 0.0)
