@@ -12,10 +12,10 @@ matrix K(ω) that maps the displacements (and slopes) held at the two ends to th
 ∫ (potential − ω² kinetic) over the wire, so it is real and symmetric for real moduli and
 reduces at ω = 0 to the static (massless) stiffness.
 
-Transverse solutions are e^{−s x}, e^{−s(ℓ−x)}, cos k x and sin(k x)/k with
-s² = (T + √(T² + 4 EI μ ω²))/(2 EI) and k² = (−T + √(T² + 4 EI μ ω²))/(2 EI): the decaying
-exponentials keep every entry finite for any ℓ s (a steel wire has ℓ/a ≈ 100–300), and
-sin(kx)/k makes ω = 0 the exact static beam (1, x and the two boundary layers).
+Transverse solutions are cosh sξ, sinh sξ, cos kξ and sin(kξ)/k about the segment's middle with
+s² = (T + √(T² + 4 EI μ ω²))/(2 EI) and k² = (−T + √(T² + 4 EI μ ω²))/(2 EI): scaled by
+cosh(sℓ/2) they keep every entry finite for any ℓ s (a steel wire has ℓ/a ≈ 100–300), and
+sin(kξ)/k makes ω = 0 the exact static beam (1, ξ and the two boundary layers).
 
 Losses: each part's modulus X_j (E I for bending, E A for stretch, G J for torsion) carries
 its loss angle as X_j (1 + i φ_j). To first order in φ (the small-loss model used for every
