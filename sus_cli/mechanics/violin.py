@@ -12,10 +12,10 @@ matrix K(ω) that maps the displacements (and slopes) held at the two ends to th
 ∫ (potential − ω² kinetic) over the wire, so it is real and symmetric for real moduli and
 reduces at ω = 0 to the static (massless) stiffness.
 
-Transverse solutions are e^{−s x}, e^{−s(ℓ−x)}, cos k x and sin(k x)/k with
-s² = (T + √(T² + 4 EI μ ω²))/(2 EI) and k² = (−T + √(T² + 4 EI μ ω²))/(2 EI): the decaying
-exponentials keep every entry finite for any ℓ s (a steel wire has ℓ/a ≈ 100–300), and
-sin(kx)/k makes ω = 0 the exact static beam (1, x and the two boundary layers).
+Transverse solutions are cosh sξ, sinh sξ, cos kξ and sin(kξ)/k about the segment's middle with
+s² = (T + √(T² + 4 EI μ ω²))/(2 EI) and k² = (−T + √(T² + 4 EI μ ω²))/(2 EI): scaled by
+cosh(sℓ/2) they keep every entry finite for any ℓ s (a steel wire has ℓ/a ≈ 100–300), and
+sin(kξ)/k makes ω = 0 the exact static beam (1, ξ and the two boundary layers).
 
 Losses: each part's modulus X_j (E I for bending, E A for stretch, G J for torsion) carries
 its loss angle as X_j (1 + i φ_j). To first order in φ (the small-loss model used for every
@@ -95,36 +95,50 @@ def _sinc(x):
     return np.where(small, 1 - x * x / 6 + x**4 / 120, np.sin(safe) / safe)
 
 
-def transverse_segment(w: np.ndarray, ell: float, mu: float, ei, tension: float) -> np.ndarray:
+def transverse_segment(w: np.ndarray, ell, mu, ei, tension) -> np.ndarray:
     """(F, 4, 4) dynamic stiffness of one tensioned beam segment over (w₁, w₁', w₂, w₂').
 
     The generalised forces conjugate to them are (EI w''' − T w', −EI w'', −EI w''' + T w',
-    EI w'') at x = 0 and ℓ. ``ei`` may be complex (the complex step); ``w`` in rad/s.
+    EI w'') at x = 0 and ℓ. ``ei`` may be complex (the complex step); ``w`` in rad/s. The
+    numbers may be arrays (beams, 1) against ``w`` (F,): then (beams, F, 4, 4).
+
+    In closed form, by the segment's mirror symmetry about its middle: an even motion
+    (w₁ = w₂, w₁' = −w₂') is A cosh(sξ)/cosh(sh) + B cos kξ and an odd one A sinh(sξ)/cosh(sh)
+    + B sin(kξ)/k (ξ from the middle, h = ℓ/2), each a 2 × 2 map from end 2's (w, w') to its
+    (force, moment); tanh(sh) keeps every entry finite for any ℓ s, sin(kh)/k makes ω = 0 the
+    static beam. (EI s² − T = EI k² and EI k² + T = EI s² simplify the forces.)
     """
     w = np.asarray(w)
     root = np.sqrt(tension**2 + 4 * ei * mu * w**2 + 0j)
     s = np.sqrt((tension + root) / (2 * ei))
     k = np.sqrt((root - tension) / (2 * ei))
-    e = np.exp(-s * ell)
-    c, sn = np.cos(k * ell), ell * _sinc(k * ell)      # cos kℓ, sin(kℓ)/k
-    one, zero = np.ones_like(s), np.zeros_like(s)
-    ksin = k * k * sn                                   # k sin kℓ
-    # basis φ = (e^{−sx}, e^{−s(ℓ−x)}, cos kx, sin(kx)/k): value, slope, curvature, third derivative
-    val0 = [one, e, one, zero]
-    der0 = [-s, s * e, zero, one]
-    cur0 = [s**2, s**2 * e, -k**2, zero]
-    thr0 = [-s**3, s**3 * e, zero, -k**2]
-    val1 = [e, one, c, sn]
-    der1 = [-s * e, s, -ksin, c]
-    cur1 = [s**2 * e, s**2, -k**2 * c, -ksin]
-    thr1 = [-s**3 * e, s**3, k**2 * ksin, -k**2 * c]
-    disp = np.stack([np.stack(r, -1) for r in (val0, der0, val1, der1)], -2)
-    force = np.stack([np.stack([ei * a - tension * b for a, b in zip(thr0, der0)], -1),
-                      np.stack([-ei * a for a in cur0], -1),
-                      np.stack([-ei * a + tension * b for a, b in zip(thr1, der1)], -1),
-                      np.stack([ei * a for a in cur1], -1)], -2)
-    # K = force · disp⁻¹  ⇔  dispᵀ Kᵀ = forceᵀ
-    return np.swapaxes(np.linalg.solve(np.swapaxes(disp, -1, -2), np.swapaxes(force, -1, -2)), -1, -2)
+    h = np.asarray(ell) / 2
+    t = np.tanh(s * h)
+    c = np.cos(k * h)
+    sn = h * _sinc(k * h)               # sin(kh)/k
+    k2, s2, st = k * k, s * s, s * t
+    ksin = k2 * sn                      # k sin kh
+    # even, at ξ = h: (w, w') = D (A, B) with D = [[1, c], [s t, −k sin]],
+    # (F₂, M₂) = EI [[−s t k², −k sin s²], [s², −k² c]] (A, B); the map is their product with D⁻¹
+    det = ei / (-ksin - st * c)
+    e11 = (st * k2 * ksin + ksin * s2 * st) * det
+    e12 = (st * k2 * c - ksin * s2) * det
+    e21 = (-s2 * ksin + k2 * c * st) * det
+    e22 = (-s2 * c - k2 * c) * det
+    # odd: D = [[t, sin/k], [s, c]], (F₂, M₂) = EI [[−s k², c s²], [s² t, −k sin]] (A, B)
+    det = ei / (t * c - s * sn)
+    o11 = (-s * k2 * c - c * s2 * s) * det
+    o12 = (s * k2 * sn + c * s2 * t) * det
+    o21 = (s2 * t * c + ksin * s) * det
+    o22 = (-s2 * t * sn - ksin * t) * det
+    # rows (F₁, M₁, F₂, M₂): even a = (w₁ + w₂)/2, b = (w₂' − w₁')/2; odd a = (w₂ − w₁)/2, b = (w₁' + w₂')/2
+    out = np.empty(np.shape(s) + (4, 4), dtype=s.dtype)
+    for (r, c_), value in (((0, 0), e11 + o11), ((0, 1), -(e12 + o12)), ((0, 2), e11 - o11), ((0, 3), e12 - o12),
+                           ((1, 0), -(e21 + o21)), ((1, 1), e22 + o22), ((1, 2), o21 - e21), ((1, 3), o22 - e22),
+                           ((2, 0), e11 - o11), ((2, 1), o12 - e12), ((2, 2), e11 + o11), ((2, 3), e12 + o12),
+                           ((3, 0), e21 - o21), ((3, 1), o22 - e22), ((3, 2), e21 + o21), ((3, 3), e22 + o22)):
+        np.multiply(value, 0.5, out=out[..., r, c_])
+    return out
 
 
 def rod_segment(w: np.ndarray, ell: float, inertia: float, stiffness) -> np.ndarray:
@@ -148,15 +162,15 @@ def _chain(blocks: list, dofs: int) -> np.ndarray:
     if len(blocks) == 1:
         return blocks[0]
     nodes = len(blocks) + 1
-    f = blocks[0].shape[0]
-    big = np.zeros((f, nodes * dofs, nodes * dofs), dtype=np.result_type(*blocks))
+    lead = blocks[0].shape[:-2]   # (F,) or (beams, F)
+    big = np.zeros(lead + (nodes * dofs, nodes * dofs), dtype=np.result_type(*blocks))
     for k, b in enumerate(blocks):
-        big[:, k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += b
+        big[..., k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += b
     ends = np.r_[np.arange(dofs), np.arange((nodes - 1) * dofs, nodes * dofs)]
     inner = np.arange(dofs, (nodes - 1) * dofs)
-    a_ee = big[:, ends][:, :, ends]
-    a_ei = big[:, ends][:, :, inner]
-    a_ii = big[:, inner][:, :, inner]
+    a_ee = big[..., ends, :][..., ends]
+    a_ei = big[..., ends, :][..., inner]
+    a_ii = big[..., inner, :][..., inner]
     return a_ee - a_ei @ np.linalg.solve(a_ii, np.swapaxes(a_ei, -1, -2))
 
 
@@ -209,6 +223,16 @@ def local_stiffness(beam: Beam, w, scales=None) -> np.ndarray:
     return out
 
 
+def _flat(idx) -> np.ndarray:
+    return (np.array(idx)[:, None] * 12 + np.array(idx)[None, :]).ravel()
+
+
+# The 40 entries of the 12 × 12 matrix a wire can have (flat indices a·12 + b), and the part whose
+# modulus each belongs to: the four wave types do not couple, so K and every D_j live on them.
+ENTRIES = np.r_[_flat(TRANSVERSE_A), _flat(TRANSVERSE_B), _flat(AXIAL), _flat(TWIST)]
+ENTRY_PART = np.array(["bending"] * 32 + ["stretch"] * 4 + ["torsion"] * 4)
+
+
 def loss_derivatives(beam: Beam, w) -> dict:
     """{part: (F, 12, 12) D_j = X_j ∂K/∂X_j}, by a complex step on the part's modulus."""
     return stiffness_and_derivatives(beam, w)[1]
@@ -217,25 +241,78 @@ def loss_derivatives(beam: Beam, w) -> dict:
 def stiffness_and_derivatives(beam: Beam, w):
     """(K (F, 12, 12) real, {part: D_j}) in one complex-step evaluation per wave type: the real
     part of K(X_j (1 + i h)) is K to O(h²), its imaginary part h D_j."""
-    step = 1 + 1j * STEP
-    plane_a = transverse(beam, w, 0, step)
-    round_section = all(s.bending[0] == s.bending[1] for s in beam.segments)
-    plane_b = plane_a if round_section else transverse(beam, w, 1, step)   # a round wire: one plane twice
-    blocks = {"bending": [(TRANSVERSE_A, plane_a), (TRANSVERSE_B, plane_b)],
-              "stretch": [(AXIAL, longitudinal(beam, w, step))],
-              "torsion": [(TWIST, torsional(beam, w, step))]}
-    f = np.atleast_1d(w).shape[0]
+    k_entries, d_entries = entry_stiffness_and_derivatives([beam], w)
+    f = k_entries.shape[1]
     K = np.zeros((f, 144))
+    K[:, ENTRIES] = k_entries[0]
     derivs = {}
-    for part, items in blocks.items():
+    for part in PARTS:
         D = np.zeros((f, 144))
-        for idx, mat in items:
-            flat = (np.array(idx)[:, None] * 12 + np.array(idx)[None, :]).ravel()
-            values = mat.reshape(f, -1)
-            K[:, flat] = values.real
-            D[:, flat] = values.imag / STEP
+        mine = ENTRY_PART == part
+        D[:, ENTRIES[mine]] = d_entries[0][:, mine]
         derivs[part] = D.reshape(f, 12, 12)
     return K.reshape(f, 12, 12), derivs
+
+
+def entry_stiffness_and_derivatives(beams: list, w):
+    """(K, D), each (beams, F, 40) real over :data:`ENTRIES`: the beams' dynamic stiffness and
+    D = Σ_j D_j (each entry belongs to one part, :data:`ENTRY_PART`), by the complex step of
+    :func:`stiffness_and_derivatives`. Beams with the same number of segments are computed
+    together (one batched solve per wave type and plane), so that a model's few distinct wires
+    cost one evaluation.
+    """
+    w = np.atleast_1d(np.asarray(w, dtype=float))
+    stiffness = np.empty((len(beams), w.size, ENTRIES.size))
+    derivative = np.empty((len(beams), w.size, ENTRIES.size))
+    by_count: dict = {}
+    for b, beam in enumerate(beams):
+        by_count.setdefault(len(beam.segments), []).append(b)
+    step = 1 + 1j * STEP
+    for count, members in by_count.items():
+        chain = [beams[b] for b in members]
+
+        def column(values):   # one number per beam: (beams, 1), broadcast against ω
+            return np.array(values, dtype=float)[:, None]
+
+        tension = column([beam.tension for beam in chain])
+        round_sections = all(s.bending[0] == s.bending[1] for beam in chain for s in beam.segments)
+        planes = []
+        for plane in (0,) if round_sections else (0, 1):   # a round wire: one plane twice
+            planes.append(_chain([transverse_segment(w, column([beam.segments[k].length for beam in chain]),
+                                                     column([beam.segments[k].mass_per_length for beam in chain]),
+                                                     column([beam.segments[k].bending[plane] for beam in chain]) * step,
+                                                     tension) for k in range(count)], 2))
+        axial = _chain([_rod_segments(w, [beam.segments[k].material_length for beam in chain],
+                                      [beam.segments[k].mass_per_material_length for beam in chain],
+                                      [beam.segments[k].axial * step for beam in chain]) for k in range(count)], 1)
+        twist = _chain([_rod_segments(w, [beam.segments[k].material_length for beam in chain],
+                                      [beam.segments[k].polar_inertia for beam in chain],
+                                      [beam.segments[k].shear * step + beam.segments[k].tension_torsion
+                                       for beam in chain]) for k in range(count)], 1)
+        at = slice(members[0], members[-1] + 1) if members == list(range(members[0], members[-1] + 1)) else members
+        for block, columns in ((planes[0], slice(0, 16)), (planes[-1], slice(16, 32)), (axial, slice(32, 36)),
+                               (twist, slice(36, 40))):
+            block = block.reshape(len(chain), w.size, -1)
+            stiffness[at, :, columns] = block.real
+            derivative[at, :, columns] = block.imag / STEP
+    return stiffness, derivative
+
+
+def _rod_segments(w, ells, inertias, stiffnesses) -> np.ndarray:
+    """(beams, F, 2, 2): :func:`rod_segment` for one segment of each beam, at once."""
+    ell = np.array(ells, dtype=float)[:, None]
+    inertia = np.array(inertias, dtype=float)[:, None]
+    stiffness = np.array(stiffnesses, dtype=complex)[:, None]
+    waves = stiffness != 0          # no such wave (torsion switched off): no stiffness and no mass
+    stiffness = np.where(waves, stiffness, 1.0)
+    kl = np.asarray(w) * np.sqrt(inertia / stiffness + 0j) * ell
+    sinc = _sinc(kl)
+    k11 = np.where(waves, stiffness / ell * np.cos(kl) / sinc, 0.0)
+    k12 = np.where(waves, -stiffness / ell / sinc, 0.0)
+    out = np.empty(k11.shape + (2, 2), dtype=complex)
+    out[..., 0, 0] = out[..., 1, 1] = k11
+    out[..., 0, 1] = out[..., 1, 0] = k12
+    return out
 
 
 def beam_key(beam: Beam) -> tuple:
