@@ -144,7 +144,7 @@ class Model:
     def system(self, *args, **kwargs):
         """A python-control ``StateSpace`` with named states, inputs and outputs.
 
-        Needs python-control (``pip install 'sus-cli[control]'``); arguments as for
+        Needs python-control (``pip install control``, the ``control`` extra); arguments as for
         :meth:`state_space`, whose result also has ``as_scipy()`` and the matrices.
         """
         return self.state_space(*args, **kwargs).as_control()

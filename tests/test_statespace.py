@@ -176,7 +176,7 @@ def test_as_control_without_python_control(quad_model, monkeypatch):
 
     monkeypatch.setitem(sys.modules, "control", None)
     ss = quad_model.state_space(inputs=["x00"], outputs=["x3"])
-    with pytest.raises(sus_cli.errors.UsageError, match=r"pip install 'sus-cli\[control\]'"):
+    with pytest.raises(sus_cli.errors.UsageError, match=r"pip install control"):
         ss.as_control()
 
 

@@ -98,7 +98,7 @@ class StateSpace:
             import control
         except ImportError as exc:
             raise UsageError("a python-control system needs the python-control package: "
-                             "pip install 'sus-cli[control]' (or use as_scipy())") from exc
+                             "pip install control (the control extra), or use as_scipy()") from exc
         return control.ss(self.A, self.B, self.C, self.D, states=self.states, inputs=self.inputs,
                           outputs=self.outputs)
 

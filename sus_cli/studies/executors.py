@@ -12,7 +12,7 @@ in sus: see sus_cli/api.py).
   worker dies the unfinished samples run again in a new pool, and a sample that kills its
   worker when run alone in its own process is recorded as a fault;
 * :class:`DaskCluster`: ``--scheduler ADDRESS``, an existing ``dask.distributed`` cluster
-  (needs ``pip install 'sus-cli[studies]'``). sus starts no scheduler of its own.
+  (needs Dask: the ``studies`` extra, ``pip install '.[studies]'``). sus starts no scheduler of its own.
 """
 
 from __future__ import annotations
@@ -174,7 +174,7 @@ class DaskCluster:
         try:
             from distributed import Client
         except ImportError:
-            raise UsageError("--scheduler needs Dask: pip install 'sus-cli[studies]'") from None
+            raise UsageError("--scheduler needs Dask: pip install 'dask[distributed]' (the studies extra)") from None
         try:
             self.client = Client(address, timeout="10s")
         except (OSError, TimeoutError, ValueError) as exc:

@@ -423,7 +423,7 @@ def _dtt_access(file: str):
             warnings.simplefilter("ignore", DeprecationWarning)
             import dttxml
     except ImportError:  # pragma: no cover - an optional dependency
-        raise ModelError("reading DTT XML files needs the dttxml package: pip install 'sus-cli[measurements]'",
+        raise ModelError("reading DTT XML files needs the dttxml package: pip install dttxml (the measurements extra)",
                          file=file) from None
     import os
     import stat

@@ -109,7 +109,7 @@ def check_output_path(path: Path | None, force: bool) -> None:
         try:
             import pyarrow  # noqa: F401
         except ImportError:
-            raise UsageError("Parquet output needs pyarrow: pip install 'sus-cli[studies]' (or write .csv)") from None
+            raise UsageError("Parquet output needs pyarrow: pip install pyarrow (the studies extra), or write .csv") from None
     check_writable(Path(path), force)
 
 
