@@ -206,7 +206,7 @@ def test_cli_lists_wire_modes(tmp_path):
     massless = runner.invoke(app, ["modes", "quad", "--violin", "--without", "violin", "--json"])
     assert json.loads(massless.stdout)["violin"]["wires"] == []
     wrong = tmp_path / "bad.yaml"
-    wrong.write_text((Path(sus_cli.__file__).parent.parent / "models" / "quad.yaml").read_text()
+    wrong.write_text((Path(__file__).resolve().parents[1] / "models" / "quad.yaml").read_text()
                      .replace("    radius: r3\n", "    radius: r3\n    violin: maybe\n"))
     located = runner.invoke(app, ["modes", str(wrong), "--violin"])
     assert located.exit_code == 1 and "bad.yaml:" in located.output and "violin" in located.output
