@@ -1084,8 +1084,7 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
             input_: MeasuredInOpt = None, output_: MeasuredOutOpt = None, fmin: BandMinOpt = None,
             fmax: BandMaxOpt = None, set_: SetOpt = None, plot: PlotOpt = None, force: ForceOpt = False,
             json_: JsonOpt = False, debug: DebugOpt = False):
-    """A model against measurements: Bode plots with ratio and coherence, measured resonances next to
-    the model's modes, summary numbers."""
+    """A model against measurements: Bode plots with ratio and coherence, measured peaks beside the modes."""
     def job():
         from .errors import UsageError
         from .studies import compare as cmp
@@ -1176,8 +1175,7 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
             "model evaluations (the best point is kept; exit code 1).")] = 200,
         set_: SetOpt = None, plot: PlotOpt = None, force: ForceOpt = False, json_: JsonOpt = False,
         debug: DebugOpt = False):
-    """Fit model parameters to measured transfer functions and mode lists: best values with 1σ,
-    correlations, χ²/dof, unconstrained parameters; writes the fitted model."""
+    """Fit model parameters to measured TFs and mode lists: values with 1σ, correlations, χ²/dof."""
     def job():
         from .errors import SusError, UsageError
         from .model.parameters import parse_assignments
