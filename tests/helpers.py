@@ -59,3 +59,14 @@ def lossy_pendulum(bending="from", phi=1e-3, radius=1e-4, length=0.5, mass=1.0, 
         bending: {bending}
         loss: {{bending: bend}}{own}
     """, **load)
+
+
+def one_line_error(result, *needles) -> str:
+    """The one line of a CLI error (exit 1, ``error: ...``, no traceback), holding every needle."""
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    return lines[0]

@@ -8,16 +8,9 @@ import pytest
 from typer.testing import CliRunner
 
 from sus_cli.cli import app
+from helpers import one_line_error
 
 cli = CliRunner()
-
-
-def one_line_error(result) -> str:
-    assert result.exit_code == 1, result.output
-    assert "Traceback" not in result.output
-    lines = result.output.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), lines
-    return lines[0]
 
 
 @pytest.mark.parametrize("args, message", [

@@ -12,6 +12,7 @@ import sus_cli
 from sus_cli.cli import app
 from sus_cli.errors import ModelError
 from sus_cli.studies import channelmap, compare, measurements, peaks
+from helpers import one_line_error
 
 DATA = Path(__file__).parent / "data"
 DAMPED = DATA / "quad_damped.yaml"
@@ -29,16 +30,6 @@ def write(tmp_path, name, text):
     path = tmp_path / name
     path.write_text(text)
     return path
-
-
-def one_line_error(result, *needles):
-    assert result.exit_code == 1, result.output
-    lines = [line for line in result.output.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
-    assert "Traceback" not in result.output
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    return lines[0]
 
 
 # --- CSV ------------------------------------------------------------------------------------------
