@@ -3,21 +3,26 @@
 Numbers may be written as numbers or as parameter expressions (strings); the
 compiler evaluates them. Ids may be written as numbers (``id: 3``) and are
 strings from here on. Unknown keys are errors.
-"""
 
-from __future__ import annotations
+The classes are records of model/records.py: declared as pydantic models are, validated by
+pydantic-core against the schema pydantic would build from them. (No ``from __future__
+import annotations``: the annotations are evaluated once, here; a class named before it is
+defined is quoted.)
+"""
 
 import math
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from .records import Before, Field, Record, check
 
 
 def _id(value):
     if isinstance(value, bool):
         raise ValueError("an id must be a name or a number")
-    if isinstance(value, (int, float)):
-        return str(int(value)) if float(value).is_integer() else str(value)
+    if isinstance(value, int):   # not through float: a 400-digit id is an id, not an overflow
+        return str(value)
+    if isinstance(value, float):
+        return str(int(value)) if value.is_integer() else str(value)
     return value
 
 
@@ -31,8 +36,8 @@ def _num(value):
     return value
 
 
-Id = Annotated[str, BeforeValidator(_id)]
-Num = Annotated[Union[float, str], BeforeValidator(_num)]
+Id = Annotated[str, Before(_id)]
+Num = Annotated[Union[float, str], Before(_num)]
 Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
 Vec6 = Annotated[list[Num], Field(min_length=6, max_length=6)]
 Row6 = Annotated[list[Num], Field(min_length=6, max_length=6)]
@@ -43,8 +48,8 @@ Axis = Literal["x", "y", "z"]
 Dof = Literal["x", "y", "z", "yaw", "pitch", "roll"]
 
 
-class Base(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, defer_build=True)
+class Base(Record):
+    """Unknown keys are errors; a key is given by its file name (``from``) or its Python name."""
 
 
 class LossSpec(Base):
@@ -56,7 +61,7 @@ class LossSpec(Base):
     expression: str | None = None                   # φ as an expression of f (Hz) and parameters
     sum: list[Union[str, "LossSpec"]] | None = None  # named losses or specs, added
 
-    @model_validator(mode="after")
+    @check
     def _something(self):
         if all(getattr(self, k) in (None, False) for k in ("structural", "thermoelastic", "surface", "expression", "sum")):
             raise ValueError("a loss needs at least one of structural, thermoelastic, surface, expression, sum")
@@ -94,7 +99,7 @@ class Shape(Base):
     cylinder: "CylinderShape | None" = None
     cone: "ConeShape | None" = None             # a truncated cone
 
-    @model_validator(mode="after")
+    @check
     def _one(self):
         if sum(v is not None for v in (self.box, self.cylinder, self.cone)) != 1:
             raise ValueError("a shape is one of box, cylinder or cone")
@@ -140,7 +145,7 @@ class End(Base):
     angles: Vec3 | None = None  # orientation of a spring/damper frame: yaw, pitch, roll (rad)
     clamp: Vec3 | None = None   # wire ends: clamp direction (body frame), 'at' is then the break-off point
 
-    @model_validator(mode="after")
+    @check
     def _one_target(self):
         given = [k for k in ("body", "blade", "float") if getattr(self, k) is not None]
         if len(given) != 1:
@@ -168,7 +173,7 @@ class Length(Base):
     loaded: Num | None = None
     unstretched: Num | None = None
 
-    @model_validator(mode="after")
+    @check
     def _one(self):
         if (self.loaded is None) == (self.unstretched is None):
             raise ValueError("give exactly one of 'loaded' or 'unstretched'")
@@ -205,7 +210,7 @@ class Wire(Mirrored):
     loss: Union[LossRef, WireLoss, None] = None
     temperature: Num | None = None  # K
 
-    @model_validator(mode="after")
+    @check
     def _section(self):
         if (self.radius is None) == (self.ribbon is None):
             raise ValueError("give exactly one of 'radius' (round wire) or 'ribbon'")
@@ -332,7 +337,3 @@ class ModelFile(Base):
     inputs: dict[str, str] = {}                  # named inputs: linear expressions of coordinates
     outputs: dict[str, str] = {}                 # named outputs
 
-
-Shape.model_rebuild()
-ConeShape.model_rebuild()
-LossSpec.model_rebuild()

@@ -38,10 +38,13 @@ def pydantic_error(source: Source, exc: pydantic.ValidationError, prefix: tuple)
 
 
 def _one_error(source: Source, err: dict, prefix: tuple) -> ModelError:
-    # drop union-branch tags (e.g. 'float', 'str', 'list[...]') that are not real keys
+    # drop union-branch tags (e.g. 'float', 'str', 'function-after[...]') that are not real keys;
+    # a missing or unknown key is the last part of the location (never a tag)
+    kind = err["type"]
+    named_key = kind in ("missing", "extra_forbidden") and err["loc"] and isinstance(err["loc"][-1], str)
     loc = []
     node = _at(source.data, prefix)
-    for part in err["loc"]:
+    for part in err["loc"][:-1] if named_key else err["loc"]:
         part = "from" if part == "from_" else part
         if isinstance(node, dict) and part in node:
             node = node[part]
@@ -49,11 +52,9 @@ def _one_error(source: Source, err: dict, prefix: tuple) -> ModelError:
         elif isinstance(node, list) and isinstance(part, int) and part < len(node):
             node = node[part]
             loc.append(part)
-        elif err["type"] in ("missing", "extra_forbidden") and isinstance(node, dict) and isinstance(part, str):
-            loc.append(part)
-            break
+    if named_key:
+        loc.append("from" if err["loc"][-1] == "from_" else err["loc"][-1])
     path = prefix + tuple(loc)
-    kind = err["type"]
     if kind == "extra_forbidden":
         message = f"unknown key '{loc[-1]}'"
         path_for_pos = path
