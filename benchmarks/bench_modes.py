@@ -1,10 +1,11 @@
-"""End-to-end speed of `sus modes quad` against the bare imports it cannot avoid.
+"""End-to-end speed of sus commands against the bare imports they cannot avoid.
 
-Runs both commands alternately in fresh processes (so machine noise hits both alike)
-and reports the ratio of the fastest runs (machine noise only adds time) and of medians. The floor is
-`python -c "import numpy, scipy.linalg, yaml, pydantic"`; the target ratio is <= 2.0.
+Runs each command and the floor `python -c "import numpy, scipy.linalg, yaml, pydantic"`
+alternately in fresh processes (so machine noise hits both alike) and reports, per command,
+the ratio of medians (the targets of issue 14) and of the fastest runs (machine noise only
+adds time). Targets: modes <= 1.3, tf, noise and export <= 1.5, plot <= 2.5.
 
-    python benchmarks/bench_modes.py [--repeats 15] [--model quad]
+    python benchmarks/bench_modes.py [--repeats 15] [--model quad] [--commands modes,tf,noise,export,plot]
 """
 
 from __future__ import annotations
@@ -15,13 +16,24 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
-
+from pathlib import Path
 
 # Measure what a user runs: byte-compiled modules. (Some machines set PYTHONDONTWRITEBYTECODE,
 # which with an editable install recompiles all of sus_cli on every run; `pip install .`
 # byte-compiles at install time.)
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+TARGETS = {"modes": 1.3, "tf": 1.5, "noise": 1.5, "export": 1.5, "plot": 2.5}
+
+
+def arguments(command: str, model: str, scratch: Path) -> list[str]:
+    """The command line of each benchmarked command (the files go to a scratch folder)."""
+    return {"modes": ["modes", model],
+            "tf": ["tf", model, "--in", "x00", "--out", "x3"],
+            "noise": ["noise", model, "--out", "x3"],
+            "export": ["export", model, "-o", str(scratch / "ss.mat"), "--force"],
+            "plot": ["plot", model, "-o", str(scratch / "model.png"), "--force"]}[command]
 
 
 def timed(cmd: list[str]) -> float:
@@ -34,22 +46,28 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--model", default="quad")
+    parser.add_argument("--commands", default="modes,tf,noise,export,plot")
     args = parser.parse_args()
     sus = shutil.which("sus")
-    sus_cmd = [sus, "modes", args.model] if sus else [sys.executable, "-m", "sus_cli.cli", "modes", args.model]
+    prefix = [sus] if sus else [sys.executable, "-m", "sus_cli.cli"]
     floor_cmd = [sys.executable, "-c", "import numpy, scipy.linalg, yaml, pydantic"]
-    timed(sus_cmd)  # warm the file and bytecode caches
-    timed(floor_cmd)
-    sus_times, floor_times = [], []
-    for _ in range(args.repeats):
-        sus_times.append(timed(sus_cmd))
-        floor_times.append(timed(floor_cmd))
-    s, f = statistics.median(sus_times), statistics.median(floor_times)
-    s0, f0 = min(sus_times), min(floor_times)
-    print(f"sus modes {args.model}: median {s * 1e3:.0f} ms, fastest {s0 * 1e3:.0f} ms over {args.repeats} runs")
-    print(f"bare imports:   median {f * 1e3:.0f} ms, fastest {f0 * 1e3:.0f} ms")
-    # machine noise only adds time, so the fastest runs are the steadier estimate of each cost
-    print(f"ratio of fastest runs: {s0 / f0:.2f} (target <= 2.0); of medians: {s / f:.2f}")
+    commands = args.commands.split(",")
+    with tempfile.TemporaryDirectory(prefix="sus-bench-") as scratch:
+        cmds = {c: prefix + arguments(c, args.model, Path(scratch)) for c in commands}
+        for cmd in [*cmds.values(), floor_cmd]:
+            timed(cmd)  # warm the file and bytecode caches
+        times = {c: [] for c in [*commands, "floor"]}
+        for _ in range(args.repeats):
+            for c in commands:   # the floor between every two commands: each ratio is of neighbours
+                times[c].append(timed(cmds[c]))
+                times["floor"].append(timed(floor_cmd))
+    f, f0 = statistics.median(times["floor"]), min(times["floor"])
+    print(f"{args.repeats} runs of each, load average {os.getloadavg()[0]:.1f}; {' '.join(prefix[-1:])} ...")
+    print(f"{'bare imports':14s} median {f * 1e3:4.0f} ms, fastest {f0 * 1e3:4.0f} ms")
+    for c in commands:
+        s, s0 = statistics.median(times[c]), min(times[c])
+        print(f"{'sus ' + c:14s} median {s * 1e3:4.0f} ms, fastest {s0 * 1e3:4.0f} ms;"
+              f" ratio of medians {s / f:.2f} (target <= {TARGETS[c]}), of fastest runs {s0 / f0:.2f}")
 
 
 if __name__ == "__main__":

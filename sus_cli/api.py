@@ -12,10 +12,39 @@
 
 from __future__ import annotations
 
+import os
+import sys
 from functools import cached_property
 from pathlib import Path
 
-import numpy as np
+BLAS_THREADS = 1   # sus's matrices are small (at most a few hundred rows)
+
+
+def _load_blas(threads: int) -> bool:
+    """Import numpy and scipy.linalg with OpenBLAS's thread count in the environment, if neither
+    is loaded yet; the environment is left as it was. True if every BLAS is then OpenBLAS, which
+    reads the count once, when it loads: the limit then costs nothing (threadpoolctl, which
+    inspects every library of the process, costs ~25 ms of each command's start)."""
+    if "numpy" in sys.modules or "scipy.linalg" in sys.modules:
+        return False
+    saved = os.environ.get("OPENBLAS_NUM_THREADS")
+    os.environ["OPENBLAS_NUM_THREADS"] = str(threads)
+    try:
+        import numpy
+        import scipy.__config__
+        import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS)
+    finally:
+        if saved is None:
+            del os.environ["OPENBLAS_NUM_THREADS"]
+        else:
+            os.environ["OPENBLAS_NUM_THREADS"] = saved
+    configs = [getattr(numpy.__config__, "CONFIG", {}), getattr(scipy.__config__, "CONFIG", {})]
+    return all("openblas" in c.get("Build Dependencies", {}).get("blas", {}).get("name", "") for c in configs)
+
+
+_BLAS_LIMITED_AT_LOAD = _load_blas(BLAS_THREADS)
+
+import numpy as np  # noqa: E402  (after _load_blas)
 
 from .analysis.modes import Modes, normal_modes, with_losses
 from .errors import UsageError
@@ -25,8 +54,6 @@ from .model.compiler import compile_model
 from .model.files import locate_model, parse_yaml, read_yaml
 from .model.plausibility import stress_warnings
 
-BLAS_THREADS = 1   # sus's matrices are small (at most a few hundred rows)
-
 
 def limit_blas_threads(threads: int = BLAS_THREADS) -> None:
     """Run BLAS/LAPACK (OpenBLAS, MKL) on ``threads`` threads, in this process.
@@ -35,14 +62,16 @@ def limit_blas_threads(threads: int = BLAS_THREADS) -> None:
     spinning threads stall: one 110×110 ``lstsq`` took ~300 ms instead of ~1 ms on a busy
     2-core machine. This is the one place sus sets it; it runs when the api is imported (so
     for every command, notebook and worker process of a study). threadpoolctl limits the
-    libraries already loaded, so it runs after numpy and scipy.linalg are imported.
+    libraries already loaded, so it runs after numpy and scipy.linalg are imported. (When the
+    api is imported before numpy, they are loaded with the limit instead: ``_load_blas``.)
     """
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(limits=threads, user_api="blas")
 
 
-limit_blas_threads()
+if not _BLAS_LIMITED_AT_LOAD:
+    limit_blas_threads()
 
 
 class Model:

@@ -31,7 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 
 STEP = 1e-30   # complex step (relative): X (1 + i·STEP) gives X ∂K/∂X to rounding
 MAX_GRID = 4000  # samples of the determinant per wave type and plane when bracketing a wire's modes
@@ -410,6 +409,8 @@ def wire_modes(beam: Beam, fmax: float, kinds=("violin", "longitudinal", "torsio
     Brent's method to rounding; each part's energy fraction ∂ ln ω²/∂ ln X_j comes from the
     implicit derivative of the determinant (complex steps in X_j and in ω).
     """
+    import scipy.optimize   # here, not at the top: it costs ~100 ms of every tf and noise command's start
+
     out = []
     for kind in kinds:
         planes = (0, 1) if kind == "violin" else (None,)

@@ -28,9 +28,13 @@ import numpy as np
 import typer
 import typer.core
 
+from . import coercion
+
+coercion.install()   # typer's option conversion without pydantic's model machinery (~60 ms)
+
 
 def _bundled_names() -> str:
-    from .model.files import bundled_models
+    from ..model.files import bundled_models
 
     return ", ".join(bundled_models())
 
@@ -87,7 +91,7 @@ app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_m
 
 def _version(value: bool):
     if value:
-        from .version import __version__
+        from ..version import __version__
 
         print(f"sus {__version__}")
         raise typer.Exit()
@@ -167,7 +171,7 @@ _LOADED: list = []   # the models this command loaded, for warnings found later 
 
 
 def _run(debug: bool, job):
-    from .errors import SusError
+    from ..errors import SusError
 
     _LOADED.clear()
     try:
@@ -184,8 +188,8 @@ def _run(debug: bool, job):
 
 
 def _load(model: str, sets, without=None, temperature=None):
-    from .api import load_model
-    from .model.parameters import parse_assignments
+    from ..api import load_model
+    from ..model.parameters import parse_assignments
 
     loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()),
                         temperature=temperature)
@@ -201,7 +205,7 @@ def _load(model: str, sets, without=None, temperature=None):
 def _print_json(data):
     import json
 
-    from .errors import SusError
+    from ..errors import SusError
 
     try:  # JSON has no NaN or infinity: a result that holds one is a failure, not output
         text = json.dumps(data, indent=2, allow_nan=False)
@@ -219,7 +223,7 @@ def _print(renderable):
 
 def _check_files(force: bool, *paths):
     """Refuse a target that exists (without --force) or cannot be written, before any work."""
-    from .report.files import check_writable
+    from ..report.files import check_writable
 
     for path in paths:
         if path is not None and str(path) != "-":
@@ -227,22 +231,22 @@ def _check_files(force: bool, *paths):
 
 
 def _check_plot_path(path, option="--plot"):
-    from .errors import UsageError
+    from ..errors import UsageError
 
     if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise UsageError(f"{option} {path}: use a .png, .pdf or .svg file name")
 
 
 def _one_stdout(json_: bool, csv):
-    from .errors import UsageError
+    from ..errors import UsageError
 
     if json_ and csv == "-":
         raise UsageError("--json and --csv - both print to stdout: choose one")
 
 
 def _write_csv(target: str, table, force: bool):
-    from .report import tables
-    from .report.files import write_atomic
+    from ..report import tables
+    from ..report.files import write_atomic
 
     text = tables.csv_text(*table)
     if target == "-":
@@ -278,10 +282,10 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
                                                                            "Hz.")] = 5000.0,
           json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import UsageError
+        from ..errors import UsageError
 
         _one_stdout(json_, csv)
         if csv is not None and shape is not None:
@@ -299,7 +303,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
         if csv is not None:
             _write_csv(csv, tables.modes_csv(loaded, result), force)
         if violin:   # the wires' own modes (report/violin.py)
-            from .report.violin import violin_dict, violin_table
+            from ..report.violin import violin_dict, violin_table
 
             wires = loaded.wire_modes(violin_fmax)
             _show(json_, csv, lambda: {**contracts.modes_dict(loaded, result, threshold),
@@ -318,7 +322,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
 def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None,
                 json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Static equilibrium: coordinates, float positions, wire tensions and residual forces."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
         _one_stdout(json_, csv)
@@ -343,10 +347,10 @@ def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutO
 def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False,
              debug: DebugOpt = False):
     """Parse, validate and compile a model; print a one-screen summary or the error."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import ModelError
+        from ..errors import ModelError
 
         try:
             loaded = _load(model, set_, without)
@@ -375,11 +379,11 @@ def tf(model: ModelArg = "quad",
        set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None,
        plot: PlotOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Transfer functions from inputs to outputs, with every loss and damper (complex K(f))."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import UsageError
-        from .analysis.response import Dynamics, frequencies
+        from ..errors import UsageError
+        from ..analysis.response import Dynamics, frequencies
 
         if not inputs or not outputs:
             raise UsageError("give at least one --in and one --out (e.g. --in x00 --out x3)")
@@ -402,7 +406,7 @@ def tf(model: ModelArg = "quad",
         if csv is not None:
             _write_csv(csv, tables.tf_csv(f, responses), force)
         if plot is not None:
-            from .report import plots
+            from ..report import plots
 
             plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
@@ -431,12 +435,12 @@ def noise(model: ModelArg = "quad",
           set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None,
           plot: PlotOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Suspension thermal noise (fluctuation–dissipation) at an output, with a budget per element."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import UsageError
-        from .analysis.noise import thermal_noise
-        from .analysis.response import Dynamics, frequencies
+        from ..errors import UsageError
+        from ..analysis.noise import thermal_noise
+        from ..analysis.response import Dynamics, frequencies
 
         if not outputs:
             raise UsageError("give the output with --out (e.g. --out x3)")
@@ -469,7 +473,7 @@ def noise(model: ModelArg = "quad",
         if csv is not None:
             _write_csv(csv, tables.noise_csv(f, asd, shown, unit), force)
         if plot is not None:
-            from .report import plots
+            from ..report import plots
 
             plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
                          force=force)
@@ -570,10 +574,10 @@ def plot(model: ModelArg = "quad",
              "frequency, amplitude) as JSON.")] = False,
          force: ForceOpt = False, debug: DebugOpt = False):
     """3-D picture of a model at equilibrium, or of a mode shape (faint: equilibrium, solid: displaced)."""
-    from .report import json as contracts
+    from ..report import json as contracts
 
     def job():
-        from .errors import UsageError
+        from ..errors import UsageError
 
         target = output
         if old_out is not None:
@@ -592,11 +596,11 @@ def plot(model: ModelArg = "quad",
         if mode is not None and not 1 <= mode <= n_modes:
             raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
         if target is None:   # a plain name here, whatever the model calls itself
-            from .report.files import safe_stem
+            from ..report.files import safe_stem
 
             target = Path(f"{safe_stem(loaded.name)}{'' if mode is None else f'_mode{mode}'}.png")
         _check_files(force, target, animate)
-        from .report import plots3d
+        from ..report import plots3d
 
         with _progress("drawing"):
             scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
@@ -614,8 +618,8 @@ def plot(model: ModelArg = "quad",
 
 
 def _view(text: str):
-    from .errors import UsageError
-    from .report.plots3d import VIEWS
+    from ..errors import UsageError
+    from ..report.plots3d import VIEWS
 
     if text in VIEWS:
         return text
@@ -689,9 +693,9 @@ def export(model: ModelArg = "quad",
            set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
     def job():
-        from .report import export as writers
-        from .errors import UsageError
-        from .analysis.statespace import build_state_space
+        from ..report import export as writers
+        from ..errors import UsageError
+        from ..analysis.statespace import build_state_space
 
         ins, outs = list(inputs or []), list(outputs or [])
         if old_inputs:
@@ -760,8 +764,8 @@ def _build_mode(as_built):
 
 
 def _study_from(kind, study_file, model, flags_given, build):
-    from .errors import UsageError
-    from .studies.study import read_study
+    from ..errors import UsageError
+    from ..studies.study import read_study
 
     if study_file is not None:
         if model is not None or flags_given:
@@ -771,10 +775,10 @@ def _study_from(kind, study_file, model, flags_given, build):
 
 
 def _run_study(study, runner, workers, scheduler, output, resume, force, json_, histogram=None):
-    from .errors import UsageError
-    from .studies import results as res
-    from .studies.executors import executor
-    from .studies.study import output_keys, study_variants
+    from ..errors import UsageError
+    from ..studies import results as res
+    from ..studies.executors import executor
+    from ..studies.study import output_keys, study_variants
 
     if resume and output is None:
         raise UsageError("--resume completes the study written with -o FILE: give -o")
@@ -790,7 +794,7 @@ def _run_study(study, runner, workers, scheduler, output, resume, force, json_, 
                         progress=progress)
     if output is not None:
         res.write(result, output, force=force or resume)
-        from .studies.runner import finish
+        from ..studies.runner import finish
 
         finish(output)
         _note(f"wrote {output}: {result.n} samples, {int((~result.ok).sum())} failed")
@@ -849,12 +853,12 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
     """Sweep parameters over a grid; modes are tracked through crossings by their shapes (MAC)."""
 
     def job():
-        from .errors import UsageError
-        from .model.parameters import parse_assignments
-        from .studies import plots as study_plots
-        from .studies.study import Study, check_grid, parse_vary
-        from .studies.sweep import run_sweep
-        from .studies.tables import sweep_dict, sweep_table
+        from ..errors import UsageError
+        from ..model.parameters import parse_assignments
+        from ..studies import plots as study_plots
+        from ..studies.study import Study, check_grid, parse_vary
+        from ..studies.sweep import run_sweep
+        from ..studies.tables import sweep_dict, sweep_table
 
         def build(name):
             if not vary:
@@ -905,13 +909,13 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
     """Monte Carlo over build tolerances: mode spreads, TF/noise values and cross-couplings."""
 
     def job():
-        from .errors import UsageError
-        from .model.parameters import parse_assignments
-        from .studies import plots as study_plots
-        from .studies.distributions import parse_tolerance
-        from .studies.mc import broken, run_mc
-        from .studies.study import Study, check_seed, parse_limit
-        from .studies.tables import mc_dict, mc_table
+        from ..errors import UsageError
+        from ..model.parameters import parse_assignments
+        from ..studies import plots as study_plots
+        from ..studies.distributions import parse_tolerance
+        from ..studies.mc import broken, run_mc
+        from ..studies.study import Study, check_seed, parse_limit
+        from ..studies.tables import mc_dict, mc_table
 
         def build(name):
             if not tolerance:
@@ -956,10 +960,10 @@ def sensitivity(model: ModelArg = None, params: Annotated[Optional[list[str]], t
     """Normalised sensitivities p/f · ∂f/∂p of every mode (and chosen outputs), by two methods."""
 
     def job():
-        from .model.parameters import parse_assignments
-        from .studies.sensitivity import sensitivities
-        from .studies.study import Study, study_variants
-        from .studies.tables import sensitivity_dict, sensitivity_table
+        from ..model.parameters import parse_assignments
+        from ..studies.sensitivity import sensitivities
+        from ..studies.study import Study, study_variants
+        from ..studies.tables import sensitivity_dict, sensitivity_table
 
         st = _study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
                          lambda name: Study("sensitivity", name, parse_assignments(set_ or []),
@@ -998,8 +1002,8 @@ def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...
     file directly (sus modes FILE.m).
     """
     def job():
-        from .errors import UsageError
-        from .model import sumcon_save
+        from ..errors import UsageError
+        from ..model import sumcon_save
 
         for name in files:
             if not sumcon_save.is_save_file(name):
@@ -1019,8 +1023,8 @@ def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...
 
 
 def _import_check(files, json_):
-    from .report.sumcon_table import check_table, notes
-    from .studies.sumcon_check import check as check_file
+    from ..report.sumcon_table import check_table, notes
+    from ..studies.sumcon_check import check as check_file
 
     rows = []
     with _progress(f"checking {len(files)} SUMCON file(s)"):
@@ -1037,7 +1041,7 @@ def _import_check(files, json_):
 
 
 def _check_or_error(check_file, name) -> dict:
-    from .errors import SusError
+    from ..errors import SusError
 
     try:
         return check_file(name).as_dict()
@@ -1046,9 +1050,9 @@ def _check_or_error(check_file, name) -> dict:
 
 
 def _import_yaml(name, output, json_, force):
-    from .model import sumcon_save
-    from .model.sumcon_yaml import model_yaml
-    from .report.files import write_atomic
+    from ..model import sumcon_save
+    from ..model.sumcon_yaml import model_yaml
+    from ..report.files import write_atomic
 
     stem = Path(name).name.removesuffix(".gz").removesuffix(".m")
     text = model_yaml(sumcon_save.load(name), stem)
@@ -1086,8 +1090,8 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
             json_: JsonOpt = False, debug: DebugOpt = False):
     """A model against measurements: Bode plots with ratio and coherence, measured peaks beside the modes."""
     def job():
-        from .errors import UsageError
-        from .studies import compare as cmp
+        from ..errors import UsageError
+        from ..studies import compare as cmp
 
         if not measured:
             raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
@@ -1100,7 +1104,7 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
             tfs = [cmp.compare_tf(loaded, b, modes) for b in bounds]
         mls = [cmp.compare_modes(modes, ml) for ml in mode_lists]
         if plot is not None:
-            from .studies import figures
+            from ..studies import figures
 
             panels = [{"label": c.label, "f": c.f, "measured": c.measured, "coherence": c.coherence,
                        "models": [(loaded.name, c.model)], "peaks": [p["measured"] for p in c.peaks]}
@@ -1177,10 +1181,10 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
         debug: DebugOpt = False):
     """Fit model parameters to measured TFs and mode lists: values with 1σ, correlations, χ²/dof."""
     def job():
-        from .errors import SusError, UsageError
-        from .model.parameters import parse_assignments
-        from .studies import compare as cmp, fit as fitting
-        from .version import __version__
+        from ..errors import SusError, UsageError
+        from ..model.parameters import parse_assignments
+        from ..studies import compare as cmp, fit as fitting
+        from ..version import __version__
 
         if not measured:
             raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
@@ -1200,7 +1204,7 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
         with _fit_progress() as progress:
             result = fitting.fit(evaluate, problem, params, max_evaluations=max_evaluations, progress=progress)
         if output is not None:
-            from .report.files import write_atomic
+            from ..report.files import write_atomic
 
             write_atomic(output, fitting.fitted_yaml(result, extends, list(measured), __version__,
                                                      held=parse_assignments(set_ or [])), force=force)
@@ -1239,7 +1243,7 @@ class _fit_progress:
 
 
 def _plot_fit(plot, start_model, best_model, problem, force, gains=None):
-    from .studies import compare as cmp, figures
+    from ..studies import compare as cmp, figures
 
     panels = [{"label": b.label, "f": b.measured.f, "measured": b.measured.H, "coherence": b.measured.coherence,
                "models": [("start", cmp.predict(start_model, b)), ("fitted", cmp.predict(best_model, b, gains))]}
@@ -1286,9 +1290,5 @@ def _print_fit(result):
         _note(f"note: {a} and {b} are correlated ({c:+.4f}): the data constrain mainly a combination of them")
 
 
-def main():  # pragma: no cover - console-script entry point
+def main():  # pragma: no cover - console-script entry point (and python -m sus_cli.cli)
     app()
-
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

@@ -1,0 +1,47 @@
+"""What a command's start loads (no timing here: benchmarks/bench_modes.py measures it).
+
+BLAS is limited to one thread without threadpoolctl when sus is imported before numpy (the
+limit is put in the environment while OpenBLAS loads, then the environment is restored),
+and with it otherwise (tests/test_studies.py, test_blas_is_single_threaded); a plain
+command loads none of the heavy modules it does not use.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _python(code: str, **env) -> str:
+    base = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         env={**base, "PYTHONPATH": str(ROOT), **env})
+    assert run.returncode == 0, run.stderr
+    return run.stdout.strip().splitlines()[-1]
+
+
+BLAS_CHECK = ("import os, sys, json\nimport sus_cli\nloaded = 'threadpoolctl' in sys.modules\n"
+              "env = os.environ.get('OPENBLAS_NUM_THREADS')\nfrom threadpoolctl import threadpool_info\n"
+              "print(json.dumps([loaded, env, [i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas']]))")
+
+
+@pytest.mark.parametrize("preset", [None, "3"])
+def test_blas_is_limited_when_it_loads_and_the_environment_is_kept(preset):
+    loaded, env, threads = json.loads(_python(BLAS_CHECK, **({"OPENBLAS_NUM_THREADS": preset} if preset else {})))
+    assert threads and all(t == 1 for t in threads)
+    assert env == preset          # what the user had (or nothing) is left as it was
+    assert not loaded             # the limit cost nothing: threadpoolctl was not needed
+
+
+def test_a_plain_command_loads_only_what_it_uses():
+    heavy = ["matplotlib", "scipy.sparse", "scipy.optimize", "pydantic.main", "typer._adapters", "threadpoolctl",
+             "rich.progress"]
+    code = ("import sys\nfrom sus_cli.cli import app\ntry:\n    app(['modes', 'toy', '--json'])\n"
+            "except SystemExit:\n    pass\n"
+            f"print('loaded:', *[m for m in {heavy!r} if m in sys.modules])")
+    assert _python(code) == "loaded:"
