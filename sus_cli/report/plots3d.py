@@ -249,11 +249,6 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     Bodies are labelled in every view of an equilibrium picture and in the first view of
     a mode picture. Returns the scale the unit-norm mode shape was drawn with (0 without
     a mode)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from .plots import save_figure
 
     path = check_writable(path, force)
@@ -261,7 +256,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
     views = views or default_views(mode_index)
-    fig = plt.figure(figsize=(4.2 * len(views), 5.2))
+    fig = _figure(4.2 * len(views), 5.2)
     title = f"{c.name} at equilibrium"
     displaced = None
     if mode is not None:
@@ -282,28 +277,43 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
         label_axes(ax, centre, span, c.frame, elev, azim)
         ax.set_title(view if isinstance(view, str) else f"elev {elev}, azim {azim}", fontsize=8)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    try:
-        save_figure(fig, path, force=force)
-    finally:
-        plt.close(fig)
+    _margins(fig, len(views))
+    save_figure(fig, path, force=force)
     return float(scale)
+
+
+def _figure(width: float, height: float):
+    """A figure (size in inches) drawn by Agg. Without pyplot: its import and its registry of
+    open figures are not needed to write a file."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _margins(fig, views: int) -> None:
+    """Margins in inches as tight_layout finds them for these pictures (0.15 in around, the
+    title's 0.44 in at the top; measured on the bundled models, 2 and 3 views), without its
+    extra pass over every 3-D artist (~130 ms)."""
+    width, height = fig.get_size_inches()
+    left, right, bottom, top, gap = 0.15, 0.3, 0.15, 0.44, 0.32
+    axes_width = (width - left - right - (views - 1) * gap) / views
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height, top=1 - top / height,
+                        wspace=gap / axes_width)
 
 
 def animate(model, path: Path, mode_index: int, amplitude: float | None = None, frames: int = 24,
             view=(22, -55), *, force: bool = False) -> Path:
     """An animated GIF of one mode oscillating (matplotlib's Pillow writer), written atomically."""
     path = check_writable(path, force)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     c = model.compiled
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
-    fig = plt.figure(figsize=(5, 5.5))
+    fig = _figure(5, 5.5)
     ax = fig.add_subplot(projection="3d")
 
     def frame(i):
@@ -325,7 +335,4 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
         with np.errstate(over="ignore", invalid="ignore"):
             anim.save(tmp, writer=PillowWriter(fps=12))
 
-    try:
-        return write_atomic(path, save, force=force)
-    finally:
-        plt.close(fig)
+    return write_atomic(path, save, force=force)
