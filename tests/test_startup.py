@@ -45,3 +45,33 @@ def test_a_plain_command_loads_only_what_it_uses():
             "except SystemExit:\n    pass\n"
             f"print('loaded:', *[m for m in {heavy!r} if m in sys.modules])")
     assert _python(code) == "loaded:"
+
+
+def _commands():
+    from typer.main import get_command_name
+
+    from sus_cli.cli import app
+
+    return [c.name or get_command_name(c.callback.__name__) for c in app.registered_commands] + \
+        [g.name for g in app.registered_groups]
+
+
+RUNS = [[name, "--help"] for name in _commands()] + [
+    ["modes", "toy", "--json"], ["modes", "toy", "--threshold", "x"], ["modes", "toy", "--bogus"], ["tf", "toy"],
+    ["validate", "toy"], ["export", "toy", "--format", "bogus"], ["import", "sumcon", "--help"],
+    ["import", "sumcon", "model.txt"], ["import"], ["mode", "toy"], ["--version"], [], ["--help"]]
+
+
+@pytest.mark.parametrize("args", RUNS, ids=" ".join)
+def test_the_narrowed_app_runs_as_the_whole_app(args):
+    """sus_cli/cli/lazy.py: the app with only the command being run says and does the same."""
+    from typer.testing import CliRunner
+
+    from sus_cli.cli import app
+    from sus_cli.cli.lazy import narrowed
+
+    one = narrowed(app, args)
+    if args and args[0] in _commands():
+        assert len(one.registered_commands) + len(one.registered_groups) == 1   # it was narrowed
+    whole, narrow = CliRunner().invoke(app, args), CliRunner().invoke(one, args)
+    assert (narrow.exit_code, narrow.output) == (whole.exit_code, whole.output)

@@ -1291,4 +1291,6 @@ def _print_fit(result):
 
 
 def main():  # pragma: no cover - console-script entry point (and python -m sus_cli.cli)
-    app()
+    from .lazy import narrowed
+
+    narrowed(app, sys.argv[1:])()   # only the command that runs is built (~30 ms)
