@@ -14,7 +14,7 @@ import copy as _copy
 import itertools
 from dataclasses import dataclass
 
-import pydantic
+from pydantic_core import ValidationError
 
 from .conventions import FRAMES
 from .copies import rename
@@ -127,7 +127,7 @@ def expand(section: str, items: list, cls, source: Source, frame: str, key: str 
                 data = rename(data, renames[name])
             try:
                 validated = cls.model_validate(data)
-            except pydantic.ValidationError as exc:
+            except ValidationError as exc:
                 prefix = path + (("copies", suffix) if override else ())
                 raise pydantic_error(source, exc, prefix) from None
             out.append(Copy(name=name, base=base, signs=signs, item=validated, path=path))

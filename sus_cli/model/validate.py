@@ -7,7 +7,7 @@ file, line, column and dotted key of the value that is wrong.
 
 from __future__ import annotations
 
-import pydantic
+from pydantic_core import ValidationError   # pydantic.ValidationError itself, without pydantic's import
 
 from ..errors import ModelError
 from . import schema
@@ -20,11 +20,11 @@ def validate(source: Source) -> schema.ModelFile:
         raise source.error((), "a model file is a mapping of keys (name, bodies, wires, ...)")
     try:
         return schema.ModelFile.model_validate(source.data)
-    except pydantic.ValidationError as exc:
+    except ValidationError as exc:
         raise pydantic_error(source, exc, ()) from None
 
 
-def pydantic_error(source: Source, exc: pydantic.ValidationError, prefix: tuple) -> ModelError:
+def pydantic_error(source: Source, exc: ValidationError, prefix: tuple) -> ModelError:
     """The first validation error as a ModelError; all of them ride along as ``.others``."""
     errors = [_one_error(source, err, prefix) for err in exc.errors()]
     seen, unique = set(), []
