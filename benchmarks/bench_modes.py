@@ -6,6 +6,10 @@ the ratio of medians (the targets of issue 14) and of the fastest runs (machine 
 adds time). Targets: modes <= 1.3, tf, noise and export <= 1.5, plot <= 2.5.
 
     python benchmarks/bench_modes.py [--repeats 15] [--model quad] [--commands modes,tf,noise,export,plot]
+                                     [--compare OTHER_CHECKOUT]
+
+With ``--compare``, each command also runs from another checkout of sus (its directory
+first on PYTHONPATH), interleaved with this one, e.g. the code before a change.
 """
 
 from __future__ import annotations
@@ -36,9 +40,9 @@ def arguments(command: str, model: str, scratch: Path) -> list[str]:
             "plot": ["plot", model, "-o", str(scratch / "model.png"), "--force"]}[command]
 
 
-def timed(cmd: list[str]) -> float:
+def timed(cmd: list[str], env: dict = ENV) -> float:
     start = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     return time.perf_counter() - start
 
 
@@ -47,28 +51,35 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--model", default="quad")
     parser.add_argument("--commands", default="modes,tf,noise,export,plot")
+    parser.add_argument("--compare", metavar="DIR", help="another checkout of sus, timed alongside")
     args = parser.parse_args()
     sus = shutil.which("sus")
     prefix = [sus] if sus else [sys.executable, "-m", "sus_cli.cli"]
     floor_cmd = [sys.executable, "-c", "import numpy, scipy.linalg, yaml, pydantic"]
     commands = args.commands.split(",")
+    other = {**ENV, "PYTHONPATH": os.pathsep.join([str(Path(args.compare).resolve()), ENV.get("PYTHONPATH", "")])} \
+        if args.compare else None
     with tempfile.TemporaryDirectory(prefix="sus-bench-") as scratch:
         cmds = {c: prefix + arguments(c, args.model, Path(scratch)) for c in commands}
         for cmd in [*cmds.values(), floor_cmd]:
             timed(cmd)  # warm the file and bytecode caches
-        times = {c: [] for c in [*commands, "floor"]}
+            if other:
+                timed(cmd, other)
+        times = {c: [] for c in [*commands, *(f"{c} (compared)" for c in commands if other), "floor"]}
         for _ in range(args.repeats):
             for c in commands:   # the floor between every two commands: each ratio is of neighbours
                 times[c].append(timed(cmds[c]))
                 times["floor"].append(timed(floor_cmd))
+                if other:
+                    times[f"{c} (compared)"].append(timed(cmds[c], other))
     f, f0 = statistics.median(times["floor"]), min(times["floor"])
     print(f"{args.repeats} runs of each, load average {os.getloadavg()[0]:.1f}; {' '.join(prefix[-1:])} ...")
-    print(f"{'bare imports':14s} median {f * 1e3:4.0f} ms, fastest {f0 * 1e3:4.0f} ms")
+    print(f"{'bare imports':24s} median {f * 1e3:4.0f} ms, fastest {f0 * 1e3:4.0f} ms")
     for c in commands:
-        s, s0 = statistics.median(times[c]), min(times[c])
-        print(f"{'sus ' + c:14s} median {s * 1e3:4.0f} ms, fastest {s0 * 1e3:4.0f} ms;"
-              f" ratio of medians {s / f:.2f} (target <= {TARGETS[c]}), of fastest runs {s0 / f0:.2f}")
-
+        for label in [c] + ([f"{c} (compared)"] if other else []):
+            s, s0 = statistics.median(times[label]), min(times[label])
+            print(f"{'sus ' + label:24s} median {s * 1e3:4.0f} ms, fastest {s0 * 1e3:4.0f} ms;"
+                  f" ratio of medians {s / f:.2f} (target <= {TARGETS[c]}), of fastest runs {s0 / f0:.2f}")
 
 if __name__ == "__main__":
     main()
