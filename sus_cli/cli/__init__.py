@@ -221,6 +221,13 @@ def _print(renderable):
     Console().print(renderable)
 
 
+def _print_noise(table_and_hidden):
+    table, hidden = table_and_hidden
+    _print(table)
+    if hidden:
+        _note(f"({hidden} smaller contributions not shown; --json lists all)")
+
+
 def _check_files(force: bool, *paths):
     """Refuse a target that exists (without --force) or cannot be written, before any work."""
     from ..report.files import check_writable
@@ -411,7 +418,7 @@ def tf(model: ModelArg = "quad",
             plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
         _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
-              lambda: _print_tf_table(loaded, f, responses))
+              lambda: _print(tables.tf_table(loaded, f, responses)))
 
     _run(debug, job)
 
@@ -481,7 +488,7 @@ def noise(model: ModelArg = "quad",
         _show(json_, csv,
               lambda: contracts.noise_dict(loaded, output, f, asd, unit, temps, shown if budget else None,
                                            {"arm_length": arm_length, "optics": optics} if strain else None),
-              lambda: _print_noise_table(loaded, f, asd, shown, unit, what, temps))
+              lambda: _print_noise(tables.noise_table(loaded, f, asd, shown, unit, what, temps)))
 
     _run(debug, job)
 
@@ -504,54 +511,6 @@ def _progress(description):
             return self.p.__exit__(*exc)
 
     return _Spinner()
-
-
-def _decades(f):
-    """Indices of frequencies near each decade (and the ends), for a compact table."""
-    marks = 10.0 ** np.arange(np.floor(np.log10(f[0])), np.ceil(np.log10(f[-1])) + 1)
-    picks = {0, f.size - 1}
-    for m in marks:
-        for factor in (1, 3):
-            t = m * factor
-            if f[0] <= t <= f[-1]:
-                picks.add(int(np.argmin(np.abs(np.log(f) - np.log(t)))))
-    return sorted(picks)
-
-
-def _print_tf_table(loaded, f, responses):
-    from rich.table import Table
-
-    table = Table(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
-    table.add_column("f (Hz)", justify="right")
-    for r in responses:
-        table.add_column(f"|{r['input']} → {r['output']}| ({r['unit']})", justify="right")
-        table.add_column("phase (°)", justify="right")
-    for i in _decades(f):
-        row = [f"{f[i]:.4g}"]
-        for r in responses:
-            row += [f"{abs(r['value'][i]):.4g}", f"{np.degrees(np.angle(r['value'][i])):.1f}"]
-        table.add_row(*row)
-    _print(table)
-
-
-def _print_noise_table(loaded, f, asd, contributions, unit, what, temps):
-    from rich.table import Table
-
-    temps = sorted(set(temps))
-    at = f", {temps[0]:g} K" if len(temps) == 1 else (f", {min(temps):g}–{max(temps):g} K" if temps else "")
-    table = Table(title=f"Suspension thermal noise of {loaded.name} at {what}{at}: ASD in {unit}")
-    table.add_column("f (Hz)", justify="right")
-    table.add_column(f"total ({unit})", justify="right", style="bold")
-    # the contributions that matter most somewhere in the band
-    share = {k: np.max(v / np.maximum(asd, 1e-300)) for k, v in contributions.items()}
-    ranked = sorted(contributions, key=lambda k: -share[k])[:4]
-    for name in ranked:
-        table.add_column(name, justify="right")
-    for i in _decades(f):
-        table.add_row(f"{f[i]:.4g}", f"{asd[i]:.3g}", *[f"{contributions[n][i]:.3g}" for n in ranked])
-    _print(table)
-    if len(contributions) > len(ranked):
-        _note(f"({len(contributions) - len(ranked)} smaller contributions not shown; --json lists all)")
 
 
 @app.command(epilog="Example: sus plot quad --mode 1 -o mode1.png\n\n"
@@ -759,21 +718,6 @@ ResumeOpt = Annotated[bool, typer.Option("--resume", help="Complete an interrupt
                                                           "redoing finished samples.")]
 
 
-def _build_mode(as_built):
-    return None if as_built is None else ("as-built" if as_built else "design")
-
-
-def _study_from(kind, study_file, model, flags_given, build):
-    from ..errors import UsageError
-    from ..studies.study import read_study
-
-    if study_file is not None:
-        if model is not None or flags_given:
-            raise UsageError("--study holds the model and the variations: give them in the file, not as flags")
-        return read_study(study_file, kind)
-    return build(model or "quad")
-
-
 def _run_study(study, runner, workers, scheduler, output, resume, force, json_, histogram=None):
     from ..errors import UsageError
     from ..studies import results as res
@@ -854,26 +798,13 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
 
     def job():
         from ..errors import UsageError
-        from ..model.parameters import parse_assignments
         from ..studies import plots as study_plots
-        from ..studies.study import Study, check_grid, parse_vary
+        from ..studies.study import study_from, sweep_study
         from ..studies.sweep import run_sweep
         from ..studies.tables import sweep_dict, sweep_table
 
-        def build(name):
-            if not vary:
-                raise UsageError("give at least one --vary NAME=START:STOP:N (or --study FILE)")
-            logs = set(log or [])
-            grid = tuple(parse_vary(v, logs) for v in vary)
-            check_grid(grid)
-            unknown = logs - {v.name for v in grid}
-            if unknown:
-                raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
-            return Study("sweep", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
-                         vary=grid, build=_build_mode(as_built))
-
-        st = _study_from("sweep", study, model, bool(vary or set_ or without or what or log or as_built is not None),
-                         build)
+        st = study_from("sweep", study, model, bool(vary or set_ or without or what or log or as_built is not None),
+                        lambda name: sweep_study(name, vary, log, set_, without, what, as_built))
         _check_plot_path(plot)
         _check_files(force, plot)
         if plot is not None and len(st.vary) != 1:
@@ -910,27 +841,14 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
 
     def job():
         from ..errors import UsageError
-        from ..model.parameters import parse_assignments
         from ..studies import plots as study_plots
-        from ..studies.distributions import parse_tolerance
         from ..studies.mc import broken, run_mc
-        from ..studies.study import Study, check_seed, parse_limit
+        from ..studies.study import mc_study, study_from
         from ..studies.tables import mc_dict, mc_table
 
-        def build(name):
-            if not tolerance:
-                raise UsageError("give at least one --tolerance NAME=normal(mu,sigma) (or --study FILE)")
-            if samples is None:
-                raise UsageError("give --samples N (the number of samples to draw)")
-            if samples < 1:
-                raise UsageError(f"--samples must be at least 1 (got {samples})")
-            check_seed(seed)
-            return Study("mc", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
-                         tolerances=tuple(parse_tolerance(t) for t in tolerance), samples=samples, seed=seed,
-                         limits=tuple(parse_limit(x) for x in limit or []), build=_build_mode(as_built))
-
-        st = _study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed
-                                                  or as_built is not None), build)
+        st = study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed
+                                                 or as_built is not None),
+                        lambda name: mc_study(name, tolerance, samples, seed, limit, set_, without, what, as_built))
         _check_plot_path(plot)
         _check_files(force, plot)
         if histogram is not None and plot is None:
@@ -960,15 +878,12 @@ def sensitivity(model: ModelArg = None, params: Annotated[Optional[list[str]], t
     """Normalised sensitivities p/f · ∂f/∂p of every mode (and chosen outputs), by two methods."""
 
     def job():
-        from ..model.parameters import parse_assignments
         from ..studies.sensitivity import sensitivities
-        from ..studies.study import Study, study_variants
+        from ..studies.study import sensitivity_study, study_from, study_variants
         from ..studies.tables import sensitivity_dict, sensitivity_table
 
-        st = _study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
-                         lambda name: Study("sensitivity", name, parse_assignments(set_ or []),
-                                            tuple(without or ()), what=tuple(what or ()),
-                                            params=tuple(params or ()), step=step))
+        st = study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
+                        lambda name: sensitivity_study(name, params, step, set_, without, what))
         variants = study_variants(st)
         with _progress("sensitivities"):
             result = sensitivities(variants, st.params, st.what, st.step)
@@ -1092,6 +1007,7 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
     def job():
         from ..errors import UsageError
         from ..studies import compare as cmp
+        from ..studies.tables import comparison_tables
 
         if not measured:
             raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
@@ -1106,58 +1022,16 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
         if plot is not None:
             from ..studies import figures
 
-            panels = [{"label": c.label, "f": c.f, "measured": c.measured, "coherence": c.coherence,
-                       "models": [(loaded.name, c.model)], "peaks": [p["measured"] for p in c.peaks]}
-                      for c in tfs]
-            mode_panels = [{"label": c.file, "measured": [r["measured"] for r in c.rows],
-                            "sigma": [r["sigma"] for r in c.rows], "models": [(loaded.name, [r["model"] for r in c.rows])]}
-                           for c in mls]
-            figures.bode_against(plot, f"{loaded.name} against measurements", panels, mode_panels, force=force)
+            figures.bode_against(plot, f"{loaded.name} against measurements", *cmp.figure_panels(loaded, tfs, mls),
+                                 force=force)
             _note(f"wrote {plot}")
         if json_:
             _print_json(cmp.comparison_dict(loaded, tfs, mls))
         else:
-            _print_comparison(loaded, tfs, mls)
+            for table in comparison_tables(loaded, tfs, mls):
+                _print(table)
 
     _run(debug, job)
-
-
-def _print_comparison(loaded, tfs, mls):
-    from rich.table import Table
-
-    for c in tfs:
-        median = c.median_abs_log_ratio
-        where = f"{c.coherent_points} coherent points" if c.coherence is not None else f"{c.f.size} points"
-        table = Table(title=f"{c.label} ({c.output} / {c.input}): median |ln(model/measured)| = "
-                            f"{median:.3g} over {where}")
-        table.add_column("measured peak (Hz)", justify="right")
-        table.add_column("nearest model mode", justify="right")
-        table.add_column("f (Hz)", justify="right")
-        table.add_column("model − measured (Hz)", justify="right")
-        table.add_column("type")
-        for p in c.peaks:
-            table.add_row(f"{p['measured']:.5g}", str(p["mode"]), f"{p['model']:.5g}", f"{p['difference']:+.3g}",
-                          p["dominant"])
-        if not c.peaks:
-            table.caption = "no resonance peak found in the data"
-        _print(table)
-    for c in mls:
-        from rich import box
-
-        # without vertical rules, numbers stay whole on an 80-column terminal (headers and types wrap)
-        table = Table(title=f"Measured modes of {c.file} against {loaded.name}", box=box.SIMPLE_HEAVY,
-                      caption="Δf = model − measured")
-        shapes = any(r["mac"] is not None for r in c.rows)   # a MAC column only for measured shapes
-        for name in ("label", "measured\n(Hz)", "±σ\n(Hz)", "model\nmode", "model\n(Hz)", "Δf\n(Hz)", "Δf/σ",
-                     *(["MAC"] if shapes else []), "type"):
-            numeric = name not in ("label", "type")
-            table.add_column(name, justify="right" if numeric else "left", no_wrap=numeric)
-        for r in c.rows:
-            mac = [f"{r['mac']:.3f}" if r["mac"] is not None else "–"] if shapes else []
-            table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
-                          str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",
-                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–", *mac, r["dominant"])
-        _print(table)
 
 
 @app.command(epilog="Example: sus fit quad --measured docs/measurements/quad_modes.yaml --free m3=35:45 "
@@ -1184,6 +1058,7 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
         from ..errors import SusError, UsageError
         from ..model.parameters import parse_assignments
         from ..studies import compare as cmp, fit as fitting
+        from ..studies.tables import fit_tables
         from ..version import __version__
 
         if not measured:
@@ -1210,11 +1085,20 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
                                                      held=parse_assignments(set_ or [])), force=force)
             _note(f"wrote {output}")
         if plot is not None:
-            _plot_fit(plot, loaded, evaluate(result.model_values), problem, force, result.gains)
+            from ..studies import figures
+
+            figures.bode_against(plot, f"{loaded.name}: before and after the fit",
+                                 *fitting.figure_panels(loaded, evaluate(result.model_values), problem, result.gains),
+                                 force=force)
+            _note(f"wrote {plot}")
         if json_:
             _print_json(fitting.fit_dict(result, list(measured)))
         else:
-            _print_fit(result)
+            tables, notes = fit_tables(result)
+            for table in tables:
+                _print(table)
+            for line in notes:
+                _note(line)
         if not result.converged:
             raise SusError(f"the fit {result.message}: the best point is kept"
                            + (f" (written to {output})" if output is not None else ""))
@@ -1240,54 +1124,6 @@ class _fit_progress:
         if hasattr(self, "p"):
             return self.p.__exit__(*exc)
         return None
-
-
-def _plot_fit(plot, start_model, best_model, problem, force, gains=None):
-    from ..studies import compare as cmp, figures
-
-    panels = [{"label": b.label, "f": b.measured.f, "measured": b.measured.H, "coherence": b.measured.coherence,
-               "models": [("start", cmp.predict(start_model, b)), ("fitted", cmp.predict(best_model, b, gains))]}
-              for b in problem.tfs]
-    mode_panels = []
-    for ml in problem.mode_lists:
-        lists = []
-        for name, m in (("start", start_model), ("fitted", best_model)):
-            modes = m.modes()
-            lists.append((name, modes.frequencies[cmp.pair_mode_list(modes, ml)]))
-        mode_panels.append({"label": ml.file, "measured": ml.frequencies, "sigma": [m.sigma for m in ml.modes],
-                            "models": lists})
-    figures.bode_against(plot, f"{start_model.name}: before and after the fit", panels, mode_panels, force=force)
-    _note(f"wrote {plot}")
-
-
-def _print_fit(result):
-    from rich.table import Table
-
-    table = Table(title=f"Fit: chi2/dof = {result.chi2:.5g}/{result.dof} = {result.reduced_chi2:.4g} "
-                        f"(start {result.start_chi2:.5g}), {result.evaluations} model evaluations",
-                  caption=("uncertainties from the measured uncertainties" if result.absolute else
-                           "uncertainties scaled by chi2/dof (a measurement has no uncertainty)")
-                          + f"; {result.message}")
-    for name in ("parameter", "start", "best", "1σ", "σ/|best|", "note"):
-        table.add_column(name, justify="left" if name in ("parameter", "note") else "right")
-    for p, b, s in zip(result.parameters, result.best, result.sigma):
-        note = "unconstrained" if p.name in result.unconstrained else ""
-        table.add_row(p.name, f"{p.start:.8g}", f"{b:.8g}", f"{s:.3g}", f"{s / abs(b):.2g}" if b else "–", note)
-    _print(table)
-    names = [p.name for p in result.parameters]
-    if len(names) > 1:
-        corr = Table(title="Correlation matrix")
-        corr.add_column("")
-        for n in names:
-            corr.add_column(n, justify="right")
-        for n, row in zip(names, result.correlation):
-            corr.add_row(n, *[f"{v:+.3f}" for v in row])
-        _print(corr)
-    if result.unconstrained:
-        _note(f"warning: the data do not constrain {', '.join(result.unconstrained)} (near-zero singular values "
-              "of the Jacobian): their values are not determined, only combinations of them")
-    for a, b, c in result.correlated:
-        _note(f"note: {a} and {b} are correlated ({c:+.4f}): the data constrain mainly a combination of them")
 
 
 def main():  # pragma: no cover - console-script entry point (and python -m sus_cli.cli)

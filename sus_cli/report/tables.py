@@ -34,6 +34,54 @@ def modes_table(model, modes, threshold: float):
     return table
 
 
+def decades(f):
+    """Indices of frequencies near each decade (and the ends), for a compact table."""
+    marks = 10.0 ** np.arange(np.floor(np.log10(f[0])), np.ceil(np.log10(f[-1])) + 1)
+    picks = {0, f.size - 1}
+    for m in marks:
+        for factor in (1, 3):
+            t = m * factor
+            if f[0] <= t <= f[-1]:
+                picks.add(int(np.argmin(np.abs(np.log(f) - np.log(t)))))
+    return sorted(picks)
+
+
+def tf_table(loaded, f, responses):
+    """A few frequencies (near each decade and 3 ×) of each transfer function: magnitude and phase."""
+    from rich.table import Table
+
+    table = Table(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
+    table.add_column("f (Hz)", justify="right")
+    for r in responses:
+        table.add_column(f"|{r['input']} → {r['output']}| ({r['unit']})", justify="right")
+        table.add_column("phase (°)", justify="right")
+    for i in decades(f):
+        row = [f"{f[i]:.4g}"]
+        for r in responses:
+            row += [f"{abs(r['value'][i]):.4g}", f"{np.degrees(np.angle(r['value'][i])):.1f}"]
+        table.add_row(*row)
+    return table
+
+
+def noise_table(loaded, f, asd, contributions, unit, what, temps):
+    """The total noise and its four largest contributions near each decade; (table, number not shown)."""
+    from rich.table import Table
+
+    temps = sorted(set(temps))
+    at = f", {temps[0]:g} K" if len(temps) == 1 else (f", {min(temps):g}–{max(temps):g} K" if temps else "")
+    table = Table(title=f"Suspension thermal noise of {loaded.name} at {what}{at}: ASD in {unit}")
+    table.add_column("f (Hz)", justify="right")
+    table.add_column(f"total ({unit})", justify="right", style="bold")
+    # the contributions that matter most somewhere in the band
+    share = {k: np.max(v / np.maximum(asd, 1e-300)) for k, v in contributions.items()}
+    ranked = sorted(contributions, key=lambda k: -share[k])[:4]
+    for name in ranked:
+        table.add_column(name, justify="right")
+    for i in decades(f):
+        table.add_row(f"{f[i]:.4g}", f"{asd[i]:.3g}", *[f"{contributions[n][i]:.3g}" for n in ranked])
+    return table, len(contributions) - len(ranked)
+
+
 def equilibrium_tables(model, eq):
     from rich.table import Table
 

@@ -251,3 +251,12 @@ def gather(model, files, map_file=None, input_signal=None, output_signal=None, f
     if not bounds and not mode_lists:
         raise ModelError("no measurement to use: give --measured FILE (a transfer function or mode list)")
     return bounds, mode_lists
+
+
+def figure_panels(model, tfs: list[TFComparison], mode_lists: list[ModeComparison]) -> tuple[list, list]:
+    """The panels of ``figures.bode_against`` for a comparison: (transfer functions, mode lists)."""
+    panels = [{"label": c.label, "f": c.f, "measured": c.measured, "coherence": c.coherence,
+               "models": [(model.name, c.model)], "peaks": [p["measured"] for p in c.peaks]} for c in tfs]
+    mode_panels = [{"label": c.file, "measured": [r["measured"] for r in c.rows], "sigma": [r["sigma"] for r in c.rows],
+                    "models": [(model.name, [r["model"] for r in c.rows])]} for c in mode_lists]
+    return panels, mode_panels

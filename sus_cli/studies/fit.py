@@ -397,3 +397,20 @@ def fitted_yaml(result: FitResult, extends: str, files: list[str], version: str 
     entries += [f"  {p.name}: {float(b)!r}" for p, b in zip(result.parameters, result.best) if p.channel is None]
     lines += [f"extends: {extends}", "parameters:" if entries else "parameters: {}", *entries]
     return "\n".join(lines) + "\n"
+
+
+def figure_panels(start_model, best_model, problem: Problem, gains: dict | None = None) -> tuple[list, list]:
+    """The panels of ``figures.bode_against`` for a fit: every measured TF and mode list against
+    the model at the start values and at the best fit (with the fitted gains)."""
+    panels = [{"label": b.label, "f": b.measured.f, "measured": b.measured.H, "coherence": b.measured.coherence,
+               "models": [("start", predict(start_model, b)), ("fitted", predict(best_model, b, gains))]}
+              for b in problem.tfs]
+    mode_panels = []
+    for ml in problem.mode_lists:
+        lists = []
+        for name, m in (("start", start_model), ("fitted", best_model)):
+            modes = m.modes()
+            lists.append((name, modes.frequencies[pair_mode_list(modes, ml)]))
+        mode_panels.append({"label": ml.file, "measured": ml.frequencies, "sigma": [m.sigma for m in ml.modes],
+                            "models": lists})
+    return panels, mode_panels

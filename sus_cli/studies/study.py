@@ -160,6 +160,66 @@ def parse_limit(text: str) -> Limit:
     return Limit(m.group(1), m.group(2), float(m.group(3)))
 
 
+def build_mode(as_built: bool | None) -> str | None:
+    """``--as-built/--design``: "as-built", "design", or None for the kind's default."""
+    return None if as_built is None else ("as-built" if as_built else "design")
+
+
+def sweep_study(model: str, vary: list[str], log: list[str] = (), sets: list[str] = (), without=(), what=(),
+                as_built: bool | None = None) -> Study:
+    """A sweep from the command line's texts: ``--vary NAME=START:STOP:N`` (a grid over all),
+    ``--log NAME``, ``--set NAME=VALUE``, ``--without``, ``--what``."""
+    from ..model.parameters import parse_assignments
+
+    if not vary:
+        raise UsageError("give at least one --vary NAME=START:STOP:N (or --study FILE)")
+    logs = set(log or [])
+    grid = tuple(parse_vary(v, logs) for v in vary)
+    check_grid(grid)
+    unknown = logs - {v.name for v in grid}
+    if unknown:
+        raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
+    return Study("sweep", model, parse_assignments(list(sets or [])), tuple(without or ()), what=tuple(what or ()),
+                 vary=grid, build=build_mode(as_built))
+
+
+def mc_study(model: str, tolerances: list[str], samples: int | None, seed: int = 0, limits: list[str] = (),
+             sets: list[str] = (), without=(), what=(), as_built: bool | None = None) -> Study:
+    """A Monte Carlo study from the command line's texts: ``--tolerance NAME=DIST``,
+    ``--samples``, ``--seed``, ``--limit OUTPUT<V``, ``--set``, ``--without``, ``--what``."""
+    from ..model.parameters import parse_assignments
+
+    if not tolerances:
+        raise UsageError("give at least one --tolerance NAME=normal(mu,sigma) (or --study FILE)")
+    if samples is None:
+        raise UsageError("give --samples N (the number of samples to draw)")
+    if samples < 1:
+        raise UsageError(f"--samples must be at least 1 (got {samples})")
+    check_seed(seed)
+    return Study("mc", model, parse_assignments(list(sets or [])), tuple(without or ()), what=tuple(what or ()),
+                 tolerances=tuple(parse_tolerance(t) for t in tolerances), samples=samples, seed=seed,
+                 limits=tuple(parse_limit(x) for x in limits or []), build=build_mode(as_built))
+
+
+def sensitivity_study(model: str, params: list[str] = (), step: float = 1e-4, sets: list[str] = (), without=(),
+                      what=()) -> Study:
+    """A sensitivity study from the command line's texts (``--params``, default all; ``--step``)."""
+    from ..model.parameters import parse_assignments
+
+    return Study("sensitivity", model, parse_assignments(list(sets or [])), tuple(without or ()),
+                 what=tuple(what or ()), params=tuple(params or ()), step=step)
+
+
+def study_from(kind: str, study_file: Path | None, model: str | None, flags_given: bool, build) -> Study:
+    """The study of ``--study FILE`` (which then holds the model and the variations: no flags
+    beside it), or ``build(model)`` from the flags (the model defaults to the quad)."""
+    if study_file is not None:
+        if model is not None or flags_given:
+            raise UsageError("--study holds the model and the variations: give them in the file, not as flags")
+        return read_study(study_file, kind)
+    return build(model or "quad")
+
+
 class _StudyFile(pydantic.BaseModel):
     model_config = pydantic.ConfigDict(extra="forbid")
 

@@ -117,3 +117,78 @@ def sensitivity_table(result):
         table.add_row(key, _fmt(result.values[i]), unit, *[_fmt(result.output_difference[i, j], 4)
                                                             for j in range(len(result.params))])
     return table
+
+
+def comparison_tables(model, tfs, mode_lists) -> list:
+    """``sus compare``: per measured TF its peaks beside the nearest model modes, per mode list
+    each measured mode beside its model mode (Δf, pull, MAC when shapes were measured)."""
+    from rich import box
+    from rich.table import Table
+
+    tables = []
+    for c in tfs:
+        median = c.median_abs_log_ratio
+        where = f"{c.coherent_points} coherent points" if c.coherence is not None else f"{c.f.size} points"
+        table = Table(title=f"{c.label} ({c.output} / {c.input}): median |ln(model/measured)| = "
+                            f"{median:.3g} over {where}")
+        table.add_column("measured peak (Hz)", justify="right")
+        table.add_column("nearest model mode", justify="right")
+        table.add_column("f (Hz)", justify="right")
+        table.add_column("model − measured (Hz)", justify="right")
+        table.add_column("type")
+        for p in c.peaks:
+            table.add_row(f"{p['measured']:.5g}", str(p["mode"]), f"{p['model']:.5g}", f"{p['difference']:+.3g}",
+                          p["dominant"])
+        if not c.peaks:
+            table.caption = "no resonance peak found in the data"
+        tables.append(table)
+    for c in mode_lists:
+        # without vertical rules, numbers stay whole on an 80-column terminal (headers and types wrap)
+        table = Table(title=f"Measured modes of {c.file} against {model.name}", box=box.SIMPLE_HEAVY,
+                      caption="Δf = model − measured")
+        shapes = any(r["mac"] is not None for r in c.rows)   # a MAC column only for measured shapes
+        for name in ("label", "measured\n(Hz)", "±σ\n(Hz)", "model\nmode", "model\n(Hz)", "Δf\n(Hz)", "Δf/σ",
+                     *(["MAC"] if shapes else []), "type"):
+            numeric = name not in ("label", "type")
+            table.add_column(name, justify="right" if numeric else "left", no_wrap=numeric)
+        for r in c.rows:
+            mac = [f"{r['mac']:.3f}" if r["mac"] is not None else "–"] if shapes else []
+            table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
+                          str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",
+                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–", *mac, r["dominant"])
+        tables.append(table)
+    return tables
+
+
+def fit_tables(result) -> tuple[list, list[str]]:
+    """``sus fit``: the parameters with 1σ (and their correlation matrix), and the notes for
+    stderr (parameters the data do not constrain, strongly correlated pairs)."""
+    from rich.table import Table
+
+    table = Table(title=f"Fit: chi2/dof = {result.chi2:.5g}/{result.dof} = {result.reduced_chi2:.4g} "
+                        f"(start {result.start_chi2:.5g}), {result.evaluations} model evaluations",
+                  caption=("uncertainties from the measured uncertainties" if result.absolute else
+                           "uncertainties scaled by chi2/dof (a measurement has no uncertainty)")
+                          + f"; {result.message}")
+    for name in ("parameter", "start", "best", "1σ", "σ/|best|", "note"):
+        table.add_column(name, justify="left" if name in ("parameter", "note") else "right")
+    for p, b, s in zip(result.parameters, result.best, result.sigma):
+        note = "unconstrained" if p.name in result.unconstrained else ""
+        table.add_row(p.name, f"{p.start:.8g}", f"{b:.8g}", f"{s:.3g}", f"{s / abs(b):.2g}" if b else "–", note)
+    tables = [table]
+    names = [p.name for p in result.parameters]
+    if len(names) > 1:
+        corr = Table(title="Correlation matrix")
+        corr.add_column("")
+        for n in names:
+            corr.add_column(n, justify="right")
+        for n, row in zip(names, result.correlation):
+            corr.add_row(n, *[f"{v:+.3f}" for v in row])
+        tables.append(corr)
+    notes = []
+    if result.unconstrained:
+        notes.append(f"warning: the data do not constrain {', '.join(result.unconstrained)} (near-zero singular "
+                     "values of the Jacobian): their values are not determined, only combinations of them")
+    for a, b, c in result.correlated:
+        notes.append(f"note: {a} and {b} are correlated ({c:+.4f}): the data constrain mainly a combination of them")
+    return tables, notes
