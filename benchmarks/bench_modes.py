@@ -3,7 +3,8 @@
 Runs each command and the floor `python -c "import numpy, scipy.linalg, yaml, pydantic"`
 alternately in fresh processes (so machine noise hits both alike) and reports, per command,
 the ratio of medians (the targets of issue 14) and of the fastest runs (machine noise only
-adds time). Targets: modes <= 1.3, tf, noise and export <= 1.5, plot <= 2.5.
+adds time). Targets: modes <= 1.3, tf, noise and export <= 1.5, plot <= 2.5. (``export``
+writes the MATLAB script; ``export-mat``, not run by default, a .mat file through scipy.io.)
 
     python benchmarks/bench_modes.py [--repeats 15] [--model quad] [--commands modes,tf,noise,export,plot]
                                      [--compare OTHER_CHECKOUT]
@@ -28,7 +29,7 @@ from pathlib import Path
 # which with an editable install recompiles all of sus_cli on every run; `pip install .`
 # byte-compiles at install time.)
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-TARGETS = {"modes": 1.3, "tf": 1.5, "noise": 1.5, "export": 1.5, "plot": 2.5}
+TARGETS = {"modes": 1.3, "tf": 1.5, "noise": 1.5, "export": 1.5, "export-mat": 1.5, "plot": 2.5}
 
 
 def arguments(command: str, model: str, scratch: Path) -> list[str]:
@@ -36,7 +37,8 @@ def arguments(command: str, model: str, scratch: Path) -> list[str]:
     return {"modes": ["modes", model],
             "tf": ["tf", model, "--in", "x00", "--out", "x3"],
             "noise": ["noise", model, "--out", "x3"],
-            "export": ["export", model, "-o", str(scratch / "ss.mat"), "--force"],
+            "export": ["export", model, "-o", str(scratch / "ss.m"), "--force"],   # the README's MATLAB script
+            "export-mat": ["export", model, "-o", str(scratch / "ss.mat"), "--force"],   # + scipy.io
             "plot": ["plot", model, "-o", str(scratch / "model.png"), "--force"]}[command]
 
 
