@@ -11,6 +11,10 @@ writes the MATLAB script; ``export-mat``, not run by default, a .mat file throug
 
 With ``--compare``, each command also runs from another checkout of sus (its directory
 first on PYTHONPATH), interleaved with this one, e.g. the code before a change.
+
+sus loads OpenBLAS with one thread (sus_cli/api.py), which the floor does not: the floor is
+also timed with ``OPENBLAS_NUM_THREADS=1`` ("bare imports, 1 BLAS thread"), so the part of
+a ratio that is OpenBLAS's thread start-up (large on a loaded machine) can be told apart.
 """
 
 from __future__ import annotations
@@ -67,21 +71,26 @@ def main() -> None:
             timed(cmd)  # warm the file and bytecode caches
             if other:
                 timed(cmd, other)
-        times = {c: [] for c in [*commands, *(f"{c} (compared)" for c in commands if other), "floor"]}
+        one_thread = {**ENV, "OPENBLAS_NUM_THREADS": "1"}
+        times = {c: [] for c in [*commands, *(f"{c} (compared)" for c in commands if other), "floor", "floor1"]}
         for _ in range(args.repeats):
             for c in commands:   # the floor between every two commands: each ratio is of neighbours
                 times[c].append(timed(cmds[c]))
                 times["floor"].append(timed(floor_cmd))
+                times["floor1"].append(timed(floor_cmd, one_thread))
                 if other:
                     times[f"{c} (compared)"].append(timed(cmds[c], other))
     f, f0 = statistics.median(times["floor"]), min(times["floor"])
+    g, g0 = statistics.median(times["floor1"]), min(times["floor1"])
     print(f"{args.repeats} runs of each, load average {os.getloadavg()[0]:.1f}; {' '.join(prefix[-1:])} ...")
     print(f"{'bare imports':24s} median {f * 1e3:4.0f} ms, fastest {f0 * 1e3:4.0f} ms")
+    print(f"{'  with 1 BLAS thread':24s} median {g * 1e3:4.0f} ms, fastest {g0 * 1e3:4.0f} ms")
     for c in commands:
         for label in [c] + ([f"{c} (compared)"] if other else []):
             s, s0 = statistics.median(times[label]), min(times[label])
             print(f"{'sus ' + label:24s} median {s * 1e3:4.0f} ms, fastest {s0 * 1e3:4.0f} ms;"
-                  f" ratio of medians {s / f:.2f} (target <= {TARGETS[c]}), of fastest runs {s0 / f0:.2f}")
+                  f" ratio of medians {s / f:.2f} (target <= {TARGETS[c]}), of fastest runs {s0 / f0:.2f};"
+                  f" to the 1-thread floor {s / g:.2f} / {s0 / g0:.2f}")
 
 if __name__ == "__main__":
     main()

@@ -163,13 +163,20 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
         except TypeError:  # pragma: no cover - matplotlib < 3.9
             ax.add_collection3d(coll)
         root_mid = (plate[0] + plate[1]) / 2  # a thick centre line: seen edge-on, a plate vanishes
-        ax.plot(*np.array([root_mid, plate[2]]).T, color=colour, lw=2.6 * linewidth, alpha=alpha,
-                solid_capstyle="butt")
+        _segment(ax, root_mid, plate[2], color=colour, lw=2.6 * linewidth, alpha=alpha, solid_capstyle="butt")
     for p1, p2 in sc["wires"]:
-        ax.plot(*np.array([p1, p2]).T, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
+        _segment(ax, p1, p2, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
     if sc["floats"]:
         f = np.array(sc["floats"])
         ax.scatter(*f.T, s=6 if faint else 10, color="#999999" if faint else "#d62728", alpha=alpha, depthshade=False)
+
+
+def _segment(ax, p1, p2, **style):
+    """A straight 3-D line from p1 to p2: the line ax.plot would add, without its argument
+    parsing and autoscaling (~0.5 ms a line; the limits are set by label_axes)."""
+    from mpl_toolkits.mplot3d.art3d import Line3D
+
+    ax.add_line(Line3D(*np.array([p1, p2]).T, **style))
 
 
 def label_axes(ax, centre, span, frame, elev=None, azim=None):
@@ -267,6 +274,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
         title = f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz  {kind}"
     for k, view in enumerate(views):
         ax = fig.add_subplot(1, len(views), k + 1, projection="3d")
+        ax.set_autoscale_on(False)   # label_axes sets the limits; autoscaling after each line cost ~60 ms
         if displaced is None:
             _draw(ax, base, alpha=0.85, linewidth=1.0, labels=True, size_hint=size_hint)
         else:
@@ -318,6 +326,7 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
 
     def frame(i):
         ax.cla()
+        ax.set_autoscale_on(False)   # as in plot(): the limits come from label_axes
         phase = np.sin(2 * np.pi * i / frames)
         _draw(ax, base, alpha=0.15, linewidth=0.5, labels=False, size_hint=size_hint, faint=True)
         _draw(ax, scene(model, x + phase * scale * v), alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
