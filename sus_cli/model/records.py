@@ -11,8 +11,8 @@ message) are pydantic's. ``tests/test_schema.py`` checks the translation against
 on every class.
 
 Why not pydantic's BaseModel itself: building its model classes cost ~110 ms at every
-start of ``sus`` (the importing of pydantic's machinery and the classes' construction),
-a third of ``sus modes quad``; this translation costs ~3 ms.
+start of ``sus`` (the importing of pydantic's machinery and the classes' construction), a
+sixth of ``sus modes quad``; this translation costs ~3 ms, on first use.
 """
 
 from __future__ import annotations
