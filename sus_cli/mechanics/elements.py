@@ -302,20 +302,28 @@ class InertialCoupling:
 
 @dataclass(eq=False)
 class Inertia:
-    """A massive frame: kinetic energy ½ m |ṗ|² + ½ Ωᵀ I Ω (I about the COM, body axes)."""
+    """A massive frame: kinetic energy ½ m |ṗ|² + ½ Ωᵀ I Ω (I about the COM, body axes).
+
+    ``angular_velocity`` is "exact" (Ω = vee(Rᵀ Ṙ)) or "sumcon" (SUMCON's approximation,
+    :func:`~sus_cli.mechanics.kinematics.sumcon_angular_velocity_jacobian`; a body's frame only).
+    """
 
     name: str
     frame: Frame
     mass: float            # kg
     inertia: np.ndarray    # 3×3, kg·m², internal axes
+    angular_velocity: str = "exact"
 
     def __post_init__(self):
         self.deps = frame_deps(self.frame)
 
     def local_matrix(self, ctx) -> np.ndarray:
-        from .kinematics import angular_velocity_jacobian
+        from .kinematics import angular_velocity_jacobian, sumcon_angular_velocity_jacobian
 
         origin, rot = self.frame.pose(ctx)
         jp = origin.grad
-        jw = angular_velocity_jacobian(rot)
+        if self.angular_velocity == "sumcon":
+            jw = sumcon_angular_velocity_jacobian(self.frame, ctx)
+        else:
+            jw = angular_velocity_jacobian(rot)
         return self.mass * jp.T @ jp + jw.T @ self.inertia @ jw

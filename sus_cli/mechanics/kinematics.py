@@ -272,6 +272,27 @@ def angular_velocity_jacobian(rot: Jet) -> np.ndarray:
     return np.stack([w[2, 1], w[0, 2], w[1, 0]])
 
 
+def sumcon_angular_velocity_jacobian(frame: BodyFrame, ctx: Context) -> np.ndarray:
+    """SUMCON's body-frame angular velocity per unit coordinate rate, 3×n (internal axes).
+
+    T. Sekiguchi's "Suspension Model Usage Notes" take the body-frame rotation rates about
+    (x, y, z) of the Virgo/KAGRA frame as Ω(pitch, yaw)·(ṗitch, ẏaw, ṙoll) with
+    Ω = [[cos yaw cos pitch, 0, 0], [cos yaw sin pitch, cos pitch, 0], [−sin yaw, −sin pitch, 1]]
+    (the identity at zero angles, where it is exact; it differs from the exact Rᵀ Ṙ of the
+    rotation order at first order in the angles). Written here in internal axes (x: the roll
+    axis, y: the pitch axis, z: the yaw axis) and angle slots (yaw, pitch, roll).
+    """
+    yaw, pitch, _ = ctx.x[list(frame.index6[3:])]
+    cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+    omega = np.array([[-sp, -sy, 1.0],         # about the roll axis:  −sin p ẏ − sin y ṗ + ṙ
+                      [0.0, cy * cp, 0.0],     # about the pitch axis: cos y cos p ṗ
+                      [cp, cy * sp, 0.0]])     # about the yaw axis:   cos p ẏ + cos y sin p ṗ
+    rates = np.zeros((3, ctx.n))
+    for slot in range(3):
+        rates[slot, ctx.loc[frame.index6[3 + slot]]] += 1.0
+    return omega @ rates
+
+
 def root_frame(frame: Frame) -> Frame:
     """The body (or support) frame a float or offset frame ultimately hangs on."""
     while isinstance(frame, (FloatFrame, OffsetFrame)):

@@ -20,10 +20,10 @@ from .mirroring import Copy
 from .topology import Topology
 
 
-def body_terms(body: BodyInfo, g_vector: np.ndarray) -> tuple[Gravity, Inertia]:
-    """The weight and the kinetic energy of a rigid body."""
+def body_terms(body: BodyInfo, g_vector: np.ndarray, angular_velocity: str = "exact") -> tuple[Gravity, Inertia]:
+    """The weight and the kinetic energy of a rigid body (``angular_velocity``: "exact" or "sumcon")."""
     return (Gravity(f"gravity {body.id}", body.frame, body.mass, g_vector),
-            Inertia(body.id, body.frame, body.mass, body.inertia))
+            Inertia(body.id, body.frame, body.mass, body.inertia, angular_velocity))
 
 
 def blade(c: Copy, kind: str, topo: Topology, mats: Materials, g_vector) -> tuple[Spring, list, list]:

@@ -69,8 +69,10 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     support = topo.support()
 
     terms, inertias = [], []
+    if model.angular_velocity == "sumcon" and model.frame != "virgo":   # its Ω is for SUMCON's rotation order
+        raise source.error(("angular_velocity",), "angular_velocity: sumcon (SUMCON's approximation) needs frame: virgo")
     for body in bodies:
-        weight, inertia = builders.body_terms(body, g_vector)
+        weight, inertia = builders.body_terms(body, g_vector, model.angular_velocity)
         terms.append(weight)
         inertias.append(inertia)
     springs = []

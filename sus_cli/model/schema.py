@@ -314,6 +314,8 @@ class ModelFile(Base):
     gravity: Num = 9.81
     temperature: Num = 290.0                    # K, default for every lossy element
     blade_model: Literal["xtra-lite", "lite", "full"] = "xtra-lite"
+    # bodies' rotational kinetic energy: exact (Rᵀ Ṙ) or SUMCON's approximate angular velocity
+    angular_velocity: Literal["exact", "sumcon"] = "exact"
     extends: str | None = None                  # handled by the loader (model/files.py)
     parameters: dict[str, Num] = {}
     materials: dict[str, Material] = {}

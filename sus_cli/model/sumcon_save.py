@@ -381,14 +381,16 @@ def stored_results(save: SaveFile) -> dict:
     return out
 
 
-def read_sumcon_save(path, start: str = "stored") -> "Source":
-    """A sus Source (model data without positions) from a SUMCON save file (``start``: see :func:`model_dict`)."""
+def read_sumcon_save(path, start: str = "stored", angular_velocity: str = "exact") -> "Source":
+    """A sus Source (model data without positions) from a SUMCON save file (``start``: see :func:`model_dict`;
+    ``angular_velocity``: the bodies' kinetic energy, sus's exact one or SUMCON's approximation "sumcon")."""
     from .files import Source
     from .sumcon import convert
 
     save = load(path)
     name = Path(path).name.removesuffix(".gz").removesuffix(".m")
     data = convert(model_dict(save, start), name)
+    data["angular_velocity"] = angular_velocity
     data["description"] = f"SUMCON save file {Path(path).name} (T. Sekiguchi's SUMCON/visUtil)"
     return Source(data=data, file=str(path), positions={})
 

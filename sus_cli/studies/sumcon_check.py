@@ -74,7 +74,8 @@ def _vertical(model) -> str:
 
 def check(path, model=None) -> Check:
     """Rebuild the save file at ``path`` and compare with its stored results."""
-    from ..api import load_model
+    from ..api import Model
+    from ..model.compiler import compile_model
 
     path = Path(path)
     save = sumcon_save.load(path)
@@ -84,7 +85,9 @@ def check(path, model=None) -> Check:
         return Check(str(path), "unsupported", "the file stores no results (subminvars, eigenf)",
                      not_rebuilt=not_rebuilt)
     try:
-        model = model or load_model(path)
+        # as SUMCON computes: with its angular velocity (the same M as sus's exact one for level bodies)
+        model = model or Model(compile_model(sumcon_save.read_sumcon_save(path, angular_velocity="sumcon")),
+                               source=str(path))
         eq = model.equilibrium()
         ours_f = np.sort(model.modes().frequencies)
     except SusError as exc:
