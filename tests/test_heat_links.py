@@ -1,5 +1,6 @@
-"""Heat links (SUMCON's save$HL): loss-only springs between two points, against closed forms
-and against the complex stiffness Kc that the Type-A save file stores."""
+"""Heat links (SUMCON's save$HL): springs k (1 + iφ) between two points, in the dynamics only
+(SUMCON's Kc) or in the potential, against closed forms and against the complex stiffness Kc
+that the Type-A save file stores."""
 
 from pathlib import Path
 
@@ -31,70 +32,159 @@ heat_links:
 """
 
 
-def _pair():
+def _pair(link=LINK):
     return model(SPRING.format(extra_name="", extra="")), model(SPRING.format(extra_name=" and a heat link",
-                                                                               extra=LINK))
+                                                                               extra=link))
 
 
 def _kc(mats):
+    """SUMCON's complex stiffness Kc at 1 Hz: K, the real stiffness of the dynamics only, i φ of each part."""
+    mats = mats.dynamic()
     kc = mats.K.astype(complex)
     for part in mats.parts:
         kc[np.ix_(part.idx, part.idx)] += 1j * part.phi(1.0) * part.local
     return kc
 
 
-def test_a_heat_link_adds_loss_only():
-    """Nothing in the potential (equilibrium, K, modes) as in SUMCON; i φ k Jᵀ J in Kc, with J the
-    displacement of the body's point (0, a, 0): Im K_xx = φk, Im K_x,yaw = −φ k a, Im K_yaw,yaw = φ k a²."""
+def test_a_heat_link_in_the_dynamics_only():
+    """Nothing in the potential (equilibrium, K, modes) as in SUMCON; k (1 + iφ) Jᵀ J in Kc, with J the
+    displacement of the body's point (0, a, 0): K_xx = k, K_x,yaw = −k a, K_yaw,yaw = k a², each × (1 + iφ)."""
     plain, linked = _pair()
     assert np.array_equal(plain.equilibrium().x, linked.equilibrium().x)
     assert np.array_equal(plain.equilibrium().matrices.K, linked.equilibrium().matrices.K)
     assert np.allclose(plain.modes().frequencies, linked.modes().frequencies, rtol=0, atol=0)
     mats = linked.equilibrium().matrices
     at = linked.coordinates.index
-    im = _kc(mats).imag
+    added = _kc(mats) - plain.equilibrium().matrices.K
     k, phi, a = 3.0, 0.01, 0.05
-    assert im[at("x1"), at("x1")] == pytest.approx(phi * k, rel=1e-12)
-    assert im[at("z1"), at("z1")] == pytest.approx(phi * k, rel=1e-12)
-    assert im[at("x1"), at("yaw1")] == pytest.approx(-phi * k * a, rel=1e-12)
-    assert im[at("yaw1"), at("yaw1")] == pytest.approx(phi * k * a**2, rel=1e-12)
-    assert im[at("roll1"), at("roll1")] == pytest.approx(phi * k * a**2, rel=1e-12)
-    assert im[at("pitch1"), at("pitch1")] == pytest.approx(0.0, abs=1e-15)
+    assert added[at("x1"), at("x1")] == pytest.approx(k * (1 + 1j * phi), rel=1e-12)
+    assert added[at("z1"), at("z1")] == pytest.approx(k * (1 + 1j * phi), rel=1e-12)
+    assert added[at("x1"), at("yaw1")] == pytest.approx(-k * a * (1 + 1j * phi), rel=1e-12)
+    assert added[at("yaw1"), at("yaw1")] == pytest.approx(k * a**2 * (1 + 1j * phi), rel=1e-12)
+    assert added[at("roll1"), at("roll1")] == pytest.approx(k * a**2 * (1 + 1j * phi), rel=1e-12)
+    assert abs(added[at("pitch1"), at("pitch1")]) < 1e-15
     assert [p.tag for p in mats.parts if p.loss is not None] == ["heat link h/loss"]
 
 
+LINK_AT_COM = LINK.replace("[0, 0.05, -0.1]", "[0, 0, -0.1]").replace("[0, 0.05, 0]", "[0, 0, 0]")
+
+
 def test_heat_link_thermal_noise_is_its_loss():
-    """S_z = 4 kT φk_h / (ω |k − mω² + iφk_h|²): the link's loss, on the spring's real stiffness."""
-    _, linked = _pair()
+    """S_z = 4 kT φk_h / (ω |k + k_h − mω² + iφk_h|²): the link's loss, on the spring's and the link's
+    real stiffness (the link at the centre of mass: z alone)."""
+    _, linked = _pair(LINK_AT_COM)
     dyn = Dynamics(linked)
     f = np.array([0.3, 1.1, 10.0])
     result = thermal_noise(dyn, dyn.output("z1"), f)
     w = 2 * np.pi * f
-    closed = 4 * K_BOLTZMANN * 290 * 0.03 / (w * np.abs(100 - 2 * w**2 + 0.03j) ** 2)
+    closed = 4 * K_BOLTZMANN * 290 * 0.03 / (w * np.abs(100 + 3 - 2 * w**2 + 0.03j) ** 2)
     assert np.allclose(result.psd, closed, rtol=1e-9)
     assert list(result.contributions) == ["heat link h loss"]
+
+
+def test_a_heat_link_in_the_potential_moves_the_modes():
+    """stiffness_in: potential: a real spring with no force at the equilibrium: the equilibrium stays,
+    K_zz = 100 + 3 N/m, so the vertical mode is √(103/2)/2π, and Kc = K + iφ k there."""
+    plain, linked = _pair(LINK_AT_COM.replace("loss: {structural: 0.01}", "loss: {structural: 0.01}, "
+                                                                            "stiffness_in: potential"))
+    assert np.allclose(plain.equilibrium().x, linked.equilibrium().x, rtol=0, atol=1e-15)
+    at = linked.coordinates.index
+    mats = linked.equilibrium().matrices
+    assert mats.K_dynamic is None
+    assert mats.K[at("z1"), at("z1")] == pytest.approx(103.0, rel=1e-12)
+    assert _kc(mats)[at("z1"), at("z1")] == pytest.approx(103 + 0.03j, rel=1e-12)
+    frequencies = np.sort(linked.modes().frequencies)
+    assert np.isclose(frequencies, np.sqrt(103 / 2) / (2 * np.pi), rtol=1e-12).sum() == 3   # x, y, z
+    assert not np.isclose(np.sort(plain.modes().frequencies), np.sqrt(103 / 2) / (2 * np.pi), rtol=1e-6).any()
+
+
+WIRE = """
+name: a mass on a wire{extra_name}
+bodies:
+  - {{id: 1, mass: 2.0, inertia: [0.01, 0.01, 0.01], position: [0, 0, -0.5]}}
+wires:
+  - {{name: w, from: {{body: "00", at: [0, 0, 0]}}, to: {{body: 1, at: [0, 0, 0]}}, radius: 0.0005,
+     youngs_modulus: 2e11, shear_modulus: 7.7e10, length: {{unstretched: 0.5}}}}
+{extra}
+"""
+
+
+def test_a_mass_on_a_wire_with_a_heat_link_to_the_ground():
+    """A point-like mass m on a wire clamped at its centre of mass, a heat link k (1 + iφ) from the ground
+    to the same point along x: the force-to-x tf is 1/(k_pend + k (1 + iφ) − m ω²) with k_pend = m g / l
+    (l the loaded length), and 1/tf grows by exactly k (1 + iφ) at every frequency (a rank-one change)."""
+    link = ('heat_links:\n  - {name: h, from: {body: "00", at: [0.3, 0, -0.5]}, to: {body: 1}, '
+            'stiffness: [5, 0, 0, 0, 0, 0], loss: {structural: 0.02}}')
+    plain = model(WIRE.format(extra_name="", extra=""))
+    linked = model(WIRE.format(extra_name=" and a heat link", extra=link))
+    f = np.array([1e-3, 0.05, 0.3, 2.0, 30.0])
+    w = 2 * np.pi * f
+    tf_plain = plain.transfer("F_x1", "x1", f)["x1", "F_x1"]
+    tf_linked = linked.transfer("F_x1", "x1", f)["x1", "F_x1"]
+    assert np.allclose(1 / tf_linked - 1 / tf_plain, 5 * (1 + 0.02j), rtol=1e-9)
+    length = -linked.equilibrium().x[linked.compiled.index["z1"]]   # the wire hangs from (0, 0, 0)
+    closed = 1 / (2.0 * 9.81 / length + 5 * (1 + 0.02j) - 2.0 * w**2)
+    assert np.allclose(tf_linked[:3], closed[:3], rtol=1e-6)   # the wire's own stretch/violin far above
+
+
+def test_the_geometric_term_of_a_rest_separation():
+    """A link from the ground at (0, 0, 0) to the point c = 0.05 m above the centre of mass (which hangs at
+    z = −0.1): separation (0, 0, −0.05). With rest separation 0 its force k·(−0.05) along z, never seen by
+    the equilibrium, adds the geometric term f_z ∂²z_p/∂pitch² = (−k 0.05)(−c) to K_pitch,pitch, besides
+    Jᵀ k J = k c²; with the rest separation the equilibrium's, none."""
+    k, c = 3.0, 0.05
+    base = ('heat_links:\n  - {name: h, from: {body: "00", at: [0, 0, 0]}, to: {body: 1, at: [0, 0, 0.05]}, '
+            'stiffness: [3, 3, 3, 0, 0, 0], loss: {structural: 0.01}')
+    plain = model(SPRING.format(extra_name="", extra=""))
+    k_plain = plain.equilibrium().matrices.K
+    for rest, geometric in (("[0, 0, 0]", k * c * c), ("[0, 0, -0.05]", 0.0)):
+        linked = model(SPRING.format(extra_name=f" and a heat link at rest {rest}",
+                                     extra=base + f", rest_separation: {rest}}}"))
+        at = linked.coordinates.index
+        added = _kc(linked.equilibrium().matrices).real - k_plain
+        assert added[at("pitch1"), at("pitch1")] == pytest.approx(k * c * c + geometric, rel=1e-12), rest
+        assert added[at("roll1"), at("roll1")] == pytest.approx(k * c * c + geometric, rel=1e-12), rest
+        assert added[at("x1"), at("pitch1")] == pytest.approx(k * c, rel=1e-12), rest
+        assert added[at("z1"), at("z1")] == pytest.approx(k, rel=1e-12), rest
 
 
 def test_the_type_a_heat_links_give_sumcons_kc():
     """ETMX_wHL200707: its four heat links (7 strands × 0.5 N/m, Q = 100) join the marionette's
     recoil mass MNR to the heat-link chains' last bodies HL3, HL23: between them the heat link is
-    the only element, and sus's Im Kc there is SUMCON's stored Im matKvvc; K and the modes stay
-    SUMCON's (test_sumcon_save)."""
+    the only element, and sus's Kc there, real and imaginary, is SUMCON's stored matKvvc; K and
+    the modes stay SUMCON's (test_sumcon_save). The real part of Kc, K plus the heat links' Hessian
+    of ½ N Δᵀ k Δ (with its geometric term: Δ keeps the 0.19 m vertical separation), is SUMCON's
+    everywhere (measured 1.5e-13 of its largest entry; 14 N/m apart without the heat links)."""
     path = DATA / "ETMX_wHL200707.m.gz"
     stored = sumcon_save.stored_results(sumcon_save.load(path))
     model_ = sus_cli.load_model(path)
     assert model_.coordinates == stored["allvars"]
-    keff, _ = model_.equilibrium().matrices.effective(_kc(model_.equilibrium().matrices))
+    mats = model_.equilibrium().matrices
+    keff, _ = mats.effective(_kc(mats))
     names = model_.coordinates
     chains = [i for i, n in enumerate(names) if n.endswith(("HL3", "HL23"))]
     mnr = [i for i, n in enumerate(names) if n.endswith("MNR")]
     ours, theirs = keff[np.ix_(chains, mnr)], stored["matKvvc"][np.ix_(chains, mnr)]
     assert np.abs(theirs.imag).max() == pytest.approx(0.07)          # 2 links × 7 × 0.5 N/m / Q
-    assert np.abs(ours.imag - theirs.imag).max() < 1e-9 * np.abs(theirs.imag).max()
+    assert np.abs(theirs.real).max() == pytest.approx(7.0)           # 2 links × 7 × 0.5 N/m
+    assert np.abs(ours.imag - theirs.imag).max() < 1e-9 * np.abs(theirs.imag).max()    # measured 6e-11
+    assert np.abs(ours.real - theirs.real).max() < 1e-9 * np.abs(theirs.real).max()    # measured 6e-11
+    ref = stored["matKvvc"].real
+    assert np.abs(keff.real - ref).max() < 1e-12 * np.abs(ref).max()
+    k_only, _ = mats.effective()
+    assert np.abs(k_only - ref).max() == pytest.approx(14.0, rel=1e-6)   # MNR's x, z: 4 links × 3.5 N/m
+    # the geometric term: SUMCON's pitch of HL3 is N k Jᵀ J less 0.04 N m/rad (its force × the curvature)
+    i = names.index("pitchHL3")
+    assert keff[i, i].real - k_only[i, i] == pytest.approx(ref[i, i] - stored["matKvv"][i, i], rel=1e-9)
+    assert -0.05 < ref[i, i] - stored["matKvv"][i, i] < 0
     # vertically the heat link adds to the wires' stretch loss, which is SUMCON's too
     for name in ("yHL3", "yHL23", "yMNR"):
         i = names.index(name)
         assert keff[i, i].imag == pytest.approx(stored["matKvvc"][i, i].imag, rel=1e-9), name
+    # the other diagonals differ only by the wires' bending loss, which is sus's own: up to 0.078 N/m
+    # on MNR's x and z (of 18537 N/m), 6e-5 N m/rad on the chains' pitch (of 1.38)
+    diagonal = np.abs(np.diag(keff).imag - np.diag(stored["matKvvc"]).imag)
+    assert diagonal[[names.index(n) for n in ("xMNR", "zMNR")]].max() == pytest.approx(0.0777, abs=1e-3)
 
 
 def _edited(tmp_path, old, new):
@@ -142,6 +232,8 @@ def test_imported_yaml_keeps_the_heat_links(tmp_path):
     assert sorted(ours) == sorted(theirs) and len(ours) == 4
     for tag in ours:
         assert np.allclose(ours[tag], theirs[tag], rtol=1e-9, atol=1e-12)
+    assert "stiffness_in: \"dynamics\"" in text and "rest_separation: [" in text
+    assert np.allclose(imported.matrices.K_dynamic, direct.matrices.K_dynamic, rtol=1e-9, atol=1e-12)
 
 
 def test_save_viscous_is_the_state_space_conversion():
@@ -193,6 +285,10 @@ def test_a_bad_save_viscous_is_a_located_error(tmp_path):
 @pytest.mark.parametrize("link, where, what", [
     ('stiffness: [3, 3, 3, 0, 0, 0]}', "8:5", "missing required key 'loss'"),
     ('stiffness: [3, -3, 3, 0, 0, 0], loss: {structural: 0.01}}', "8:68", "positive semi-definite"),
+    ('stiffness: [3, 3, 3, 0, 0, 0], loss: {structural: 0.01}, stiffness_in: potential, '
+     'rest_separation: [0, 0, 0]}', "8:150", "rest_separation is for stiffness_in: dynamics"),
+    ('stiffness: [3, 3, 3, 0, 0, 0], loss: {structural: 0.01}, stiffness_in: kc}', "8:125", "'dynamics' or 'potential'"),
+    ('stiffness: [3, 3, 3, 0, 0, 0], loss: {structural: 0.01}, rest_separation: [0, 0]}', "8:125", "at least 3 items"),
 ])
 def test_a_bad_heat_link_is_a_located_error(tmp_path, link, where, what):
     from typer.testing import CliRunner

@@ -122,9 +122,11 @@ def test_every_element_kind_is_covered(files, checks):
     # the eddy-current dampers: SUMCON's G reproduced exactly (velocities of the two points)
     assert checks["TypeB_SR2_190801"].damping < 1e-12
     assert checks["ETMX_wHL200707"].damping < 1e-12
-    # heat links enter only SUMCON's complex Kc: sus rebuilds their loss (test_heat_links), lists the
-    # real part of their Kc as not rebuilt; K and the modes still agree
-    assert any("save$HL" in n and "real part" in n for n in checks["ETMX_wHL200707"].not_rebuilt)
+    # heat links enter only SUMCON's complex Kc, and sus's dynamics only (test_heat_links): the real part
+    # of Kc is SUMCON's, K and the modes still agree; nothing of them is left "not rebuilt"
+    assert checks["ETMX_wHL200707"].complex_stiffness < 1e-12
+    assert not any("save$HL" in n for n in checks["ETMX_wHL200707"].not_rebuilt)
+    assert all(checks[name].complex_stiffness is None for name in FILES[:-1])
 
 
 @pytest.mark.parametrize("name", FILES[:4])

@@ -43,7 +43,7 @@ class Dynamics:
         self.model = model
         self.compiled = c = model.compiled
         self.eq = eq = model.equilibrium()
-        mats = eq.matrices
+        mats = eq.matrices.dynamic()   # with the real stiffness of the dynamics only (SUMCON's heat links)
         self.mats = mats
         self.names = c.names
         self.solved = np.r_[mats.var, mats.float].astype(int)

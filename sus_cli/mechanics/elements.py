@@ -71,6 +71,11 @@ class Term:
         """Static tension, N (wires; 0 for other terms)."""
         return 0.0
 
+    def dynamic_stiffness(self, ctx: Context) -> np.ndarray | None:
+        """A real local stiffness that enters the dynamics (tf, noise) but not the potential
+        (SUMCON's heat links), or None."""
+        return None
+
     def owners(self) -> tuple[Frame, ...]:
         """Frames this term connects (for the elastic-path check)."""
         return ()
@@ -186,21 +191,32 @@ class Spring(Term):
 
 @dataclass(eq=False)
 class HeatLink(Term):
-    """A loss-only spring between two points (SUMCON's heat links, ``save$HL``).
+    """A spring k (1 + iφ) between two points (SUMCON's heat links, ``save$HL``).
 
-    SUMCON puts a heat link only into its complex stiffness Kc, which its transfer functions
-    and thermal noise use, and not into its potential (equilibrium, K, eigenfrequencies).
-    sus keeps it out of the potential as well (zero energy) and gives it a loss-only part
-    ``Jᵀ k J`` (its loss angle, 1/Q, multiplies it, as a wire's bending part), with J the
-    rates (ṗ_B − ṗ_A, ω_B − ω_A) of the two points in the support's axes: the imaginary part
-    N k (1/Q) of SUMCON's k (1 + i/Q). ``stiffness_matrix`` is 6×6 in the internal slot order,
-    N/m and N·m/rad (SUMCON's number of strands times each strand's matrix).
+    J are the rates (ṗ_B − ṗ_A, ω_B − ω_A) of the two points in the support's axes and
+    ``stiffness_matrix`` k is 6×6 in the internal slot order, N/m and N·m/rad (SUMCON's number
+    of strands times each strand's matrix). ``stiffness_in``:
+
+    * "dynamics": SUMCON puts a heat link only into its complex stiffness Kc, which its
+      transfer functions and thermal noise use, and not into its potential (equilibrium, K,
+      eigenfrequencies). So does sus: zero energy; a real stiffness for the dynamics only, the
+      Hessian of ½ Δᵀ k Δ with Δ = p_B − p_A − ``rest_separation`` (Jᵀ k J plus the geometric
+      term Σ (k Δ)_i ∂²Δ_i of a force that the equilibrium never sees; none when the rest
+      separation is the equilibrium's, the default); and a loss-only part Jᵀ k J (its loss
+      angle, 1/Q, multiplies it; the geometric term is lossless, as every tension × geometry
+      term in sus).
+    * "potential": a real spring that exerts no force at the equilibrium, whatever it is: its
+      energy is ½ δᵀ k δ with δ the change of the separation from the equilibrium's, whose
+      Hessian there is Jᵀ k J (zero value and gradient at every point, so the equilibrium is
+      the same as without it); an elastic part Jᵀ k J in K, the modes and the dynamics.
     """
 
     name: str
     frame_a: Frame
     frame_b: Frame
     stiffness_matrix: np.ndarray
+    stiffness_in: str = "dynamics"
+    rest_separation: np.ndarray | None = None   # m, internal axes; None: the equilibrium's separation
 
     kind = "heat link"
     loss_only_family = "loss"
@@ -211,14 +227,34 @@ class HeatLink(Term):
     def owners(self):
         return ()   # it holds nothing up: not an elastic path for the support check
 
+    def _stiffness(self, ctx) -> np.ndarray:
+        jac = point_velocity_jacobian(self.frame_a, self.frame_b, ctx)
+        return jac.T @ self.stiffness_matrix @ jac
+
     def energy(self, ctx):
+        if self.stiffness_in == "potential":
+            return Jet(0.0, np.zeros(ctx.n), self._stiffness(ctx))
         oa, _ = self.frame_a.pose(ctx)
         ob, _ = self.frame_b.pose(ctx)
         return (ob - oa) @ np.zeros(3)   # not in the potential: a zero jet over the same coordinates
 
+    def elastic_parts(self, ctx):
+        return [("loss", self._stiffness(ctx))] if self.stiffness_in == "potential" else []
+
     def bending_parts(self, ctx, tension):
-        jac = point_velocity_jacobian(self.frame_a, self.frame_b, ctx)
-        return [("loss", jac.T @ self.stiffness_matrix @ jac)]
+        return [("loss", self._stiffness(ctx))] if self.stiffness_in == "dynamics" else []
+
+    def dynamic_stiffness(self, ctx):
+        if self.stiffness_in != "dynamics":
+            return None
+        out = self._stiffness(ctx)
+        if self.rest_separation is not None:
+            oa, _ = self.frame_a.pose(ctx)
+            ob, _ = self.frame_b.pose(ctx)
+            separation = ob - oa
+            force = self.stiffness_matrix[:3, :3] @ (separation.val - self.rest_separation)
+            out = out + np.einsum("i,ijk->jk", force, separation.hess)
+        return out
 
 
 @dataclass(eq=False)

@@ -86,6 +86,14 @@ class Matrices:
     param: np.ndarray
     dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
+    K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
+
+    def dynamic(self) -> "Matrices":
+        """The matrices the dynamics (tf, noise, state space) sees: K plus ``K_dynamic``, the real
+        stiffness that SUMCON's heat links add to its complex Kc but not to its potential."""
+        if self.K_dynamic is None:
+            return self
+        return dataclasses.replace(self, K=self.K + self.K_dynamic, K_dynamic=None)
 
     @property
     def n(self) -> int:
@@ -168,12 +176,18 @@ def linearise(model, x: np.ndarray, terms=None, contexts: dict | None = None) ->
     magnitude = np.zeros((n, n))
     parts: list[Part] = []
     shared: dict = {}
+    K_dynamic = None
     for term in terms:
         idx = np.array(term.deps, dtype=int)
         ctx = contexts.get(id(term)) or Context(x, list(idx), model.order, shared)
         hess = term.energy(ctx).hess
         K[np.ix_(idx, idx)] += hess
         magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
+        dynamic = term.dynamic_stiffness(ctx)
+        if dynamic is not None:   # in the dynamics only (SUMCON's heat links)
+            K_dynamic = np.zeros((n, n)) if K_dynamic is None else K_dynamic
+            K_dynamic[np.ix_(idx, idx)] += dynamic
+            magnitude[np.ix_(idx, idx)] += np.abs(dynamic).max(initial=0.0)
         tension = term.tension(ctx)
         blocks = [(part, "elastic", part, local) for part, local in term.elastic_parts(ctx)]
         blocks += [(part, "bending", term.loss_only_family, local) for part, local in term.bending_parts(ctx, tension)]
@@ -203,4 +217,5 @@ def linearise(model, x: np.ndarray, terms=None, contexts: dict | None = None) ->
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
-                    dampers=dampers, magnitude=magnitude)
+                    dampers=dampers, magnitude=magnitude,
+                    K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))

@@ -113,12 +113,20 @@ def damper(c: Copy, topo: Topology, mats: Materials) -> Damper:
 
 
 def heat_link(c: Copy, topo: Topology, mats: Materials) -> HeatLink:
-    """A loss-only spring between two points (SUMCON's heat link), with its loss and temperature."""
+    """A spring between two points (SUMCON's heat link), in the dynamics only or in the potential,
+    with its loss and temperature."""
     h, q = c.item, topo.q
     fa = topo.end_frame(h.from_, c, "from")
     fb = topo.end_frame(h.to, c, "to")
     kmat = q.semidefinite(h.stiffness, c.path + ("stiffness",), "stiffness")
-    return HeatLink(f"heat link {c.name}", fa, fb, kmat, group=f"heat link {c.base}",
+    rest = None
+    if h.rest_separation is not None:
+        if h.stiffness_in == "potential":
+            raise q.error(c.path + ("rest_separation",), "rest_separation is for stiffness_in: dynamics (a heat "
+                                                          "link in the potential exerts no force at the equilibrium)")
+        rest = q.point(h.rest_separation, c.path + ("rest_separation",))
+    return HeatLink(f"heat link {c.name}", fa, fb, kmat, stiffness_in=h.stiffness_in, rest_separation=rest,
+                    group=f"heat link {c.base}",
                     losses=mats.part_losses({"loss": h.loss}, c, None, Section("none"), h.temperature))
 
 

@@ -111,7 +111,7 @@ def expand(section: str, items: list, cls, source: Source, frame: str, key: str 
                             names = ("yaw", "pitch", "roll")
                             data[end]["angles"] = [v if FRAMES[frame].angle_axis[names[k]] == a else _neg(v)
                                                    for k, v in enumerate(ang)]
-            for field_name in ("tip", "at"):
+            for field_name in ("tip", "at", "rest_separation"):
                 if field_name in data and isinstance(data[field_name], list):
                     data[field_name] = _reflect_point(data[field_name], idx)
             for a in flipped:

@@ -257,14 +257,19 @@ class Damper(Mirrored):
 
 
 class HeatLink(Mirrored):
-    """A loss-only spring between two points (SUMCON's heat links): adds i·loss·Jᵀ k J to the
-    dynamic stiffness, nothing to the potential (equilibrium, K, modes), as SUMCON's Kc."""
+    """A spring between two points (SUMCON's heat links), k (1 + i·loss). ``stiffness_in``:
+    "dynamics" (SUMCON's Kc: transfer functions, noise and the state space, not the
+    equilibrium, K or the modes; the real part is the Hessian of ½ Δᵀ k Δ, Δ the separation
+    less ``rest_separation``) or "potential" (a real spring exerting no force at the
+    equilibrium: in K and the modes too)."""
 
     name: str
     from_: End = Field(alias="from")
     to: End
     stiffness: Union[Vec6, Mat6]       # N/m, N·m/rad, between the two points' displacements
     loss: LossRef                      # its loss angle (SUMCON: structural 1/Q)
+    stiffness_in: Literal["dynamics", "potential"] = "dynamics"
+    rest_separation: Vec3 | None = None   # m, 'to' minus 'from' where it exerts no force (default: at the equilibrium)
     temperature: Num | None = None
 
 

@@ -116,13 +116,15 @@ def convert(d: dict, name: str) -> dict:
                 "damping": dm["damping"], "velocity": "points"}
                for dm in d.get("dampers", []) if isinstance(dm, dict) and "damping" in dm]
     # a heat link: N strands of stiffness k between its two points, in SUMCON's Kc only (k (1 + i/Q)):
-    # sus's loss-only spring, N k with loss 1/Q (Virgo axes and SUMCON's x, y, z, pitch, yaw, roll order)
+    # sus's heat link in the dynamics, N k with loss 1/Q (Virgo axes and SUMCON's x, y, z, pitch, yaw,
+    # roll order); SUMCON's separation Δ = p1 − p2 + (span x, 0, span z) vanishes at p2 − p1 = (span x, 0, span z)
     heat_links = []
     for h in d.get("heat_links", []):
         k = h["strands"] * np.asarray(h["stiffness"], dtype=float)
         heat_links.append({"name": h["name"], "from": end(h["body1"], h["p1"]), "to": end(h["body2"], h["p2"]),
                            "stiffness": (np.diag(k) if np.array_equal(k, np.diag(np.diag(k))) else k).tolist(),
-                           "loss": {"structural": 1 / h["Q"]}})
+                           "loss": {"structural": 1 / h["Q"]}, "stiffness_in": "dynamics",
+                           "rest_separation": [float(h["span"][0]), 0.0, float(h["span"][2])]})
     pendulums = []
     for ip in ips:
         base = end(ip["base"], [0, 0, 0])["body"]

@@ -27,7 +27,8 @@ Layout of each list, from SUMCON's own interface (``Interface.m``: ``mod$SetList
   sus's default unless ``--temperature`` (or ``temperature:`` in the imported YAML) sets it.
 * ``save$HL``: {body1, body2, p1, p2, span {x, depth y, z}, number of strands N, Q, 6×6
   stiffness of one strand, 6×6 names of measured stiffness tables, name}: heat links, which
-  SUMCON adds to its complex stiffness ``Kc`` only (``mod$NewHeatLinks``, ``mod$LoadkHL``). ``save$damp``: {name, body1, body2, p1,
+  SUMCON adds to its complex stiffness ``Kc`` only (``mod$NewHeatLinks``, ``mod$LoadkHL``): sus's
+  ``heat_links`` with ``stiffness_in: dynamics``. ``save$damp``: {name, body1, body2, p1,
   p2, 6×6 damping}: magnet and eddy-current dampers (SUMCON's matrix ``G``).
   ``save$viscous``: one conversion frequency (Hz) per coordinate for its MATLAB state-space
   export (:func:`viscous_note`).
@@ -190,10 +191,6 @@ def _short(v) -> str:
 def unsupported(save: SaveFile) -> list[str]:
     """Elements of the file that sus does not rebuild (each a short description)."""
     out = []
-    hls = save.value("save$HL", [])
-    if hls:
-        out.append(f"save$HL: the real part of {len(hls)} heat link(s) in SUMCON's Kc (N k and a geometric term); "
-                   "their loss, Kc's imaginary part, is rebuilt (loss-only springs)")
     if save.has("save$viscous"):
         out.append(viscous_note(save))
     return out

@@ -47,7 +47,10 @@ def model_yaml(save: SaveFile, name: str) -> str:
     for note in unsupported(save):
         lines.append(f"# {note}")
     lines += ["", f"name: {_value(data['name'])}", f"description: {_value(data['description'])}",
-              f"frame: {data['frame']}", f"gravity: {_value(data['gravity'])}"]
+              f"frame: {data['frame']}", f"gravity: {_value(data['gravity'])}",
+              "# the bodies' rotational kinetic energy: sus's exact angular velocity; 'sumcon' is SUMCON's",
+              "# approximation (the same mass matrix for bodies hanging level; it reproduces SUMCON's M of a tilted one)",
+              "angular_velocity: exact"]
     if raw.get("noise_temperature"):
         lines.append(f"# SUMCON's last thermal-noise plot was at {raw['noise_temperature']!r} K (calc$tnT): set the "
                      "payload's temperature here (temperature: 20) or with --temperature")
@@ -104,7 +107,7 @@ def model_yaml(save: SaveFile, name: str) -> str:
                              f"{' (overcompensated: negative)' if src['overcompensated'] else ''}; legs at (x, 0, z)")
                 elif key == "heat_links":
                     extra = (f" {src['name']}: {src['strands']!r} strands x each strand's k, loss 1/Q (Q = {src['Q']!r}); "
-                             "loss only, as in SUMCON's Kc")
+                             f"in the dynamics only, as in SUMCON's Kc; span {_value(src['span'])} (x, depth, z)")
                 elif key == "inertial_couplings":
                     extra = f": {src['name']}, {src['CoP_dB']!r} dB"
                 lines += [f"  # {origin} {what}{extra}", f"  - {_value(item)}"]

@@ -18,15 +18,18 @@ def check_table(rows: list[dict]) -> Table:
     table = Table(title="sus's rebuild against the stored results (max relative differences; "
                         "eq in m, rad; F/W: residual force at the stored equilibrium / weight)", title_justify="left")
     damped = any(r.get("damping") is not None for r in rows)   # a G column only when a file has dampers
+    linked = any(r.get("complex_stiffness") is not None for r in rows)   # Re Kc only when one has heat links
     table.add_column("file", min_width=14, overflow="fold")
-    for name in ("status", "n", "eigenf", "eq", "K", "M") + (("G",) if damped else ()) + ("F/W",):
+    for name in ("status", "n", "eigenf", "eq", "K", "M") + (("G",) if damped else ()) + (("Re Kc",) if linked else ()) \
+            + ("F/W",):
         table.add_column(name, justify="left" if name == "status" else "right", no_wrap=True)
     for r in rows:
         ratio = None if r.get("residual") is None or not r.get("weight") else r["residual"] / r["weight"]
         cells = [Path(r["file"]).name, f"[{_STYLE.get(r['status'], 'white')}]{r['status']}[/]",
                  str(r.get("coordinates") or ""), _num(r.get("eigenfrequency")), _num(r.get("equilibrium")),
                  _num(r.get("stiffness")), _num(r.get("mass"))]
-        table.add_row(*cells, *([_num(r.get("damping"))] if damped else []), _num(ratio))
+        table.add_row(*cells, *([_num(r.get("damping"))] if damped else []),
+                      *([_num(r.get("complex_stiffness"))] if linked else []), _num(ratio))
     return table
 
 

@@ -37,6 +37,8 @@ class Check:
     stiffness: float | None = None         # max |ΔK| / max |K|
     mass: float | None = None              # max |ΔM| / max |M|
     damping: float | None = None           # max |ΔG| / max |G| (if the file has dampers)
+    # max |Δ Re Kc| / max |Re Kc| against matKvvc (if the file has heat links: K plus their real stiffness)
+    complex_stiffness: float | None = None
     support_stiffness: float | None = None  # max |ΔK_vp| / max |K_vp| (the main ground's columns)
     support_mass: float | None = None      # max |ΔM_vp| (kg, kg m²)
     residual: float | None = None          # max |force| (N, N m) of sus's potential at the stored equilibrium
@@ -129,6 +131,11 @@ def check(path, model=None) -> Check:
         if mref is not None and mref.shape == kvp.shape:
             keep = np.isfinite(mref)
             out.support_mass = float(np.abs(mats.block(mats.M, "var", "param") - mref)[keep].max())
+    if same_order and "matKvvc" in stored and mats.K_dynamic is not None:
+        kref = np.real(stored["matKvvc"])
+        kc, _ = mats.effective(complex_stiffness(mats))   # condensed complex, as SUMCON condenses its Kc
+        if kref.shape == kc.shape:
+            out.complex_stiffness = float(np.abs(kc.real - kref).max() / np.abs(kref).max())
     if same_order and "matGvv" in stored and np.abs(stored["matGvv"]).max() > 0:
         gref = stored["matGvv"]
         gvv = mats.block(mats.G, "var", "var")
@@ -147,6 +154,16 @@ def check(path, model=None) -> Check:
         what = "mode count" if out.eigenfrequency is None else f"eigenfrequencies differ by {out.eigenfrequency:.2g}"
         out.message = f"differs: {what} although the stored equilibrium is one of sus's"
     return out
+
+
+def complex_stiffness(mats, f: float = 1.0) -> np.ndarray:
+    """SUMCON's complex stiffness Kc over all coordinates: the real stiffness the dynamics sees (K and
+    the heat links') plus i φ(f) of every lossy part (structural losses: the same at any f)."""
+    dynamic = mats.dynamic()
+    kc = dynamic.K.astype(complex)
+    for part in dynamic.parts:
+        kc[np.ix_(part.idx, part.idx)] += 1j * part.phi(f) * part.local
+    return kc
 
 
 def _stored_keys(model, stored) -> list[str]:
