@@ -35,15 +35,18 @@ def test_a_truncated_save_file_is_located(tmp_path, monkeypatch, command):
 
 def test_a_study_file_finds_a_save_file_beside_it(tmp_path, monkeypatch):
     """`model:` in a study file is relative to the study file for SUMCON save files too, as for
-    YAML (it was 'not a file and not a bundled model'). A save file has no parameters, so the
-    sensitivity study says so rather than printing an empty table."""
+    YAML (it was 'not a file and not a bundled model'). A save file's main numbers are named
+    parameters (m_IM, L_g_IM_1, ...: tests/test_sumcon_parameters.py), so a sensitivity study runs."""
+    import json
+
     (tmp_path / "sub").mkdir()
     (tmp_path / "sub" / "fabian_test.m.gz").write_bytes((DATA / "fabian_test.m.gz").read_bytes())
-    (tmp_path / "sub" / "s.yaml").write_text("study: sensitivity\nmodel: fabian_test.m.gz\n")
+    (tmp_path / "sub" / "s.yaml").write_text("study: sensitivity\nmodel: fabian_test.m.gz\nparams: [m_IM]\n")
     monkeypatch.chdir(tmp_path)
-    for argv in (["sensitivity", "sub/fabian_test.m.gz"], ["sensitivity", "--study", "sub/s.yaml"]):
-        line = one_line_error(cli.invoke(app, argv))
-        assert "fabian_test.m.gz has no parameters" in line, line
+    for argv in (["sensitivity", "sub/fabian_test.m.gz", "--params", "m_IM"], ["sensitivity", "--study", "sub/s.yaml"]):
+        result = cli.invoke(app, argv + ["--json"])
+        assert result.exit_code == 0, result.output
+        assert list(json.loads(result.stdout)["modes"][0]["difference"]) == ["m_IM"]
 
 
 def test_a_parameter_named_twice_is_one_column():
@@ -54,11 +57,11 @@ def test_a_parameter_named_twice_is_one_column():
     assert list(json.loads(result.stdout)["modes"][0]["difference"]) == ["m3"]
 
 
-def test_fit_of_a_save_file_says_it_has_no_parameters():
+def test_fit_of_a_save_file_names_its_parameters():
     line = one_line_error(cli.invoke(app, ["fit", str(DATA / "fabian_test.m.gz"), "--measured",
                                            str(DATA.parents[2] / "docs" / "measurements" / "quad_modes.yaml"),
                                            "--free", "m1"]))
-    assert "the model has no parameters" in line and "(it has ," not in line
+    assert "the model has no parameter 'm1' (it has m_IM, Ixx_IM," in line
 
 
 def test_check_of_several_files_names_each_error_once(tmp_path, monkeypatch):
@@ -70,3 +73,14 @@ def test_check_of_several_files_names_each_error_once(tmp_path, monkeypatch):
     assert "cut.m: cut.m:" not in result.output and "cut.m:51:23: file ends" in result.output
     assert "nosuch.m: cannot read SUMCON save file: No such file or directory\n" in result.output
     assert "[Errno" not in result.output and "reproduced" in result.output
+
+
+def test_a_model_without_parameters_says_so():
+    """The SUMCON JSON extraction has no parameters: sensitivity and fit say so in one line."""
+    json_model = str(DATA.parent / "kagra_typebp_pr3.json")
+    line = one_line_error(cli.invoke(app, ["sensitivity", json_model]))
+    assert "kagra_typebp_pr3.json has no parameters to differentiate by" in line
+    line = one_line_error(cli.invoke(app, ["fit", json_model, "--measured",
+                                           str(DATA.parents[2] / "docs" / "measurements" / "quad_modes.yaml"),
+                                           "--free", "m1"]))
+    assert "the model has no parameters" in line and "(it has ," not in line

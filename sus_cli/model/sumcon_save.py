@@ -383,10 +383,14 @@ def read_sumcon_save(path, start: str = "stored", angular_velocity: str = "exact
     ``angular_velocity``: the bodies' kinetic energy, sus's exact one or SUMCON's approximation "sumcon")."""
     from .files import Source
     from .sumcon import convert
+    from .sumcon_parameters import parameterise
 
     save = load(path)
     name = Path(path).name.removesuffix(".gz").removesuffix(".m")
-    data = convert(model_dict(save, start), name)
+    raw = model_dict(save, start)
+    data = convert(raw, name)
+    # the main numbers as named parameters, as the imported YAML has them: --set, sweeps and MC vary them
+    data["parameters"] = {key: value for key, (value, _) in parameterise(raw, data).items()}
     data["angular_velocity"] = angular_velocity
     data["description"] = f"SUMCON save file {Path(path).name} (T. Sekiguchi's SUMCON/visUtil)"
     return Source(data=data, file=str(path), positions={})

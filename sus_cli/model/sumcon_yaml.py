@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .sumcon import convert
+from .sumcon_parameters import parameterise
 from .sumcon_save import SaveFile, model_dict, unsupported
 
 
@@ -37,6 +38,7 @@ def model_yaml(save: SaveFile, name: str) -> str:
     """The YAML text of the save file's model."""
     raw = model_dict(save)
     data = convert(raw, name)
+    params = parameterise(raw, data)
     lines = [f"# sus model imported from the SUMCON save file {Path(save.path).name}",
              f"# (SUMCON's own name: {raw['source']['file']}; T. Sekiguchi's SUMCON/visUtil).",
              "# Virgo/KAGRA frame: x transverse, y up, z along the beam; angles pitch (about x), yaw (about y),",
@@ -54,6 +56,12 @@ def model_yaml(save: SaveFile, name: str) -> str:
     if raw.get("noise_temperature"):
         lines.append(f"# SUMCON's last thermal-noise plot was at {raw['noise_temperature']!r} K (calc$tnT): set the "
                      "payload's temperature here (temperature: 20) or with --temperature")
+    lines += ["", "# the main numbers, named after SUMCON's bodies, wires, GAS filters and inverted pendulums, for",
+              "# --set, sus sweep --vary and sus mc --tolerance: m_ mass (kg), Ixx_ Iyy_ Izz_ inertia (kg m^2), L_ wire",
+              "# length L (m), k_ stiffness (N/m), F_ GAS preload (N), load_ IP load (kg)", "parameters:"]
+    entries = [(f"  {k}: {_value(v)}", origin) for k, (v, origin) in params.items()]
+    width = max((len(entry) for entry, _ in entries), default=0)
+    lines += [f"{entry.ljust(width)}   # {origin}" for entry, origin in entries]
     lines.append("")
     bodies = raw["bodies"]
     ground = next(b for b in bodies if b["is_ground"])

@@ -81,8 +81,7 @@ def parse_free(texts: list[str], parameters: dict[str, float], required: bool = 
         name, lo, hi = _bounds(text, "--free")
         if name not in parameters:
             if not parameters:
-                raise UsageError(f"--free {text}: the model has no parameters (a SUMCON save file has none: "
-                                 "import it with sus import sumcon and name its numbers under parameters:)")
+                raise UsageError(f"--free {text}: the model has no parameters (name its numbers under parameters:)")
             known = ", ".join(list(parameters)[:12]) + (", ..." if len(parameters) > 12 else "")
             raise UsageError(f"--free {text}: the model has no parameter {name!r} (it has {known})")
         if any(p.name == name for p in out):

@@ -68,8 +68,7 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
     names = nominal_model.var_names
     params = list(dict.fromkeys(params)) or [p for p in variants.parameters]   # each once
     if not params:   # an empty table would look like an answer
-        raise UsageError(f"{variants.file} has no parameters to differentiate by (a SUMCON save file has none: "
-                         "import it with sus import sumcon and name its numbers under parameters:)")
+        raise UsageError(f"{variants.file} has no parameters to differentiate by (name its numbers under parameters:)")
     nominal = variants.parameters
     nm = modes.frequencies.size
     diff = np.full((nm, len(params)), np.nan)
