@@ -276,3 +276,9 @@ def test_losses_of_inverted_pendulums_gas_filters_and_wires():
         assert keff[at(name), at(name)].imag == pytest.approx(stored[at(name), at(name)].imag, rel=1e-9), name
     # the legs' 3 × 80 N/m at Q = 10 (24 N/m) plus the wire's bending loss: 0.0023 N/m in SUMCON, 0.0046 in sus
     assert keff[at("xF0"), at("xF0")].imag == pytest.approx(stored[at("xF0"), at("xF0")].imag, rel=2e-4)
+
+
+def test_a_material_without_a_positive_youngs_modulus(tmp_path):
+    text = gzip.decompress(path("fabian_test").read_bytes()).decode()
+    line = _one_line_error(_bad(tmp_path, text.replace('{"Maraging Steel", 8., 195,', '{"Maraging Steel", 8., -195,')))
+    assert "bad.m:" in line and "save$mat[[1]][[3]]" in line and "Young's modulus must be positive (got -195 GPa)" in line

@@ -260,6 +260,8 @@ def model_dict(save: SaveFile, start: str = "stored") -> dict:
             b["ground_of"] = ground["name"]
     materials = []
     for i, m in enumerate(_entries(save, "save$mat", 6)):
+        if not _number(save, "save$mat", (i, 2), m[2]) > 0:   # the bending length √(E I / T) needs E > 0
+            raise save.error("save$mat", (i, 2), f"Young's modulus must be positive (got {_short(m[2])} GPa)")
         materials.append({"name": m[0], "E_GPa": _number(save, "save$mat", (i, 2), m[2]),
                           "loss_angle": _number(save, "save$mat", (i, 4), m[4]) * 10.0 ** _number(save, "save$mat", (i, 5), m[5])})
     wires = []
