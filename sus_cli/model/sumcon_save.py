@@ -27,7 +27,8 @@ Layout of each list, from SUMCON's own interface (``Interface.m``: ``mod$SetList
   sus's default unless ``--temperature`` (or ``temperature:`` in the imported YAML) sets it.
 * ``save$HL``: {body1, body2, p1, p2, span {x, depth y, z}, number of strands N, Q, 6×6
   stiffness of one strand, 6×6 names of measured stiffness tables, name}: heat links, which
-  SUMCON adds to its complex stiffness ``Kc`` only (``mod$NewHeatLinks``, ``mod$LoadkHL``). ``save$damp``: {name, body1, body2, p1,
+  SUMCON adds to its complex stiffness ``Kc`` only (``mod$NewHeatLinks``, ``mod$LoadkHL``): sus's
+  ``heat_links`` with ``stiffness_in: dynamics``. ``save$damp``: {name, body1, body2, p1,
   p2, 6×6 damping}: magnet and eddy-current dampers (SUMCON's matrix ``G``).
   ``save$viscous``: one conversion frequency (Hz) per coordinate for its MATLAB state-space
   export (:func:`viscous_note`).
@@ -190,10 +191,6 @@ def _short(v) -> str:
 def unsupported(save: SaveFile) -> list[str]:
     """Elements of the file that sus does not rebuild (each a short description)."""
     out = []
-    hls = save.value("save$HL", [])
-    if hls:
-        out.append(f"save$HL: the real part of {len(hls)} heat link(s) in SUMCON's Kc (N k and a geometric term); "
-                   "their loss, Kc's imaginary part, is rebuilt (loss-only springs)")
     if save.has("save$viscous"):
         out.append(viscous_note(save))
     return out
@@ -263,6 +260,8 @@ def model_dict(save: SaveFile, start: str = "stored") -> dict:
             b["ground_of"] = ground["name"]
     materials = []
     for i, m in enumerate(_entries(save, "save$mat", 6)):
+        if not _number(save, "save$mat", (i, 2), m[2]) > 0:   # the bending length √(E I / T) needs E > 0
+            raise save.error("save$mat", (i, 2), f"Young's modulus must be positive (got {_short(m[2])} GPa)")
         materials.append({"name": m[0], "E_GPa": _number(save, "save$mat", (i, 2), m[2]),
                           "loss_angle": _number(save, "save$mat", (i, 4), m[4]) * 10.0 ** _number(save, "save$mat", (i, 5), m[5])})
     wires = []
@@ -381,14 +380,20 @@ def stored_results(save: SaveFile) -> dict:
     return out
 
 
-def read_sumcon_save(path, start: str = "stored") -> "Source":
-    """A sus Source (model data without positions) from a SUMCON save file (``start``: see :func:`model_dict`)."""
+def read_sumcon_save(path, start: str = "stored", angular_velocity: str = "exact") -> "Source":
+    """A sus Source (model data without positions) from a SUMCON save file (``start``: see :func:`model_dict`;
+    ``angular_velocity``: the bodies' kinetic energy, sus's exact one or SUMCON's approximation "sumcon")."""
     from .files import Source
     from .sumcon import convert
+    from .sumcon_parameters import parameterise
 
     save = load(path)
     name = Path(path).name.removesuffix(".gz").removesuffix(".m")
-    data = convert(model_dict(save, start), name)
+    raw = model_dict(save, start)
+    data = convert(raw, name)
+    # the main numbers as named parameters, as the imported YAML has them: --set, sweeps and MC vary them
+    data["parameters"] = {key: value for key, (value, _) in parameterise(raw, data).items()}
+    data["angular_velocity"] = angular_velocity
     data["description"] = f"SUMCON save file {Path(path).name} (T. Sekiguchi's SUMCON/visUtil)"
     return Source(data=data, file=str(path), positions={})
 
