@@ -82,6 +82,9 @@ class StateSpace:
     # z = q + position_shift s, y = ż − velocity_shift s over the selected support inputs
     position_shift: np.ndarray = None   # vars × support inputs, M⁻¹ M_s
     velocity_shift: np.ndarray = None   # vars × support inputs, M⁻¹ (G M⁻¹ M_s − G_s)
+    # the wires' modes kept per direction and kind (0: massless wires), one row per modal coordinate
+    violin: int = 0
+    violin_modes: list = field(default_factory=list)
 
     def frequency_response(self, f: np.ndarray) -> np.ndarray:
         """C (iω − A)⁻¹ B + D, shape (F, outputs, inputs)."""
@@ -109,21 +112,32 @@ class StateSpace:
 
 def build_state_space(model, inputs: list[str] | None = None, outputs: list[str] | None = None, *,
                       damping: str = "viscous", damping_frequency: float = 1.0,
-                      reaction_forces: bool = False) -> StateSpace:
+                      reaction_forces: bool = False, violin: int = 0) -> StateSpace:
     """State-space model of a loaded model (a :class:`sus_cli.Model`).
 
     ``inputs``: support coordinates (displacements), body coordinates (forces), actuators
     or linear combinations; default all supports, forces on all body coordinates and the
     actuators. ``outputs``: body coordinates, linear combinations, or reaction forces
     ``F_x00``; default all body coordinates. ``reaction_forces`` adds F_<support> for
-    every support coordinate.
+    every support coordinate. ``violin`` N > 0 adds the first N modes per direction and
+    kind of every wire with mass as extra coordinates, with the wires' mass
+    (:mod:`sus_cli.analysis.violin_states`).
     """
+    if isinstance(violin, bool) or not isinstance(violin, (int, np.integer)) or violin < 0:
+        raise UsageError(f"violin must be a whole number of modes per wire, 0 or more (got {violin!r})")
     if damping not in ("viscous", "modal", "none"):
         raise UsageError(f"damping must be viscous, modal or none (got {damping!r})")
     if not damping_frequency > 0:
         raise UsageError(f"damping_frequency must be positive (got {damping_frequency:g} Hz)")
     dyn = Dynamics(model)
     mats = dyn.mats
+    bodies = mats.var.size   # the default inputs and outputs: forces on and motion of the bodies
+    wires = None
+    if violin:   # the wires' modal coordinates and mass; floats that carry wire mass become vars
+        from .violin_states import violin_states
+
+        wires = violin_states(model, int(violin))
+        mats = wires.matrices
     c = model.compiled
     names = c.names
     var, flo, par = mats.var, mats.float, mats.param
@@ -143,6 +157,8 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     keff_c, kvp_c, kpp_c = cond[:nv, :nv], cond[:nv, nv:], cond[nv:, nv:]
     M, Ms, Mpp = (mats.block(mats.M, "var", "var"), mats.block(mats.M, "var", "param"),
                   mats.block(mats.M, "param", "param"))
+    if wires is not None:   # the wires' constraint mass
+        M, Ms, Mpp = M + wires.mass[:nv, :nv], Ms + wires.mass[:nv, nv:], Mpp + wires.mass[nv:, nv:]
     Gvv, Gvp, Gpp = (mats.block(mats.G, "var", "var"), mats.block(mats.G, "var", "param"),
                      mats.block(mats.G, "param", "param"))
     K = keff_c.real
@@ -158,6 +174,11 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
 
     coords = [names[i] for i in var]
     supports = [names[i] for i in par]
+    nb = nv   # the bodies (and floats that carry wire mass); the wires' modal coordinates follow them
+    if wires is not None:
+        K, M, G, Ks, Gs, Ms = _with_violin_states(wires, nv, K, M, G, Ks, Gs, Ms, damping)
+        coords += wires.names
+        nv = M.shape[0]
 
     # inputs: selected supports (displacements), then generalised forces
     forces: list[tuple[str, np.ndarray]] = []
@@ -175,7 +196,7 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
             else:
                 forces.append((_force_name(text, c), sig.vector))
     else:
-        for i in var:
+        for i in var[:bodies]:
             forces.append((f"F_{names[i]}", np.eye(len(names))[i]))
         for act in c.actuators:
             forces.append((act.name, dyn.input(act.name).vector))
@@ -187,12 +208,13 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     B0 = K @ a - Ks[:, sidx]
     b1 = Minv @ B1                         # y = ż − b1 s
     A = np.block([[np.zeros((nv, nv)), np.eye(nv)], [-Minv @ K, -Minv @ G]])
-    fvec = np.array([mats.condense_force(vec) for _, vec in forces]).reshape(len(forces), nv).T
+    fvec = np.array([np.r_[mats.condense_force(vec), np.zeros(nv - nb)]
+                     for _, vec in forces]).reshape(len(forces), nv).T
     B = np.block([[b1, np.zeros((nv, len(forces)))], [Minv @ (B0 - G @ b1), Minv @ fvec]])
     Dq = np.c_[-a, np.zeros((nv, len(forces)))]      # q = [I 0] x + Dq u
     # the params' share of a force on a float (the floats' static relaxation)
     relax = mats.relaxation()
-    fpar = (relax[:, nv:].T @ np.array([vec[flo] for _, vec in forces]).reshape(len(forces), flo.size).T
+    fpar = (relax[:, nb:].T @ np.array([vec[flo] for _, vec in forces]).reshape(len(forces), flo.size).T
             if flo.size else np.zeros((par.size, len(forces))))
 
     # outputs
@@ -216,14 +238,21 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
         reaction_names.append(label)
 
     reaction_names: list[str] = []
-    for text in outputs or coords:
+    for text in outputs or coords[:bodies]:
+        if text in coords[nb:]:   # a wire's modal coordinate (m, or rad for torsion)
+            rows.append(np.r_[np.eye(nv)[coords.index(text)], np.zeros(nv)])
+            drows.append(Dq[coords.index(text)])
+            vrows.append(np.zeros(ns))
+            arows.append(np.zeros(ns))
+            out_names.append(text)
+            continue
         sig = dyn.output(text)
         if sig.kind == "reaction":
             reaction(sig.vector[par], text)
             continue
         if np.any(sig.vector[flo]):
             raise UsageError(f"output {text!r}: float coordinates are eliminated in the state space")
-        cq = sig.vector[var]
+        cq = np.r_[sig.vector[var], np.zeros(nv - nb)]
         rows.append(np.r_[cq, np.zeros(nv)])
         drows.append(cq @ Dq)
         vrows.append(np.zeros(ns))
@@ -256,7 +285,24 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     return StateSpace(A=A, B=B, C=C, D=D, states=states, inputs=in_names, outputs=out_names,
                       M=M, K=K, G=G, K_eff=keff_c, K_vp_eff=kvp_c, coordinates=coords, supports=supports,
                       damping=damping, damping_frequency=damping_frequency,
-                      position_shift=a, velocity_shift=b1)
+                      position_shift=a, velocity_shift=b1,
+                      violin=int(violin), violin_modes=[] if wires is None else wires.rows)
+
+
+def _with_violin_states(wires, nb: int, K, M, G, Ks, Gs, Ms, damping: str):
+    """The second-order matrices over the body coordinates (M and Ms already holding the wires'
+    constraint mass) extended by the wires' modal coordinates η: their modal mass and inertial
+    coupling to the bodies and the support, their stiffness m_n ω_n², and their loss as viscous
+    damping at their own frequency, m_n ω_n / Q_n (none with ``damping="none"``)."""
+    k = wires.modal_mass.size
+    coupling, coupling_s = wires.coupling[:nb], wires.coupling[nb:]
+    zeros = np.zeros((nb, k))
+    own = wires.damping if damping != "none" else np.zeros(k)
+    return (np.block([[K, zeros], [zeros.T, np.diag(wires.stiffness)]]),
+            np.block([[M, coupling], [coupling.T, np.diag(wires.modal_mass)]]),
+            np.block([[G, zeros], [zeros.T, np.diag(own)]]),
+            np.r_[Ks, np.zeros((k, Ks.shape[1]))], np.r_[Gs, np.zeros((k, Gs.shape[1]))],
+            np.r_[Ms, coupling_s.T])
 
 
 def _force_name(text: str, compiled) -> str:
