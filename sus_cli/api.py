@@ -134,12 +134,17 @@ class Model:
         return thermal_noise(dyn, dyn.output(output), f, group_by=group_by)
 
     def state_space(self, inputs=None, outputs=None, *, damping="viscous", damping_frequency=1.0,
-                    reaction_forces=False):
-        """The state-space model (:class:`sus_cli.analysis.statespace.StateSpace`) with named signals."""
+                    reaction_forces=False, violin: int = 0, violin_kinds=("violin",)):
+        """The state-space model (:class:`sus_cli.analysis.statespace.StateSpace`) with named signals.
+
+        ``violin`` N > 0 adds the first N violin modes per bending plane of every wire with mass
+        as states (``violin.fibre.+x+y.x.1`` ...; also N longitudinal and torsion modes with
+        ``violin_kinds=("violin", "longitudinal", "torsion")``; :mod:`sus_cli.analysis.violin_states`).
+        """
         from .analysis.statespace import build_state_space
 
         return build_state_space(self, inputs, outputs, damping=damping, damping_frequency=damping_frequency,
-                                 reaction_forces=reaction_forces)
+                                 reaction_forces=reaction_forces, violin=violin, violin_kinds=violin_kinds)
 
     def system(self, *args, **kwargs):
         """A python-control ``StateSpace`` with named states, inputs and outputs.

@@ -660,6 +660,7 @@ class _ExportCommand(typer.core.TyperCommand):
 
 @app.command(cls=_ExportCommand,
              epilog="Example: sus export --format matlab   # writes quad_ss.m here\n\n"
+                    "Example: sus export quad -o quad_violin.mat --violin 3   # with the wires' first 3 modes\n\n"
                     "Example: sus export quad -o quad.mat --in x00 --in F_x3 --out x3\n\n"
                     "Example: sus export toy --json > toy_ss.json")
 def export(model: ModelArg = "quad",
@@ -685,6 +686,10 @@ def export(model: ModelArg = "quad",
            damping: Annotated[str, typer.Option("--damping", help="Structural loss as viscous damping at "
                "--damping-frequency (viscous), per mode keeping each mode's Q (modal), or none.")] = "viscous",
            damping_frequency: Annotated[float, typer.Option("--damping-frequency", help="Hz.")] = 1.0,
+           violin: Annotated[int, typer.Option("--violin", metavar="N", help="Add the first N violin modes per "   # violin states (vexport)
+               "bending plane of every wire with mass as states, with the wires' mass (docs/statespace.md).")] = 0,
+           violin_kinds: Annotated[str, typer.Option("--violin-kinds", metavar="KINDS", help="With --violin: "
+               "the kinds of wire modes kept, N of each (comma-separated: violin, longitudinal, torsion).")] = "violin",
            force: ForceOpt = False,
            set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
@@ -725,7 +730,8 @@ def export(model: ModelArg = "quad",
         files += [(Path(stem + EXPORT_FORMATS[fmt]), None) for fmt in named]
         _check_files(force, *(p for p, _ in files))
         ss = build_state_space(loaded, ins or None, outs or None, damping=damping,
-                               damping_frequency=damping_frequency, reaction_forces=reaction_forces)
+                               damping_frequency=damping_frequency, reaction_forces=reaction_forces,
+                               violin=violin, violin_kinds=[k.strip() for k in violin_kinds.split(",")])   # (vexport)
         writer = {"matlab": writers.write_matlab, "mat": writers.write_mat, "json": writers.write_json,
                   "npz": writers.write_npz}
         if json_:

@@ -56,6 +56,7 @@ from .response import Dynamics
 
 # a shift or feed-through coefficient below this fraction of the terms it is made of is rounding
 ROUNDING = 1e-10
+FREQUENCY_BLOCK_BYTES = 32 * 2**20   # the batched (iω − A) matrices of one block of frequencies
 
 
 @dataclass
@@ -82,18 +83,27 @@ class StateSpace:
     # z = q + position_shift s, y = ż − velocity_shift s over the selected support inputs
     position_shift: np.ndarray = None   # vars × support inputs, M⁻¹ M_s
     velocity_shift: np.ndarray = None   # vars × support inputs, M⁻¹ (G M⁻¹ M_s − G_s)
-    # the wires' modes kept per direction and kind (0: massless wires), one row per modal coordinate
+    # the wires' modes kept per direction (0: massless wires), one row per modal coordinate
     violin: int = 0
     violin_modes: list = field(default_factory=list)
 
     def frequency_response(self, f: np.ndarray) -> np.ndarray:
-        """C (iω − A)⁻¹ B + D, shape (F, outputs, inputs)."""
-        w = 2 * np.pi * np.asarray(f, dtype=float)
+        """C (iω − A)⁻¹ B + D, shape (F, outputs, inputs).
+
+        Solved for a few frequencies at a time, so that a model with many states (the wires'
+        modes: ~400 for the quad with ``violin=3``) needs ~FREQUENCY_BLOCK_BYTES of memory.
+        """
+        w = 2 * np.pi * np.atleast_1d(np.asarray(f, dtype=float))
         n = self.A.shape[0]
         eye = np.eye(n)
-        sys = 1j * w[:, None, None] * eye[None] - self.A[None]
-        x = np.linalg.solve(sys, np.broadcast_to(self.B, (w.size,) + self.B.shape))
-        return self.C[None] @ x + self.D[None]
+        step = max(1, FREQUENCY_BLOCK_BYTES // (16 * n * n))
+        out = np.empty((w.size, self.C.shape[0], self.B.shape[1]), dtype=complex)
+        for start in range(0, w.size, step):
+            part = w[start:start + step]
+            sys = 1j * part[:, None, None] * eye[None] - self.A[None]
+            x = np.linalg.solve(sys, np.broadcast_to(self.B, (part.size,) + self.B.shape))
+            out[start:start + step] = self.C[None] @ x + self.D[None]
+        return out
 
     def as_control(self):
         """A python-control StateSpace with names (needs the optional 'control' package)."""
@@ -112,19 +122,22 @@ class StateSpace:
 
 def build_state_space(model, inputs: list[str] | None = None, outputs: list[str] | None = None, *,
                       damping: str = "viscous", damping_frequency: float = 1.0,
-                      reaction_forces: bool = False, violin: int = 0) -> StateSpace:
+                      reaction_forces: bool = False, violin: int = 0,
+                      violin_kinds=("violin",)) -> StateSpace:
     """State-space model of a loaded model (a :class:`sus_cli.Model`).
 
     ``inputs``: support coordinates (displacements), body coordinates (forces), actuators
     or linear combinations; default all supports, forces on all body coordinates and the
     actuators. ``outputs``: body coordinates, linear combinations, or reaction forces
     ``F_x00``; default all body coordinates. ``reaction_forces`` adds F_<support> for
-    every support coordinate. ``violin`` N > 0 adds the first N modes per direction and
-    kind of every wire with mass as extra coordinates, with the wires' mass
-    (:mod:`sus_cli.analysis.violin_states`).
+    every support coordinate. ``violin`` N > 0 adds the first N violin modes per bending
+    plane of every wire with mass as extra coordinates, with the wires' mass (and N
+    longitudinal and torsion modes with ``violin_kinds=("violin", "longitudinal",
+    "torsion")``; :mod:`sus_cli.analysis.violin_states`).
     """
     if isinstance(violin, bool) or not isinstance(violin, (int, np.integer)) or violin < 0:
-        raise UsageError(f"violin must be a whole number of modes per wire, 0 or more (got {violin!r})")
+        raise UsageError(f"violin (--violin) must be a whole number of modes per direction of each wire, 0 or "
+                         f"more (got {violin!r})")
     if damping not in ("viscous", "modal", "none"):
         raise UsageError(f"damping must be viscous, modal or none (got {damping!r})")
     if not damping_frequency > 0:
@@ -136,7 +149,7 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     if violin:   # the wires' modal coordinates and mass; floats that carry wire mass become vars
         from .violin_states import violin_states
 
-        wires = violin_states(model, int(violin))
+        wires = violin_states(model, int(violin), tuple(violin_kinds))
         mats = wires.matrices
     c = model.compiled
     names = c.names

@@ -2,20 +2,21 @@
 
 Each wire with mass (:func:`sus_cli.analysis.violin.massive_wires`) is a component whose
 boundary coordinates are its 12 clamp coordinates c = J x. Its interior is its static
-constraint shapes plus its first N fixed-interface modes per bending plane (violin) and per
-kind (longitudinal, torsion): N counts per direction and kind, so a round wire gets up to 4N
-modal coordinates η (:mod:`sus_cli.mechanics.violin_modes`). Over (x, η):
+constraint shapes plus its first N fixed-interface modes per bending plane (the violin modes:
+N counts per direction) and, when asked (``kinds``), its first N longitudinal and N torsion
+modes (:mod:`sus_cli.mechanics.violin_modes`). Over (x, η), η the modal coordinates:
 
     M_ext = [[M + Σ Jᵀ M_bb J, Σ Jᵀ g], [Σ gᵀ J, diag(m_n)]],   K_ext = [[K, 0], [0, diag(m_n ω_n²)]]
 
 K is the model's static stiffness, unchanged: the massless wire's stiffness is the static
 condensation of the component, and only the wire's mass (M_bb, g) is added, so eliminating η
 gives A(f) of :mod:`sus_cli.analysis.response` (the exact dynamic-stiffness increments)
-except for the modes not kept (exact at ω → 0 and to first order in ω²; each kept mode's pole
-exact). A massless float that a wire with mass moves (a blade tip) carries part of the wire's
-mass, so it becomes a coordinate with that mass (its own resonance, the blade tip against the
-wire's end mass, is in the dynamic stiffness too: ~3 kHz for the quad's tips); the other floats
-carry none and stay eliminated by the exact static condensation.
+except for the modes not kept (exact at ω → 0 and to first order in ω², each kept mode's pole
+exact). The constraint mass of every wave type is there whether or not its modes are kept.
+A massless float that a wire with mass moves (a blade tip) carries part of the wire's mass, so
+it becomes a coordinate with that mass (its own resonance, the blade tip against the wire's end
+mass, is in the dynamic stiffness too: ~3 kHz for the quad's tips); the other floats carry none
+and stay eliminated by the exact static condensation.
 
 Losses: each modal coordinate gets the loss of its mode in the dynamic stiffness, as a
 viscous damping at its own frequency, G_n = m_n ω_n / Q_n with 1/Q_n = Σ_j φ_j(f_n) E_j/E
@@ -37,7 +38,7 @@ from ..mechanics.violin import beam_key
 from ..mechanics.violin_modes import component_modes, constraint_mass
 from .violin import massive_wires
 
-KINDS = ("violin", "longitudinal", "torsion")
+KINDS = ("violin", "longitudinal", "torsion")   # the wires' kinds of modes; violin alone by default
 AXIS_NAME = 0.75   # a transverse direction is named by the model axis it is mostly along (above 1/√2: unique)
 
 
@@ -65,11 +66,16 @@ class ViolinStates:
     damping: np.ndarray = None
 
 
-def violin_states(model, count: int, kinds=KINDS) -> ViolinStates:
-    """The first ``count`` modes per direction and kind of every wire with mass of a loaded
-    model (a :class:`sus_cli.Model`), as extra coordinates (see the module docstring)."""
+def violin_states(model, count: int, kinds=("violin",)) -> ViolinStates:
+    """The first ``count`` modes per bending plane (and per kind, of ``kinds``: "violin",
+    "longitudinal", "torsion") of every wire with mass of a loaded model (a
+    :class:`sus_cli.Model`), as extra coordinates (see the module docstring)."""
     if count < 1:
-        raise UsageError(f"the number of violin modes per wire must be at least 1 (got {count})")
+        raise UsageError(f"violin (--violin) must be at least 1 mode per direction (got {count})")
+    unknown = [k for k in kinds if k not in KINDS]
+    if unknown or not kinds:
+        raise UsageError(f"violin kinds (--violin-kinds) must be some of {', '.join(KINDS)} (got "
+                         f"{', '.join(map(str, kinds)) or 'none'})")
     from ..model.conventions import FRAMES
 
     compiled = model.compiled
@@ -77,8 +83,9 @@ def violin_states(model, count: int, kinds=KINDS) -> ViolinStates:
     mats = eq.matrices
     wires = massive_wires(compiled, eq)
     if not wires:
-        raise UsageError("violin states need wires with mass: no wire of this model has a density (a material "
-                         "'density'), or they are switched off (--without violin, 'violin: false')")
+        raise UsageError(f"{model.source}: violin states need wires with mass, and no wire of this model has one "
+                         "(a wire has mass when its material gives a density, unless --without violin or "
+                         "'violin: false' switches it off)")
     convention = FRAMES[compiled.frame]
     n = len(compiled.names)
     cache: dict = {}

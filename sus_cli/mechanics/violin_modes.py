@@ -115,7 +115,8 @@ def component_modes(beam: Beam, count: int, kinds=("violin", "longitudinal", "to
             values, vectors = np.linalg.eigh(0.5 * (res + res.T))
             top = int(np.argmax(np.abs(values)))
             g = np.sqrt(abs(values[top]) * modal_mass) / xn * vectors[:, top]
-            g = g if g[np.argmax(np.abs(g))] > 0 else -g    # a fixed sign: deterministic exports
+            first = np.nonzero(np.abs(g) > 1e-6 * np.max(np.abs(g)))[0][0]
+            g = g if g[first] > 0 else -g    # a fixed sign (end 1 moves positively): deterministic exports
             full = np.zeros(12)
             full[idx] = g
             out.append(ComponentMode(kind, plane, mode.number, mode.frequency, modal_mass, full, mode.fractions))

@@ -83,7 +83,23 @@ def _content(ss, model) -> dict:
         "mode_shapes": np.array([m.shape for m in modes.modes]).T,
         "damping": ss.damping, "damping_frequency": ss.damping_frequency,
         "model": c.name, "description": c.description, "generator": f"sus {__version__}",
+        **_violin_content(ss),
     }
+
+
+def _violin_content(ss) -> dict:
+    """The wires' modal states (``--violin N``), one entry per state in each list; nothing without them
+    (so that an export with massless wires is unchanged)."""
+    if not ss.violin:
+        return {}
+    rows = ss.violin_modes
+    return {"violin": ss.violin, "violin_states": [r["state"] for r in rows],
+            "violin_wires": [r["wire"] for r in rows], "violin_kinds": [r["kind"] for r in rows],
+            "violin_directions": [r["direction"] or "" for r in rows],
+            "violin_numbers": np.array([r["number"] for r in rows]),
+            "violin_frequencies": np.array([r["frequency"] for r in rows]),
+            "violin_q": np.array([r["q"] if r["q"] else np.inf for r in rows]),
+            "violin_modal_mass": np.array([r["modal_mass"] for r in rows])}
 
 
 def _matrix(name: str, mat: np.ndarray) -> str:
@@ -111,12 +127,19 @@ def matlab_script(ss, model) -> str:
         "% outputs: coordinates (and support reaction forces F_*, if exported)\n",
         f"% structural loss as viscous damping: {d['damping']}, at {d['damping_frequency']:g} Hz\n",
         "% second-order form: M q'' + G q' + K q = forces (M, G, K below)\n",
+        *([f"% wires with mass: their first {d['violin']} violin modes per bending plane (and of each kind asked) are\n",
+           "% states (ViolinState: modal amplitudes, m or rad; ViolinFrequency in Hz with both clamps held, ViolinQ)\n"]
+          if "violin" in d else []),
         "if exist('OCTAVE_VERSION', 'builtin')\n  pkg load control\nend\n",
     ]
     for key in ("A", "B", "C", "D", "M", "K", "G"):
         out.append(_matrix(key, d[key]))
     for key in ("StateName", "InputName", "OutputName"):
         out.append(_cell(key, d[key]))
+    if "violin" in d:
+        out.append(_cell("ViolinState", d["violin_states"]))
+        out.append(_matrix("ViolinFrequency", d["violin_frequencies"][:, None]))
+        out.append(_matrix("ViolinQ", d["violin_q"][:, None]))
     out.append("sys = ss(A, B, C, D, 'StateName', StateName, 'InputName', InputName, "
                "'OutputName', OutputName);\n")
     return "".join(out)
@@ -150,6 +173,8 @@ def state_space_dict(ss, model) -> dict:
     d = _content(ss, model)
     out = {key: value.tolist() if isinstance(value, np.ndarray) else value for key, value in d.items()}
     out["mode_q"] = [q if np.isfinite(q) else None for q in d["mode_q"]]  # JSON has no infinity
+    if "violin_q" in d:
+        out["violin_q"] = [q if np.isfinite(q) else None for q in d["violin_q"]]
     return out
 
 
