@@ -96,10 +96,13 @@ def component_modes(beam: Beam, count: int, kinds=("violin", "longitudinal", "to
     O(POLE_STEP²)), is x_n² g gᵀ / m_n, whose largest eigenpair gives g.
     """
     out = []
+    found: dict = {}   # kind -> its modes (both bending planes come out of one search)
     for kind, plane, idx, stiffness in WAVES:
         if kind not in kinds or count < 1:
             continue
-        modes = _first_modes(beam, kind, plane, count)
+        if kind not in found:
+            found[kind] = _first_modes(beam, kind, count)
+        modes = [m for m in found[kind] if m.plane == plane][:count]
         if not modes:
             continue
         modal_mass = 0.5 * (beam.mass if kind == "violin" else
@@ -123,16 +126,19 @@ def component_modes(beam: Beam, count: int, kinds=("violin", "longitudinal", "to
     return out
 
 
-def _first_modes(beam: Beam, kind: str, plane, count: int) -> list:
-    """The first ``count`` clamped modes of one kind (and plane), searching up in frequency."""
+def _first_modes(beam: Beam, kind: str, count: int) -> list:
+    """At least the first ``count`` clamped modes of one kind (in each bending plane), searching up
+    in frequency."""
     base = fundamental(beam, kind)
     if not np.isfinite(base) or base <= 0:
         return []
+    planes = (0, 1) if kind == "violin" else (None,)
     fmax = base * (count + 0.5)
     while True:
-        modes = [m for m in wire_modes(beam, fmax, kinds=(kind,)) if m.plane == plane]
-        if len(modes) >= count or fmax > 64 * base * (count + 1):   # necks lower the harmonics, never by 64×
-            return modes[:count]
+        modes = wire_modes(beam, fmax, kinds=(kind,))
+        enough = all(sum(1 for m in modes if m.plane == p) >= count for p in planes)
+        if enough or fmax > 64 * base * (count + 1):   # necks lower the harmonics, never by 64×
+            return modes
         fmax *= 2
 
 
