@@ -15,7 +15,7 @@ except for the modes not kept (exact at ω → 0 and to first order in ω², eac
 exact). The constraint mass of every wave type is there whether or not its modes are kept.
 A massless float that a wire with mass moves (a blade tip) carries part of the wire's mass, so
 it becomes a coordinate with that mass (its own resonance, the blade tip against the wire's end
-mass, is in the dynamic stiffness too: ~3 kHz for the quad's tips); the other floats carry none
+mass, is in the dynamic stiffness too: 3.3–4.7 kHz for the quad's tips); the other floats carry none
 and stay eliminated by the exact static condensation.
 
 Losses: each modal coordinate gets the loss of its mode in the dynamic stiffness, as a
