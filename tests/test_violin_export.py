@@ -321,6 +321,26 @@ def test_quad_support_to_optic_equals_the_exact_transfer_function(lossless_quad,
     assert np.max(np.abs(massless.frequency_response(f[away])[:, 0, 0] / exact[away] - 1)) > 0.5
 
 
+def test_quad_reaction_forces_carry_the_wires_mass(lossless_quad):
+    """The force on the support (F_x00) from a force on the optic and from the support's own motion, against
+    ``sus tf`` with violin, ±1 % away from every mode below 100 Hz, to 2e-4: the wires' mass at the support
+    (the top wires' upper ends) makes the reaction grow as s̈, the x00_ddot feed-through."""
+    f = np.logspace(0, 2, 60)
+    peaks = lossless_quad.modes().frequencies
+    away = np.all(np.abs(f[:, None] / peaks[None] - 1) > 0.01, axis=1)
+    w = 2 * np.pi * f
+    for source in ("F_x3", "x00"):
+        exact = lossless_quad.transfer(source, "F_x00", f)["F_x00", source]
+        ss = lossless_quad.state_space([source], ["F_x00"], violin=3, damping="none")
+        h = ss.frequency_response(f)[:, 0]
+        if source == "x00":
+            assert ss.inputs == ["x00", "x00_dot", "x00_ddot"] and ss.D[0, 2] < 0   # −M_pp: the wires' mass
+            h = h[:, 0] + 1j * w * h[:, 1] - w**2 * h[:, 2]
+        else:
+            h = h[:, 0]
+        assert np.max(np.abs(h / exact - 1)[away]) < 2e-4, source
+
+
 def test_quad_violin_states_keep_their_q():
     """With losses (--damping modal) each A-matrix eigenvalue at a kept wire mode has the Q of the wire's
     mode in the dynamic-stiffness table (``sus modes --violin``) to 1e-3; the fibres' 5.6e8."""
@@ -384,6 +404,7 @@ def test_cli_exports_violin_states_in_every_format(tmp_path, monkeypatch):
 @pytest.mark.parametrize("args, needles", [
     (["--violin", "-1"], ("--violin", "got -1")),
     (["--violin", "1", "--violin-kinds", "violin,bounce"], ("--violin-kinds", "bounce")),
+    (["--violin-kinds", "torsion"], ("--violin-kinds", "give N too")),
     (["--violin", "2", "--without", "violin"], ("no wire of this model has one", "--without violin")),
 ])
 def test_cli_refuses_bad_violin_counts(args, needles, tmp_path, monkeypatch):

@@ -138,6 +138,8 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     if isinstance(violin, bool) or not isinstance(violin, (int, np.integer)) or violin < 0:
         raise UsageError(f"violin (--violin) must be a whole number of modes per direction of each wire, 0 or "
                          f"more (got {violin!r})")
+    if not violin and tuple(violin_kinds) != ("violin",):
+        raise UsageError("violin_kinds (--violin-kinds) chooses the wire modes that --violin N keeps: give N too")
     if damping not in ("viscous", "modal", "none"):
         raise UsageError(f"damping must be viscous, modal or none (got {damping!r})")
     if not damping_frequency > 0:
