@@ -303,6 +303,24 @@ def test_quad_violin_modes_are_the_exact_dynamic_stiffness_roots(lossless_quad, 
         assert near.size == 8 and fibre[0] == pytest.approx(496.64, abs=0.01)
 
 
+def test_necked_fibres_and_massive_blade_tips():
+    """pygwinc's quad (tapered fibres with 45 mm necks: three segments per fibre) and quad-full (blade tips
+    with mass, 6 DOFs) with --violin 2: every kept mode above 1 mHz is the exact root to 1e-6 (quad-full:
+    1e-5, at its tips' modes at 160–340 Hz, next to the top wires' violin modes)."""
+    from pathlib import Path
+
+    for source, tolerance in ((Path(__file__).parent / "data" / "gwinc_quad.yaml", 1e-6), ("quad-full", 1e-5)):
+        model = sus_cli.load_model(source, without=("losses",))
+        ss = model.state_space(["x00"], ["x3"], violin=2, damping="none")
+        table = model.wire_modes(3000.0)
+        omitted = min(m["frequency"] for r in table for m in r["modes"] if m["number"] == 3 or m["kind"] != "violin")
+        f = eigenfrequencies(ss)
+        exact = ExactModes(model, 3000.0)
+        for k, fk in enumerate(f[f < 0.99 * omitted], start=1):
+            if fk > 1e-3:    # (pygwinc's quad has a 2e-5 Hz mode: eig's rounding, ~10 %, with or without wires)
+                exact.assert_kth_root_near(k, fk, tolerance)
+
+
 def test_quad_support_to_optic_equals_the_exact_transfer_function(lossless_quad, exported):
     """x00 → x3 of the state space with the wires' modes against ``sus tf`` (with violin), lossless,
     ±1 % away from every body and wire mode: N = 3 within 1e-7 below 10 Hz, 1e-4 to 100 Hz, 2.5e-3 to
