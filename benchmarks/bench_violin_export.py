@@ -13,17 +13,8 @@ the larger A, B, C, D.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
-
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
+from bench_violin import median_time   # (this folder is on the path when a benchmark runs as a script)
 
 
 def main() -> None:

@@ -3,6 +3,8 @@
 import textwrap
 from pathlib import Path
 
+import numpy as np
+
 import sus_cli
 
 G = 9.81
@@ -70,3 +72,26 @@ def one_line_error(result, *needles) -> str:
     for needle in needles:
         assert needle in lines[0], lines[0]
     return lines[0]
+
+
+def tensioned_beam_elements(length, mu, ei, tension, elements):
+    """(K, M) of a uniform tensioned beam meshed in Hermite-cubic elements: bending E I, the geometric
+    stiffness of the tension T, consistent mass μ per length; coordinates (w, w') per node, node 0 first.
+
+    A second method for the exact dynamic stiffness of mechanics/violin.py: a uniform mesh converges as
+    (h/a)⁴, a = √(EI/T) the boundary layer."""
+    x = np.linspace(0, length, elements + 1)
+    n = 2 * (elements + 1)
+    K = np.zeros((n, n))
+    M = np.zeros((n, n))
+    for e, h in enumerate(np.diff(x)):
+        kb = ei / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                                   [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
+        kg = tension / (30 * h) * np.array([[36, 3 * h, -36, 3 * h], [3 * h, 4 * h * h, -3 * h, -h * h],
+                                            [-36, -3 * h, 36, -3 * h], [3 * h, -h * h, -3 * h, 4 * h * h]])
+        me = mu * h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                                      [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+        s = slice(2 * e, 2 * e + 4)
+        K[s, s] += kb + kg
+        M[s, s] += me
+    return K, M

@@ -4,7 +4,7 @@ a finite-element discretisation of the same beam, and the static (massless) wire
 import numpy as np
 import pytest
 
-from helpers import model
+from helpers import model, tensioned_beam_elements
 from sus_cli.analysis.violin import clamp_jacobian, massive_wires
 from sus_cli.mechanics import violin
 from sus_cli.mechanics.kinematics import Context
@@ -63,20 +63,8 @@ def finite_element_transverse(w, length, mu, ei, tension, elements=200):
     """Hermite-cubic tensioned beam elements (consistent mass), interior condensed: 4 × 4 at the ends.
 
     A uniform mesh: Hermite cubics converge as (h/a)⁴ with a = √(EI/T) the boundary layer."""
-    x = np.linspace(0, length, elements + 1)
-    n = 2 * (elements + 1)
-    K = np.zeros((n, n))
-    M = np.zeros((n, n))
-    for e, h in enumerate(np.diff(x)):
-        kb = ei / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-                                   [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
-        kg = tension / (30 * h) * np.array([[36, 3 * h, -36, 3 * h], [3 * h, 4 * h * h, -3 * h, -h * h],
-                                            [-36, -3 * h, 36, -3 * h], [3 * h, -h * h, -3 * h, 4 * h * h]])
-        me = mu * h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-                                      [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
-        s = slice(2 * e, 2 * e + 4)
-        K[s, s] += kb + kg
-        M[s, s] += me
+    K, M = tensioned_beam_elements(length, mu, ei, tension, elements)
+    n = K.shape[0]
     D = K - w**2 * M
     ends = np.r_[0, 1, n - 2, n - 1]
     inner = np.arange(2, n - 2)

@@ -12,7 +12,7 @@ import scipy.linalg
 from typer.testing import CliRunner
 
 import sus_cli
-from helpers import one_line_error
+from helpers import one_line_error, tensioned_beam_elements
 from sus_cli.cli import app
 from sus_cli.mechanics import violin
 from sus_cli.analysis.violin_states import violin_states
@@ -90,19 +90,8 @@ def finite_element_craig_bampton(length, mu, ei, tension, elements):
     """Hermite-cubic beam elements (consistent mass, geometric stiffness of the tension), reduced by
     Craig–Bampton: M_bb = Ψᵀ M Ψ over the static constraint shapes Ψ, and each fixed-interface mode's
     frequency and coupling g = Ψᵀ M φ (φ normalised to unit modal mass)."""
-    x = np.linspace(0, length, elements + 1)
-    n = 2 * (elements + 1)
-    K, M = np.zeros((n, n)), np.zeros((n, n))
-    for e, h in enumerate(np.diff(x)):
-        kb = ei / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-                                   [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
-        kg = tension / (30 * h) * np.array([[36, 3 * h, -36, 3 * h], [3 * h, 4 * h * h, -3 * h, -h * h],
-                                            [-36, -3 * h, 36, -3 * h], [3 * h, -h * h, -3 * h, 4 * h * h]])
-        me = mu * h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-                                      [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
-        s = slice(2 * e, 2 * e + 4)
-        K[s, s] += kb + kg
-        M[s, s] += me
+    K, M = tensioned_beam_elements(length, mu, ei, tension, elements)
+    n = K.shape[0]
     ends, inner = np.r_[0, 1, n - 2, n - 1], np.arange(2, n - 2)
     psi = np.zeros((n, 4))
     psi[ends, np.arange(4)] = 1.0
