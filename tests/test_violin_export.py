@@ -183,10 +183,11 @@ def test_one_fibre_violin_states_have_the_closed_form_and_exact_frequencies(one_
     assert ss.states[:6] == ["x1~", "y1~", "z1~", "yaw1", "pitch1~", "roll1~"]   # (shifted by the support)
     assert [s.rstrip("~") for s in ss.states[6:12]] == [f"violin.fibre.{d}.{n}" for d in "yx" for n in (1, 2, 3)]
     # the A matrix's eigenvalues are ±iω of the second-order form: the wire modes to 1e-12; the body modes
-    # to 1e-7 Hz (eig's rounding ε·|A| is ~1e-6 rad/s once states reach 14 kHz: 1e-5 of the 6 mHz yaw mode)
+    # to 1e-6 Hz (the rounding ε·|A| of either eigensolver is ~1e-6 rad/s once states reach 14 kHz:
+    # 1e-5 to 1e-4 of the 6 mHz yaw mode)
     f = np.sort(np.abs(np.linalg.eigvals(lossless.A).imag))[::2] / (2 * np.pi)
     assert np.allclose(f[6:], eigenfrequencies(lossless)[6:], rtol=1e-12)
-    assert np.allclose(f[:6], eigenfrequencies(lossless)[:6], rtol=0, atol=1e-7)
+    assert np.allclose(f[:6], eigenfrequencies(lossless)[:6], rtol=0, atol=1e-6)
     lam = np.linalg.eigvals(ss.A)
     lam = lam[lam.imag > 0]
     lam = lam[np.argsort(np.abs(lam))]

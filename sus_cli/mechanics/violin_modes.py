@@ -42,7 +42,7 @@ WAVES = (("violin", 0, TRANSVERSE_A, lambda beam, w: transverse(beam, w, 0)),
          ("longitudinal", None, AXIAL, longitudinal),
          ("torsion", None, TWIST, torsional))
 
-MASS_STEP = 0.01   # ω steps (fractions of the wave's fundamental) of the extrapolation of −∂K/∂ω² to ω = 0
+MASS_STEP = 0.02   # ω steps (fractions of the wave's fundamental) of the extrapolation of −∂K/∂ω² to ω = 0
 POLE_STEP = 1e-4   # ω² offset (relative) on either side of a mode at which its residue is read
 
 
