@@ -660,7 +660,7 @@ class _ExportCommand(typer.core.TyperCommand):
 
 @app.command(cls=_ExportCommand,
              epilog="Example: sus export --format matlab   # writes quad_ss.m here\n\n"
-                    "Example: sus export quad -o quad_violin.mat --violin 3   # with the wires' first 3 modes\n\n"
+                    "Example: sus export quad -o qv.mat --violin 3   # + each wire's first 3 violin modes per plane\n\n"
                     "Example: sus export quad -o quad.mat --in x00 --in F_x3 --out x3\n\n"
                     "Example: sus export toy --json > toy_ss.json")
 def export(model: ModelArg = "quad",
@@ -686,7 +686,8 @@ def export(model: ModelArg = "quad",
            damping: Annotated[str, typer.Option("--damping", help="Structural loss as viscous damping at "
                "--damping-frequency (viscous), per mode keeping each mode's Q (modal), or none.")] = "viscous",
            damping_frequency: Annotated[float, typer.Option("--damping-frequency", help="Hz.")] = 1.0,
-           violin: Annotated[int, typer.Option("--violin", metavar="N", help="Add the first N violin modes per "   # violin states (vexport)
+           # --- violin states (vexport): two options, passed to build_state_space below ---
+           violin: Annotated[int, typer.Option("--violin", metavar="N", help="Add the first N violin modes per "
                "bending plane of every wire with mass as states, with the wires' mass (docs/statespace.md).")] = 0,
            violin_kinds: Annotated[str, typer.Option("--violin-kinds", metavar="KINDS", help="With --violin: "
                "the kinds of wire modes kept, N of each (comma-separated: violin, longitudinal, torsion).")] = "violin",

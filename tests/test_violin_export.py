@@ -122,8 +122,8 @@ def test_component_modes_equal_a_finite_element_reduction_of_the_same_beam():
 
 
 def test_kept_modes_rebuild_the_dynamic_stiffness_below_the_first_omitted_one():
-    """K(0) − ω² M_bb − ω⁴ Σ_{n ≤ N} g gᵀ/(m_n (ω_n² − ω²)) is the exact dynamic stiffness but for the
-    modes not kept, whose share falls as N grows (~N⁻³ for a string)."""
+    """K(0) − ω² M_bb − ω⁴ Σ_{n ≤ N} g gᵀ/(m_n (ω_n² − ω²)) is the exact dynamic stiffness but for
+    the modes not kept, whose share falls as N grows (~N⁻³ for a string)."""
     beam = uniform()
     w = 2 * np.pi * 300.0
     exact = violin.local_stiffness(beam, [w])[0].real - violin.local_stiffness(beam, [0.0])[0].real

@@ -127,8 +127,9 @@ def matlab_script(ss, model) -> str:
         "% outputs: coordinates (and support reaction forces F_*, if exported)\n",
         f"% structural loss as viscous damping: {d['damping']}, at {d['damping_frequency']:g} Hz\n",
         "% second-order form: M q'' + G q' + K q = forces (M, G, K below)\n",
-        *([f"% wires with mass: their first {d['violin']} violin modes per bending plane (and of each kind asked) are\n",
-           "% states (ViolinState: modal amplitudes, m or rad; ViolinFrequency in Hz with both clamps held, ViolinQ)\n"]
+        *([f"% wires with mass: their first {d['violin']} violin modes per bending plane (and of each kind\n",
+           "% asked) are states (ViolinState: modal amplitudes, m or rad; ViolinFrequency in Hz with both\n",
+           "% clamps held, ViolinQ)\n"]
           if "violin" in d else []),
         "if exist('OCTAVE_VERSION', 'builtin')\n  pkg load control\nend\n",
     ]
