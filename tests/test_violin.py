@@ -158,22 +158,38 @@ def clamped_pair(radius=205e-6, length=0.6):
     """)
 
 
-def test_static_limit_equals_the_massless_wire():
-    """Jᵀ K_beam(0) J equals the static wire term's exact Hessian, and D_j(0) its loss parts, to 1e-9."""
+@pytest.mark.parametrize("frequency", [0.0, 1e-5, 1e-4])
+def test_static_limit_equals_the_massless_wire(frequency):
+    """Jᵀ K_beam(ω → 0) J equals the static wire term's exact Hessian, and D_j(ω → 0) its loss parts,
+    to 1e-12. At 1e-4 Hz the wire's own inertia changes K by ~1e-15 (∝ ω²), while k² written as the
+    difference (√(T² + 4 E I μ ω²) − T)/(2 E I) lost ~1e-10 of the bending part to cancellation."""
     sus = clamped_pair()
     eq = sus.equilibrium()
     (wire,) = massive_wires(sus.compiled, eq)
     term = eq.solved(sus.compiled.wires[0].term)
     ctx = Context(eq.x, list(term.deps), sus.compiled.order)
     hessian = term.energy(ctx).hess
-    static = wire.jacobian.T @ violin.local_stiffness(wire.beam, [0.0])[0].real @ wire.jacobian
-    assert np.max(np.abs(static - hessian)) < 1e-9 * np.max(np.abs(hessian))
-    derivs = {p: wire.jacobian.T @ d[0] @ wire.jacobian for p, d in violin.loss_derivatives(wire.beam, [0.0]).items()}
+    w = [2 * np.pi * frequency]
+    static = wire.jacobian.T @ violin.local_stiffness(wire.beam, w)[0].real @ wire.jacobian
+    assert np.max(np.abs(static - hessian)) < 1e-12 * np.max(np.abs(hessian))
+    derivs = {p: wire.jacobian.T @ d[0] @ wire.jacobian for p, d in violin.loss_derivatives(wire.beam, w).items()}
     parts = {}
     for part in eq.matrices.parts:
         parts[part.family] = parts.get(part.family, 0) + part.local
     for family in ("stretch", "torsion", "bending"):
-        assert np.max(np.abs(derivs[family] - parts[family])) < 1e-9 * np.max(np.abs(parts[family])), family
+        assert np.max(np.abs(derivs[family] - parts[family])) < 1e-12 * np.max(np.abs(parts[family])), family
+
+
+def test_the_low_frequency_inertia_is_quadratic_in_omega():
+    """K(ω) − K(0) ∝ ω² as ω → 0 (the wire's consistent mass): the transverse coefficient the same at
+    0.01 Hz and 0.1 Hz to 1e-6 (the ω⁴ term is ~(f/f_violin)² ~ 4e-8 of it, K's rounding ~1e-7 of the
+    increment at 0.01 Hz); k² written as the difference (√(T² + 4 E I μ ω²) − T)/(2 E I) was 3e-4 off."""
+    beam = fibre()
+    w = 2 * np.pi * np.array([0.0, 1e-2, 1e-1])
+    for plane in (0, 1):
+        K = violin.transverse(beam, w, plane).real
+        low, high = (K[1] - K[0]) / w[1] ** 2, (K[2] - K[0]) / w[2] ** 2
+        assert np.max(np.abs(low - high)) < 1e-6 * np.max(np.abs(high))
 
 
 def test_clamp_jacobian_moves_the_clamp_with_its_body():

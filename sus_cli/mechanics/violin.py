@@ -111,7 +111,7 @@ def transverse_segment(w: np.ndarray, ell, mu, ei, tension) -> np.ndarray:
     w = np.asarray(w)
     root = np.sqrt(tension**2 + 4 * ei * mu * w**2 + 0j)
     s = np.sqrt((tension + root) / (2 * ei))
-    k = np.sqrt((root - tension) / (2 * ei))
+    k = np.sqrt(2 * mu * w**2 / (root + tension))   # = √((root − T)/(2EI)) without its cancellation
     h = np.asarray(ell) / 2
     t = np.tanh(s * h)
     c = np.cos(k * h)
@@ -335,7 +335,7 @@ def _transverse_system(beam: Beam, w, plane: int, scale=1.0) -> np.ndarray:
         ei = seg.bending[plane] * scale
         root = np.sqrt(beam.tension**2 + 4 * ei * seg.mass_per_length * w**2 + 0j)
         s = np.sqrt((beam.tension + root) / (2 * ei))
-        k = np.sqrt((root - beam.tension) / (2 * ei))
+        k = np.sqrt(2 * seg.mass_per_length * w**2 / (root + beam.tension))   # (root − T)/(2EI), no cancellation
         e = np.exp(-s * seg.length)
         c, sn = np.cos(k * seg.length), seg.length * _sinc(k * seg.length)
         ksin = k * k * sn
