@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SusError, UsageError
+from .assembly import columns_of, group_operator, nonzero_columns, part_entries, weighted
 from .response import Dynamics, Signal
 from .violin import ENTRY_PART
 
@@ -52,24 +53,10 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     w = 2 * np.pi * f
     o = output.vector[dyn.solved]
     sub = dyn.block_of(f, np.nonzero(o)[0])     # the block the output is in (all, if it spans several)
-    A = dyn.dynamic_matrix(f, sub)
-    u = dyn.solve(A, np.broadcast_to(o[sub], (f.size, sub.size))[..., None])[..., 0]   # (F, block)
+    u = dyn.solve_block(f, sub, np.broadcast_to(o[sub], (f.size, sub.size))[..., None])[..., 0]   # (F, block)
     ns = sub.size
     where = np.full(dyn.solved.size, -1)
     where[sub] = np.arange(sub.size)
-
-    # merge the blocks of parts that share a label, a loss angle and a temperature
-    merged: dict = {}
-
-    def add(key, label, phi, temperature, idx, local):
-        q = dyn.positions(idx)[0]
-        q = np.where(q >= 0, where[np.maximum(q, 0)], -1)   # positions within the output's block
-        keep = q >= 0
-        if not keep.any():
-            return
-        if key not in merged:
-            merged[key] = (label, phi, temperature, np.zeros((ns, ns)))
-        merged[key][3][np.ix_(q[keep], q[keep])] += local[np.ix_(keep, keep)]
 
     massive = {w.element for w in dyn.wires}
 
@@ -80,45 +67,64 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
             return f"{part.element}/bending"
         return part.tag
 
-    for part in dyn.mats.parts:
-        if part.loss is None:
-            continue
+    # the parts that share a label, a loss angle and a temperature are merged into one entry
+    keys: dict = {}   # key -> (label, φ or None for a damper, temperature)
+    lossy = [part for part in dyn.mats.parts if part.loss is not None]
+    dampers = list(dyn.mats.dampers)
+    owner = []
+    for part in lossy:
         phi = dyn.phi(part, f)
         label = part_label(part)
-        add((label, phi.tobytes(), part.temperature), label, phi, part.temperature, part.idx, part.local)
-    for damper in dyn.mats.dampers:
+        key = (label, phi.tobytes(), part.temperature)
+        keys.setdefault(key, (label, phi, part.temperature))
+        owner.append(key)
+    for damper in dampers:
         label = damper.element if group_by == "element" else damper.group
-        add((label, "viscous", damper.temperature), label, None, damper.temperature, damper.idx, damper.local)
+        key = (label, "viscous", damper.temperature)
+        keys.setdefault(key, (label, None, damper.temperature))
+        owner.append(key)
+    order = {key: n for n, key in enumerate(keys)}
+    entries = part_entries(dyn.mats, lossy + dampers, dyn.positions(np.arange(len(dyn.names)))[0],
+                           dyn.positions(np.arange(len(dyn.names)))[1])
+    rows, cols, values, key_at = entries.select(0, np.array([order[key] for key in owner], dtype=int))
+    inside = (where[rows] >= 0) & (where[cols] >= 0)
+    flat, at = np.unique(where[rows[inside]] * ns + where[cols[inside]], return_inverse=True)
+    # uᴴ K_j u of every entry j at once: Re(u_a* u_b) at the entries' positions, times their values
+    energies = weighted(_outer(u, flat, ns), group_operator(at, key_at[inside], values[inside], flat.size,
+                                                           len(keys)))       # (F, keys)
+    present = {order[key] for item, key in zip(lossy + dampers, owner)   # elements with a coordinate in the block
+               if np.any(where[np.maximum(dyn.positions(item.idx)[0], 0)][dyn.positions(item.idx)[0] >= 0] >= 0)}
 
-    contributions: dict[str, np.ndarray] = {}
-    temperatures: dict[str, float] = {}
-    uc = u.conj()
     # the wires' mass: uᴴ ΔD_j(ω) u at each frequency, added to the energy of part j's entry; the
     # copies of a wire that share its arrays and its entry take one product (analysis.violin.pair_operator)
     extra: dict = {}
     rounding: dict = {}
     if dyn.wires:
-        uu = (uc[:, :, None] * u[:, None, :]).reshape(f.size, ns * ns).real   # Re(u* ⊗ u): ΔD is real
-
         def entry_keys(losses):   # copies whose φ differ by rounding only share one product
             return tuple((part_label(part), dyn.phi_key(part, f), part.temperature) for part, _ in losses)
 
         for inc, (columns, q_op), losses in dyn.wire_entries(f, sub, key=entry_keys).values():
-            weights = uu @ q_op.T                                           # (F, pairs): Re uᴴ Q_p u
+            touched = nonzero_columns(q_op)
+            weights = weighted(_outer(u, touched, ns), columns_of(q_op, touched).T)   # (F, pairs): Re uᴴ Q_p u
             d = inc.derivative[:, columns]
             parts = [part for part, _ in losses[0]]
             split = (ENTRY_PART[columns][:, None] == np.array([p.family for p in parts])[None]).astype(float)
-            energies = (d * weights) @ split                                # (F, parts): uᴴ ΔD_j u
+            energy = (d * weights) @ split                                  # (F, parts): uᴴ ΔD_j u
             # within ~1e-8 of a wire's own mode ΔD ~ 1/(ω − ω_n)²: its rounding, not a sign error
             scales = (np.abs(d) * np.abs(weights)) @ split
             for n, (part, phi) in enumerate(losses[0]):
                 key = (part_label(part), phi.tobytes(), part.temperature)
-                if key not in merged:
-                    merged[key] = (key[0], phi, part.temperature, np.zeros((ns, ns)))
-                extra[key] = extra.get(key, 0.0) + energies[:, n]
+                keys.setdefault(key, (key[0], phi, part.temperature))
+                present.add(list(keys).index(key))
+                extra[key] = extra.get(key, 0.0) + energy[:, n]
                 rounding[key] = rounding.get(key, 0.0) + scales[:, n]
-    for key, (label, phi, temperature, block) in merged.items():
-        energy = np.einsum("fa,fa->f", uc @ block, u).real          # uᴴ K_j u
+
+    contributions: dict[str, np.ndarray] = {}
+    temperatures: dict[str, float] = {}
+    for n, (key, (label, phi, temperature)) in enumerate(keys.items()):
+        if n not in present:
+            continue
+        energy = energies[:, n] if n < energies.shape[1] else 0.0
         energy = energy + extra.get(key, 0.0)
         # elastic and bending parts dissipate φ uᴴ K_j u per radian; a damper ω uᴴ G u
         dissipation = phi * energy / w if phi is not None else energy
@@ -129,6 +135,12 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     for psd in contributions.values():
         total = total + psd
     return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
+
+
+def _outer(u: np.ndarray, flat: np.ndarray, size: int) -> np.ndarray:
+    """Re(u*_a u_b) at the flat positions a·size + b, (F, positions)."""
+    a, b = flat // size, flat % size
+    return u.real[:, a] * u.real[:, b] + u.imag[:, a] * u.imag[:, b]
 
 
 def _check(dissipation: np.ndarray, tag: str, rounding=0.0) -> None:

@@ -17,12 +17,43 @@ its direction between two frames. Outputs are linear combinations of coordinates
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SusError, UsageError
+from .assembly import (DENSE_BLOCK, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
+                       nonzero_columns, part_entries, PartEntries, stack_rows, weighted)
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, phi_key
+
+
+SINGULAR = ("the dynamic matrix K(f) − ω² M + iω G is singular at one of the frequencies: the model has an "
+            "undamped, lossless resonance exactly on the grid or a coordinate without stiffness or mass (change the "
+            "frequencies or check the model)")
+
+
+@dataclass
+class LossGroups:
+    """The lossy parts merged by equal φ(f): φ of each group and every part's entries."""
+
+    phis: np.ndarray            # (groups, F)
+    entries: PartEntries        # each lossy part's block as entries (sus_cli.analysis.assembly)
+    group_of_part: np.ndarray   # the group of each lossy part (−1: φ = 0 on the grid)
+
+
+@dataclass
+class BlockOperators:
+    """A(f) over one block, as the values at its flat positions (a·n + b; all n² for a small block):
+    K, M, G there, the loss groups' operator (groups, P) and the wires' (real L, imag L, Q, where)."""
+
+    positions: np.ndarray
+    K: np.ndarray
+    M: np.ndarray
+    G: np.ndarray
+    loss: object              # dense (groups, P) or scipy.sparse, or None
+    wires: list
+    layout: object = None     # the banded layout of a large block, once asked (False: none)
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -95,28 +126,23 @@ class Dynamics:
             self._grid, self._cache = grid, {}
         return self._cache
 
-    def loss_groups(self, f: np.ndarray):
-        """[(φ(f), blocks over solved×solved, solved×params, params×params)], equal φ merged."""
+    def loss_groups(self, f: np.ndarray) -> "LossGroups":
+        """The lossy parts merged by equal φ(f) (:class:`LossGroups`), once per frequency grid."""
         cache = self._for_grid(f)
-        if "groups" in cache:
-            return cache["groups"]
-        ns, npar = self.solved.size, self.param.size
-        groups: dict = {}
-        for part in self.mats.parts:
-            if part.loss is None:
-                continue
-            phi = self.phi(part, f)
-            if not np.any(phi):
-                continue
-            k = phi.tobytes()
-            if k not in groups:
-                groups[k] = (phi, np.zeros((ns, ns)), np.zeros((ns, npar)), np.zeros((npar, npar)))
-            q, p = self.positions(part.idx)
-            rq, cq, cp = q >= 0, q >= 0, p >= 0
-            groups[k][1][np.ix_(q[rq], q[cq])] += part.local[np.ix_(rq, cq)]
-            groups[k][2][np.ix_(q[rq], p[cp])] += part.local[np.ix_(rq, cp)]
-            groups[k][3][np.ix_(p[cp], p[cp])] += part.local[np.ix_(cp, cp)]
-        cache["groups"] = list(groups.values())
+        if "groups" not in cache:
+            parts = [part for part in self.mats.parts if part.loss is not None]
+            index: dict = {}
+            phis = []
+            group_of_part = np.full(len(parts), -1)
+            for n, part in enumerate(parts):
+                phi = self.phi(part, f)
+                if not np.any(phi):
+                    continue
+                group_of_part[n] = index.setdefault(phi.tobytes(), len(phis))
+                if group_of_part[n] == len(phis):
+                    phis.append(phi)
+            entries = part_entries(self.mats, parts, self._solved_row, self._param_row)
+            cache["groups"] = LossGroups(np.array(phis).reshape(len(phis), f.size), entries, group_of_part)
         return cache["groups"]
 
     @property
@@ -158,27 +184,82 @@ class Dynamics:
         ``sub`` (positions within the solved coordinates) restricts it to a block.
         """
         f = np.asarray(f, dtype=float)
-        w = 2 * np.pi * f
-        q = self.solved if sub is None else self.solved[sub]
-        pos = np.arange(self.solved.size) if sub is None else sub
-        K, M, G = (m[np.ix_(q, q)] for m in (self.mats.K, self.mats.M, self.mats.G))
-        A = np.empty((f.size, q.size, q.size), dtype=complex)
-        real, imag = A.real, A.imag  # views: fill in place, no complex temporaries
-        np.multiply((w**2)[:, None, None], -M[None], out=real)
-        real += K[None]
+        pos = np.arange(self.solved.size) if sub is None else np.asarray(sub)
+        block = self._block(f, pos)
+        values = self._values(f, block)
+        if block.positions.size == pos.size**2:
+            return values.reshape(f.size, pos.size, pos.size)
+        A = np.zeros((f.size, pos.size**2), dtype=complex)
+        A[:, block.positions] = values
+        return A.reshape(f.size, pos.size, pos.size)
+
+    def _block(self, f: np.ndarray, pos: np.ndarray) -> "BlockOperators":
+        """What A(f) over the block ``pos`` is made of (:class:`BlockOperators`), once per grid and block."""
+        cache = self._for_grid(f)
+        key = ("block", pos.tobytes())
+        if key in cache:
+            return cache[key]
+        size = pos.size
+        q = self.solved[pos]
+        K, M, G = (m[np.ix_(q, q)].ravel() for m in (self.mats.K, self.mats.M, self.mats.G))
+        where = np.full(self.solved.size, -1)
+        where[pos] = np.arange(size)
         groups = self.loss_groups(f)
-        if groups:
-            phis = np.array([g[0] for g in groups])                      # (groups, F)
-            blocks = np.array([g[1][np.ix_(pos, pos)] for g in groups]).reshape(len(groups), -1)
-            imag[...] = (phis.T @ blocks).reshape(f.size, q.size, q.size)
+        rows, cols, values, group = groups.entries.select(0, groups.group_of_part)
+        inside = (where[rows] >= 0) & (where[cols] >= 0)
+        loss_flat = where[rows[inside]] * size + where[cols[inside]]
+        operators = self.wire_operators(f, pos)
+        if size <= DENSE_BLOCK:
+            positions = np.arange(size * size)
+        else:   # a large block: only the entries something reaches (and the diagonal)
+            reached = [np.nonzero((K != 0) | (M != 0) | (G != 0))[0], loss_flat, np.arange(size) * (size + 1)]
+            positions = np.unique(np.concatenate(reached + [touched for *_, touched in operators]))
+        loss = None
+        if len(groups.phis):
+            loss = group_operator(group[inside], np.searchsorted(positions, loss_flat), values[inside],
+                                  len(groups.phis), positions.size)
+        wires = [(real, imag, q_op, np.searchsorted(positions, touched)) for real, imag, q_op, touched in operators]
+        cache[key] = BlockOperators(positions, K[positions], M[positions], G[positions], loss, wires)
+        return cache[key]
+
+    def _values(self, f: np.ndarray, block: "BlockOperators") -> np.ndarray:
+        """A(f)'s entries at ``block.positions``, (F, P) complex."""
+        w = 2 * np.pi * f
+        values = np.empty((f.size, block.positions.size), dtype=complex)
+        real, imag = values.real, values.imag  # views: fill in place, no complex temporaries
+        np.multiply((w**2)[:, None], -block.M[None], out=real)
+        real += block.K[None]
+        if block.loss is not None:
+            imag[...] = weighted(self.loss_groups(f).phis.T, block.loss)
         else:
             imag[...] = 0.0
-        if G.any():
-            imag += w[:, None, None] * G[None]
-        for real_part, imag_part, q_op, touched in self.wire_operators(f, pos):   # every wire in one product
-            real.reshape(f.size, -1)[:, touched] += real_part @ q_op
-            imag.reshape(f.size, -1)[:, touched] += imag_part @ q_op
-        return A
+        if block.G.any():
+            imag += w[:, None] * block.G[None]
+        for real_part, imag_part, q_op, at in block.wires:   # every wire in one product
+            real[:, at] += weighted(real_part, q_op)
+            imag[:, at] += weighted(imag_part, q_op)
+        return values
+
+    def solve_block(self, f: np.ndarray, pos: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """x = A(f)⁻¹ rhs over the block ``pos`` (positions in the solved coordinates), rhs (F, block, k).
+
+        A small block is one batched dense solve; a large one a banded solve per frequency in a
+        reverse Cuthill–McKee order (memory ∝ its entries), or chunks of dense solves if its band
+        is wide (:mod:`sus_cli.analysis.assembly`).
+        """
+        f = np.asarray(f, dtype=float)
+        block = self._block(f, pos)
+        values = self._values(f, block)
+        if pos.size <= DENSE_BLOCK:
+            return self.solve(values.reshape(f.size, pos.size, pos.size), rhs)
+        if block.layout is None:
+            block.layout = banded_layout(block.positions, pos.size) or False
+        try:
+            if block.layout:
+                return banded_solve(block.layout, values, rhs)
+            return dense_solve(values, block.positions, pos.size, rhs)
+        except np.linalg.LinAlgError:
+            raise SusError(SINGULAR) from None
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
@@ -221,9 +302,9 @@ class Dynamics:
                 imags.append(inc.loss[:, columns])
                 ops.append(q_op)
             if ops:
-                q_op = np.vstack(ops)
-                touched = np.nonzero(np.any(q_op != 0, axis=0))[0]   # the entries of A some wire reaches
-                cache[key] = [(np.hstack(reals), np.hstack(imags), q_op[:, touched], touched)]
+                q_op = stack_rows(ops)
+                touched = nonzero_columns(q_op)   # the entries of A some wire reaches
+                cache[key] = [(np.hstack(reals), np.hstack(imags), columns_of(q_op, touched), touched)]
             else:
                 cache[key] = []
         return cache[key]
@@ -241,35 +322,44 @@ class Dynamics:
         """
         cache = self._for_grid(f)
         if "blocks" not in cache:
+            from scipy.sparse import csr_matrix
             from scipy.sparse.csgraph import connected_components
 
-            q = self.solved
+            q, ns = self.solved, self.solved.size
             noise = 1e4 * np.finfo(float).eps * self.mats.magnitude[np.ix_(q, q)]
-            adjacency = np.zeros((q.size, q.size), dtype=bool)
+            adjacency = np.zeros((ns, ns), dtype=bool)
             for mat in (self.mats.K, self.mats.M, self.mats.G):
                 adjacency |= np.abs(mat[np.ix_(q, q)]) > noise
+            picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
             groups = self.loss_groups(f)
-            if groups:
+            if len(groups.phis):
                 # the imaginary part as it enters A: parts whose couplings cancel in the sum
                 # (four fibres, each with its own tension-dependent φ) cancel here too
-                picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
-                phis = np.array([g[0][picks] for g in groups])
-                imag = np.einsum("gs,gab->sab", phis, np.array([g[1] for g in groups]))
-                scale = np.max(phis, axis=0)[:, None, None] * noise[None]
-                adjacency |= np.any(np.abs(imag) > scale, axis=0)
+                rows, cols, values, group = groups.entries.select(0, groups.group_of_part)
+                flat, at = np.unique(rows * ns + cols, return_inverse=True)
+                phis = groups.phis[:, picks]                                   # (groups, picks)
+                imag = np.array([np.bincount(at, weights=phis[group, n] * values, minlength=flat.size)
+                                 for n in range(picks.size)])
+                scale = np.max(phis, axis=0)[:, None] * noise.ravel()[flat][None]
+                adjacency.ravel()[flat[np.any(np.abs(imag) > scale, axis=0)]] = True
             if self.wires:   # the wires' mass, summed over the wires as K is: their symmetric parts cancel
-                picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
-                summed = np.zeros((picks.size, q.size, q.size), dtype=complex)
-                rounding = np.zeros((picks.size, q.size, q.size))
+                flats, mats, scales = [], [], []
                 for inc in self.wire_increments(f):
                     qpos, jac = inc.q, inc.jacobian
                     keep = np.nonzero(qpos >= 0)[0]
-                    mat = congruence(jac[:, keep], inc.matrix(picks))
-                    at = np.ix_(np.arange(picks.size), qpos[keep], qpos[keep])
-                    summed[at] += mat
-                    rounding[at] += np.max(np.abs(mat), axis=(1, 2))[:, None, None]
-                adjacency |= np.any(np.abs(summed) > 1e4 * np.finfo(float).eps * rounding, axis=0)
-            cache["blocks"] = connected_components(adjacency, directed=False)[1]
+                    mat = congruence(jac[:, keep], inc.matrix(picks)).reshape(picks.size, -1)
+                    flats.append((qpos[keep][:, None] * ns + qpos[keep][None, :]).ravel())
+                    mats.append(mat)
+                    scales.append(np.broadcast_to(np.max(np.abs(mat), axis=1)[:, None], mat.shape))
+                flat, at = np.unique(np.concatenate(flats), return_inverse=True)
+                mat, scale = np.concatenate(mats, axis=1), np.concatenate(scales, axis=1)
+                summed = np.array([np.bincount(at, weights=mat[n].real, minlength=flat.size)
+                                   + 1j * np.bincount(at, weights=mat[n].imag, minlength=flat.size)
+                                   for n in range(picks.size)])
+                rounding = np.array([np.bincount(at, weights=scale[n], minlength=flat.size)
+                                     for n in range(picks.size)])
+                adjacency.ravel()[flat[np.any(np.abs(summed) > 1e4 * np.finfo(float).eps * rounding, axis=0)]] = True
+            cache["blocks"] = connected_components(csr_matrix(adjacency), directed=False)[1]
         return cache["blocks"]
 
     def block_of(self, f, rows: np.ndarray) -> np.ndarray:
@@ -288,7 +378,7 @@ class Dynamics:
         labels = self.blocks(f)
         for label in np.unique(labels[rows]):  # block by block: no cross-block rounding noise
             sub = np.nonzero(labels == label)[0]
-            x[:, sub] = self.solve(self.dynamic_matrix(f, sub), rhs[:, sub])
+            x[:, sub] = self.solve_block(f, sub, rhs[:, sub])
         return x
 
     def support_force(self, f: np.ndarray, s: np.ndarray, drop_rounding: bool = False) -> np.ndarray:
@@ -307,14 +397,17 @@ class Dynamics:
         else:
             noise = np.full(q.size, -1.0)
 
-        def coupling(block):
-            v = block @ s
+        def coupling(v):
             return np.where(np.abs(v) > noise, v, 0.0)
 
-        K, M, G = (coupling(m[np.ix_(q, p)]) for m in (self.mats.K, self.mats.M, self.mats.G))
+        K, M, G = (coupling(m[np.ix_(q, p)] @ s) for m in (self.mats.K, self.mats.M, self.mats.G))
         out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
-        for phi, _, block, _ in self.loss_groups(f):
-            out = out - 1j * phi[:, None] * coupling(block)[None]
+        groups = self.loss_groups(f)
+        if len(groups.phis):   # each group's B_qp s, rounding dropped group by group, then one product
+            rows, cols, values, group = groups.entries.select(1, groups.group_of_part)
+            forces = np.bincount(group * q.size + rows, weights=values * s[cols],
+                                 minlength=len(groups.phis) * q.size).reshape(len(groups.phis), q.size)
+            out -= 1j * (groups.phis.T @ coupling(forces))
         for inc in self.wire_increments(f):   # a wire hanging from the support
             qpos, ppos, jac = inc.q, inc.p, inc.jacobian
             rows, cols = np.nonzero(qpos >= 0)[0], np.nonzero(ppos >= 0)[0]
@@ -328,8 +421,11 @@ class Dynamics:
         p = self.param
         K, M, G = (r @ m[np.ix_(p, p)] @ s for m in (self.mats.K, self.mats.M, self.mats.G))
         out = (K - w**2 * M + 1j * w * G).astype(complex)
-        for phi, _, _, block in self.loss_groups(f):
-            out = out + 1j * phi * (r @ block @ s)
+        groups = self.loss_groups(f)
+        if len(groups.phis):
+            rows, cols, values, group = groups.entries.select(2, groups.group_of_part)
+            out = out + 1j * (np.bincount(group, weights=values * r[rows] * s[cols], minlength=len(groups.phis))
+                              @ groups.phis)
         for inc in self.wire_increments(f):
             ppos = inc.p
             cols = np.nonzero(ppos >= 0)[0]
@@ -347,9 +443,7 @@ class Dynamics:
         try:
             return np.linalg.solve(A, rhs)
         except np.linalg.LinAlgError:
-            raise SusError("the dynamic matrix K(f) − ω² M + iω G is singular at one of the frequencies: the "
-                           "model has an undamped, lossless resonance exactly on the grid or a coordinate "
-                           "without stiffness or mass (change the frequencies or check the model)") from None
+            raise SusError(SINGULAR) from None
 
     # -- analyses ------------------------------------------------------------------
     def transfer(self, inputs: list[Signal], outputs: list[Signal], f: np.ndarray) -> np.ndarray:

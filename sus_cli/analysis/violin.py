@@ -28,6 +28,7 @@ import numpy as np
 from ..mechanics.kinematics import Context, angular_velocity_jacobian
 from ..mechanics.violin import (ENTRIES, ENTRY_PART, PARTS, Beam, beam_key, entry_stiffness_and_derivatives,
                                 flexure_shifts, wire_beam, wire_modes)
+from .assembly import group_operator
 
 
 @dataclass
@@ -208,17 +209,25 @@ def pair_operator(entries: list, size: int):
 
     ``entries``: [(positions within a block of ``size`` coordinates, J over them: 12 × k)].
     Returns (columns, Q): the positions in ``ENTRIES`` of the local index pairs a·12 + b that
-    some J moves, and Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(columns), size²), so that
-    the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
+    some J moves, and Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(columns), size²; a dense
+    array for a small block, scipy.sparse for a large one: each wire touches only its k² entries),
+    so that the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
     """
-    full = np.zeros((ENTRIES.size, size, size))
     rows, cols = ENTRIES // 12, ENTRIES % 12
+    which, where, values = [], [], []
     for at, j in entries:
-        spread = np.zeros((12, size))
-        spread[:, at] = j
-        full += spread[rows][:, :, None] * spread[cols][:, None, :]
-    columns = np.nonzero(np.any(full != 0, axis=(1, 2)))[0]
-    return columns, full[columns].reshape(columns.size, size * size)
+        k = at.size
+        which.append(np.repeat(np.arange(ENTRIES.size), k * k))
+        where.append(np.broadcast_to((at[:, None] * size + at[None, :]).ravel(), (ENTRIES.size, k * k)).ravel())
+        values.append((j[rows][:, :, None] * j[cols][:, None, :]).ravel())
+    operator = group_operator(np.concatenate(which), np.concatenate(where), np.concatenate(values),
+                              ENTRIES.size, size * size)
+    if isinstance(operator, np.ndarray):
+        columns = np.nonzero(np.any(operator != 0, axis=1))[0]
+        return columns, operator[columns]
+    operator.eliminate_zeros()
+    columns = np.nonzero(np.diff(operator.indptr))[0]
+    return columns, operator[columns]
 
 
 # -- the wires' own modes --------------------------------------------------------------------

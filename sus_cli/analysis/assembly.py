@@ -1,0 +1,191 @@
+"""Sparse bookkeeping of A(f): the lossy parts as entries, sums over them, and banded solves.
+
+A model's lossy parts (a few per wire, spring or blade) each touch a handful of coordinates.
+Rather than one dense matrix per loss group (φ(f) shared), each part's block is kept as its
+entries (row, column, value, part) over the solved coordinates and the params, built once per
+linearisation. A block of A(f) then needs only the entries inside it, summed over the groups
+with their φ(f) by one matrix product, (F, groups) @ (groups, positions): dense for a small
+block, sparse (scipy.sparse) for a large one, so that memory grows with the number of entries,
+not with (groups × coordinates²).
+
+A large block (a long chain, or any model with no symmetry) is solved frequency by frequency
+as a banded system (LAPACK's gbsv, partial pivoting) after a reverse Cuthill–McKee ordering of
+its pattern; a small one (the quad's blocks of 4–18) as one batched dense solve.
+
+Units: those of the matrices (N/m, N/rad, N·m/rad ...); frequencies in Hz.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+DENSE_BLOCK = 64          # blocks up to this size are solved densely, all frequencies at once
+DENSE_PRODUCT = 200_000    # (groups × positions) up to this many numbers (1.6 MB): a dense operator, else sparse
+CHUNK_BYTES = 64 << 20     # a batched dense solve of a larger block works on chunks of this size
+
+
+@dataclass
+class PartEntries:
+    """The nonzero entries of every lossy part's block, over (solved | params) positions.
+
+    ``kind`` of each entry: 0 solved×solved, 1 solved×params, 2 params×params; ``row`` and
+    ``col`` are positions within the solved coordinates or the params accordingly; ``part`` the
+    position of the part in the list it was built from.
+    """
+
+    kind: np.ndarray
+    row: np.ndarray
+    col: np.ndarray
+    value: np.ndarray
+    part: np.ndarray
+
+    def select(self, kind: int, group_of_part: np.ndarray):
+        """(row, col, value, group) of the entries of ``kind`` whose part has a group (≥ 0)."""
+        at = self.kind == kind
+        group = group_of_part[self.part[at]]
+        keep = group >= 0
+        return self.row[at][keep], self.col[at][keep], self.value[at][keep], group[keep]
+
+
+_ENTRIES: dict = {}   # id(matrices) -> (weak reference to them, {(positions, parts): PartEntries})
+
+
+def part_entries(mats, parts: list, solved_row: np.ndarray, param_row: np.ndarray) -> PartEntries:
+    """:class:`PartEntries` of ``parts`` (static: computed once per linearisation, as its matrices)."""
+    key = (solved_row.tobytes(), param_row.tobytes(), tuple(id(p) for p in parts))
+    hit = _ENTRIES.get(id(mats))
+    if hit is None or hit[0]() is not mats:
+        for old in [k for k, v in _ENTRIES.items() if v[0]() is None]:   # linearisations gone
+            del _ENTRIES[old]
+        hit = _ENTRIES[id(mats)] = (weakref.ref(mats), {})
+    if key not in hit[1]:
+        hit[1][key] = _part_entries(parts, solved_row, param_row)
+    return hit[1][key]
+
+
+def _part_entries(parts: list, solved_row: np.ndarray, param_row: np.ndarray) -> PartEntries:
+    kinds, rows, cols, values, owners = [], [], [], [], []
+    for n, part in enumerate(parts):
+        size = part.idx.size
+        a = np.repeat(np.arange(size), size)
+        b = np.tile(np.arange(size), size)
+        value = part.local.ravel()
+        nonzero = value != 0
+        a, b, value = a[nonzero], b[nonzero], value[nonzero]
+        qa, qb = solved_row[part.idx[a]], solved_row[part.idx[b]]
+        pa, pb = param_row[part.idx[a]], param_row[part.idx[b]]
+        for kind, r, c in ((0, qa, qb), (1, qa, pb), (2, pa, pb)):
+            hit_ = (r >= 0) & (c >= 0)
+            kinds.append(np.full(int(hit_.sum()), kind, dtype=np.int8))
+            rows.append(r[hit_])
+            cols.append(c[hit_])
+            values.append(value[hit_])
+            owners.append(np.full(int(hit_.sum()), n))
+    cat = (lambda xs, dtype: np.concatenate(xs).astype(dtype) if xs else np.zeros(0, dtype))
+    return PartEntries(cat(kinds, np.int8), cat(rows, int), cat(cols, int), cat(values, float), cat(owners, int))
+
+
+def group_operator(group: np.ndarray, position: np.ndarray, value: np.ndarray, groups: int, positions: int):
+    """The (groups, positions) matrix Σ value at (group, position), duplicates summed: a dense
+    array when small, else a scipy.sparse CSR matrix."""
+    if groups * positions <= DENSE_PRODUCT:
+        flat = np.bincount(group * positions + position, weights=value, minlength=groups * positions)
+        return flat.reshape(groups, positions)
+    from scipy.sparse import csr_matrix
+
+    out = csr_matrix((value, (group, position)), shape=(groups, positions))
+    out.sum_duplicates()
+    return out
+
+
+def weighted(weights: np.ndarray, operator) -> np.ndarray:
+    """weights (F, G) @ operator (G, P), for a dense or a scipy.sparse operator: (F, P) dense."""
+    if isinstance(operator, np.ndarray):
+        return weights @ operator
+    return np.asarray((operator.T @ weights.T).T)
+
+
+def columns_of(operator, positions: np.ndarray):
+    """operator[:, positions] for a dense or a scipy.sparse operator."""
+    if isinstance(operator, np.ndarray):
+        return operator[:, positions]
+    return operator.tocsc()[:, positions].tocsr()
+
+
+def stack_rows(operators: list):
+    """The operators one above the other: dense if all are, else scipy.sparse CSR."""
+    if all(isinstance(op, np.ndarray) for op in operators):
+        return np.vstack(operators)
+    from scipy.sparse import csr_matrix, vstack
+
+    return vstack([csr_matrix(op) for op in operators], format="csr")
+
+
+def nonzero_columns(operator) -> np.ndarray:
+    """Positions of the columns with a nonzero entry."""
+    if isinstance(operator, np.ndarray):
+        return np.nonzero(np.any(operator != 0, axis=0))[0]
+    coo = operator.tocoo()
+    return np.unique(coo.col[coo.data != 0])
+
+
+@dataclass
+class BandedLayout:
+    """How a block's entries (flat positions a·n + b) sit in LAPACK's band storage after a
+    reverse Cuthill–McKee permutation ``order`` (new position i holds old coordinate order[i])."""
+
+    order: np.ndarray
+    lower: int
+    upper: int
+    band: np.ndarray   # flat index into the (lower + upper + 1, n) band array of each entry
+
+
+def banded_layout(positions: np.ndarray, size: int) -> BandedLayout | None:
+    """The band storage of a pattern (unique flat positions over size × size), or None when
+    the band would be more than a third of the matrix (the dense solve is then as good)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    rows, cols = positions // size, positions % size
+    pattern = csr_matrix((np.ones(rows.size), (rows, cols)), shape=(size, size))
+    order = np.asarray(reverse_cuthill_mckee(pattern + pattern.T, symmetric_mode=True))
+    new = np.empty(size, dtype=int)
+    new[order] = np.arange(size)
+    r, c = new[rows], new[cols]
+    lower, upper = int(max(np.max(r - c), 0)), int(max(np.max(c - r), 0))
+    if 3 * (lower + upper + 1) > size:
+        return None
+    return BandedLayout(order, lower, upper, (upper + r - c) * size + c)
+
+
+def banded_solve(layout: BandedLayout, values: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """x = A⁻¹ rhs at every frequency, A given by its entries ``values`` (F, P) in ``layout``;
+    rhs (F, n, k). Raises numpy.linalg.LinAlgError when A is singular at a frequency."""
+    from scipy.linalg import solve_banded
+
+    f, n = rhs.shape[0], rhs.shape[1]
+    out = np.empty(rhs.shape, dtype=complex)
+    band = np.zeros((layout.lower + layout.upper + 1) * n, dtype=complex)
+    for i in range(f):
+        band[layout.band] = values[i]
+        x = solve_banded((layout.lower, layout.upper), band.reshape(-1, n), rhs[i][layout.order],
+                         check_finite=False)
+        out[i][layout.order] = x
+    return out
+
+
+def dense_solve(values: np.ndarray, positions: np.ndarray, size: int, rhs: np.ndarray) -> np.ndarray:
+    """x = A⁻¹ rhs at every frequency, A (size × size) given by its entries at flat ``positions``,
+    as batched dense solves over chunks of frequencies (bounded memory)."""
+    f = rhs.shape[0]
+    chunk = max(1, CHUNK_BYTES // (16 * size * size))
+    out = np.empty(rhs.shape, dtype=complex)
+    for start in range(0, f, chunk):
+        stop = min(f, start + chunk)
+        A = np.zeros((stop - start, size * size), dtype=complex)
+        A[:, positions] = values[start:stop]
+        out[start:stop] = np.linalg.solve(A.reshape(-1, size, size), rhs[start:stop])
+    return out
