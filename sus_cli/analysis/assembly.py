@@ -88,6 +88,52 @@ def _part_entries(parts: list, solved_row: np.ndarray, param_row: np.ndarray) ->
     return PartEntries(cat(kinds, np.int8), cat(rows, int), cat(cols, int), cat(values, float), cat(owners, int))
 
 
+_ADJACENCY: dict = {}   # id(matrices) -> (weak reference to them, solved coordinates, (noise, adjacency))
+
+
+def static_adjacency(mats, solved: np.ndarray):
+    """(rounding scale 1e4 ulps of each entry's terms, K, M or G couples the two coordinates) over
+    the solved coordinates: static, so computed once per linearisation (see Dynamics.blocks)."""
+    hit = _ADJACENCY.get(id(mats))
+    if hit is not None and hit[0]() is mats and np.array_equal(hit[1], solved):
+        return hit[2]
+    noise = 1e4 * np.finfo(float).eps * mats.magnitude[np.ix_(solved, solved)]
+    adjacency = np.zeros(noise.shape, dtype=bool)
+    for mat in (mats.K, mats.M, mats.G):
+        adjacency |= np.abs(mat[np.ix_(solved, solved)]) > noise
+    for old in [k for k, v in _ADJACENCY.items() if v[0]() is None]:   # linearisations gone
+        del _ADJACENCY[old]
+    _ADJACENCY[id(mats)] = (weakref.ref(mats), solved.copy(), (noise, adjacency))
+    return noise, adjacency
+
+
+def compact(flat: np.ndarray, size: int):
+    """(positions, index of each entry among them) of flat positions < size: the unique positions
+    for a large matrix, all of them (no sort) for a small one."""
+    if size <= 100_000:
+        return np.arange(size), flat
+    return np.unique(flat, return_inverse=True)
+
+
+def components(adjacency: np.ndarray) -> np.ndarray:
+    """Connected-component label of each node of a symmetric boolean adjacency matrix, numbered in
+    the order of each component's first node (as scipy's connected_components numbers them)."""
+    n = adjacency.shape[0]
+    if n > 200:
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        return connected_components(csr_matrix(adjacency), directed=False)[1]
+    reach = (adjacency | adjacency.T | np.eye(n, dtype=bool)).astype(float)
+    while True:   # paths of length 2^k: at most log2(n) squarings
+        wider = (reach @ reach > 0).astype(float)
+        if np.array_equal(wider, reach):
+            break
+        reach = wider
+    first = np.argmax(reach > 0, axis=1)   # the component's smallest node
+    return np.unique(first, return_inverse=True)[1].astype(np.int32)
+
+
 def group_operator(group: np.ndarray, position: np.ndarray, value: np.ndarray, groups: int, positions: int):
     """The (groups, positions) matrix Σ value at (group, position), duplicates summed: a dense
     array when small, else a scipy.sparse CSR matrix."""

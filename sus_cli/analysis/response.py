@@ -17,12 +17,12 @@ its direction between two frames. Outputs are linear combinations of coordinates
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import SusError, UsageError
-from .assembly import (DENSE_BLOCK, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
+from .assembly import (DENSE_BLOCK, compact, components, static_adjacency, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
                        nonzero_columns, part_entries, PartEntries, stack_rows, weighted)
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, phi_key
@@ -40,6 +40,14 @@ class LossGroups:
     phis: np.ndarray            # (groups, F)
     entries: PartEntries        # each lossy part's block as entries (sus_cli.analysis.assembly)
     group_of_part: np.ndarray   # the group of each lossy part (−1: φ = 0 on the grid)
+    _selected: dict = field(default_factory=dict)
+
+    def select(self, kind: int):
+        """(row, col, value, group) of the entries of ``kind`` (0 solved×solved, 1 solved×params,
+        2 params×params) of the parts with a group."""
+        if kind not in self._selected:
+            self._selected[kind] = self.entries.select(kind, self.group_of_part)
+        return self._selected[kind]
 
 
 @dataclass
@@ -205,7 +213,7 @@ class Dynamics:
         where = np.full(self.solved.size, -1)
         where[pos] = np.arange(size)
         groups = self.loss_groups(f)
-        rows, cols, values, group = groups.entries.select(0, groups.group_of_part)
+        rows, cols, values, group = groups.select(0)
         inside = (where[rows] >= 0) & (where[cols] >= 0)
         loss_flat = where[rows[inside]] * size + where[cols[inside]]
         operators = self.wire_operators(f, pos)
@@ -225,20 +233,17 @@ class Dynamics:
     def _values(self, f: np.ndarray, block: "BlockOperators") -> np.ndarray:
         """A(f)'s entries at ``block.positions``, (F, P) complex."""
         w = 2 * np.pi * f
-        values = np.empty((f.size, block.positions.size), dtype=complex)
-        real, imag = values.real, values.imag  # views: fill in place, no complex temporaries
-        np.multiply((w**2)[:, None], -block.M[None], out=real)
-        real += block.K[None]
+        real = block.K[None] - (w**2)[:, None] * block.M[None]
         if block.loss is not None:
-            imag[...] = weighted(self.loss_groups(f).phis.T, block.loss)
+            imag = weighted(self.loss_groups(f).phis.T, block.loss)
         else:
-            imag[...] = 0.0
+            imag = np.zeros(real.shape)
         if block.G.any():
             imag += w[:, None] * block.G[None]
         for real_part, imag_part, q_op, at in block.wires:   # every wire in one product
             real[:, at] += weighted(real_part, q_op)
             imag[:, at] += weighted(imag_part, q_op)
-        return values
+        return np.stack([real, imag], axis=-1).view(complex)[..., 0]   # contiguous real arrays until here
 
     def solve_block(self, f: np.ndarray, pos: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """x = A(f)⁻¹ rhs over the block ``pos`` (positions in the solved coordinates), rhs (F, block, k).
@@ -322,24 +327,18 @@ class Dynamics:
         """
         cache = self._for_grid(f)
         if "blocks" not in cache:
-            from scipy.sparse import csr_matrix
-            from scipy.sparse.csgraph import connected_components
-
             q, ns = self.solved, self.solved.size
-            noise = 1e4 * np.finfo(float).eps * self.mats.magnitude[np.ix_(q, q)]
-            adjacency = np.zeros((ns, ns), dtype=bool)
-            for mat in (self.mats.K, self.mats.M, self.mats.G):
-                adjacency |= np.abs(mat[np.ix_(q, q)]) > noise
+            noise, adjacency = static_adjacency(self.mats, q)
+            adjacency = adjacency.copy()
             picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
             groups = self.loss_groups(f)
             if len(groups.phis):
                 # the imaginary part as it enters A: parts whose couplings cancel in the sum
                 # (four fibres, each with its own tension-dependent φ) cancel here too
-                rows, cols, values, group = groups.entries.select(0, groups.group_of_part)
-                flat, at = np.unique(rows * ns + cols, return_inverse=True)
+                rows, cols, values, group = groups.select(0)
+                flat, at = compact(rows * ns + cols, ns * ns)
                 phis = groups.phis[:, picks]                                   # (groups, picks)
-                imag = np.array([np.bincount(at, weights=phis[group, n] * values, minlength=flat.size)
-                                 for n in range(picks.size)])
+                imag = weighted(phis.T, group_operator(group, at, values, len(phis), flat.size))   # (picks, P)
                 scale = np.max(phis, axis=0)[:, None] * noise.ravel()[flat][None]
                 adjacency.ravel()[flat[np.any(np.abs(imag) > scale, axis=0)]] = True
             if self.wires:   # the wires' mass, summed over the wires as K is: their symmetric parts cancel
@@ -359,7 +358,7 @@ class Dynamics:
                 rounding = np.array([np.bincount(at, weights=scale[n], minlength=flat.size)
                                      for n in range(picks.size)])
                 adjacency.ravel()[flat[np.any(np.abs(summed) > 1e4 * np.finfo(float).eps * rounding, axis=0)]] = True
-            cache["blocks"] = connected_components(csr_matrix(adjacency), directed=False)[1]
+            cache["blocks"] = components(adjacency)
         return cache["blocks"]
 
     def block_of(self, f, rows: np.ndarray) -> np.ndarray:
@@ -401,18 +400,40 @@ class Dynamics:
             return np.where(np.abs(v) > noise, v, 0.0)
 
         K, M, G = (coupling(m[np.ix_(q, p)] @ s) for m in (self.mats.K, self.mats.M, self.mats.G))
-        out = -(K[None] - (w**2)[:, None] * M[None] + 1j * w[:, None] * G[None])
         groups = self.loss_groups(f)
-        if len(groups.phis):   # each group's B_qp s, rounding dropped group by group, then one product
-            rows, cols, values, group = groups.entries.select(1, groups.group_of_part)
-            forces = np.bincount(group * q.size + rows, weights=values * s[cols],
-                                 minlength=len(groups.phis) * q.size).reshape(len(groups.phis), q.size)
-            out -= 1j * (groups.phis.T @ coupling(forces))
-        for inc in self.wire_increments(f):   # a wire hanging from the support
-            qpos, ppos, jac = inc.q, inc.p, inc.jacobian
-            rows, cols = np.nonzero(qpos >= 0)[0], np.nonzero(ppos >= 0)[0]
-            if rows.size and cols.size:
-                out[:, qpos[rows]] -= (inc.matrix() @ (jac[:, cols] @ s[ppos[cols]])) @ jac[:, rows]
+        forces = np.zeros((0, q.size))
+        if len(groups.phis):   # each group's B_qp s, rounding dropped group by group
+            rows, cols, values, group = groups.select(1)
+            forces = coupling(np.bincount(group * q.size + rows, weights=values * s[cols],
+                                          minlength=len(groups.phis) * q.size).reshape(len(groups.phis), q.size))
+        wires = [(inc, np.nonzero(inc.q >= 0)[0], np.nonzero(inc.p >= 0)[0]) for inc in self.wire_increments(f)]
+        wires = [(inc, rows, cols) for inc, rows, cols in wires if rows.size and cols.size]   # hanging from it
+        reached = (K != 0) | (M != 0) | (G != 0) | np.any(forces != 0, axis=0)
+        for inc, rows, _ in wires:
+            reached[inc.q[rows]] = True
+        at = np.nonzero(reached)[0]   # the coordinates a support displacement pushes (few): work on those
+        out = np.zeros((f.size, q.size), dtype=complex)
+        part = np.empty((f.size, at.size), dtype=complex)
+        part.real = (w**2)[:, None] * M[at][None] - K[at][None]
+        part.imag = -w[:, None] * G[at][None]
+        if forces.size:
+            loss = groups.phis.T @ forces[:, at]
+            if drop_rounding:   # mirrored parts whose φ differ by rounding: their sum cancels to rounding
+                loss[np.abs(loss) <= 1e4 * np.finfo(float).eps * (groups.phis.T @ np.abs(forces[:, at]))] = 0.0
+            part.imag -= loss
+        if wires:
+            where = np.full(q.size, -1)
+            where[at] = np.arange(at.size)
+            pushed = np.zeros(part.shape, dtype=complex)
+            rounding = np.zeros(part.shape)
+            for inc, rows, cols in wires:
+                L, moved, jac = inc.matrix(), inc.jacobian[:, cols] @ s[inc.p[cols]], inc.jacobian[:, rows]
+                pushed[:, where[inc.q[rows]]] += (L @ moved) @ jac
+                rounding[:, where[inc.q[rows]]] += (np.abs(L) @ np.abs(moved)) @ np.abs(jac)
+            if drop_rounding:   # mirrored wires' forces that cancel by symmetry, as the static terms' above
+                pushed[np.abs(pushed) <= 1e4 * np.finfo(float).eps * rounding] = 0.0
+            part -= pushed
+        out[:, at] = part
         return out
 
     def support_stiffness(self, f: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -423,7 +444,7 @@ class Dynamics:
         out = (K - w**2 * M + 1j * w * G).astype(complex)
         groups = self.loss_groups(f)
         if len(groups.phis):
-            rows, cols, values, group = groups.entries.select(2, groups.group_of_part)
+            rows, cols, values, group = groups.select(2)
             out = out + 1j * (np.bincount(group, weights=values * r[rows] * s[cols], minlength=len(groups.phis))
                               @ groups.phis)
         for inc in self.wire_increments(f):
