@@ -25,7 +25,7 @@ from ..errors import SusError, UsageError
 from .assembly import (DENSE_BLOCK, compact, components, static_adjacency, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
                        nonzero_columns, part_entries, PartEntries, stack_rows, weighted)
 from .signals import Signal, input_signal, output_signal
-from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, phi_key
+from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
 
 
 SINGULAR = ("the dynamic matrix K(f) − ω² M + iω G is singular at one of the frequencies: the model has an "
@@ -94,7 +94,6 @@ class Dynamics:
         self._grid = None         # the frequency grid the cache below belongs to
         self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
         self._wires = None         # the wires with mass (analysis.violin.MassiveWire), when first asked
-        self._pairs: dict = {}     # (block, wires) -> their pair operator (static: any frequency grid)
 
     # -- signals -------------------------------------------------------------------
     def input(self, text: str) -> Signal:
@@ -286,9 +285,10 @@ class Dynamics:
         out = {}
         for group, (inc, members, entries, losses) in groups.items():
             static = (pos.tobytes(), tuple(members))   # the same wires over the same block: the same Q
-            if static not in self._pairs:
-                self._pairs[static] = pair_operator(entries, pos.size)
-            out[group] = (inc, self._pairs[static], losses)
+            pairs = pair_operators(self.compiled, self.eq)
+            if static not in pairs:
+                pairs[static] = pair_operator(entries, pos.size)
+            out[group] = (inc, pairs[static], losses)
         return out
 
     def wire_operators(self, f: np.ndarray, pos: np.ndarray) -> list:

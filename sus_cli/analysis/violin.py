@@ -45,7 +45,7 @@ class MassiveWire:
     axes: np.ndarray     # 3 × 3: rows e₁, e₂, u in internal axes
 
 
-_STATIC: dict = {}   # id(equilibrium) -> (weak reference to it, compiled model, its wires with mass)
+_STATIC: dict = {}   # id(equilibrium) -> (weak reference to it, compiled model, its wires with mass, pairs)
 
 
 def massive_wires(compiled, eq) -> list[MassiveWire]:
@@ -54,14 +54,23 @@ def massive_wires(compiled, eq) -> list[MassiveWire]:
     Static (the beams at their tensions, the clamps' Jacobians), so computed once per
     equilibrium, as its matrices are: every Dynamics of a model shares them.
     """
+    return _static(compiled, eq)[2]
+
+
+def pair_operators(compiled, eq) -> dict:
+    """The store of the wires' pair operators (:func:`pair_operator`) of an equilibrium, keyed by block
+    and wires: static, so shared by every Dynamics of the model, as the wires are."""
+    return _static(compiled, eq)[3]
+
+
+def _static(compiled, eq):
     hit = _STATIC.get(id(eq))
     if hit is not None and hit[0]() is eq and hit[1] is compiled:
-        return hit[2]
-    out = _massive_wires(compiled, eq)
+        return hit
     for key in [k for k, v in _STATIC.items() if v[0]() is None]:   # equilibria gone
         del _STATIC[key]
-    _STATIC[id(eq)] = (weakref.ref(eq), compiled, out)
-    return out
+    _STATIC[id(eq)] = (weakref.ref(eq), compiled, _massive_wires(compiled, eq), {})
+    return _STATIC[id(eq)]
 
 
 def _massive_wires(compiled, eq) -> list[MassiveWire]:

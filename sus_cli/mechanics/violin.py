@@ -113,10 +113,49 @@ def transverse_segment(w: np.ndarray, ell, mu, ei, tension) -> np.ndarray:
     s = np.sqrt((tension + root) / (2 * ei))
     k = np.sqrt(2 * mu * w**2 / (root + tension))   # = √((root − T)/(2EI)) without its cancellation
     h = np.asarray(ell) / 2
+    sn = h * _sinc(k * h)               # sin(kh)/k
+    out = _even_odd(np.tanh(s * h), np.cos(k * h), sn, k * k, s * s, s, ei)
+    return np.stack([np.stack(row, -1) for row in out], -2)
+
+
+def transverse_segment_and_derivative(w: np.ndarray, ell, mu, ei, tension):
+    """(K, D): :func:`transverse_segment` for real EI, in real arithmetic, and D = EI ∂K/∂EI exactly
+    (the bending part's loss derivative), by forward differentiation of the same closed form.
+
+    With δ = EI ∂/∂EI: δ√(T² + 4EIμω²) = 2EIμω²/√(…), δ(s²) = δroot/(2EI) − s², δk/k =
+    −δroot/(2(root + T)) (finite at ω = 0, where everything's δ but the factor EI vanishes).
+    """
+    w = np.asarray(w, dtype=float)
+    quad = 4 * ei * mu * w**2
+    root = np.sqrt(tension**2 + quad)
+    d_root = quad / (2 * root)
+    s2 = (tension + root) / (2 * ei)
+    s = np.sqrt(s2)
+    k2 = 2 * mu * w**2 / (root + tension)
+    k = np.sqrt(k2)
+    relative_k = -d_root / (2 * (root + tension))   # δk / k
+    h = np.asarray(ell, dtype=float) / 2
+    d_s2 = d_root / (2 * ei) - s2
+    d_s = d_s2 / (2 * s)
     t = np.tanh(s * h)
     c = np.cos(k * h)
-    sn = h * _sinc(k * h)               # sin(kh)/k
-    k2, s2, st = k * k, s * s, s * t
+    sn = h * _sinc(k * h).real
+    ksin = k2 * sn
+    dual_t = Dual(t, (1 - t * t) * h * d_s)
+    dual_c = Dual(c, -h * ksin * relative_k)
+    dual_sn = Dual(sn, (h * c - sn) * relative_k)
+    dual_k2 = Dual(k2, 2 * k2 * relative_k)
+    out = _even_odd(dual_t, dual_c, dual_sn, dual_k2, Dual(s2, d_s2), Dual(s, d_s),
+                    Dual(ei * np.ones_like(s), ei * np.ones_like(s)))
+    value = np.stack([np.stack([x.value for x in row], -1) for row in out], -2)
+    derivative = np.stack([np.stack([x.derivative for x in row], -1) for row in out], -2)
+    return value, derivative
+
+
+def _even_odd(t, c, sn, k2, s2, s, ei):
+    """The 4 × 4 rows of the segment's dynamic stiffness from tanh(sh), cos(kh), sin(kh)/k, k², s², s and
+    EI (arrays, or :class:`Dual` numbers: only + − × ÷ are used). See :func:`transverse_segment`."""
+    st = s * t
     ksin = k2 * sn                      # k sin kh
     # even, at ξ = h: (w, w') = D (A, B) with D = [[1, c], [s t, −k sin]],
     # (F₂, M₂) = EI [[−s t k², −k sin s²], [s², −k² c]] (A, B); the map is their product with D⁻¹
@@ -132,13 +171,48 @@ def transverse_segment(w: np.ndarray, ell, mu, ei, tension) -> np.ndarray:
     o21 = (s2 * t * c + ksin * s) * det
     o22 = (-s2 * t * sn - ksin * t) * det
     # rows (F₁, M₁, F₂, M₂): even a = (w₁ + w₂)/2, b = (w₂' − w₁')/2; odd a = (w₂ − w₁)/2, b = (w₁' + w₂')/2
-    out = np.empty(np.shape(s) + (4, 4), dtype=s.dtype)
-    for (r, c_), value in (((0, 0), e11 + o11), ((0, 1), -(e12 + o12)), ((0, 2), e11 - o11), ((0, 3), e12 - o12),
-                           ((1, 0), -(e21 + o21)), ((1, 1), e22 + o22), ((1, 2), o21 - e21), ((1, 3), o22 - e22),
-                           ((2, 0), e11 - o11), ((2, 1), o12 - e12), ((2, 2), e11 + o11), ((2, 3), e12 + o12),
-                           ((3, 0), e21 - o21), ((3, 1), o22 - e22), ((3, 2), e21 + o21), ((3, 3), e22 + o22)):
-        np.multiply(value, 0.5, out=out[..., r, c_])
-    return out
+    rows = [[e11 + o11, -(e12 + o12), e11 - o11, e12 - o12],
+            [-(e21 + o21), e22 + o22, o21 - e21, o22 - e22],
+            [e11 - o11, o12 - e12, e11 + o11, e12 + o12],
+            [e21 - o21, o22 - e22, e21 + o21, e22 + o22]]
+    return [[0.5 * x for x in row] for row in rows]
+
+
+class Dual:
+    """A number with its derivative (forward mode, first order): value + ε derivative, arrays."""
+
+    __slots__ = ("value", "derivative")
+
+    def __init__(self, value, derivative):
+        self.value, self.derivative = value, derivative
+
+    def __add__(self, other):
+        if isinstance(other, Dual):
+            return Dual(self.value + other.value, self.derivative + other.derivative)
+        return Dual(self.value + other, self.derivative)
+
+    __radd__ = __add__
+
+    def __sub__(self, other):
+        if isinstance(other, Dual):
+            return Dual(self.value - other.value, self.derivative - other.derivative)
+        return Dual(self.value - other, self.derivative)
+
+    def __neg__(self):
+        return Dual(-self.value, -self.derivative)
+
+    def __mul__(self, other):
+        if isinstance(other, Dual):
+            return Dual(self.value * other.value, self.derivative * other.value + self.value * other.derivative)
+        return Dual(self.value * other, self.derivative * other)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other):
+        if isinstance(other, Dual):
+            value = self.value / other.value
+            return Dual(value, (self.derivative - value * other.derivative) / other.value)
+        return Dual(self.value / other, self.derivative / other)
 
 
 def rod_segment(w: np.ndarray, ell: float, inertia: float, stiffness) -> np.ndarray:
@@ -256,10 +330,12 @@ def stiffness_and_derivatives(beam: Beam, w):
 
 def entry_stiffness_and_derivatives(beams: list, w):
     """(K, D), each (beams, F, 40) real over :data:`ENTRIES`: the beams' dynamic stiffness and
-    D = Σ_j D_j (each entry belongs to one part, :data:`ENTRY_PART`), by the complex step of
-    :func:`stiffness_and_derivatives`. Beams with the same number of segments are computed
-    together (one batched solve per wave type and plane), so that a model's few distinct wires
-    cost one evaluation.
+    D = Σ_j D_j (each entry belongs to one part, :data:`ENTRY_PART`), in real arithmetic with the
+    exact derivatives D_j = X_j ∂K/∂X_j of the closed forms (:func:`transverse_segment_and_derivative`,
+    :func:`rod_segments_and_derivative`, :func:`chain_and_derivative`; the complex step of
+    :func:`stiffness_and_derivatives` gives the same to rounding, and is how the tests check them).
+    Beams with the same number of segments are computed together, so that a model's few distinct
+    wires cost one evaluation.
     """
     w = np.atleast_1d(np.asarray(w, dtype=float))
     stiffness = np.empty((len(beams), w.size, ENTRIES.size))
@@ -267,7 +343,6 @@ def entry_stiffness_and_derivatives(beams: list, w):
     by_count: dict = {}
     for b, beam in enumerate(beams):
         by_count.setdefault(len(beam.segments), []).append(b)
-    step = 1 + 1j * STEP
     for count, members in by_count.items():
         chain = [beams[b] for b in members]
 
@@ -278,41 +353,75 @@ def entry_stiffness_and_derivatives(beams: list, w):
         round_sections = all(s.bending[0] == s.bending[1] for beam in chain for s in beam.segments)
         planes = []
         for plane in (0,) if round_sections else (0, 1):   # a round wire: one plane twice
-            planes.append(_chain([transverse_segment(w, column([beam.segments[k].length for beam in chain]),
-                                                     column([beam.segments[k].mass_per_length for beam in chain]),
-                                                     column([beam.segments[k].bending[plane] for beam in chain]) * step,
-                                                     tension) for k in range(count)], 2))
-        axial = _chain([_rod_segments(w, [beam.segments[k].material_length for beam in chain],
-                                      [beam.segments[k].mass_per_material_length for beam in chain],
-                                      [beam.segments[k].axial * step for beam in chain]) for k in range(count)], 1)
-        twist = _chain([_rod_segments(w, [beam.segments[k].material_length for beam in chain],
-                                      [beam.segments[k].polar_inertia for beam in chain],
-                                      [beam.segments[k].shear * step + beam.segments[k].tension_torsion
-                                       for beam in chain]) for k in range(count)], 1)
+            planes.append(chain_and_derivative([transverse_segment_and_derivative(
+                w, column([beam.segments[k].length for beam in chain]),
+                column([beam.segments[k].mass_per_length for beam in chain]),
+                column([beam.segments[k].bending[plane] for beam in chain]), tension) for k in range(count)], 2))
+        axial = chain_and_derivative([rod_segments_and_derivative(
+            w, [beam.segments[k].material_length for beam in chain],
+            [beam.segments[k].mass_per_material_length for beam in chain],
+            [beam.segments[k].axial for beam in chain], [beam.segments[k].axial for beam in chain])
+            for k in range(count)], 1)
+        twist = chain_and_derivative([rod_segments_and_derivative(
+            w, [beam.segments[k].material_length for beam in chain], [beam.segments[k].polar_inertia for beam in chain],
+            [beam.segments[k].shear + beam.segments[k].tension_torsion for beam in chain],
+            [beam.segments[k].shear for beam in chain]) for k in range(count)], 1)
         at = slice(members[0], members[-1] + 1) if members == list(range(members[0], members[-1] + 1)) else members
-        for block, columns in ((planes[0], slice(0, 16)), (planes[-1], slice(16, 32)), (axial, slice(32, 36)),
-                               (twist, slice(36, 40))):
-            block = block.reshape(len(chain), w.size, -1)
-            stiffness[at, :, columns] = block.real
-            derivative[at, :, columns] = block.imag / STEP
+        for (block, d_block), columns in ((planes[0], slice(0, 16)), (planes[-1], slice(16, 32)),
+                                          (axial, slice(32, 36)), (twist, slice(36, 40))):
+            stiffness[at, :, columns] = block.reshape(len(chain), w.size, -1)
+            derivative[at, :, columns] = d_block.reshape(len(chain), w.size, -1)
     return stiffness, derivative
 
 
-def _rod_segments(w, ells, inertias, stiffnesses) -> np.ndarray:
-    """(beams, F, 2, 2): :func:`rod_segment` for one segment of each beam, at once."""
+def rod_segments_and_derivative(w, ells, inertias, stiffnesses, lossy):
+    """(K, D), each (beams, F, 2, 2): one rod segment of each beam (:func:`rod_segment`), real, and
+    D = X_lossy ∂K/∂X_lossy for the lossy part X_lossy of its stiffness X (E A; G J of G J + T J_p/A).
+
+    With x = ω ℓ √(ρ/X): X ∂x/∂X = −x/2, so X ∂(X cos x / sinc x)/∂X and X ∂(X / sinc x)/∂X follow in
+    closed form (x sinc'(x) = cos x − sinc x, finite at x = 0).
+    """
     ell = np.array(ells, dtype=float)[:, None]
     inertia = np.array(inertias, dtype=float)[:, None]
-    stiffness = np.array(stiffnesses, dtype=complex)[:, None]
+    stiffness = np.array(stiffnesses, dtype=float)[:, None]
+    share = np.array(lossy, dtype=float)[:, None]
     waves = stiffness != 0          # no such wave (torsion switched off): no stiffness and no mass
     stiffness = np.where(waves, stiffness, 1.0)
-    kl = np.asarray(w) * np.sqrt(inertia / stiffness + 0j) * ell
-    sinc = _sinc(kl)
-    k11 = np.where(waves, stiffness / ell * np.cos(kl) / sinc, 0.0)
-    k12 = np.where(waves, -stiffness / ell / sinc, 0.0)
-    out = np.empty(k11.shape + (2, 2), dtype=complex)
-    out[..., 0, 0] = out[..., 1, 1] = k11
-    out[..., 0, 1] = out[..., 1, 0] = k12
-    return out
+    share = np.where(waves, share / stiffness, 0.0)
+    x = np.asarray(w) * np.sqrt(inertia / stiffness) * ell
+    sinc, cos = _sinc(x), np.cos(x)
+    scale = np.where(waves, stiffness / ell, 0.0)
+    d_cos = 0.5 * x * np.sin(x)                # X ∂cos x/∂X
+    d_sinc = -0.5 * (cos - sinc)               # X ∂sinc x/∂X
+    k11, k12 = scale * cos / sinc, -scale / sinc
+    d11 = share * (k11 + scale * (d_cos * sinc - cos * d_sinc) / sinc**2)
+    d12 = share * (k12 + scale * d_sinc / sinc**2)
+    out = np.empty((2,) + k11.shape + (2, 2))
+    for n, (diagonal, off) in enumerate(((k11, k12), (d11, d12))):
+        out[n, ..., 0, 0] = out[n, ..., 1, 1] = diagonal
+        out[n, ..., 0, 1] = out[n, ..., 1, 0] = off
+    return out[0], out[1]
+
+
+def chain_and_derivative(blocks: list, dofs: int):
+    """:func:`_chain` of segment matrices given with their derivatives [(K, D)]: (S, δS) with
+    δS = δA_ee − δA_ei Y − Yᵀ δA_ie + Yᵀ δA_ii Y, Y = A_ii⁻¹ A_ie (A symmetric)."""
+    if len(blocks) == 1:
+        return blocks[0]
+    nodes = len(blocks) + 1
+    lead = blocks[0][0].shape[:-2]
+    big = np.zeros((2,) + lead + (nodes * dofs, nodes * dofs))
+    for k, (b, d) in enumerate(blocks):
+        big[0, ..., k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += b
+        big[1, ..., k * dofs:(k + 2) * dofs, k * dofs:(k + 2) * dofs] += d
+    ends = np.r_[np.arange(dofs), np.arange((nodes - 1) * dofs, nodes * dofs)]
+    inner = np.arange(dofs, (nodes - 1) * dofs)
+    a_ee, d_ee = big[..., ends, :][..., ends]
+    a_ei, d_ei = big[..., ends, :][..., inner]
+    a_ii, d_ii = big[..., inner, :][..., inner]
+    y = np.linalg.solve(a_ii, np.swapaxes(a_ei, -1, -2))     # A_ii⁻¹ A_ie
+    yt = np.swapaxes(y, -1, -2)
+    return a_ee - a_ei @ y, d_ee - d_ei @ y - yt @ np.swapaxes(d_ei, -1, -2) + yt @ d_ii @ y
 
 
 def beam_key(beam: Beam) -> tuple:
