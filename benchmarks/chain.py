@@ -21,8 +21,12 @@ FLEXURE = 0.002        # m, flexure points above and below each COM
 RADIUS_ONE = 50e-6     # m, the radius of a wire carrying half of one stage (stress ~ 620 MPa)
 
 
-def chain_model(stages: int) -> str:
-    """The YAML text of a `stages`-stage chain (stages >= 1)."""
+def chain_model(stages: int, offset: float = 0.0) -> str:
+    """The YAML text of a `stages`-stage chain (stages >= 1).
+
+    ``offset`` (m) moves the lower end of one wire (the +y copy of the middle stage's) along x: any
+    nonzero value breaks both mirror symmetries, so that the model is one block (no independent
+    x/pitch, y/roll, z and yaw parts)."""
     if stages < 1:
         raise ValueError("a chain needs at least one stage")
     pitch = STAGE_LENGTH + 2 * FLEXURE
@@ -43,9 +47,12 @@ def chain_model(stages: int) -> str:
         parent = '"00"' if k == 1 else str(k - 1)
         above = "" if k == 1 else f", at: [0, 0.02, {-FLEXURE}]"
         radius = RADIUS_ONE * math.sqrt(stages - k + 1)
+        copies = ""
+        if offset and k == (stages + 1) // 2:
+            copies = f", copies: {{'+y': {{to: {{at: [{offset!r}, 0.02, {FLEXURE}]}}}}}}"
         lines.append(f"  - {{name: w{k}, from: {{body: {parent}{above or ', at: [0, 0.02, 0]'}}}, "
                      f"to: {{body: {k}, at: [0, 0.02, {FLEXURE}]}}, material: steel, "
-                     f"radius: {radius:.4e}, length: {{loaded: {STAGE_LENGTH}}}, mirror: y}}")
+                     f"radius: {radius:.4e}, length: {{loaded: {STAGE_LENGTH}}}, mirror: y{copies}}}")
     return "\n".join(lines) + "\n"
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 DENSE_BLOCK = 64          # blocks up to this size are solved densely, all frequencies at once
 DENSE_PRODUCT = 200_000    # (groups × positions) up to this many numbers (1.6 MB): a dense operator, else sparse
+SMALL_DENSE = 20_000       # a stacked operator of up to this many numbers stays dense whatever its zeros
 CHUNK_BYTES = 64 << 20     # a batched dense solve of a larger block works on chunks of this size
 
 
@@ -134,10 +135,11 @@ def components(adjacency: np.ndarray) -> np.ndarray:
     return np.unique(first, return_inverse=True)[1].astype(np.int32)
 
 
-def group_operator(group: np.ndarray, position: np.ndarray, value: np.ndarray, groups: int, positions: int):
+def group_operator(group: np.ndarray, position: np.ndarray, value: np.ndarray, groups: int, positions: int,
+                   dense_limit: int = DENSE_PRODUCT):
     """The (groups, positions) matrix Σ value at (group, position), duplicates summed: a dense
-    array when small, else a scipy.sparse CSR matrix."""
-    if groups * positions <= DENSE_PRODUCT:
+    array of up to ``dense_limit`` numbers, else a scipy.sparse CSR matrix."""
+    if groups * positions <= dense_limit:
         flat = np.bincount(group * positions + position, weights=value, minlength=groups * positions)
         return flat.reshape(groups, positions)
     from scipy.sparse import csr_matrix
@@ -162,9 +164,12 @@ def columns_of(operator, positions: np.ndarray):
 
 
 def stack_rows(operators: list):
-    """The operators one above the other: dense if all are, else scipy.sparse CSR."""
+    """The operators one above the other: dense if all are and the stack is small or not sparse
+    (a product with it is then one BLAS call), else scipy.sparse CSR (a product costs its entries)."""
     if all(isinstance(op, np.ndarray) for op in operators):
-        return np.vstack(operators)
+        stacked = np.vstack(operators)
+        if stacked.size <= SMALL_DENSE or np.count_nonzero(stacked) > 0.2 * stacked.size:
+            return stacked
     from scipy.sparse import csr_matrix, vstack
 
     return vstack([csr_matrix(op) for op in operators], format="csr")

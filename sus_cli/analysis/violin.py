@@ -28,7 +28,7 @@ import numpy as np
 from ..mechanics.kinematics import Context, angular_velocity_jacobian
 from ..mechanics.violin import (ENTRIES, ENTRY_PART, PARTS, Beam, beam_key, entry_stiffness_and_derivatives,
                                 flexure_shifts, wire_beam, wire_modes)
-from .assembly import group_operator
+from .assembly import SMALL_DENSE, group_operator
 
 
 @dataclass
@@ -230,7 +230,7 @@ def pair_operator(entries: list, size: int):
         where.append(np.broadcast_to((at[:, None] * size + at[None, :]).ravel(), (ENTRIES.size, k * k)).ravel())
         values.append((j[rows][:, :, None] * j[cols][:, None, :]).ravel())
     operator = group_operator(np.concatenate(which), np.concatenate(where), np.concatenate(values),
-                              ENTRIES.size, size * size)
+                              ENTRIES.size, size * size, dense_limit=SMALL_DENSE)   # a model has many
     if isinstance(operator, np.ndarray):
         columns = np.nonzero(np.any(operator != 0, axis=1))[0]
         return columns, operator[columns]
