@@ -2,8 +2,9 @@
 
 Each stage is a 1 kg box hanging from the one above (the first from the support) on two steel
 wires 0.2 m long, 40 mm apart in y, with flexure points 2 mm from the COMs (so pitch, yaw and
-roll are all stiff) and a structural loss on every wire: 6 N coordinates, 2 N wires and their
-stretch, torsion and bending loss parts. Upper wires are thicker, so every wire is stressed
+roll are all stiff) and a structural and thermoelastic loss on every wire (the thermoelastic φ(f)
+depends on the radius, so each stage's bending has a loss group of its own): 6 N coordinates, 2 N
+wires and their stretch, torsion and bending loss parts. Upper wires are thicker, so every wire is stressed
 alike (its radius scales with the square root of the mass it carries).
 
     python benchmarks/chain.py 100 > /tmp/chain100.yaml     # write one
@@ -35,7 +36,10 @@ def chain_model(stages: int, offset: float = 0.0) -> str:
         f"description: {stages}-stage pendulum chain (benchmarks/chain.py)",
         "frame: ligo",
         "materials:",
-        "  steel: {youngs_modulus: 2.0e11, shear_modulus: 7.8e10, density: 7800, loss_angle: 2e-4}",
+        "  steel: {youngs_modulus: 2.0e11, shear_modulus: 7.8e10, density: 7800, loss_angle: 2e-4, loss: wire,",
+        "          specific_heat: 486, thermal_conductivity: 49, thermal_expansion: 12e-6, dlnE_dT: -2.5e-4}",
+        "losses:",
+        "  wire: {structural: true, thermoelastic: true}   # thermoelastic: a φ(f) of its own per stage",
         'support: {id: "00", label: frame}',
         "bodies:",
     ]
