@@ -1,34 +1,32 @@
-"""Speed of `sus noise quad --budget` and `sus tf quad --in x00 --out x3` (compute part)
-against pygwinc's suspQuad on the same 1000 frequencies, in the same run.
+"""Speed of `sus noise quad --budget` and `sus tf quad --in x00 --out x3` (compute part, massless
+wires: `--without violin`) and of the same for quad-full, against pygwinc's suspQuad on the same
+1000 frequencies, in the same run.
 
-pygwinc solves two 1-D chains in closed form; sus solves the full 3-D model (24 vars +
-6 floats) with a complex K(f) built from ~50 lossy parts. Target ratio <= 10.
+pygwinc solves two 1-D chains in closed form; sus solves the full 3-D model (the quad: 24 vars +
+6 floats, in its independent blocks) with a complex K(f) built from ~60 lossy parts. Each run
+builds a fresh Dynamics (φ of every part, loss groups, blocks, support force, solves), after the
+equilibrium (bench_modes.py). Targets (issue 14): quad ≤ 2, quad-full ≤ 4. The runs of the four
+jobs and pygwinc's alternate, so that the machine's load hits all alike; one BLAS thread (the
+package's setting).
 
-    python benchmarks/bench_dynamics.py [--repeats 20]
+    python benchmarks/bench_dynamics.py [--repeats 20] [--rounds 3]
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import os
 import statistics
 import time
 
 import numpy as np
 
 
-def best_of(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
 
     import gwinc
@@ -40,26 +38,36 @@ def main() -> None:
 
     f = np.logspace(0, 3, 1000)
     sus = copy.deepcopy(gwinc.load_budget("aLIGO").ifo.Suspension)
-    model = sus_cli.load_model("quad")
-    model.equilibrium()  # the static part is measured by bench_modes.py
+    models = {name: sus_cli.load_model(name, without=("violin",)) for name in ("quad", "quad-full")}
+    for model in models.values():
+        model.equilibrium()  # the static part is measured by bench_modes.py
 
-    def ours_noise():
+    def noise(model):
         dyn = Dynamics(model)
         thermal_noise(dyn, dyn.output("x3"), f)
 
-    def ours_tf():
+    def tf(model):
         dyn = Dynamics(model)
         dyn.transfer([dyn.input("x00")], [dyn.output("x3")], f)
 
-    def theirs():
-        suspQuad(f, sus)
-
-    t_gwinc = best_of(theirs, args.repeats)
-    t_noise = best_of(ours_noise, args.repeats)
-    t_tf = best_of(ours_tf, args.repeats)
-    print(f"pygwinc suspQuad, 1000 frequencies:      {t_gwinc * 1e3:7.1f} ms")
-    print(f"sus noise quad --budget (compute part):  {t_noise * 1e3:7.1f} ms   ratio {t_noise / t_gwinc:.1f}")
-    print(f"sus tf quad --in x00 --out x3 (compute): {t_tf * 1e3:7.1f} ms   ratio {t_tf / t_gwinc:.1f}")
+    jobs = {"pygwinc suspQuad": lambda: suspQuad(f, sus)}
+    for name, model in models.items():
+        jobs[f"sus noise {name} --budget"] = lambda model=model: noise(model)
+        jobs[f"sus tf {name} --in x00 --out x3"] = lambda model=model: tf(model)
+    print(f"load average {os.getloadavg()[0]:.1f}, {os.cpu_count()} cores, 1000 frequencies, compute part")
+    for _ in range(args.rounds):
+        times = {name: [] for name in jobs}
+        for _ in range(args.repeats):
+            for name, job in jobs.items():   # interleaved
+                start = time.perf_counter()
+                job()
+                times[name].append(time.perf_counter() - start)
+        base = statistics.median(times["pygwinc suspQuad"])
+        fastest = min(times["pygwinc suspQuad"])
+        for name, values in times.items():
+            print(f"{name:36s} median {statistics.median(values) * 1e3:6.2f} ms (fastest {min(values) * 1e3:6.2f})"
+                  f"   ratio of medians {statistics.median(values) / base:4.2f}, of fastest {min(values) / fastest:4.2f}")
+        print()
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SusError, UsageError
-from .assembly import (DENSE_BLOCK, compact, components, static_adjacency, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
+from .assembly import (DENSE_BLOCK, SMALL_DENSE, compact, components, static_adjacency, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
                        nonzero_columns, part_entries, PartEntries, stack_rows, weighted)
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
@@ -52,14 +52,14 @@ class LossGroups:
 
 @dataclass
 class BlockOperators:
-    """A(f) over one block, as the values at its flat positions (a·n + b; all n² for a small block):
+    """A(f) over one block, as the values at the flat positions (a·n + b) something reaches:
     K, M, G there, the loss groups' operator (groups, P) and the wires' (real L, imag L, Q, where)."""
 
     positions: np.ndarray
     K: np.ndarray
     M: np.ndarray
     G: np.ndarray
-    loss: object              # dense (groups, P) or scipy.sparse, or None
+    loss: object              # (operator (groups, R) dense or scipy.sparse, the R positions it reaches) or None
     wires: list
     layout: object = None     # the banded layout of a large block, once asked (False: none)
 
@@ -216,15 +216,17 @@ class Dynamics:
         inside = (where[rows] >= 0) & (where[cols] >= 0)
         loss_flat = where[rows[inside]] * size + where[cols[inside]]
         operators = self.wire_operators(f, pos)
-        if size <= DENSE_BLOCK:
-            positions = np.arange(size * size)
-        else:   # a large block: only the entries something reaches (and the diagonal)
-            reached = [np.nonzero((K != 0) | (M != 0) | (G != 0))[0], loss_flat, np.arange(size) * (size + 1)]
-            positions = np.unique(np.concatenate(reached + [touched for *_, touched in operators]))
+        # only the entries something reaches (and the diagonal): even a small block is mostly zeros
+        reached = [np.nonzero((K != 0) | (M != 0) | (G != 0))[0], loss_flat, np.arange(size) * (size + 1)]
+        positions = np.unique(np.concatenate(reached + [touched for *_, touched in operators]))
         loss = None
-        if len(groups.phis):
-            loss = group_operator(group[inside], np.searchsorted(positions, loss_flat), values[inside],
-                                  len(groups.phis), positions.size)
+        if len(groups.phis) and loss_flat.size:   # over the entries some loss reaches
+            reached, at = np.unique(np.searchsorted(positions, loss_flat), return_inverse=True)
+            operator = group_operator(group[inside], at, values[inside], len(groups.phis), reached.size,
+                                      dense_limit=SMALL_DENSE)
+            if not isinstance(operator, np.ndarray) and operator.nnz > 0.2 * len(groups.phis) * reached.size:
+                operator = operator.toarray()   # not sparse enough to gain from a sparse product
+            loss = (operator, reached)
         wires = [(real, imag, q_op, np.searchsorted(positions, touched)) for real, imag, q_op, touched in operators]
         cache[key] = BlockOperators(positions, K[positions], M[positions], G[positions], loss, wires)
         return cache[key]
@@ -233,10 +235,10 @@ class Dynamics:
         """A(f)'s entries at ``block.positions``, (F, P) complex."""
         w = 2 * np.pi * f
         real = block.K[None] - (w**2)[:, None] * block.M[None]
+        imag = np.zeros(real.shape)
         if block.loss is not None:
-            imag = weighted(self.loss_groups(f).phis.T, block.loss)
-        else:
-            imag = np.zeros(real.shape)
+            operator, reached = block.loss
+            imag[:, reached] = weighted(self.loss_groups(f).phis.T, operator)
         if block.G.any():
             imag += w[:, None] * block.G[None]
         for real_part, imag_part, q_op, at in block.wires:   # every wire in one product
@@ -255,7 +257,9 @@ class Dynamics:
         block = self._block(f, pos)
         values = self._values(f, block)
         if pos.size <= DENSE_BLOCK:
-            return self.solve(values.reshape(f.size, pos.size, pos.size), rhs)
+            A = np.zeros((f.size, pos.size * pos.size), dtype=complex)
+            A[:, block.positions] = values
+            return self.solve(A.reshape(f.size, pos.size, pos.size), rhs)
         if block.layout is None:
             block.layout = banded_layout(block.positions, pos.size) or False
         try:
