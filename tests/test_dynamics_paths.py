@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import sus_cli
-from sus_cli.analysis import assembly
+from sus_cli.analysis import assembly, response
 from sus_cli.analysis.noise import K_BOLTZMANN, thermal_noise
 from sus_cli.analysis.response import Dynamics
 from sus_cli.analysis.violin import WireDynamics
@@ -213,9 +213,16 @@ def test_a_large_block_is_solved_banded():
     labels = dyn.blocks(F)
     assert np.unique(labels).size == 1 and labels.size > assembly.DENSE_BLOCK
     sub = np.arange(labels.size)
-    dyn.solve_block(F, sub, np.ones((F.size, sub.size, 1), dtype=complex))
+    rhs = np.ones((F.size, sub.size, 1), dtype=complex)
+    whole = dyn.solve_block(F, sub, rhs)
     layout = dyn._block(F, sub).layout
     assert layout and layout.lower + layout.upper + 1 < labels.size / 3
+    old = response.CHUNK_BYTES
+    try:   # built and solved a few frequencies at a time (bounded memory): the same numbers
+        response.CHUNK_BYTES = 48 * dyn._block(F, sub).positions.size * 7
+        assert np.max(np.abs(dyn.solve_block(F, sub, rhs) - whole)) <= 1e-13 * np.max(np.abs(whole))
+    finally:
+        response.CHUNK_BYTES = old
 
 
 def test_dense_and_banded_solves_of_one_matrix_agree():

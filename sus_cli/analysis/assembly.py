@@ -25,7 +25,7 @@ import numpy as np
 DENSE_BLOCK = 64          # blocks up to this size are solved densely, all frequencies at once
 DENSE_PRODUCT = 200_000    # (groups × positions) up to this many numbers (1.6 MB): a dense operator, else sparse
 SMALL_DENSE = 20_000       # a stacked operator of up to this many numbers stays dense whatever its zeros
-CHUNK_BYTES = 64 << 20     # a batched dense solve of a larger block works on chunks of this size
+CHUNK_BYTES = 16 << 20     # a large block's A(f) is built and solved in chunks of frequencies of this size
 
 
 @dataclass

@@ -92,8 +92,11 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     # uᴴ K_j u of every entry j at once: Re(u_a* u_b) at the entries' positions, times their values
     energies = weighted(_outer(u, flat, ns), group_operator(at, key_at[inside], values[inside], flat.size,
                                                            len(keys)))       # (F, keys)
-    present = {order[key] for item, key in zip(lossy + dampers, owner)   # elements with a coordinate in the block
-               if np.any(where[np.maximum(dyn.positions(item.idx)[0], 0)][dyn.positions(item.idx)[0] >= 0] >= 0)}
+    # the entries of the elements with a coordinate in the block (even if all their values there are 0)
+    items = lossy + dampers
+    owners = np.repeat([order[key] for key in owner], [item.idx.size for item in items]) if items else np.zeros(0, int)
+    solved = dyn.positions(np.concatenate([item.idx for item in items]) if items else np.zeros(0, int))[0]
+    present = set(np.unique(owners[(solved >= 0) & (where[np.maximum(solved, 0)] >= 0)]).tolist())
 
     # the wires' mass: uᴴ ΔD_j(ω) u at each frequency, added to the energy of part j's entry; the
     # copies of a wire that share its arrays and its entry take one product (analysis.violin.pair_operator)

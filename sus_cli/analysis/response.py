@@ -22,8 +22,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SusError, UsageError
-from .assembly import (DENSE_BLOCK, SMALL_DENSE, compact, components, static_adjacency, banded_layout, banded_solve, columns_of, dense_solve, group_operator,
-                       nonzero_columns, part_entries, PartEntries, stack_rows, weighted)
+from .assembly import (CHUNK_BYTES, DENSE_BLOCK, SMALL_DENSE, PartEntries, banded_layout, banded_solve, columns_of,
+                       compact, components, dense_solve, group_operator, nonzero_columns, part_entries,
+                       stack_rows, static_adjacency, weighted)
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
 
@@ -231,19 +232,19 @@ class Dynamics:
         cache[key] = BlockOperators(positions, K[positions], M[positions], G[positions], loss, wires)
         return cache[key]
 
-    def _values(self, f: np.ndarray, block: "BlockOperators") -> np.ndarray:
-        """A(f)'s entries at ``block.positions``, (F, P) complex."""
-        w = 2 * np.pi * f
+    def _values(self, f: np.ndarray, block: "BlockOperators", rows=slice(None)) -> np.ndarray:
+        """A(f)'s entries at ``block.positions``, (F, P) complex (at the frequency positions ``rows``)."""
+        w = 2 * np.pi * f[rows]
         real = block.K[None] - (w**2)[:, None] * block.M[None]
         imag = np.zeros(real.shape)
         if block.loss is not None:
             operator, reached = block.loss
-            imag[:, reached] = weighted(self.loss_groups(f).phis.T, operator)
+            imag[:, reached] = weighted(self.loss_groups(f).phis[:, rows].T, operator)
         if block.G.any():
             imag += w[:, None] * block.G[None]
         for real_part, imag_part, q_op, at in block.wires:   # every wire in one product
-            real[:, at] += weighted(real_part, q_op)
-            imag[:, at] += weighted(imag_part, q_op)
+            real[:, at] += weighted(real_part[rows], q_op)
+            imag[:, at] += weighted(imag_part[rows], q_op)
         return np.stack([real, imag], axis=-1).view(complex)[..., 0]   # contiguous real arrays until here
 
     def solve_block(self, f: np.ndarray, pos: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -255,19 +256,25 @@ class Dynamics:
         """
         f = np.asarray(f, dtype=float)
         block = self._block(f, pos)
-        values = self._values(f, block)
         if pos.size <= DENSE_BLOCK:
             A = np.zeros((f.size, pos.size * pos.size), dtype=complex)
-            A[:, block.positions] = values
+            A[:, block.positions] = self._values(f, block)
             return self.solve(A.reshape(f.size, pos.size, pos.size), rhs)
         if block.layout is None:
             block.layout = banded_layout(block.positions, pos.size) or False
+        out = np.empty(rhs.shape, dtype=complex)
+        chunk = max(1, CHUNK_BYTES // (48 * block.positions.size))   # A's entries (and their parts) per chunk
         try:
-            if block.layout:
-                return banded_solve(block.layout, values, rhs)
-            return dense_solve(values, block.positions, pos.size, rhs)
+            for start in range(0, f.size, chunk):
+                rows = slice(start, min(f.size, start + chunk))
+                values = self._values(f, block, rows)
+                if block.layout:
+                    out[rows] = banded_solve(block.layout, values, rhs[rows])
+                else:
+                    out[rows] = dense_solve(values, block.positions, pos.size, rhs[rows])
         except np.linalg.LinAlgError:
             raise SusError(SINGULAR) from None
+        return out
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
