@@ -26,7 +26,7 @@ from .assembly import (CHUNK_BYTES, DENSE_BLOCK, SMALL_DENSE, PartEntries, bande
                        compact, components, dense_solve, group_operator, nonzero_columns, part_entries,
                        stack_rows, static_adjacency, weighted)
 from .signals import Signal, input_signal, output_signal
-from .violin import ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
+from .violin import ENTRIES, ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
 
 
 SINGULAR = ("the dynamic matrix K(f) − ω² M + iω G is singular at one of the frequencies: the model has an "
@@ -437,10 +437,13 @@ class Dynamics:
             where[at] = np.arange(at.size)
             pushed = np.zeros(part.shape, dtype=complex)
             rounding = np.zeros(part.shape)
-            for inc, rows, cols in wires:
-                L, moved, jac = inc.matrix(), inc.jacobian[:, cols] @ s[inc.p[cols]], inc.jacobian[:, rows]
-                pushed[:, where[inc.q[rows]]] += (L @ moved) @ jac
-                rounding[:, where[inc.q[rows]]] += (np.abs(L) @ np.abs(moved)) @ np.abs(jac)
+            for inc, rows, cols in wires:   # L moved over L's 40 entries: (F, 40) @ (40, 12), then Jᵀ
+                moved, jac = inc.jacobian[:, cols] @ s[inc.p[cols]], inc.jacobian[:, rows]
+                spread = np.zeros((ENTRIES.size, 12))
+                spread[np.arange(ENTRIES.size), ENTRIES // 12] = moved[ENTRIES % 12]
+                for values, out_ in ((inc.stiffness, pushed.real), (inc.loss, pushed.imag)):
+                    out_[:, where[inc.q[rows]]] += (values @ spread) @ jac
+                    rounding[:, where[inc.q[rows]]] += (np.abs(values) @ np.abs(spread)) @ np.abs(jac)
             if drop_rounding:   # mirrored wires' forces that cancel by symmetry, as the static terms' above
                 pushed[np.abs(pushed) <= 1e4 * np.finfo(float).eps * rounding] = 0.0
             part -= pushed
