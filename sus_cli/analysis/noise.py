@@ -122,21 +122,32 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
                 extra[key] = extra.get(key, 0.0) + energy[:, n]
                 rounding[key] = rounding.get(key, 0.0) + scales[:, n]
 
-    contributions: dict[str, np.ndarray] = {}
+    # every entry at once: elastic and bending parts dissipate φ uᴴ K_j u per radian, a damper ω uᴴ G u
+    listed = [(n, key, value) for n, (key, value) in enumerate(keys.items()) if n in present]
+    energy = np.zeros((f.size, len(listed)))
+    weight = np.ones((f.size, len(listed)))
+    tolerance = np.zeros((f.size, len(listed)))
+    for i, (n, key, (label, phi, temperature)) in enumerate(listed):
+        if n < energies.shape[1]:
+            energy[:, i] = energies[:, n]
+        if key in extra:
+            energy[:, i] += extra[key]
+        if phi is not None:
+            weight[:, i] = phi / w
+        if key in rounding:
+            tolerance[:, i] = 1e-10 * phi * rounding[key] / w
+    dissipation = weight * energy
+    _check(dissipation, [label for _, _, (label, _, _) in listed], tolerance)
+    labels = list(dict.fromkeys(label for _, _, (label, _, _) in listed))
+    where_label = {label: k for k, label in enumerate(labels)}
+    into = np.zeros((len(listed), len(labels)))
     temperatures: dict[str, float] = {}
-    for n, (key, (label, phi, temperature)) in enumerate(keys.items()):
-        if n not in present:
-            continue
-        energy = energies[:, n] if n < energies.shape[1] else 0.0
-        energy = energy + extra.get(key, 0.0)
-        # elastic and bending parts dissipate φ uᴴ K_j u per radian; a damper ω uᴴ G u
-        dissipation = phi * energy / w if phi is not None else energy
-        _check(dissipation, label, 1e-10 * phi * rounding[key] / w if key in rounding else 0.0)
-        contributions[label] = contributions.get(label, 0.0) + 4 * K_BOLTZMANN * temperature * dissipation
+    for i, (_, _, (label, _, temperature)) in enumerate(listed):
+        into[i, where_label[label]] = 4 * K_BOLTZMANN * temperature
         temperatures[label] = temperature
-    total = np.zeros(f.size)
-    for psd in contributions.values():
-        total = total + psd
+    psd = dissipation @ into                                              # (F, labels)
+    contributions = {label: psd[:, k] for k, label in enumerate(labels)}
+    total = psd.sum(axis=1) if labels else np.zeros(f.size)
     return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
 
 
@@ -146,8 +157,10 @@ def _outer(u: np.ndarray, flat: np.ndarray, size: int) -> np.ndarray:
     return u.real[:, a] * u.real[:, b] + u.imag[:, a] * u.imag[:, b]
 
 
-def _check(dissipation: np.ndarray, tag: str, rounding=0.0) -> None:
-    """Refuse a negative dissipation beyond rounding (1e-9 of the largest, or ``rounding`` per frequency)."""
-    scale = np.max(np.abs(dissipation), initial=0.0)
-    if np.any(dissipation < -np.maximum(1e-9 * scale, rounding)):
-        raise SusError(f"negative dissipation in {tag}: a loss bookkeeping bug, please report it")
+def _check(dissipation: np.ndarray, tags: list, rounding=0.0) -> None:
+    """Refuse a negative dissipation beyond rounding (1e-9 of each column's largest, or ``rounding`` per
+    frequency), naming the first entry (column, ``tags``) that has one."""
+    scale = np.max(np.abs(dissipation), axis=0, initial=0.0)
+    bad = np.any(dissipation < -np.maximum(1e-9 * scale, rounding), axis=0)
+    if np.any(bad):
+        raise SusError(f"negative dissipation in {tags[int(np.argmax(bad))]}: a loss bookkeeping bug, please report it")
