@@ -122,9 +122,11 @@ def test_every_element_kind_is_covered(files, checks):
     # the eddy-current dampers: SUMCON's G reproduced exactly (velocities of the two points)
     assert checks["TypeB_SR2_190801"].damping < 1e-12
     assert checks["ETMX_wHL200707"].damping < 1e-12
-    # heat links enter only SUMCON's complex Kc: sus rebuilds their loss (test_heat_links), lists the
-    # real part of their Kc as not rebuilt; K and the modes still agree
-    assert any("save$HL" in n and "real part" in n for n in checks["ETMX_wHL200707"].not_rebuilt)
+    # heat links enter only SUMCON's complex Kc, and sus's dynamics only (test_heat_links): the real part
+    # of Kc is SUMCON's, K and the modes still agree; nothing of them is left "not rebuilt"
+    assert checks["ETMX_wHL200707"].complex_stiffness < 1e-12
+    assert not any("save$HL" in n for n in checks["ETMX_wHL200707"].not_rebuilt)
+    assert all(checks[name].complex_stiffness is None for name in FILES[:-1])
 
 
 @pytest.mark.parametrize("name", FILES[:4])
@@ -274,3 +276,9 @@ def test_losses_of_inverted_pendulums_gas_filters_and_wires():
         assert keff[at(name), at(name)].imag == pytest.approx(stored[at(name), at(name)].imag, rel=1e-9), name
     # the legs' 3 × 80 N/m at Q = 10 (24 N/m) plus the wire's bending loss: 0.0023 N/m in SUMCON, 0.0046 in sus
     assert keff[at("xF0"), at("xF0")].imag == pytest.approx(stored[at("xF0"), at("xF0")].imag, rel=2e-4)
+
+
+def test_a_material_without_a_positive_youngs_modulus(tmp_path):
+    text = gzip.decompress(path("fabian_test").read_bytes()).decode()
+    line = _one_line_error(_bad(tmp_path, text.replace('{"Maraging Steel", 8., 195,', '{"Maraging Steel", 8., -195,')))
+    assert "bad.m:" in line and "save$mat[[1]][[3]]" in line and "Young's modulus must be positive (got -195 GPa)" in line

@@ -56,6 +56,7 @@ from .response import Dynamics
 
 # a shift or feed-through coefficient below this fraction of the terms it is made of is rounding
 ROUNDING = 1e-10
+FREQUENCY_BLOCK_BYTES = 32 * 2**20   # the batched (iω − A) matrices of one block of frequencies
 
 
 @dataclass
@@ -82,15 +83,27 @@ class StateSpace:
     # z = q + position_shift s, y = ż − velocity_shift s over the selected support inputs
     position_shift: np.ndarray = None   # vars × support inputs, M⁻¹ M_s
     velocity_shift: np.ndarray = None   # vars × support inputs, M⁻¹ (G M⁻¹ M_s − G_s)
+    # the wires' modes kept per direction (0: massless wires), one row per modal coordinate
+    violin: int = 0
+    violin_modes: list = field(default_factory=list)
 
     def frequency_response(self, f: np.ndarray) -> np.ndarray:
-        """C (iω − A)⁻¹ B + D, shape (F, outputs, inputs)."""
-        w = 2 * np.pi * np.asarray(f, dtype=float)
+        """C (iω − A)⁻¹ B + D, shape (F, outputs, inputs).
+
+        Solved for a few frequencies at a time, so that a model with many states (the wires'
+        modes: ~400 for the quad with ``violin=3``) needs ~FREQUENCY_BLOCK_BYTES of memory.
+        """
+        w = 2 * np.pi * np.atleast_1d(np.asarray(f, dtype=float))
         n = self.A.shape[0]
         eye = np.eye(n)
-        sys = 1j * w[:, None, None] * eye[None] - self.A[None]
-        x = np.linalg.solve(sys, np.broadcast_to(self.B, (w.size,) + self.B.shape))
-        return self.C[None] @ x + self.D[None]
+        step = max(1, FREQUENCY_BLOCK_BYTES // (16 * n * n))
+        out = np.empty((w.size, self.C.shape[0], self.B.shape[1]), dtype=complex)
+        for start in range(0, w.size, step):
+            part = w[start:start + step]
+            sys = 1j * part[:, None, None] * eye[None] - self.A[None]
+            x = np.linalg.solve(sys, np.broadcast_to(self.B, (part.size,) + self.B.shape))
+            out[start:start + step] = self.C[None] @ x + self.D[None]
+        return out
 
     def as_control(self):
         """A python-control StateSpace with names (needs the optional 'control' package)."""
@@ -109,21 +122,37 @@ class StateSpace:
 
 def build_state_space(model, inputs: list[str] | None = None, outputs: list[str] | None = None, *,
                       damping: str = "viscous", damping_frequency: float = 1.0,
-                      reaction_forces: bool = False) -> StateSpace:
+                      reaction_forces: bool = False, violin: int = 0,
+                      violin_kinds=("violin",)) -> StateSpace:
     """State-space model of a loaded model (a :class:`sus_cli.Model`).
 
     ``inputs``: support coordinates (displacements), body coordinates (forces), actuators
     or linear combinations; default all supports, forces on all body coordinates and the
     actuators. ``outputs``: body coordinates, linear combinations, or reaction forces
     ``F_x00``; default all body coordinates. ``reaction_forces`` adds F_<support> for
-    every support coordinate.
+    every support coordinate. ``violin`` N > 0 adds the first N violin modes per bending
+    plane of every wire with mass as extra coordinates, with the wires' mass (and N
+    longitudinal and torsion modes with ``violin_kinds=("violin", "longitudinal",
+    "torsion")``; :mod:`sus_cli.analysis.violin_states`).
     """
+    if isinstance(violin, bool) or not isinstance(violin, (int, np.integer)) or violin < 0:
+        raise UsageError(f"violin (--violin) must be a whole number of modes per direction of each wire, 0 or "
+                         f"more (got {violin!r})")
+    if not violin and tuple(violin_kinds) != ("violin",):
+        raise UsageError("violin_kinds (--violin-kinds) chooses the wire modes that --violin N keeps: give N too")
     if damping not in ("viscous", "modal", "none"):
         raise UsageError(f"damping must be viscous, modal or none (got {damping!r})")
     if not damping_frequency > 0:
         raise UsageError(f"damping_frequency must be positive (got {damping_frequency:g} Hz)")
     dyn = Dynamics(model)
     mats = dyn.mats
+    bodies = mats.var.size   # the default inputs and outputs: forces on and motion of the bodies
+    wires = None
+    if violin:   # the wires' modal coordinates and mass; floats that carry wire mass become vars
+        from .violin_states import violin_states
+
+        wires = violin_states(model, int(violin), tuple(violin_kinds))
+        mats = wires.matrices
     c = model.compiled
     names = c.names
     var, flo, par = mats.var, mats.float, mats.param
@@ -143,6 +172,8 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     keff_c, kvp_c, kpp_c = cond[:nv, :nv], cond[:nv, nv:], cond[nv:, nv:]
     M, Ms, Mpp = (mats.block(mats.M, "var", "var"), mats.block(mats.M, "var", "param"),
                   mats.block(mats.M, "param", "param"))
+    if wires is not None:   # the wires' constraint mass
+        M, Ms, Mpp = M + wires.mass[:nv, :nv], Ms + wires.mass[:nv, nv:], Mpp + wires.mass[nv:, nv:]
     Gvv, Gvp, Gpp = (mats.block(mats.G, "var", "var"), mats.block(mats.G, "var", "param"),
                      mats.block(mats.G, "param", "param"))
     K = keff_c.real
@@ -158,6 +189,11 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
 
     coords = [names[i] for i in var]
     supports = [names[i] for i in par]
+    nb = nv   # the bodies (and floats that carry wire mass); the wires' modal coordinates follow them
+    if wires is not None:
+        K, M, G, Ks, Gs, Ms = _with_violin_states(wires, nv, K, M, G, Ks, Gs, Ms, damping)
+        coords += wires.names
+        nv = M.shape[0]
 
     # inputs: selected supports (displacements), then generalised forces
     forces: list[tuple[str, np.ndarray]] = []
@@ -175,7 +211,7 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
             else:
                 forces.append((_force_name(text, c), sig.vector))
     else:
-        for i in var:
+        for i in var[:bodies]:
             forces.append((f"F_{names[i]}", np.eye(len(names))[i]))
         for act in c.actuators:
             forces.append((act.name, dyn.input(act.name).vector))
@@ -187,12 +223,13 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     B0 = K @ a - Ks[:, sidx]
     b1 = Minv @ B1                         # y = ż − b1 s
     A = np.block([[np.zeros((nv, nv)), np.eye(nv)], [-Minv @ K, -Minv @ G]])
-    fvec = np.array([mats.condense_force(vec) for _, vec in forces]).reshape(len(forces), nv).T
+    fvec = np.array([np.r_[mats.condense_force(vec), np.zeros(nv - nb)]
+                     for _, vec in forces]).reshape(len(forces), nv).T
     B = np.block([[b1, np.zeros((nv, len(forces)))], [Minv @ (B0 - G @ b1), Minv @ fvec]])
     Dq = np.c_[-a, np.zeros((nv, len(forces)))]      # q = [I 0] x + Dq u
     # the params' share of a force on a float (the floats' static relaxation)
     relax = mats.relaxation()
-    fpar = (relax[:, nv:].T @ np.array([vec[flo] for _, vec in forces]).reshape(len(forces), flo.size).T
+    fpar = (relax[:, nb:].T @ np.array([vec[flo] for _, vec in forces]).reshape(len(forces), flo.size).T
             if flo.size else np.zeros((par.size, len(forces))))
 
     # outputs
@@ -216,14 +253,21 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
         reaction_names.append(label)
 
     reaction_names: list[str] = []
-    for text in outputs or coords:
+    for text in outputs or coords[:bodies]:
+        if text in coords[nb:]:   # a wire's modal coordinate (m, or rad for torsion)
+            rows.append(np.r_[np.eye(nv)[coords.index(text)], np.zeros(nv)])
+            drows.append(Dq[coords.index(text)])
+            vrows.append(np.zeros(ns))
+            arows.append(np.zeros(ns))
+            out_names.append(text)
+            continue
         sig = dyn.output(text)
         if sig.kind == "reaction":
             reaction(sig.vector[par], text)
             continue
         if np.any(sig.vector[flo]):
             raise UsageError(f"output {text!r}: float coordinates are eliminated in the state space")
-        cq = sig.vector[var]
+        cq = np.r_[sig.vector[var], np.zeros(nv - nb)]
         rows.append(np.r_[cq, np.zeros(nv)])
         drows.append(cq @ Dq)
         vrows.append(np.zeros(ns))
@@ -256,7 +300,24 @@ def build_state_space(model, inputs: list[str] | None = None, outputs: list[str]
     return StateSpace(A=A, B=B, C=C, D=D, states=states, inputs=in_names, outputs=out_names,
                       M=M, K=K, G=G, K_eff=keff_c, K_vp_eff=kvp_c, coordinates=coords, supports=supports,
                       damping=damping, damping_frequency=damping_frequency,
-                      position_shift=a, velocity_shift=b1)
+                      position_shift=a, velocity_shift=b1,
+                      violin=int(violin), violin_modes=[] if wires is None else wires.rows)
+
+
+def _with_violin_states(wires, nb: int, K, M, G, Ks, Gs, Ms, damping: str):
+    """The second-order matrices over the body coordinates (M and Ms already holding the wires'
+    constraint mass) extended by the wires' modal coordinates η: their modal mass and inertial
+    coupling to the bodies and the support, their stiffness m_n ω_n², and their loss as viscous
+    damping at their own frequency, m_n ω_n / Q_n (none with ``damping="none"``)."""
+    k = wires.modal_mass.size
+    coupling, coupling_s = wires.coupling[:nb], wires.coupling[nb:]
+    zeros = np.zeros((nb, k))
+    own = wires.damping if damping != "none" else np.zeros(k)
+    return (np.block([[K, zeros], [zeros.T, np.diag(wires.stiffness)]]),
+            np.block([[M, coupling], [coupling.T, np.diag(wires.modal_mass)]]),
+            np.block([[G, zeros], [zeros.T, np.diag(own)]]),
+            np.r_[Ks, np.zeros((k, Ks.shape[1]))], np.r_[Gs, np.zeros((k, Gs.shape[1]))],
+            np.r_[Ms, coupling_s.T])
 
 
 def _force_name(text: str, compiled) -> str:
