@@ -264,15 +264,15 @@ def test_a_singular_large_block_is_a_one_line_error():
 def test_a_negative_dissipation_is_refused_naming_its_entry():
     """The budget's check of all entries at once: a column below −1e-9 of its own largest (or below its
     rounding tolerance) is refused with that entry's name; one within it passes."""
-    from sus_cli.analysis.noise import _check
+    from sus_cli.analysis.noise import check_dissipation
 
     good = np.ones((5, 3))
     good[2, 1] = -0.5e-9   # within 1e-9 of its column's largest
-    _check(good, ["a", "b", "c"], np.zeros((5, 3)))
+    check_dissipation(good, ["a", "b", "c"], np.zeros((5, 3)))
     bad = good.copy()
     bad[3, 2] = -1e-6
     with pytest.raises(sus_cli.SusError, match="negative dissipation in c:"):
-        _check(bad, ["a", "b", "c"], np.zeros((5, 3)))
+        check_dissipation(bad, ["a", "b", "c"], np.zeros((5, 3)))
     tolerated = np.zeros((5, 3))
     tolerated[3, 2] = 2e-6   # a wire mode's rounding, per frequency
-    _check(bad, ["a", "b", "c"], tolerated)
+    check_dissipation(bad, ["a", "b", "c"], tolerated)

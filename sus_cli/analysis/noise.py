@@ -137,7 +137,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         if key in rounding:
             tolerance[:, i] = 1e-10 * phi * rounding[key] / w
     dissipation = weight * energy
-    _check(dissipation, [label for _, _, (label, _, _) in listed], tolerance)
+    check_dissipation(dissipation, [label for _, _, (label, _, _) in listed], tolerance)
     labels = list(dict.fromkeys(label for _, _, (label, _, _) in listed))
     where_label = {label: k for k, label in enumerate(labels)}
     into = np.zeros((len(listed), len(labels)))
@@ -146,7 +146,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
         into[i, where_label[label]] = 4 * K_BOLTZMANN * temperature
         temperatures[label] = temperature
     psd = dissipation @ into                                              # (F, labels)
-    contributions = {label: psd[:, k] for k, label in enumerate(labels)}
+    contributions = {label: psd[:, k].copy() for k, label in enumerate(labels)}
     total = psd.sum(axis=1) if labels else np.zeros(f.size)
     return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
 
@@ -157,7 +157,7 @@ def _outer(u: np.ndarray, flat: np.ndarray, size: int) -> np.ndarray:
     return u.real[:, a] * u.real[:, b] + u.imag[:, a] * u.imag[:, b]
 
 
-def _check(dissipation: np.ndarray, tags: list, rounding=0.0) -> None:
+def check_dissipation(dissipation: np.ndarray, tags: list, rounding=0.0) -> None:
     """Refuse a negative dissipation beyond rounding (1e-9 of each column's largest, or ``rounding`` per
     frequency), naming the first entry (column, ``tags``) that has one."""
     scale = np.max(np.abs(dissipation), axis=0, initial=0.0)
