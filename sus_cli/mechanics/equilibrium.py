@@ -26,8 +26,9 @@ from ..errors import EquilibriumError
 from .elements import Spring
 from .kinematics import Context, root_frame
 from .linearise import Matrices, linearise
-from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluate,
+from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluation,
                      force_tolerance, newton)
+from .potential import Potential
 from .wire import Wire
 
 MAX_CLAMP_ITERATIONS = 50
@@ -143,16 +144,19 @@ def _solve(model, budget, start=None) -> Equilibrium:
     if start is not None:
         _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start)
     iterations = 0
+    potential = Potential(terms, x.shape[0], order)   # the index arrays of all evaluations of this search
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
-            x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget)
+            x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
+                                              potential)
         else:
-            x, grad, its = newton(terms, x, free, order, budget)
+            x, grad, its = newton(terms, x, free, order, budget, potential)
         iterations += its
         updates = []
+        last = budget.evaluation_at(x)
         for term in clamped:
-            tension = term.tension(Context(x, term.deps, order))
+            tension = last.tension(term) if last is not None else term.tension(Context(x, term.deps, order))
             if tension <= 0:
                 raise EquilibriumError(_slack_message(model, term.name, tension) +
                                        " (and its flexure points a = sqrt(E I / T) are undefined)")
@@ -166,13 +170,11 @@ def _solve(model, budget, start=None) -> Equilibrium:
     else:
         raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
     # the solver's last evaluation was at x with these flexure shifts (the clamp loop stops
-    # before changing them): its contexts (chords, poses) serve the checks and the linearisation
-    solved_contexts = (budget.contexts_at(x) if budget.x is x else None) or {}
-    # one context per wire at x: its chord is computed once for the checks and the tensions below
-    contexts = {name: solved_contexts.get(id(t)) or Context(x, t.deps, order) for name, t in wire_terms.items()}
+    # before changing them): its chords and poses serve the checks and the linearisation
+    final = (budget.evaluation_at(x) if budget.x is x else None) or evaluation(potential, x)
     for term, length, name in loaded:
         target = length - term.clamp_shift
-        length = term.length(contexts[name])
+        length = final.length(term)
         if abs(length - target) > 1e-9 * target:
             raise EquilibriumError(f"{model.file}: equilibrium did not converge: wire {name} is "
                                    f"{length:.9g} m long, its loaded length is {target:.9g} m")
@@ -183,8 +185,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
     if budget.x is x:   # the solver's last record is of this very iterate: its tolerance is at hand
         tolerance = budget.tolerance
     else:
-        _, _, _, gabs, habs = evaluate(terms, x, order)
-        tolerance = force_tolerance(gabs, habs, x)
+        tolerance = force_tolerance(final.gabs, final.habs, x)
     # accepted within ACCEPT force tolerances of each coordinate (stiff models stop at their
     # rounding floor), or within the absolute 1e-7 × weight that sus has always accepted
     if np.any(np.abs(residual) > np.maximum(ACCEPT * tolerance, 1e-7 * weight)):
@@ -193,9 +194,8 @@ def _solve(model, budget, start=None) -> Equilibrium:
 
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
-        ctx = contexts[name]
-        tensions[name] = t.tension(ctx)
-        lengths[name] = t.length(ctx)
+        tensions[name] = final.tension(t)
+        lengths[name] = final.length(t)
         l0s[name] = t.unstretched_length
     # a massless wire carries tension only: the stretch energy ½ k (l − l0)² would let it push
     slack = [(t.name, tensions[name]) for name, t in wire_terms.items() if not tensions[name] > 0]
@@ -204,7 +204,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
         others = f" (also slack: {', '.join(n for n, _ in slack if n != name)})" if len(slack) > 1 else ""
         raise EquilibriumError(_slack_message(model, name, tension) + others)
 
-    matrices = linearise(model, x, terms, solved_contexts)
+    matrices = linearise(model, x, terms, final)
     if not (np.all(np.isfinite(matrices.K)) and np.all(np.isfinite(matrices.M))):
         raise EquilibriumError(f"{model.file}: the linearised stiffness or mass matrix is not finite "
                                "(NaN or inf) at the equilibrium: check the model's parameters")

@@ -79,6 +79,37 @@ _DERIVATIVE_SLOTS = ([(k, None) for k in range(3)]
 _DERIVATIVE_CHOICES = [(0, 0, 0)] + [tuple(1 if i == k else 0 for i in range(3)) for k in range(3)] + [
     tuple(2 if i == k else 0 for i in range(3)) if k == m else tuple(1 if i in (k, m) else 0 for i in range(3))
     for k in range(3) for m in range(3)]
+_CHOICE_ARRAY = np.array(_DERIVATIVE_CHOICES)
+
+
+def rotation_derivatives_batch(angles: np.ndarray, order=ORDER_LIGO):
+    """:func:`rotation_derivatives` of many angle triples at once: ``angles`` (B, 3) →
+    R (B, 3, 3), dR/dθ (B, 3, 3, 3) and d²R/dθdθ (B, 3, 3, 3, 3), the same 13 products per triple."""
+    angles = np.asarray(angles, dtype=float).reshape(-1, 3)
+    factors, slots = [], []
+    for axis, slot in order:
+        c, s = np.cos(angles[:, slot]), np.sin(angles[:, slot])
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        r = np.zeros((angles.shape[0], 3, 3))
+        r[:, axis, axis] = 1.0
+        r[:, i, i] = c
+        r[:, j, j] = c
+        r[:, i, j] = -s
+        r[:, j, i] = s
+        g = _GENERATORS[axis]
+        rg = r @ g
+        factors.append(np.stack([r, rg, rg @ g], axis=1))   # (B, choice, 3, 3)
+        slots.append(slot)
+    choices = _CHOICE_ARRAY
+    products = factors[0][:, choices[:, 0]] @ factors[1][:, choices[:, 1]] @ factors[2][:, choices[:, 2]]
+    d1 = np.zeros(angles.shape[:1] + (3, 3, 3))
+    d2 = np.zeros(angles.shape[:1] + (3, 3, 3, 3))
+    for (k, m), p in zip(_DERIVATIVE_SLOTS, range(1, 13)):
+        if m is None:
+            d1[..., slots[k]] = products[:, p]
+        else:
+            d2[..., slots[k], slots[m]] = products[:, p]
+    return products[:, 0], d1, d2
 
 
 def euler_angles(rot: Jet, order=ORDER_LIGO):

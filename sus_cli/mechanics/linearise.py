@@ -18,6 +18,7 @@ import numpy as np
 import scipy.linalg
 
 from .kinematics import Context
+from .potential import Evaluation, Potential
 
 
 @dataclass
@@ -155,33 +156,33 @@ class Matrices:
         return out
 
 
-def linearise(model, x: np.ndarray, terms=None, contexts: dict | None = None) -> Matrices:
+def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = None) -> Matrices:
     """Exact master stiffness, mass and damping matrices at coordinates ``x``, with loss parts.
 
-    ``contexts`` (id(term) → Context at this ``x``, with these terms' flexure shifts): the
-    contexts of the solver's last evaluation, whose chords and poses are reused.
+    ``evaluation``: the potential of these terms already evaluated at this ``x`` (the solver's
+    last evaluation, with these terms' flexure shifts), whose Hessian, chords and poses are reused.
     """
     terms = model.terms if terms is None else terms
-    contexts = contexts or {}
+    if evaluation is None:
+        evaluation = Potential(terms, x.shape[0], model.order).evaluate(x)
     n = x.shape[0]
-    K = np.zeros((n, n))
+    K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
     magnitude = np.zeros((n, n))
     parts: list[Part] = []
-    shared: dict = {}
+    shared = evaluation.shared
     for term in terms:
         idx = np.array(term.deps, dtype=int)
-        ctx = contexts.get(id(term)) or Context(x, list(idx), model.order, shared)
-        hess = term.energy(ctx).hess
-        K[np.ix_(idx, idx)] += hess
-        magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
-        tension = term.tension(ctx)
-        blocks = [(part, "elastic", part, local) for part, local in term.elastic_parts(ctx)]
-        blocks += [(part, "bending", term.loss_only_family, local) for part, local in term.bending_parts(ctx, tension)]
+        block = np.ix_(idx, idx)
+        magnitude[block] += np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+        tension = evaluation.tension(term)
+        blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+        blocks += [(part, "bending", term.loss_only_family, local)
+                   for part, local in evaluation.bending_parts(term, tension)]
         for part, kind, family, local in blocks:
             loss, context = term.losses.get(family, (None, None))
             if context is not None:
                 context = dataclasses.replace(context, tension=tension)
-            magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+            magnitude[block] += np.abs(local).max(initial=0.0)
             parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
                               part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
                               context=context,

@@ -13,8 +13,7 @@ import time
 import numpy as np
 import scipy.linalg
 
-from .elements import relative_pose
-from .kinematics import Context
+from .potential import Evaluation, Potential
 
 MAX_NEWTON = 200
 MAX_BACKTRACK = 30
@@ -51,7 +50,7 @@ class Budget:
         self.iterations = 0
         self.start = time.monotonic()
         self.x = self.grad = self.tolerance = None
-        self.contexts: dict = {}   # id(x) -> (x, {id(term): Context}): the evaluations kept for reuse
+        self.kept: dict = {}   # id(x) -> Evaluation at x: the evaluations kept for reuse
 
     def spend(self, terms: int = 1):
         if self.work + terms > self.max_work:
@@ -63,19 +62,18 @@ class Budget:
 
     def record(self, x, grad, tolerance):
         self.x, self.grad, self.tolerance = x, grad, tolerance
-        self.contexts = {k: v for k, v in self.contexts.items() if v[0] is x}
+        self.kept = {k: v for k, v in self.kept.items() if v.x is x}
 
-    def remember(self, x, contexts: dict) -> None:
-        """Keep the term contexts of an evaluation at ``x`` (its chords, twists, relative poses),
-        so that the linearisation at the solution reuses them; only the recorded iterate's and the
-        newest are kept."""
-        self.contexts = {k: v for k, v in self.contexts.items() if v[0] is self.x}
-        self.contexts[id(x)] = (x, contexts)
+    def remember(self, evaluation: Evaluation) -> None:
+        """Keep an evaluation (its chords, twists, relative poses), so that the checks and the
+        linearisation at the solution reuse it; only the recorded iterate's and the newest are kept."""
+        self.kept = {k: v for k, v in self.kept.items() if v.x is self.x}
+        self.kept[id(evaluation.x)] = evaluation
 
-    def contexts_at(self, x) -> dict | None:
-        """The term contexts of the evaluation at this very array ``x``, if kept."""
-        entry = self.contexts.get(id(x))
-        return entry[1] if entry is not None and entry[0] is x else None
+    def evaluation_at(self, x) -> Evaluation | None:
+        """The evaluation at this very array ``x``, if kept."""
+        entry = self.kept.get(id(x))
+        return entry if entry is not None and entry.x is x else None
 
 
 def force_tolerance(gabs: np.ndarray, habs: np.ndarray, x: np.ndarray, ulps: float = ROUNDING_ULPS) -> np.ndarray:
@@ -94,29 +92,19 @@ def force_tolerance(gabs: np.ndarray, habs: np.ndarray, x: np.ndarray, ulps: flo
 
 def evaluate(terms, x, order, budget: Budget | None = None):
     """Energy, gradient, Hessian, and the sums of |term gradient| and |term Hessian| (scales)."""
+    e = evaluation(Potential(terms, x.shape[0], order), x, budget)
+    return e.energy, e.grad, e.hess, e.gabs, e.habs
+
+
+def evaluation(potential: Potential, x, budget: Budget | None = None) -> Evaluation:
+    """One evaluation of the potential at ``x``, charged to and kept by the budget: what every
+    Newton step of both solvers evaluates."""
     if budget is not None:
-        budget.spend(len(terms))
-    n = x.shape[0]
-    energy = 0.0
-    grad, hess = np.zeros(n), np.zeros((n, n))
-    gabs, habs = np.zeros(n), np.zeros((n, n))
-    shared: dict = {}
-    contexts = {}
-    for term in terms:
-        idx = list(term.deps)
-        ctx = contexts[id(term)] = Context(x, idx, order, shared)
-        e = term.energy(ctx)
-        energy += float(e.val)
-        block = np.ix_(idx, idx)
-        grad[idx] += e.grad
-        gabs[idx] += np.abs(e.grad)
-        hess[block] += e.hess
-        habs[block] += np.abs(e.hess)
-    if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
-        raise FloatingPointError("the potential is not finite (NaN or inf)")
+        budget.spend(len(potential.terms))
+    e = potential.evaluate(x)
     if budget is not None:
-        budget.remember(x, contexts)
-    return energy, grad, hess, gabs, habs
+        budget.remember(e)
+    return e
 
 
 def _scaled_solve(h, g):
@@ -135,14 +123,20 @@ def _scaled_solve(h, g):
     return (v @ coef) / d
 
 
-def newton(terms, x, free, order, budget: Budget | None = None):
+def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None):
     """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations).
 
     Converged when every free |∂V/∂q_i| is within :func:`force_tolerance`; stops early at
     the rounding floor (no decrease, or a step that moves nothing).
     """
     x = x.copy()
-    energy, grad, hess, gabs, habs = evaluate(terms, x, order, budget)
+    potential = potential or Potential(terms, x.shape[0], order)
+
+    def evaluate(x):
+        e = evaluation(potential, x, budget)
+        return e.energy, e.grad, e.hess, e.gabs, e.habs
+
+    energy, grad, hess, gabs, habs = evaluate(x)
     for it in range(1, MAX_NEWTON + 1):
         g = grad[free]
         tol = force_tolerance(gabs, habs, x, 1.0)[free]
@@ -164,7 +158,7 @@ def newton(terms, x, free, order, budget: Budget | None = None):
         for _ in range(MAX_BACKTRACK):
             trial = x.copy()
             trial[free] += t * step
-            e2, g2, h2, ga2, ha2 = evaluate(terms, trial, order, budget)
+            e2, g2, h2, ga2, ha2 = evaluate(trial)
             if e2 < energy or np.linalg.norm(g2[free] * weights) < merit:
                 break
             t *= 0.5
@@ -177,7 +171,8 @@ def newton(terms, x, free, order, budget: Budget | None = None):
     return x, grad, MAX_NEWTON
 
 
-def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None):
+def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
+                       potential: Potential | None = None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
     Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
@@ -189,44 +184,21 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     col = {g: k for k, g in enumerate(free)}
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
-    loaded_index = {id(term): j for j, (term, _) in enumerate(loaded)}
-    flat_index: dict = {}
-    for m, (spring, slot) in enumerate(flat):
-        flat_index.setdefault(id(spring), []).append((m, slot))
     targets = np.array([t for _, t in loaded])
+    potential = potential or Potential(terms, x.shape[0], order)
 
     def evaluate(x):
-        # one pass: each term's context also gives its chord length or strain, already computed
-        if budget is not None:
-            budget.spend(len(terms))
-        n = x.shape[0]
-        grad, hess = np.zeros(n), np.zeros((n, n))
-        gabs, habs = np.zeros(n), np.zeros((n, n))
+        # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
+        # strains it has already computed
+        e = evaluation(potential, x, budget)
         lengths, jac = np.zeros(nl), [None] * nl
+        for j, (term, _) in enumerate(loaded):
+            lengths[j], jac[j] = e.length_gradient(term)
         deltas, djac = np.zeros(nfl), [None] * nfl
-        shared: dict = {}
-        contexts = {}
-        for term in terms:
-            idx = list(term.deps)
-            ctx = contexts[id(term)] = Context(x, idx, order, shared)
-            e = term.energy(ctx)
-            block = np.ix_(idx, idx)
-            grad[idx] += e.grad
-            hess[block] += e.hess
-            gabs[idx] += np.abs(e.grad)
-            habs[block] += np.abs(e.hess)
-            j = loaded_index.get(id(term))
-            if j is not None:
-                lengths[j], jac[j] = term.length_gradient(ctx)
-            for m, slot in flat_index.get(id(term), ()):
-                delta = relative_pose(term.frame_a, term.frame_b, ctx)
-                deltas[m], djac[m] = delta.val[slot], delta.grad[slot]
-        if not (np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
-            raise FloatingPointError("the potential is not finite (NaN or inf)")
-        if budget is not None:
-            budget.remember(x, contexts)
-        res = np.r_[grad[free] / weight, (lengths - targets) / targets, deltas]
-        return res, grad, hess, lengths, jac, djac, force_tolerance(gabs, habs, x)
+        for m, (spring, slot) in enumerate(flat):
+            deltas[m], djac[m] = e.spring_strain(spring, slot)
+        res = np.r_[e.grad[free] / weight, (lengths - targets) / targets, deltas]
+        return res, e.grad, e.hess, lengths, jac, djac, force_tolerance(e.gabs, e.habs, x)
 
     res, grad, hess, lengths, jac, djac, loose = evaluate(x)
     for it in range(1, MAX_NEWTON + 1):

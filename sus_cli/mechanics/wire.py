@@ -156,30 +156,8 @@ class Wire(Term):
         d, length = self._chord(ctx)
         u_val = d.val / length.val
         u_grad = (d.grad - np.outer(u_val, length.grad)) / length.val   # ∇(d/l), first order only
-        out = []
-        for end in self.bending_ends:
-            frame = self.frame1 if end == 1 else self.frame2
-            clamp = self.clamp1 if end == 1 else self.clamp2
-            _, rot = frame.pose(ctx)
-            if clamp is None:
-                clamp = rot.val.T @ u_val  # the static chord, fixed in the end's frame
-            c0 = rot.val @ clamp
-            c_grad = np.einsum("ijn,j->in", rot.grad, clamp)
-            _, rot1 = self.frame1.pose(ctx)
-            width = rot1.val @ (self.width_axis if self.width_axis is not None else np.array([1.0, 0, 0]))
-            e1 = width - (width @ c0) * c0
-            if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
-                e1 = _cross(c0, np.array([0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0]))
-            e1 /= np.linalg.norm(e1)
-            e2 = _cross(c0, e1)
-            mat = np.zeros((ctx.n, ctx.n))
-            for axis, moment in zip((e1, e2), self.bending_moments):
-                # axis · ∇(c × u), c × u the rotation vector of the chord relative to the clamp,
-                # by the triple product: (u × axis)·∇c + (axis × c)·∇u
-                j = _cross(u_val, axis) @ c_grad + _cross(axis, c0) @ u_grad
-                mat += 0.5 * np.sqrt(tension * self.youngs_modulus * moment) * np.outer(j, j)
-            out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
-        return out
+        r1, r2 = self.frame1.rotation(ctx), self.frame2.rotation(ctx)
+        return bending_blocks(self, tension, u_val, u_grad, {1: (r1.val, r1.grad, None), 2: (r2.val, r2.grad, None)})
 
     def length(self, ctx) -> float:
         return float(self._chord(ctx)[1].val)
@@ -201,6 +179,40 @@ class Wire(Term):
     def clamp_shift(self) -> float:
         """Sum of the flexure shifts at the clamped ends (m): loaded length between clamps = chord + this."""
         return (self.shift1 if self.clamp1 is not None else 0.0) + (self.shift2 if self.clamp2 is not None else 0.0)
+
+
+def bending_blocks(wire: Wire, tension: float, u_val: np.ndarray, u_grad: np.ndarray, rotations: dict
+                   ) -> list[tuple[str, np.ndarray]]:
+    """The loss-only bending matrices of :meth:`Wire.bending_parts` from the chord direction u
+    (and its gradient ∇u, 3 × n) and the end frames' rotations: ``rotations[end]`` is
+    (R, ∇R (3, 3, n), C) with the end frame's orientation R·C, C a constant rotation (None: the
+    identity). Shared by the term-by-term and the batched evaluation."""
+    r1, _, const1 = rotations[1]
+    width_axis = wire.width_axis if wire.width_axis is not None else np.array([1.0, 0, 0])
+    width = r1 @ (width_axis if const1 is None else const1 @ width_axis)
+    out = []
+    for end in wire.bending_ends:
+        rot, rot_grad, const = rotations[end]
+        clamp = wire.clamp1 if end == 1 else wire.clamp2
+        if clamp is None:
+            clamp = rot.T @ u_val  # the static chord, fixed in the end's frame
+        elif const is not None:
+            clamp = const @ clamp
+        c0 = rot @ clamp
+        c_grad = np.einsum("ijn,j->in", rot_grad, clamp)
+        e1 = width - (width @ c0) * c0
+        if np.linalg.norm(e1) < 1e-9:  # width axis along the wire: any perpendicular will do
+            e1 = _cross(c0, np.array([0.0, 1.0, 0.0] if abs(c0[1]) < 0.9 else [1.0, 0, 0]))
+        e1 = e1 / np.linalg.norm(e1)
+        e2 = _cross(c0, e1)
+        mat = np.zeros((u_grad.shape[-1],) * 2)
+        for axis, moment in zip((e1, e2), wire.bending_moments):
+            # axis · ∇(c × u), c × u the rotation vector of the chord relative to the clamp,
+            # by the triple product: (u × axis)·∇c + (axis × c)·∇u
+            j = _cross(u_val, axis) @ c_grad + _cross(axis, c0) @ u_grad
+            mat += 0.5 * np.sqrt(tension * wire.youngs_modulus * moment) * np.outer(j, j)
+        out.append((f"bending {'upper' if end == 1 else 'lower'}", mat))
+    return out
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -1,0 +1,410 @@
+"""The total potential of a model's energy terms, evaluated with its wires and weights batched.
+
+One evaluation gives the energy, its exact gradient and Hessian over all coordinates, and the
+sums of each term's |gradient| and |Hessian| (the scales of the solver's force tolerance). It is
+the one assembly loop of the package: the Newton solvers and the linearisation use it.
+
+Wires (:class:`~.wire.Wire`) and weights (:class:`~.elements.Gravity`) are evaluated all at
+once, as stacked arrays: the poses of the frames they hang on (bodies by one stacked product of
+rotation derivatives), then every wire's chord, length, twist and energy with their exact
+gradients and Hessians, by the same closed forms as :meth:`Wire.energy` (``jet.norm``,
+``jet.twist_vector``, ``jet.dot``, ``jet.quotient``, written over a batch). Each wire is first
+differentiated over the coordinates of its two end frames side by side (12 for two bodies), then
+folded onto its own coordinates (``Wire.deps``, a one-hot matrix per wire: a coordinate both ends
+depend on gets the sum of both), so each wire's gradient and Hessian are exactly those of
+:meth:`Wire.energy`, to rounding. Every other term (springs, legs, heat links, user terms) is
+evaluated on its own, through the :class:`~.elements.Term` protocol. All contributions are
+scattered into the global arrays by one ``np.bincount`` over precomputed flat indices.
+
+Units: SI (J, N, N·m, m).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .elements import Gravity, relative_pose
+from .kinematics import BodyFrame, Context, OffsetFrame, rotation_derivatives_batch
+from .wire import Wire, bending_blocks
+
+
+def anchor(frame) -> tuple:
+    """(root frame, a, C) with frame.point(b) = root.point(a + C b) and the frame's orientation
+    R_root C: a chain of fixed offsets collapsed onto the frame it is fixed on (C None: identity)."""
+    at, rot = np.zeros(3), None
+    while isinstance(frame, OffsetFrame):
+        if frame.rot is not None:
+            at = frame.rot @ at
+            rot = frame.rot if rot is None else frame.rot @ rot
+        at = frame.at + at
+        frame = frame.base
+    return frame, at, rot
+
+
+class FrameTable:
+    """The poses of a set of root frames (bodies, floats) with their derivatives, stacked.
+
+    Row f holds the frame's origin and rotation with their gradients and Hessians over the
+    frame's own coordinates (``Frame.deps``), padded to the widest frame with a dummy
+    coordinate (global index n, which the scatter drops). Bodies with six distinct
+    coordinates are computed together; any other frame by its own jets.
+    """
+
+    def __init__(self, roots: list, n: int):
+        self.roots = roots
+        self.row = {id(f): k for k, f in enumerate(roots)}
+        self.width = max((len(f.deps) for f in roots), default=1)
+        self.index = np.full((len(roots), self.width), n, dtype=int)
+        for k, f in enumerate(roots):
+            self.index[k, :len(f.deps)] = f.deps
+        self.bodies = np.array([k for k, f in enumerate(roots)
+                                if isinstance(f, BodyFrame) and len(set(f.index6)) == 6], dtype=int)
+        self.others = [k for k in range(len(roots)) if k not in set(self.bodies.tolist())]
+        self.index6 = np.array([roots[k].index6 for k in self.bodies], dtype=int).reshape(-1, 6)
+        self.offsets = np.array([roots[k].offset for k in self.bodies], dtype=float).reshape(-1, 3)
+
+    def poses(self, x: np.ndarray, order, shared: dict):
+        """(O, ∇O, ∇²O, R, ∇R, ∇²R) stacked over the rows: (F, 3), (F, 3, m), (F, 3, m, m),
+        (F, 3, 3), (F, 3, 3, m), (F, 3, 3, m, m). The bodies' rotation derivatives are also left
+        in ``shared`` for the terms evaluated one by one."""
+        f, m = len(self.roots), self.width
+        origin, origin_grad, origin_hess = np.zeros((f, 3)), np.zeros((f, 3, m)), np.zeros((f, 3, m, m))
+        rot, rot_grad, rot_hess = np.zeros((f, 3, 3)), np.zeros((f, 3, 3, m)), np.zeros((f, 3, 3, m, m))
+        if self.bodies.size:
+            b = self.bodies
+            r, d1, d2 = rotation_derivatives_batch(x[self.index6[:, 3:]], order)
+            origin[b] = x[self.index6[:, :3]] + self.offsets
+            origin_grad[b, 0, 0] = origin_grad[b, 1, 1] = origin_grad[b, 2, 2] = 1.0
+            rot[b] = r
+            rot_grad[b, :, :, 3:6] = d1
+            rot_hess[b, :, :, 3:6, 3:6] = d2
+            for k, row in enumerate(b):
+                shared[self.roots[row].index6] = (r[k], d1[k], d2[k])
+        for row in self.others:
+            frame = self.roots[row]
+            ctx = Context(x, frame.deps, order, shared)
+            o, r = frame.pose(ctx)
+            k = len(frame.deps)
+            origin[row], origin_grad[row, :, :k], origin_hess[row, :, :k, :k] = o.val, o.grad, o.hess
+            rot[row], rot_grad[row, ..., :k], rot_hess[row, ..., :k, :k] = r.val, r.grad, r.hess
+        return origin, origin_grad, origin_hess, rot, rot_grad, rot_hess
+
+
+def points(poses, rows: np.ndarray, local: np.ndarray):
+    """p = O + R b of points ``local`` (K, 3) on frames ``rows`` (K,): value, gradient, Hessian."""
+    origin, origin_grad, origin_hess, rot, rot_grad, rot_hess = poses
+    val = origin[rows] + np.einsum("kij,kj->ki", rot[rows], local)
+    grad = origin_grad[rows] + np.einsum("kijn,kj->kin", rot_grad[rows], local)
+    hess = origin_hess[rows] + np.einsum("kijnm,kj->kinm", rot_hess[rows], local)
+    return val, grad, hess
+
+
+def _fold(grad, hess, onehot):
+    """A batch of scalar jets over end slots (W, s), (W, s, s) → over the wires' own coordinates."""
+    return (grad[:, None, :] @ onehot)[:, 0], np.swapaxes(onehot, 1, 2) @ hess @ onehot
+
+
+class WireBatch:
+    """All wires of a term list, evaluated at once (see the module's docstring)."""
+
+    def __init__(self, wires: list, table: FrameTable, n: int):
+        self.wires = wires
+        anchors1 = [anchor(w.frame1) for w in wires]
+        anchors2 = [anchor(w.frame2) for w in wires]
+        self.rows1 = np.array([table.row[id(a[0])] for a in anchors1], dtype=int)
+        self.rows2 = np.array([table.row[id(a[0])] for a in anchors2], dtype=int)
+        self.at1 = np.array([a[1] for a in anchors1]).reshape(-1, 3)
+        self.at2 = np.array([a[1] for a in anchors2]).reshape(-1, 3)
+        eye = np.eye(3)
+        self.const1 = [a[2] for a in anchors1]
+        self.const2 = [a[2] for a in anchors2]
+        c1 = np.array([eye if c is None else c for c in self.const1]).reshape(-1, 3, 3)
+        c2 = np.array([eye if c is None else c for c in self.const2]).reshape(-1, 3, 3)
+        self.c1, self.c2 = c1, c2
+        self.relative = c2 @ np.swapaxes(c1, 1, 2)   # C2 C1ᵀ: Q = R2 C2 C1ᵀ R1ᵀ
+        m = table.width
+        self.width = max((len(w.deps) for w in wires), default=1)
+        self.index = np.full((len(wires), self.width), n, dtype=int)
+        self.onehot = np.zeros((len(wires), 2 * m, self.width))
+        for k, w in enumerate(wires):
+            self.index[k, :len(w.deps)] = w.deps
+            col = {g: j for j, g in enumerate(w.deps)}
+            slots = list(table.index[self.rows1[k]]) + list(table.index[self.rows2[k]])
+            for s, g in enumerate(slots):
+                if g in col:
+                    self.onehot[k, s, col[g]] = 1.0
+        self.slot = {id(w): k for k, w in enumerate(wires)}
+        self.torsion = np.array([bool(w.torsion) for w in wires])
+
+    def evaluate(self, poses) -> dict:
+        """Energies, gradients and Hessians (W,), (W, U), (W, U, U) over each wire's own
+        coordinates, with the lengths, twists and chords they are built from."""
+        wires = self.wires
+        ends = [w.ends() for w in wires]
+        b1 = self.at1 + np.einsum("wij,wj->wi", self.c1, np.array([e[0] for e in ends]).reshape(-1, 3))
+        b2 = self.at2 + np.einsum("wij,wj->wi", self.c2, np.array([e[1] for e in ends]).reshape(-1, 3))
+        p1, g1, h1 = points(poses, self.rows1, b1)
+        p2, g2, h2 = points(poses, self.rows2, b2)
+        w_count, m = len(wires), g1.shape[-1]
+        s = 2 * m
+        # the chord d = p2 − p1 over the slots (end 1's coordinates, then end 2's)
+        d = p2 - p1
+        dg = np.concatenate([-g1, g2], axis=2)
+        dh = np.zeros((w_count, 3, s, s))
+        dh[:, :, :m, :m] = -h1
+        dh[:, :, m:, m:] = h2
+        # its length (jet.norm)
+        length = np.sqrt(np.einsum("wi,wi->w", d, d))
+        u = d / length[:, None]
+        lg = np.einsum("wi,win->wn", u, dg)
+        lh = (np.einsum("wi,winm->wnm", u, dh)
+              + (np.einsum("win,wim->wnm", dg, dg) - lg[:, :, None] * lg[:, None, :]) / length[:, None, None])
+        out = {"length": length, "d": d, "d_grad": dg, "b1": b1, "b2": b2}
+        length_grad, length_hess = _fold(lg, lh, self.onehot)
+        out["length_grad"], out["length_hess"] = length_grad, length_hess
+        stiffness = np.array([w.stiffness for w in wires])
+        l0 = np.array([w.unstretched_length for w in wires])
+        stretch = length - l0
+        val = 0.5 * stiffness * stretch * stretch
+        grad = (stiffness * stretch)[:, None] * length_grad
+        hess = stiffness[:, None, None] * (length_grad[:, :, None] * length_grad[:, None, :]
+                                           + stretch[:, None, None] * length_hess)
+        if self.torsion.any():
+            theta, theta_grad, theta_hess = self._twist(poses, d, dg, dh, length, lg, lh, m)
+            out["theta"], out["theta_grad"] = theta, theta_grad
+            kappa0 = np.array([w.torsion_stiffness if w.torsion else 0.0 for w in wires])
+            dkappa = np.array([w.stiffness * (w.polar_moment / w.area) / w.unstretched_length
+                               if w.torsion and w.fixed_torsion_stiffness is None else 0.0 for w in wires])
+            kappa = kappa0 + dkappa * stretch
+            half = 0.5 * dkappa * theta * theta
+            val = val + 0.5 * kappa * theta * theta
+            grad = grad + half[:, None] * length_grad + (kappa * theta)[:, None] * theta_grad
+            cross = length_grad[:, :, None] * theta_grad[:, None, :]
+            hess = hess + (half[:, None, None] * length_hess
+                           + (dkappa * theta)[:, None, None] * (cross + np.swapaxes(cross, 1, 2))
+                           + kappa[:, None, None] * (theta_grad[:, :, None] * theta_grad[:, None, :]
+                                                     + theta[:, None, None] * theta_hess))
+            out["kappa0"] = kappa0
+        out["stiffness"] = stiffness
+        out["tension"] = stiffness * stretch
+        out["val"], out["grad"], out["hess"] = val, grad, hess
+        return out
+
+    def _twist(self, poses, d, dg, dh, length, lg, lh, m):
+        """θ = d · vee(½(Q − Qᵀ)) / l, Q = R2 C2 C1ᵀ R1ᵀ (jet.twist_vector, jet.dot, jet.quotient),
+        folded onto the wires' own coordinates."""
+        _, _, _, rot, rot_grad, rot_hess = poses
+        r1, r1g, r1h = rot[self.rows1], rot_grad[self.rows1], rot_hess[self.rows1]
+        c = self.relative
+        a = rot[self.rows2] @ c
+        ag = np.einsum("wijn,wjk->wikn", rot_grad[self.rows2], c)
+        ah = np.einsum("wijnm,wjk->wiknm", rot_hess[self.rows2], c)
+        w_count, s = d.shape[0], 2 * m
+        q = a @ np.swapaxes(r1, 1, 2)
+        qg = np.concatenate([np.einsum("wik,wjkn->wijn", a, r1g), np.einsum("wikn,wjk->wijn", ag, r1)], axis=3)
+        qh = np.zeros((w_count, 3, 3, s, s))
+        qh[..., :m, :m] = np.einsum("wik,wjknm->wijnm", a, r1h)
+        qh[..., m:, m:] = np.einsum("wiknm,wjk->wijnm", ah, r1)
+        cross = np.einsum("wikn,wjkm->wijnm", ag, r1g)   # ∂/∂(end 2) ∂/∂(end 1)
+        qh[..., m:, :m] = cross
+        qh[..., :m, m:] = np.swapaxes(cross, 3, 4)
+        rows, cols = _VEE_ROWS, _VEE_COLS
+        tv = 0.5 * (q[:, rows, cols] - q[:, cols, rows])
+        tg = 0.5 * (qg[:, rows, cols] - qg[:, cols, rows])
+        th = 0.5 * (qh[:, rows, cols] - qh[:, cols, rows])
+        # a = d · tv
+        av = np.einsum("wi,wi->w", d, tv)
+        agr = np.einsum("wi,win->wn", d, tg) + np.einsum("wi,win->wn", tv, dg)
+        cr = np.einsum("win,wim->wnm", dg, tg)
+        ahs = np.einsum("wi,winm->wnm", d, th) + np.einsum("wi,winm->wnm", tv, dh) + cr + np.swapaxes(cr, 1, 2)
+        # θ = a / l
+        theta = av / length
+        tgrad = (agr - theta[:, None] * lg) / length[:, None]
+        outer = tgrad[:, :, None] * lg[:, None, :]
+        thess = (ahs - theta[:, None, None] * lh - outer - np.swapaxes(outer, 1, 2)) / length[:, None, None]
+        theta_grad, theta_hess = _fold(tgrad, thess, self.onehot)
+        return theta, theta_grad, theta_hess
+
+    def bending(self, k: int, state: dict, poses, tension: float) -> list:
+        """The bending parts of wire k (:meth:`Wire.bending_parts`) from the batch's arrays."""
+        wire = self.wires[k]
+        if not wire.bending_ends or tension <= 0:
+            return []
+        onehot = self.onehot[k]
+        length = state["length"][k]
+        u = state["d"][k] / length
+        u_grad = (state["d_grad"][k] @ onehot - np.outer(u, state["length_grad"][k])) / length  # ∇(d/l), first order
+        _, _, _, rot, rot_grad, _ = poses
+        m = rot_grad.shape[-1]
+        r1g = np.concatenate([rot_grad[self.rows1[k]], np.zeros((3, 3, m))], axis=2) @ onehot
+        r2g = np.concatenate([np.zeros((3, 3, m)), rot_grad[self.rows2[k]]], axis=2) @ onehot
+        rotations = {1: (rot[self.rows1[k]], r1g, self.const1[k]), 2: (rot[self.rows2[k]], r2g, self.const2[k])}
+        return bending_blocks(wire, tension, u, u_grad, rotations)
+
+
+_VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
+
+
+class GravityBatch:
+    """All weights m g z of a term list at once: −m g · p of each weight's frame origin."""
+
+    def __init__(self, terms: list, table: FrameTable):
+        self.terms = terms
+        anchors = [anchor(t.frame) for t in terms]
+        self.rows = np.array([table.row[id(a[0])] for a in anchors], dtype=int)
+        self.local = np.array([a[1] for a in anchors]).reshape(-1, 3)
+        self.index = table.index[self.rows]
+        self.slot = {id(t): k for k, t in enumerate(terms)}
+
+    def evaluate(self, poses) -> dict:
+        load = np.array([-t.mass * t.g_vector for t in self.terms]).reshape(-1, 3)
+        p, g, h = points(poses, self.rows, self.local)
+        return {"val": np.einsum("ki,ki->k", p, load), "grad": np.einsum("ki,kin->kn", load, g),
+                "hess": np.einsum("ki,kinm->knm", load, h)}
+
+
+class Potential:
+    """The total potential of ``terms`` over ``n`` coordinates (see the module's docstring).
+
+    Built once per solve (its index arrays depend only on the terms' frames and coordinates);
+    each :meth:`evaluate` reads the terms' current numbers (unstretched lengths, preloads,
+    flexure shifts), so the solvers may change them between evaluations.
+    """
+
+    def __init__(self, terms: list, n: int, order):
+        self.terms = list(terms)
+        self.n = n
+        self.order = order
+        wires = [t for t in self.terms if type(t) is Wire]
+        weights = [t for t in self.terms if type(t) is Gravity]
+        batched = {id(t) for t in wires + weights}
+        self.others = [t for t in self.terms if id(t) not in batched]
+        roots = {}
+        for t in wires:
+            for frame in (t.frame1, t.frame2):
+                root = anchor(frame)[0]
+                roots.setdefault(id(root), root)
+        for t in weights:
+            root = anchor(t.frame)[0]
+            roots.setdefault(id(root), root)
+        self.table = FrameTable(list(roots.values()), n)
+        self.wires = WireBatch(wires, self.table, n) if wires else None
+        self.weights = GravityBatch(weights, self.table) if weights else None
+        size = n + 1   # the dummy coordinate n takes the padding
+        flat_grad, flat_hess = [], []
+        for batch in (self.wires, self.weights):
+            if batch is not None:
+                flat_grad.append(batch.index.ravel())
+                flat_hess.append((batch.index[:, :, None] * size + batch.index[:, None, :]).ravel())
+        for t in self.others:
+            idx = np.array(t.deps, dtype=int)
+            flat_grad.append(idx)
+            flat_hess.append((idx[:, None] * size + idx[None, :]).ravel())
+        self.flat_grad = np.concatenate(flat_grad) if flat_grad else np.zeros(0, dtype=int)
+        self.flat_hess = np.concatenate(flat_hess) if flat_hess else np.zeros(0, dtype=int)
+
+    def evaluate(self, x: np.ndarray) -> "Evaluation":
+        shared: dict = {}
+        poses = self.table.poses(x, self.order, shared) if self.table.roots else None
+        wires = self.wires.evaluate(poses) if self.wires is not None else None
+        weights = self.weights.evaluate(poses) if self.weights is not None else None
+        grads, hesses, energy = [], [], 0.0
+        for state in (wires, weights):
+            if state is not None:
+                grads.append(state["grad"].ravel())
+                hesses.append(state["hess"].ravel())
+                energy += float(np.sum(state["val"]))
+        contexts, jets = {}, {}
+        for t in self.others:
+            ctx = contexts[id(t)] = Context(x, t.deps, self.order, shared)
+            e = jets[id(t)] = t.energy(ctx)
+            energy += float(e.val)
+            grads.append(np.ravel(e.grad))
+            hesses.append(np.ravel(e.hess))
+        g = np.concatenate(grads) if grads else np.zeros(0)
+        h = np.concatenate(hesses) if hesses else np.zeros(0)
+        size = self.n + 1
+        grad = np.bincount(self.flat_grad, g, size)[:self.n]
+        gabs = np.bincount(self.flat_grad, np.abs(g), size)[:self.n]
+        hess = np.bincount(self.flat_hess, h, size * size).reshape(size, size)[:self.n, :self.n]
+        habs = np.bincount(self.flat_hess, np.abs(h), size * size).reshape(size, size)[:self.n, :self.n]
+        if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
+            raise FloatingPointError("the potential is not finite (NaN or inf)")
+        return Evaluation(self, x, energy, grad, hess, gabs, habs, poses, wires, weights, contexts, jets, shared)
+
+
+class Evaluation:
+    """One evaluation of a :class:`Potential` at ``x``: energy (J), gradient, Hessian, and the
+    per-term quantities the solvers and the linearisation read (lengths, tensions, contexts)."""
+
+    def __init__(self, potential, x, energy, grad, hess, gabs, habs, poses, wires, weights, contexts, jets, shared):
+        self.potential = potential
+        self.x = x
+        self.energy, self.grad, self.hess, self.gabs, self.habs = energy, grad, hess, gabs, habs
+        self.poses, self.wire_state, self.weight_state = poses, wires, weights
+        self.contexts, self.jets, self.shared = contexts, jets, shared
+
+    def _wire(self, term):
+        batch = self.potential.wires
+        return None if batch is None else batch.slot.get(id(term))
+
+    def length_gradient(self, term) -> tuple[float, np.ndarray]:
+        """A wire's chord length (m) and its gradient over ``term.deps``."""
+        k = self._wire(term)
+        if k is None:
+            return term.length_gradient(self.context(term))
+        return float(self.wire_state["length"][k]), self.wire_state["length_grad"][k, :len(term.deps)]
+
+    def length(self, term) -> float:
+        return self.length_gradient(term)[0]
+
+    def tension(self, term) -> float:
+        """Static tension (N): a wire's k (l − l0); 0 for terms that carry none."""
+        k = self._wire(term)
+        if k is None:
+            return term.tension(self.context(term))
+        return term.stiffness * (float(self.wire_state["length"][k]) - term.unstretched_length)
+
+    def context(self, term) -> Context:
+        """The term's context at x (made on demand for batched terms)."""
+        if id(term) not in self.contexts:
+            self.contexts[id(term)] = Context(self.x, term.deps, self.potential.order, self.shared)
+        return self.contexts[id(term)]
+
+    def term_hessian(self, term) -> np.ndarray:
+        """One term's Hessian over ``term.deps``."""
+        k = self._wire(term)
+        n = len(term.deps)
+        if k is not None:
+            return self.wire_state["hess"][k, :n, :n]
+        batch = self.potential.weights
+        if batch is not None and id(term) in batch.slot:
+            return self.weight_state["hess"][batch.slot[id(term)], :n, :n]
+        if id(term) not in self.jets:
+            self.jets[id(term)] = term.energy(self.context(term))
+        return self.jets[id(term)].hess
+
+    def elastic_parts(self, term) -> list:
+        k = self._wire(term)
+        if k is None:
+            return term.elastic_parts(self.context(term))
+        n = len(term.deps)
+        gl = self.wire_state["length_grad"][k, :n]
+        parts = [("stretch", term.stiffness * np.outer(gl, gl))]
+        if term.torsion:
+            gt = self.wire_state["theta_grad"][k, :n]
+            parts.append(("torsion", term.torsion_stiffness * np.outer(gt, gt)))
+        return parts
+
+    def bending_parts(self, term, tension: float) -> list:
+        k = self._wire(term)
+        if k is None:
+            return term.bending_parts(self.context(term), tension)
+        n = len(term.deps)
+        return [(name, mat[:n, :n]) for name, mat in
+                self.potential.wires.bending(k, self.wire_state, self.poses, tension)]
+
+    def spring_strain(self, spring, slot: int) -> tuple[float, np.ndarray]:
+        """Component ``slot`` of a spring's relative pose Δ and its gradient over ``spring.deps``."""
+        delta = relative_pose(spring.frame_a, spring.frame_b, self.context(spring))
+        return float(delta.val[slot]), delta.grad[slot]
