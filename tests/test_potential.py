@@ -96,8 +96,10 @@ def test_wires_whose_ends_share_coordinates(order):
     tip = FloatFrame("tip", OffsetFrame("root", base, [0.1, 0.0, 0.05], rotation([0.1, 0.2, -0.3], order)),
                      [0.02, 0.0, 0.0], {2: 9, 3: 10})
     odd = BodyFrame("odd", [11, 12, 13, 14, 15, 14])
+    slider = FloatFrame("slider", OffsetFrame("seat", top, [0.0, 0.1, 0.0], rotation([0.3, -0.2, 0.1], order)),
+                        [0.05, 0.0, 0.01], {1: 16, 2: 17})   # slides in y and z of a tilted seat
     tilted = OffsetFrame("tilted", top, [0.0, 0.03, -0.01], rotation([-0.2, 0.05, 0.1], order))
-    x = rng.normal(size=16) * 0.1
+    x = rng.normal(size=18) * 0.1
     wires = [
         Wire("a", base, np.array([0.0, 0.02, 0.0]), top, np.array([0.01, 0.0, -0.2]), 2e11, 1e-7, 0.3,
              8e10, 1e-14, 2e-14, True, bending_ends=(1, 2), bending_moments=(1e-14, 2e-14)),
@@ -109,8 +111,11 @@ def test_wires_whose_ends_share_coordinates(order):
         Wire("d", tilted, np.array([0.0, 0.0, 0.0]), base, np.array([0.0, -0.02, 0.0]), 2e11, 1e-7, 0.35,
              8e10, 1e-14, 2e-14, True, fixed_torsion_stiffness=0.02, bending_ends=(1,),
              bending_moments=(1e-14, 3e-14), width_axis=np.array([0.0, 1.0, 0.0])),
+        Wire("e", slider, np.array([0.0, 0.0, -0.01]), base, np.array([0.0, 0.01, 0.0]), 2e11, 1e-7, 0.3,
+             8e10, 1e-14, 2e-14, True, bending_ends=(1, 2), bending_moments=(1e-14, 2e-14)),
     ]
-    weights = [Gravity("g1", tilted, 2.0, np.array([0.0, 0.0, -9.81])),
+    weights = [Gravity("g3", slider, 0.2, np.array([0.0, 0.0, -9.81])),
+               Gravity("g1", tilted, 2.0, np.array([0.0, 0.0, -9.81])),
                Gravity("g2", tip, 0.1, np.array([0.0, 0.0, -9.81]))]
     compare(wires + weights, x, order)
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from .elements import Gravity, relative_pose
-from .kinematics import BodyFrame, Context, OffsetFrame, rotation_derivatives_batch
+from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, rotation_derivatives_batch
 from .wire import Wire, bending_blocks
 
 
@@ -51,6 +51,12 @@ class FrameTable:
     """
 
     def __init__(self, roots: list, n: int):
+        roots = list(roots)
+        sliders = [f for f in roots if _is_slider(f)]
+        for f in sliders:   # a sliding float's pose is built on its parent's row
+            parent = anchor(f.parent)[0]
+            if all(parent is not r for r in roots):
+                roots.append(parent)
         self.roots = roots
         self.row = {id(f): k for k, f in enumerate(roots)}
         self.width = max((len(f.deps) for f in roots), default=1)
@@ -59,9 +65,32 @@ class FrameTable:
             self.index[k, :len(f.deps)] = f.deps
         self.bodies = np.array([k for k, f in enumerate(roots)
                                 if isinstance(f, BodyFrame) and len(set(f.index6)) == 6], dtype=int)
-        self.others = [k for k in range(len(roots)) if k not in set(self.bodies.tolist())]
         self.index6 = np.array([roots[k].index6 for k in self.bodies], dtype=int).reshape(-1, 6)
         self.offsets = np.array([roots[k].offset for k in self.bodies], dtype=float).reshape(-1, 3)
+        body_rows = set(self.bodies.tolist())
+        self.sliders = np.array([k for k, f in enumerate(roots) if _is_slider(f)
+                                 and self.row[id(anchor(f.parent)[0])] in body_rows], dtype=int)
+        self.others = [k for k in range(len(roots)) if k not in body_rows and k not in set(self.sliders.tolist())]
+        if self.sliders.size:
+            self._slider_layout(n)
+
+    def _slider_layout(self, n):
+        """A sliding float: origin O_p + R_p (a_p + C_p (anchor + t)), orientation R_p C_p, with t
+        its free translations (parent's axes) and (a_p, C_p) its parent's offset on the row p."""
+        floats = [self.roots[k] for k in self.sliders]
+        parents = [anchor(f.parent) for f in floats]
+        self.slider_parent = np.array([self.row[id(p[0])] for p in parents], dtype=int)
+        self.slider_at = np.array([p[1] for p in parents])
+        self.slider_rot = np.array([np.eye(3) if p[2] is None else p[2] for p in parents])
+        self.slider_anchor = np.array([f.anchor for f in floats])
+        self.slider_width = np.array([len(p[0].deps) for p in parents], dtype=int)
+        k_max = max(len(f.free) for f in floats)
+        self.slider_axes = np.zeros((len(floats), 3, k_max))      # t = axes @ x[free]
+        self.slider_free = np.full((len(floats), k_max), n, dtype=int)
+        for j, f in enumerate(floats):
+            for c, (slot, g) in enumerate(f.free.items()):
+                self.slider_axes[j, slot, c] = 1.0
+                self.slider_free[j, c] = g
 
     def poses(self, x: np.ndarray, order, shared: dict):
         """(O, ∇O, ∇²O, R, ∇R, ∇²R) stacked over the rows: (F, 3), (F, 3, m), (F, 3, m, m),
@@ -80,6 +109,8 @@ class FrameTable:
             rot_hess[b, :, :, 3:6, 3:6] = d2
             for k, row in enumerate(b):
                 shared[self.roots[row].index6] = (r[k], d1[k], d2[k])
+        if self.sliders.size:
+            self._slider_poses(x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess)
         for row in self.others:
             frame = self.roots[row]
             ctx = Context(x, frame.deps, order, shared)
@@ -88,6 +119,39 @@ class FrameTable:
             origin[row], origin_grad[row, :, :k], origin_hess[row, :, :k, :k] = o.val, o.grad, o.hess
             rot[row], rot_grad[row, ..., :k], rot_hess[row, ..., :k, :k] = r.val, r.grad, r.hess
         return origin, origin_grad, origin_hess, rot, rot_grad, rot_hess
+
+    def _slider_poses(self, x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess):
+        p, s = self.slider_parent, self.sliders
+        c = self.slider_rot
+        t = np.einsum("fsk,fk->fs", self.slider_axes, np.append(x, 0.0)[self.slider_free])
+        local = self.slider_at + np.einsum("fij,fj->fi", c, self.slider_anchor + t)
+        columns = c @ self.slider_axes          # ∂local/∂x_free, (F, 3, k)
+        rp, rgp, rhp = rot[p], rot_grad[p], rot_hess[p]
+        origin[s] = origin[p] + np.einsum("fij,fj->fi", rp, local)
+        og = origin_grad[p] + np.einsum("fijn,fj->fin", rgp, local)
+        oh = origin_hess[p] + np.einsum("fijnm,fj->finm", rhp, local)
+        free_grad = rp @ columns                 # (F, 3, k)
+        cross = np.einsum("fijn,fjk->fink", rgp, columns)   # ∂²/∂(parent) ∂(free)
+        rot[s] = rp @ c
+        rg = np.einsum("fijn,fjk->fikn", rgp, c)
+        rh = np.einsum("fijnm,fjk->fiknm", rhp, c)
+        k = columns.shape[-1]
+        for j, row in enumerate(s):   # the free columns follow the parent's (Frame.deps order)
+            w = self.slider_width[j]
+            origin_grad[row, :, :w] = og[j, :, :w]
+            origin_grad[row, :, w:w + k] = free_grad[j]
+            origin_hess[row, :, :w, :w] = oh[j, :, :w, :w]
+            origin_hess[row, :, :w, w:w + k] = cross[j, :, :w]
+            origin_hess[row, :, w:w + k, :w] = np.swapaxes(cross[j, :, :w], 1, 2)
+            rot_grad[row, :, :, :w] = rg[j, :, :, :w]
+            rot_hess[row, :, :, :w, :w] = rh[j, :, :, :w, :w]
+
+
+def _is_slider(frame) -> bool:
+    """A float that only slides (free translations) on a frame fixed to a body."""
+    return (isinstance(frame, FloatFrame) and frame.free and all(slot < 3 for slot in frame.free)
+            and isinstance(anchor(frame.parent)[0], BodyFrame)
+            and not set(frame.free.values()) & set(frame.parent.deps))
 
 
 def points(poses, rows: np.ndarray, local: np.ndarray):
