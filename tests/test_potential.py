@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import sus_cli
-from sus_cli.mechanics.elements import Gravity
+from sus_cli.mechanics.elements import Gravity, Spring, relative_pose
 from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
                                           rotation)
 from sus_cli.mechanics.linearise import linearise
@@ -56,6 +56,13 @@ def compare(terms, x, order):
     for t in terms:
         ctx = Context(x, t.deps, order)
         assert_close(batch.term_hessian(t), t.energy(ctx).hess, f"{t.name} Hessian")
+        if isinstance(t, Spring):
+            delta = relative_pose(t.frame_a, t.frame_b, ctx)
+            strains = [batch.spring_strain(t, slot) for slot in range(6)]
+            # (m and rad: at a flat blade's equilibrium Δ is rounding, ~1e-17)
+            assert np.allclose([v for v, _ in strains], delta.val, rtol=1e-12, atol=1e-15)
+            assert_close(np.array([g for _, g in strains]), delta.grad, f"{t.name} strain gradient")
+            assert_close(batch.elastic_parts(t)[0][1], t.elastic_parts(ctx)[0][1], f"{t.name} elastic")
         if isinstance(t, Wire):
             length, grad = batch.length_gradient(t)
             want_length, want_grad = t.length_gradient(ctx)
@@ -90,7 +97,8 @@ def test_batched_potential_equals_the_terms_one_by_one(name):
 @pytest.mark.parametrize("order", [ORDER_LIGO, ORDER_VIRGO])
 def test_wires_whose_ends_share_coordinates(order):
     """An inverted-pendulum-like top shares its base's height, pitch and roll; a float with a
-    free yaw hangs on the base; a body frame lists one coordinate twice (the generic path)."""
+    free yaw hangs on the base; a body frame lists one coordinate twice (the generic path); a
+    float slides on a tilted seat; springs (one not symmetric) join frames of one body."""
     base = BodyFrame("base", range(0, 6))
     top = BodyFrame("top", [6, 7, 2, 8, 4, 5])
     tip = FloatFrame("tip", OffsetFrame("root", base, [0.1, 0.0, 0.05], rotation([0.1, 0.2, -0.3], order)),
@@ -114,10 +122,15 @@ def test_wires_whose_ends_share_coordinates(order):
         Wire("e", slider, np.array([0.0, 0.0, -0.01]), base, np.array([0.0, 0.01, 0.0]), 2e11, 1e-7, 0.3,
              8e10, 1e-14, 2e-14, True, bending_ends=(1, 2), bending_moments=(1e-14, 2e-14)),
     ]
+    stiffness = rng.normal(size=(6, 6))
+    springs = [Spring("s1", OffsetFrame("root2", base, [0.1, 0.0, 0.05], rotation([0.1, 0.2, -0.3], order)), tip,
+                      stiffness @ stiffness.T * 1e3, rng.normal(size=6)),
+               Spring("s2", tilted, slider, rng.normal(size=(6, 6)) * 1e2, rng.normal(size=6), blade=True),
+               Spring("s3", odd, base, np.diag([1e4, 2e4, 3e4, 5.0, 6.0, 7.0]), np.zeros(6))]
     weights = [Gravity("g3", slider, 0.2, np.array([0.0, 0.0, -9.81])),
                Gravity("g1", tilted, 2.0, np.array([0.0, 0.0, -9.81])),
                Gravity("g2", tip, 0.1, np.array([0.0, 0.0, -9.81]))]
-    compare(wires + weights, x, order)
+    compare(wires + springs + weights, x, order)
 
 
 def test_linearisation_from_the_batch_equals_the_terms_one_by_one(quad):

@@ -118,14 +118,18 @@ def euler_angles(rot: Jet, order=ORDER_LIGO):
     For R = R_i(α)·R_j(β)·R_k(γ) (Tait–Bryan, i, j, k distinct):
     β = asin(s·R_ik), α = atan2(−s·R_jk, R_kk), γ = atan2(−s·R_ij, R_ii),
     with s = +1 for an even permutation (i, j, k) of (x, y, z), −1 for odd.
+    A batch of rotations works the same way: leading axes of ``rot.val`` (..., 3, 3) are kept.
     """
     from .jet import arcsin, arctan2
 
+    def entry(a, b):
+        return Jet(rot.val[..., a, b], rot.grad[..., a, b, :], rot.hess[..., a, b, :, :])
+
     (i, si), (j, sj), (k, sk) = order
     s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
-    beta = arcsin(rot[i, k] * s)
-    alpha = arctan2(rot[j, k] * (-s), rot[k, k])
-    gamma = arctan2(rot[i, j] * (-s), rot[i, i])
+    beta = arcsin(entry(i, k) * s)
+    alpha = arctan2(entry(j, k) * (-s), entry(k, k))
+    gamma = arctan2(entry(i, j) * (-s), entry(i, i))
     out = [None, None, None]
     out[si], out[sj], out[sk] = alpha, beta, gamma
     return out

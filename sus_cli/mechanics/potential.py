@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .elements import Gravity, relative_pose
-from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, rotation_derivatives_batch
+from .elements import Gravity, Spring, relative_pose
+from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, euler_angles, rotation_derivatives_batch
 from .wire import Wire, bending_blocks
 
 
@@ -186,17 +186,7 @@ class WireBatch:
         c2 = np.array([eye if c is None else c for c in self.const2]).reshape(-1, 3, 3)
         self.c1, self.c2 = c1, c2
         self.relative = c2 @ np.swapaxes(c1, 1, 2)   # C2 C1ᵀ: Q = R2 C2 C1ᵀ R1ᵀ
-        m = table.width
-        self.width = max((len(w.deps) for w in wires), default=1)
-        self.index = np.full((len(wires), self.width), n, dtype=int)
-        self.onehot = np.zeros((len(wires), 2 * m, self.width))
-        for k, w in enumerate(wires):
-            self.index[k, :len(w.deps)] = w.deps
-            col = {g: j for j, g in enumerate(w.deps)}
-            slots = list(table.index[self.rows1[k]]) + list(table.index[self.rows2[k]])
-            for s, g in enumerate(slots):
-                if g in col:
-                    self.onehot[k, s, col[g]] = 1.0
+        self.index, self.onehot = _fold_layout(wires, table, self.rows1, self.rows2, n)
         self.slot = {id(w): k for k, w in enumerate(wires)}
         self.torsion = np.array([bool(w.torsion) for w in wires])
 
@@ -309,6 +299,94 @@ class WireBatch:
 _VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
 
 
+class SpringBatch:
+    """All 6-DOF springs of a term list at once: ½ ΔᵀKΔ − fᵀΔ with Δ the pose of frame B in frame A
+    (:func:`~.elements.relative_pose`, :func:`~.jet.quadratic`), over the two frames' coordinates
+    side by side, folded onto each spring's own."""
+
+    def __init__(self, springs: list, table: FrameTable, n: int):
+        self.springs = springs
+        anchors_a = [anchor(t.frame_a) for t in springs]
+        anchors_b = [anchor(t.frame_b) for t in springs]
+        self.rows_a = np.array([table.row[id(a[0])] for a in anchors_a], dtype=int)
+        self.rows_b = np.array([table.row[id(a[0])] for a in anchors_b], dtype=int)
+        self.at_a = np.array([a[1] for a in anchors_a]).reshape(-1, 3)
+        self.at_b = np.array([a[1] for a in anchors_b]).reshape(-1, 3)
+        eye = np.eye(3)
+        self.c_a = np.array([eye if a[2] is None else a[2] for a in anchors_a]).reshape(-1, 3, 3)
+        self.c_b = np.array([eye if a[2] is None else a[2] for a in anchors_b]).reshape(-1, 3, 3)
+        self.index, self.onehot = _fold_layout(springs, table, self.rows_a, self.rows_b, n)
+        self.slot = {id(t): k for k, t in enumerate(springs)}
+
+    def evaluate(self, poses, order) -> dict:
+        from .jet import Jet
+
+        _, _, _, rot, rot_grad, rot_hess = poses
+        oa, oag, oah = points(poses, self.rows_a, self.at_a)
+        ob, obg, obh = points(poses, self.rows_b, self.at_b)
+        k_count, m = oa.shape[0], oag.shape[-1]
+        s = 2 * m
+        ra = rot[self.rows_a] @ self.c_a
+        rag = np.zeros((k_count, 3, 3, s))
+        rag[..., :m] = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_a], self.c_a)
+        rah = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a)
+        rb = rot[self.rows_b] @ self.c_b
+        rbg = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_b], self.c_b)
+        rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
+        # the origin of B in A's axes: dp = R_Aᵀ (o_B − o_A)
+        v = ob - oa
+        vg = np.concatenate([-oag, obg], axis=2)
+        vh = np.zeros((k_count, 3, s, s))
+        vh[:, :, :m, :m] = -oah
+        vh[:, :, m:, m:] = obh
+        dp = np.einsum("kji,kj->ki", ra, v)
+        dpg = np.einsum("kjin,kj->kin", rag, v) + np.einsum("kji,kjn->kin", ra, vg)
+        cross = np.einsum("kjin,kjm->kinm", rag, vg)
+        dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
+        dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
+        # the orientation of B in A: Q = R_Aᵀ R_B, and its angles
+        q = np.einsum("kji,kjl->kil", ra, rb)
+        qg = np.concatenate([np.einsum("kjin,kjl->kiln", rag[..., :m], rb),
+                             np.einsum("kji,kjln->kiln", ra, rbg)], axis=3)
+        qh = np.zeros((k_count, 3, 3, s, s))
+        qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
+        qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
+        cross = np.einsum("kjin,kjlm->kilnm", rag[..., :m], rbg)
+        qh[..., :m, m:] = cross
+        qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
+        angles = euler_angles(Jet(q, qg, qh), order)
+        delta = np.concatenate([dp, np.stack([a.val for a in angles], axis=1)], axis=1)
+        dg = np.concatenate([dpg, np.stack([a.grad for a in angles], axis=1)], axis=1)
+        dh = np.concatenate([dph, np.stack([a.hess for a in angles], axis=1)], axis=1)
+        onehot = self.onehot
+        dg = dg @ onehot
+        dh = np.swapaxes(onehot, 1, 2)[:, None] @ dh @ onehot[:, None]
+        stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
+        load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
+        ks = 0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))
+        force = np.einsum("kij,kj->ki", ks, delta) - load
+        val = 0.5 * np.einsum("ki,kij,kj->k", delta, stiffness, delta) - np.einsum("ki,ki->k", load, delta)
+        grad = np.einsum("ki,kiu->ku", force, dg)
+        hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
+        return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg, "stiffness": stiffness}
+
+
+def _fold_layout(terms, table, rows_a, rows_b, n):
+    """Each term's own coordinates (``deps``, padded with n) and the one-hot matrices (T, 2m, U)
+    that fold derivatives over its two frames' coordinates side by side onto them."""
+    m = table.width
+    width = max((len(t.deps) for t in terms), default=1)
+    index = np.full((len(terms), width), n, dtype=int)
+    onehot = np.zeros((len(terms), 2 * m, width))
+    for k, t in enumerate(terms):
+        index[k, :len(t.deps)] = t.deps
+        col = {g: j for j, g in enumerate(t.deps)}
+        for slot, g in enumerate(list(table.index[rows_a[k]]) + list(table.index[rows_b[k]])):
+            if g in col:
+                onehot[k, slot, col[g]] = 1.0
+    return index, onehot
+
+
 class GravityBatch:
     """All weights m g z of a term list at once: −m g · p of each weight's frame origin."""
 
@@ -341,7 +419,8 @@ class Potential:
         self.order = order
         wires = [t for t in self.terms if type(t) is Wire]
         weights = [t for t in self.terms if type(t) is Gravity]
-        batched = {id(t) for t in wires + weights}
+        springs = [t for t in self.terms if type(t) is Spring]
+        batched = {id(t) for t in wires + weights + springs}
         self.others = [t for t in self.terms if id(t) not in batched]
         roots = {}
         for t in wires:
@@ -351,61 +430,83 @@ class Potential:
         for t in weights:
             root = anchor(t.frame)[0]
             roots.setdefault(id(root), root)
+        for t in springs:
+            for frame in (t.frame_a, t.frame_b):
+                root = anchor(frame)[0]
+                roots.setdefault(id(root), root)
         self.table = FrameTable(list(roots.values()), n)
         self.wires = WireBatch(wires, self.table, n) if wires else None
         self.weights = GravityBatch(weights, self.table) if weights else None
+        self.springs = SpringBatch(springs, self.table, n) if springs else None
         size = n + 1   # the dummy coordinate n takes the padding
-        flat_grad, flat_hess = [], []
-        for batch in (self.wires, self.weights):
+        position = {id(t): k for k, t in enumerate(self.terms)}
+        flat_grad, flat_hess, owner_grad, owner_hess = [], [], [], []
+        for batch, members in ((self.wires, wires), (self.weights, weights), (self.springs, springs)):
             if batch is not None:
+                owners = batch.positions = np.array([position[id(t)] for t in members], dtype=int)
+                width = batch.index.shape[1]
                 flat_grad.append(batch.index.ravel())
                 flat_hess.append((batch.index[:, :, None] * size + batch.index[:, None, :]).ravel())
+                owner_grad.append(np.repeat(owners, width))
+                owner_hess.append(np.repeat(owners, width * width))
         for t in self.others:
             idx = np.array(t.deps, dtype=int)
             flat_grad.append(idx)
             flat_hess.append((idx[:, None] * size + idx[None, :]).ravel())
-        self.flat_grad = np.concatenate(flat_grad) if flat_grad else np.zeros(0, dtype=int)
-        self.flat_hess = np.concatenate(flat_hess) if flat_hess else np.zeros(0, dtype=int)
+            owner_grad.append(np.full(idx.size, position[id(t)]))
+            owner_hess.append(np.full(idx.size ** 2, position[id(t)]))
+        self.other_positions = [position[id(t)] for t in self.others]
+        # the contributions are summed in the model's term order, entry by entry, as a loop over
+        # the terms would (bincount adds in array order): the same rounding whatever the batches
+        self.order_grad = np.argsort(np.concatenate(owner_grad), kind="stable") if owner_grad else np.zeros(0, int)
+        self.order_hess = np.argsort(np.concatenate(owner_hess), kind="stable") if owner_hess else np.zeros(0, int)
+        self.flat_grad = np.concatenate(flat_grad)[self.order_grad] if flat_grad else np.zeros(0, dtype=int)
+        self.flat_hess = np.concatenate(flat_hess)[self.order_hess] if flat_hess else np.zeros(0, dtype=int)
 
     def evaluate(self, x: np.ndarray) -> "Evaluation":
         shared: dict = {}
         poses = self.table.poses(x, self.order, shared) if self.table.roots else None
         wires = self.wires.evaluate(poses) if self.wires is not None else None
         weights = self.weights.evaluate(poses) if self.weights is not None else None
-        grads, hesses, energy = [], [], 0.0
-        for state in (wires, weights):
+        springs = self.springs.evaluate(poses, self.order) if self.springs is not None else None
+        grads, hesses = [], []
+        values = np.zeros(len(self.terms))   # each term's energy, summed in the model's order below
+        for state, batch in ((wires, self.wires), (weights, self.weights), (springs, self.springs)):
             if state is not None:
                 grads.append(state["grad"].ravel())
                 hesses.append(state["hess"].ravel())
-                energy += float(np.sum(state["val"]))
+                values[batch.positions] = state["val"]
         contexts, jets = {}, {}
-        for t in self.others:
+        for k, t in zip(self.other_positions, self.others):
             ctx = contexts[id(t)] = Context(x, t.deps, self.order, shared)
             e = jets[id(t)] = t.energy(ctx)
-            energy += float(e.val)
+            values[k] = float(e.val)
             grads.append(np.ravel(e.grad))
             hesses.append(np.ravel(e.hess))
-        g = np.concatenate(grads) if grads else np.zeros(0)
-        h = np.concatenate(hesses) if hesses else np.zeros(0)
+        g = np.concatenate(grads)[self.order_grad] if grads else np.zeros(0)
+        h = np.concatenate(hesses)[self.order_hess] if hesses else np.zeros(0)
         size = self.n + 1
         grad = np.bincount(self.flat_grad, g, size)[:self.n]
         gabs = np.bincount(self.flat_grad, np.abs(g), size)[:self.n]
+        energy = sum(values.tolist())
         hess = np.bincount(self.flat_hess, h, size * size).reshape(size, size)[:self.n, :self.n]
         habs = np.bincount(self.flat_hess, np.abs(h), size * size).reshape(size, size)[:self.n, :self.n]
         if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
             raise FloatingPointError("the potential is not finite (NaN or inf)")
-        return Evaluation(self, x, energy, grad, hess, gabs, habs, poses, wires, weights, contexts, jets, shared)
+        return Evaluation(self, x, energy, grad, hess, gabs, habs, poses, wires, weights, springs, contexts, jets,
+                          shared)
 
 
 class Evaluation:
     """One evaluation of a :class:`Potential` at ``x``: energy (J), gradient, Hessian, and the
     per-term quantities the solvers and the linearisation read (lengths, tensions, contexts)."""
 
-    def __init__(self, potential, x, energy, grad, hess, gabs, habs, poses, wires, weights, contexts, jets, shared):
+    def __init__(self, potential, x, energy, grad, hess, gabs, habs, poses, wires, weights, springs, contexts, jets,
+                 shared):
         self.potential = potential
         self.x = x
         self.energy, self.grad, self.hess, self.gabs, self.habs = energy, grad, hess, gabs, habs
-        self.poses, self.wire_state, self.weight_state = poses, wires, weights
+        self.poses, self.wire_state, self.weight_state, self.spring_state = poses, wires, weights, springs
         self.contexts, self.jets, self.shared = contexts, jets, shared
 
     def _wire(self, term):
@@ -444,13 +545,24 @@ class Evaluation:
         batch = self.potential.weights
         if batch is not None and id(term) in batch.slot:
             return self.weight_state["hess"][batch.slot[id(term)], :n, :n]
+        j = self._spring(term)
+        if j is not None:
+            return self.spring_state["hess"][j, :n, :n]
         if id(term) not in self.jets:
             self.jets[id(term)] = term.energy(self.context(term))
         return self.jets[id(term)].hess
 
+    def _spring(self, term):
+        batch = self.potential.springs
+        return None if batch is None else batch.slot.get(id(term))
+
     def elastic_parts(self, term) -> list:
         k = self._wire(term)
         if k is None:
+            j = self._spring(term)
+            if j is not None:
+                jac = self.spring_state["delta_grad"][j, :, :len(term.deps)]
+                return [("elastic", jac.T @ term.stiffness_matrix @ jac)]
             return term.elastic_parts(self.context(term))
         n = len(term.deps)
         gl = self.wire_state["length_grad"][k, :n]
@@ -470,5 +582,8 @@ class Evaluation:
 
     def spring_strain(self, spring, slot: int) -> tuple[float, np.ndarray]:
         """Component ``slot`` of a spring's relative pose Δ and its gradient over ``spring.deps``."""
+        j = self._spring(spring)
+        if j is not None:
+            return float(self.spring_state["delta"][j, slot]), self.spring_state["delta_grad"][j, slot, :len(spring.deps)]
         delta = relative_pose(spring.frame_a, spring.frame_b, self.context(spring))
         return float(delta.val[slot]), delta.grad[slot]
