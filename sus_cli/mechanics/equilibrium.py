@@ -282,7 +282,8 @@ def _check_stability(model, matrices: Matrices, held):
     keff, _ = matrices.effective()
     mvv = matrices.block(matrices.M, "var", "var")
     try:
-        w, v = scipy.linalg.eigh(keff, mvv)
+        # the eigenvalues decide; the shapes only name an unstable one (a third of the cost)
+        w = scipy.linalg.eigh(keff, mvv, eigvals_only=True)
     except np.linalg.LinAlgError:
         masses = np.diag(mvv)
         raise EquilibriumError(f"{model.file}: the eigenvalue problem K e = ω² M e could not be solved: the "
@@ -291,7 +292,8 @@ def _check_stability(model, matrices: Matrices, held):
     scale = max(np.max(np.abs(w)), 1e-300)
     bad = np.where(w < -1e-9 * scale)[0]
     if bad.size:
-        k = bad[0]
+        w, v = scipy.linalg.eigh(keff, mvv)
+        k = int(np.argmin(w))
         shape = v[:, k] / np.linalg.norm(v[:, k])
         names = [model.names[i] for i in matrices.var]
         top = [f"{names[i]} ({shape[i]:+.2f})" for i in np.argsort(-np.abs(shape))[:3] if abs(shape[i]) > 0.1]

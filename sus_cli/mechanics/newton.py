@@ -23,9 +23,14 @@ MAX_WORK = 4000          # term evaluations (energy evaluations × terms) for on
 TIME_LIMIT = 30.0        # s, wall clock, a backstop only: the work budget above is what bounds a search,
                          # so a result never depends on how busy the machine is
 GEOMETRY_TOLERANCE = 1e-14  # loaded lengths (relative) and flat-spring strains met to this
+GEOMETRY_ULPS = 8        # or, where coarser, to the rounding floor of a chord: this many ε × ℓ / L, ℓ the
+                         # coordinate scale max(1 m, |x|_∞) (a 0.2 m wire 20 m down a chain: 2e-13)
 FORCE_TOLERANCE = 1e-11  # converged: |∂V/∂q_i| ≤ this × Σ_terms |∂V_term/∂q_i| (+ the rounding floor)
 ROUNDING_ULPS = 64       # the rounding floor: this many ε × Σ_j |∂²V/∂q_i∂q_j| × the length scale
 EPS = np.finfo(float).eps
+WELL_CONDITIONED = 1e-11  # a Newton matrix with a reciprocal condition number above this is solved by LU: the
+                          # exact singularities of these systems (four wires on one body, the zero-tension
+                          # start) sit at 1e-17 and below, regular ones above (a 100-stage chain: 3e-11)
 
 
 class BudgetExhausted(Exception):
@@ -123,6 +128,22 @@ def _scaled_solve(h, g):
     return (v @ coef) / d
 
 
+def minimum_norm_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """The minimum-norm least-squares solution of ``matrix @ step = rhs`` (singular values below
+    1e-13 of the largest dropped), by LU when the matrix is well conditioned (LAPACK's estimate of
+    the reciprocal condition number above WELL_CONDITIONED: then no singular value is dropped and
+    the two solutions agree to rounding), else by the SVD (scipy.linalg.lstsq). LU costs a fraction
+    of the SVD: 800 unknowns of a 100-stage chain, ~20 ms against ~400 ms."""
+    lu, piv, info = scipy.linalg.lapack.dgetrf(matrix)
+    if info == 0:
+        rcond, info = scipy.linalg.lapack.dgecon(lu, np.linalg.norm(matrix, 1), norm="1")
+        if info == 0 and rcond > WELL_CONDITIONED:
+            step, info = scipy.linalg.lapack.dgetrs(lu, piv, rhs)
+            if info == 0 and np.all(np.isfinite(step)):
+                return step
+    return scipy.linalg.lstsq(matrix, rhs, cond=1e-13)[0]
+
+
 def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None):
     """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations).
 
@@ -207,7 +228,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         # an absolute tolerance (1e-11 × the weight) here: the loaded-length designs' tensions
         # and the mode tables built on them are reproduced to the digit
         done_force = np.max(np.abs(grad[free]), initial=0.0) <= tol
-        done_geometry = np.max(np.abs(res[nf:]), initial=0.0) <= GEOMETRY_TOLERANCE
+        ell = max(1.0, float(np.max(np.abs(x), initial=0.0)))
+        geometry = np.r_[np.maximum(GEOMETRY_TOLERANCE, GEOMETRY_ULPS * EPS * ell / targets),
+                         np.full(nfl, GEOMETRY_TOLERANCE)]
+        done_geometry = np.all(np.abs(res[nf:]) <= geometry)
         if done_force and done_geometry:
             return x, grad, it - 1
         if budget is not None:
@@ -236,7 +260,7 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         # directions have no stiffness yet.
         u = np.array([t.unstretched_length - target for t, target in loaded])
         rhs = -res + J[:, nf:nf + nl] @ u
-        step = scipy.linalg.lstsq(J, rhs, cond=1e-13)[0]
+        step = minimum_norm_solve(J, rhs)
         step[nf:nf + nl] -= u
         scale = np.max(np.abs(step[:nf]), initial=0.0) / 0.05
         if scale > 1:
