@@ -357,10 +357,12 @@ def test_warm_start_reaches_the_same_equilibrium(quad, pendulum):
     warm = solve_equilibrium(compiled, start=quad.nominal_equilibrium)
     assert warm.iterations < cold.iterations
     np.testing.assert_allclose(warm.x, cold.x, rtol=0, atol=1e-12)
+    stiffness = {w.name: w.term.stiffness for w in compiled.wires}
     for name, tension in cold.tensions.items():
-        # the four wires on a body leave a self-stress that the solver fixes to its tolerance
+        # the four wires on a body leave a self-stress that the solver fixes to its tolerance:
+        # tensions to 1e-9, so unstretched lengths l0 = l − T/k to 1e-9 × T/k
         assert warm.tensions[name] == pytest.approx(tension, rel=1e-9)
-        assert warm.unstretched[name] == pytest.approx(cold.unstretched[name], rel=1e-12)
+        assert abs(warm.unstretched[name] - cold.unstretched[name]) <= 1e-9 * tension / stiffness[name]
     np.testing.assert_allclose(warm.matrices.K, cold.matrices.K, rtol=1e-8, atol=1e-8 * np.abs(cold.matrices.K).max())
     with pytest.raises(ValueError, match="another structure"):
         solve_equilibrium(compiled, start=Variants(pendulum).nominal_equilibrium)
