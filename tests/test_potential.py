@@ -14,7 +14,7 @@ import pytest
 import sus_cli
 from sus_cli.mechanics.elements import Gravity, Spring, relative_pose
 from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
-                                          rotation)
+                                          point_value, rotation)
 from sus_cli.mechanics.linearise import linearise
 from sus_cli.mechanics.potential import Potential
 from sus_cli.mechanics.wire import Wire
@@ -131,6 +131,11 @@ def test_wires_whose_ends_share_coordinates(order):
                Gravity("g1", tilted, 2.0, np.array([0.0, 0.0, -9.81])),
                Gravity("g2", tip, 0.1, np.array([0.0, 0.0, -9.81]))]
     compare(wires + springs + weights, x, order)
+    # the value-only positions (the compiler's nominal lengths) are those of the jets
+    for frame in (base, top, tip, odd, slider, tilted):
+        b = rng.normal(size=3) * 0.1
+        want = frame.point(Context(x, frame.deps, order), b).val
+        assert np.allclose(point_value(frame, x, order, b), want, rtol=0, atol=1e-15)
 
 
 def test_linearisation_from_the_batch_equals_the_terms_one_by_one(quad):

@@ -301,6 +301,38 @@ class OffsetFrame(Frame):
         return self.base.point(ctx, local)
 
 
+def point_value(frame: Frame, x: np.ndarray, order, b) -> np.ndarray:
+    """The position of body point ``b`` of ``frame`` at coordinates ``x``, without derivatives
+    (the same arithmetic as :meth:`Frame.point`'s value): what the compiler's nominal lengths need."""
+    b = np.asarray(b, dtype=float)
+    if isinstance(frame, OffsetFrame):
+        return point_value(frame.base, x, order, frame.at + (b if frame.rot is None else frame.rot @ b))
+    origin, rot = pose_value(frame, x, order)
+    return origin + rot @ b
+
+
+def pose_value(frame: Frame, x: np.ndarray, order) -> tuple[np.ndarray, np.ndarray]:
+    """(origin, rotation) of a frame at ``x``, without derivatives."""
+    if isinstance(frame, BodyFrame):
+        return x[list(frame.index6[:3])].astype(float) + frame.offset, rotation(x[list(frame.index6[3:])], order)
+    if isinstance(frame, OffsetFrame):
+        o, r = pose_value(frame.base, x, order)
+        return o + r @ frame.at, (r if frame.rot is None else r @ frame.rot)
+    if isinstance(frame, FloatFrame):
+        o, r = pose_value(frame.parent, x, order)
+        offset = frame.anchor.copy()
+        angles, turned = np.zeros(3), False
+        for slot, g in frame.free.items():
+            if slot < 3:
+                offset[slot] += x[g]
+            else:
+                angles[slot - 3], turned = x[g], True
+        return o + r @ offset, (r @ rotation(angles, order) if turned else r)
+    ctx = Context(x, frame.deps, order)
+    o, r = frame.pose(ctx)
+    return o.val, r.val
+
+
 def angular_velocity_jacobian(rot: Jet) -> np.ndarray:
     """Body-frame angular velocity per unit coordinate rate, 3×n: vee(Rᵀ ∂R/∂q)."""
     w = np.einsum("ji,jkn->ikn", rot.val, rot.grad)  # Rᵀ dR, skew per column

@@ -11,7 +11,7 @@ tension/preload × geometry terms (the "Dissipation Dilution" split of Barton's
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -180,8 +180,9 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
                    for part, local in evaluation.bending_parts(term, tension)]
         for part, kind, family, local in blocks:
             loss, context = term.losses.get(family, (None, None))
-            if context is not None:
-                context = dataclasses.replace(context, tension=tension)
+            if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
+                context = copy.copy(context)
+                context.tension = tension
             magnitude[block] += np.abs(local).max(initial=0.0)
             parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
                               part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,

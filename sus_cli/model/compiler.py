@@ -30,7 +30,7 @@ SWITCHES = ("torsion", "bending", "losses", "dampers", "couplings", "violin")
 
 
 def compile_model(source: Source, overrides: dict | None = None, without=(), temperature: float | None = None,
-                  copy_overrides: dict | None = None) -> CompiledModel:
+                  copy_overrides: dict | None = None, validated=None) -> CompiledModel:
     """Validate and compile parsed YAML into a numeric model.
 
     ``overrides`` replace parameter values or expressions (dependants are re-evaluated).
@@ -41,6 +41,8 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     the model's and every element's temperature.
     ``copy_overrides`` gives one copy of an element its own parameter values
     (``{"UIM.+x-y": {"d0": 0.0015}}``, see :mod:`.copies`).
+    ``validated``: the schema of ``source`` as :func:`~.validate.validate` returned it, when the
+    caller compiles one source many times (a study's variants; compiling never changes it).
     """
     without = frozenset(without)
     unknown = without - set(SWITCHES)
@@ -48,7 +50,7 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         raise ModelError(f"without: unknown term {', '.join(sorted(unknown))!r} (choose from {', '.join(SWITCHES)})")
     if temperature is not None and not temperature > 0:
         raise ModelError(f"temperature must be positive (got {temperature:g} K)")
-    model = validate(source)
+    model = validate(source) if validated is None else validated
     params = resolve_parameters(model.parameters, overrides, source)
     namespace, renames = _copy_parameters(model, source, params, overrides, copy_overrides)
     q = Quantities(source, namespace, FRAMES[model.frame])

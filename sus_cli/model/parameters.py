@@ -11,6 +11,7 @@ as the calculation notebook of Barton's Mathematica toolkit overrides default va
 from __future__ import annotations
 
 import ast
+import functools
 import math
 
 from ..errors import ModelError
@@ -33,10 +34,21 @@ def _refuse_non_finite_word(expression: str):
 
 def names_in(expression: str) -> set[str]:
     """The free names an expression refers to (functions excluded)."""
+    return set(_names_in(expression))
+
+
+@functools.lru_cache(maxsize=4096)
+def _sorted_names(expression: str) -> tuple[str, ...]:
+    return tuple(sorted(_names_in(expression)))
+
+
+@functools.lru_cache(maxsize=4096)
+def _names_in(expression: str) -> frozenset[str]:
+    # once per text: a study compiles the same expressions for every variant
     _refuse_non_finite_word(expression)
     tree = parse_expression(expression)
     called = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
-    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - called
+    return frozenset({n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - called)
 
 
 def finite(value: float, what: str = "") -> float:
@@ -57,6 +69,35 @@ def evaluate(expression, namespace: dict[str, float]) -> float:
             raise ExpressionError("must be a finite number (got a number too large for a float)") from None
     if not isinstance(expression, str):
         raise ExpressionError(f"expected a number or an expression, got {short(repr(expression))}")
+    # a study evaluates the same texts for every variant: the value is cached by the text and the
+    # values of the names it uses (each zero with its sign), so only what a change reaches is evaluated
+    try:
+        key = (expression, tuple(_value_key(namespace.get(n, _MISSING)) for n in _sorted_names(expression)))
+        hit = _VALUES.get(key)
+    except (ExpressionError, TypeError):   # a text that is no expression, or an array name
+        key = hit = None
+    if hit is not None:
+        return hit
+    value = _evaluate(expression, namespace)
+    if key is not None:
+        if len(_VALUES) >= MAX_CACHED_VALUES:
+            _VALUES.clear()
+        _VALUES[key] = value
+    return value
+
+
+_VALUES: dict = {}
+MAX_CACHED_VALUES = 100_000
+_MISSING = object()
+
+
+def _value_key(value):
+    if isinstance(value, float) and value == 0.0:
+        return (0.0, math.copysign(1.0, value))
+    return value
+
+
+def _evaluate(expression: str, namespace: dict) -> float:
     _refuse_non_finite_word(expression)
     names = dict(CONSTANTS)
     names.update(namespace)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mechanics.kinematics import Context, OffsetFrame
+from ..mechanics.kinematics import OffsetFrame, point_value
 from ..mechanics.sections import Section
 from ..mechanics.wire import Wire
 from . import schema
@@ -134,6 +134,8 @@ def _section(c: Copy, q) -> tuple[Section, np.ndarray | None]:
 
 
 def _nominal_length(term: Wire, x: np.ndarray, order) -> float:
-    ctx = Context(x, term.deps, order)
+    """The chord between the wire's two ends in the nominal geometry (m), a value only."""
+    p1, p2 = term.ends()
     with np.errstate(divide="ignore", invalid="ignore"):
-        return term.length(ctx)
+        d = point_value(term.frame2, x, order, p2) - point_value(term.frame1, x, order, p1)
+        return float(np.sqrt(d @ d))

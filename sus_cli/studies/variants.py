@@ -21,6 +21,7 @@ from ..analysis.modes import normal_modes, with_losses
 from ..errors import UsageError
 from ..model.compiler import compile_model
 from ..model.copies import dependants, expression_names
+from ..model.validate import validate
 
 
 @dataclass
@@ -37,6 +38,7 @@ class Variants:
 
     def __init__(self, model, overrides: dict | None = None, without=(), temperature: float | None = None):
         path, self.note, self.source = read_model_source(model)
+        self.schema = validate(self.source)   # validated once: every variant compiles from it
         self.name = str(model)
         self.path = str(path.resolve())   # what worker processes and Dask workers load
         self.overrides = dict(overrides or {})
@@ -56,7 +58,7 @@ class Variants:
 
     def _build(self, overrides, copy_overrides, start) -> Model:
         compiled = compile_model(self.source, overrides, self.without, self.temperature,
-                                 copy_overrides=copy_overrides or None)
+                                 copy_overrides=copy_overrides or None, validated=self.schema)
         return Model(compiled, source=self.name, start=start)
 
     def model(self, overrides: dict | None = None, copy_overrides: dict | None = None, as_built: bool = False
@@ -102,9 +104,8 @@ class Variants:
         self.check_parameter(parameter)
         from ..model import schema
         from ..model.mirroring import expand
-        from ..model.validate import validate
 
-        model = validate(self.source)
+        model = self.schema
         touched = dependants(model.parameters).get(parameter, {parameter})
         sections = [("blades", schema.Blade, "name"), ("floats", schema.Float, "id"), ("springs", schema.Spring, "name"),
                     ("wires", schema.Wire, "name"), ("dampers", schema.Damper, "name"),
