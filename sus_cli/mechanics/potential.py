@@ -59,7 +59,9 @@ class FrameTable:
                 roots.append(parent)
         self.roots = roots
         self.row = {id(f): k for k, f in enumerate(roots)}
-        self.width = max((len(f.deps) for f in roots), default=1)
+        most_free = max((len(f.free) for f in sliders), default=0)
+        self.width = max([len(f.deps) for f in roots] + [len(anchor(f.parent)[0].deps) + most_free for f in sliders]
+                         + [1])
         self.index = np.full((len(roots), self.width), n, dtype=int)
         for k, f in enumerate(roots):
             self.index[k, :len(f.deps)] = f.deps
@@ -136,13 +138,14 @@ class FrameTable:
         rg = np.einsum("fijn,fjk->fikn", rgp, c)
         rh = np.einsum("fijnm,fjk->fiknm", rhp, c)
         k = columns.shape[-1]
-        for j, row in enumerate(s):   # the free columns follow the parent's (Frame.deps order)
-            w = self.slider_width[j]
+        for w in np.unique(self.slider_width):   # the free columns follow the parent's (Frame.deps order)
+            j = np.nonzero(self.slider_width == w)[0]
+            row = s[j]
             origin_grad[row, :, :w] = og[j, :, :w]
             origin_grad[row, :, w:w + k] = free_grad[j]
             origin_hess[row, :, :w, :w] = oh[j, :, :w, :w]
             origin_hess[row, :, :w, w:w + k] = cross[j, :, :w]
-            origin_hess[row, :, w:w + k, :w] = np.swapaxes(cross[j, :, :w], 1, 2)
+            origin_hess[row, :, w:w + k, :w] = np.swapaxes(cross[j, :, :w], 2, 3)
             rot_grad[row, :, :, :w] = rg[j, :, :, :w]
             rot_hess[row, :, :, :w, :w] = rh[j, :, :, :w, :w]
 
@@ -279,21 +282,61 @@ class WireBatch:
         theta_grad, theta_hess = _fold(tgrad, thess, self.onehot)
         return theta, theta_grad, theta_hess
 
-    def bending(self, k: int, state: dict, poses, tension: float) -> list:
-        """The bending parts of wire k (:meth:`Wire.bending_parts`) from the batch's arrays."""
-        wire = self.wires[k]
-        if not wire.bending_ends or tension <= 0:
-            return []
-        onehot = self.onehot[k]
-        length = state["length"][k]
-        u = state["d"][k] / length
-        u_grad = (state["d_grad"][k] @ onehot - np.outer(u, state["length_grad"][k])) / length  # ∇(d/l), first order
+    def bending(self, wires, state: dict, poses, tensions) -> list:
+        """The bending parts (:meth:`Wire.bending_parts`, :func:`~.wire.bending_blocks`) of the
+        wires ``wires`` (indices) at ``tensions`` (N), all bending ends at once: a list per wire of
+        (part name, matrix over its own coordinates, padded)."""
+        pairs = [(j, k, end) for j, k in enumerate(wires) if tensions[j] > 0 for end in self.wires[k].bending_ends]
+        out = [[] for _ in wires]
+        if not pairs:
+            return out
+        slot, wire_of, ends = (np.array(a) for a in zip(*pairs))
+        onehot = self.onehot[wire_of]
+        length = state["length"][wire_of]
+        u = state["d"][wire_of] / length[:, None]
+        u_grad = (state["d_grad"][wire_of] @ onehot
+                  - u[:, :, None] * state["length_grad"][wire_of][:, None, :]) / length[:, None, None]
         _, _, _, rot, rot_grad, _ = poses
         m = rot_grad.shape[-1]
-        r1g = np.concatenate([rot_grad[self.rows1[k]], np.zeros((3, 3, m))], axis=2) @ onehot
-        r2g = np.concatenate([np.zeros((3, 3, m)), rot_grad[self.rows2[k]]], axis=2) @ onehot
-        rotations = {1: (rot[self.rows1[k]], r1g, self.const1[k]), 2: (rot[self.rows2[k]], r2g, self.const2[k])}
-        return bending_blocks(wire, tension, u, u_grad, rotations)
+        first = ends == 1
+        rows = np.where(first, self.rows1[wire_of], self.rows2[wire_of])
+        r = rot[rows]
+        rg = np.zeros(r.shape + (2 * m,))
+        rg[first, :, :, :m] = rot_grad[rows[first]]
+        rg[~first, :, :, m:] = rot_grad[rows[~first]]
+        rg = rg @ onehot[:, None]
+        wire_list = [self.wires[k] for k in wire_of]
+        clamp = np.zeros((len(pairs), 3))
+        for p, (w, end, k) in enumerate(zip(wire_list, ends, wire_of)):
+            given = w.clamp1 if end == 1 else w.clamp2
+            const = self.const1[k] if end == 1 else self.const2[k]
+            if given is None:
+                clamp[p] = r[p].T @ u[p]          # the static chord, fixed in the end's frame
+            else:
+                clamp[p] = given if const is None else const @ given
+        c0 = np.einsum("pij,pj->pi", r, clamp)
+        c_grad = np.einsum("pijn,pj->pin", rg, clamp)
+        axes = np.array([w.width_axis if w.width_axis is not None else (1.0, 0.0, 0.0) for w in wire_list])
+        width = np.einsum("pij,pj->pi", rot[self.rows1[wire_of]], np.einsum("pij,pj->pi", self.c1[wire_of], axes))
+        e1 = width - np.einsum("pi,pi->p", width, c0)[:, None] * c0
+        along = np.linalg.norm(e1, axis=1) < 1e-9   # width axis along the wire: any perpendicular will do
+        if along.any():
+            other = np.where(np.abs(c0[along, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+            e1[along] = np.cross(c0[along], other)
+        e1 = e1 / np.linalg.norm(e1, axis=1)[:, None]
+        e2 = np.cross(c0, e1)
+        mats = np.zeros((len(pairs),) + (u_grad.shape[-1],) * 2)
+        moments = np.array([w.bending_moments for w in wire_list])
+        youngs = np.array([w.youngs_modulus for w in wire_list])
+        tension = np.asarray(tensions, dtype=float)[slot]
+        for a, axis in enumerate((e1, e2)):
+            # axis · ∇(c × u) by the triple product: (u × axis)·∇c + (axis × c)·∇u
+            jac = (np.einsum("pi,pin->pn", np.cross(u, axis), c_grad)
+                   + np.einsum("pi,pin->pn", np.cross(axis, c0), u_grad))
+            mats += (0.5 * np.sqrt(tension * youngs * moments[:, a]))[:, None, None] * (jac[:, :, None] * jac[:, None, :])
+        for p, (j, end) in enumerate(zip(slot, ends)):
+            out[j].append((f"bending {'upper' if end == 1 else 'lower'}", mats[p]))
+        return out
 
 
 _VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
@@ -577,8 +620,13 @@ class Evaluation:
         if k is None:
             return term.bending_parts(self.context(term), tension)
         n = len(term.deps)
-        return [(name, mat[:n, :n]) for name, mat in
-                self.potential.wires.bending(k, self.wire_state, self.poses, tension)]
+        state = self.wire_state
+        if "bending" not in state:   # every wire's at once, at the static tensions
+            batch = self.potential.wires
+            state["bending"] = batch.bending(range(len(batch.wires)), state, self.poses, state["tension"])
+        parts = (state["bending"][k] if tension == state["tension"][k] else
+                 self.potential.wires.bending([k], state, self.poses, [tension])[0])
+        return [(name, mat[:n, :n]) for name, mat in parts]
 
     def spring_strain(self, spring, slot: int) -> tuple[float, np.ndarray]:
         """Component ``slot`` of a spring's relative pose Δ and its gradient over ``spring.deps``."""
