@@ -250,7 +250,13 @@ def _check_mass(model, matrices: Matrices):
     diag = np.diag(mvv)
     if np.all(diag > 0):
         d = np.sqrt(diag)  # on the diagonally scaled M: bodies of 1e-6 and 1e4 kg side by side are fine
-        w, v = np.linalg.eigh(mvv / np.outer(d, d))
+        scaled = mvv / np.outer(d, d)
+        try:   # every eigenvalue above 1e-12 if this factorises: a fraction of the eigen-solve
+            np.linalg.cholesky(scaled - 1e-12 * np.eye(diag.size))
+            return
+        except np.linalg.LinAlgError:
+            pass
+        w, v = np.linalg.eigh(scaled)
         if w.min() > 1e-12:
             return
     else:

@@ -28,6 +28,7 @@ GEOMETRY_ULPS = 8        # or, where coarser, to the rounding floor of a chord: 
 FORCE_TOLERANCE = 1e-11  # converged: |∂V/∂q_i| ≤ this × Σ_terms |∂V_term/∂q_i| (+ the rounding floor)
 ROUNDING_ULPS = 64       # the rounding floor: this many ε × Σ_j |∂²V/∂q_i∂q_j| × the length scale
 EPS = np.finfo(float).eps
+LARGE_SYSTEM = 200       # unknowns: above this a singular Newton system is solved by pivoted QR, not the SVD
 WELL_CONDITIONED = 1e-11  # a Newton matrix with a reciprocal condition number above this is solved by LU: the
                           # exact singularities of these systems (four wires on one body, the zero-tension
                           # start) sit at 1e-17 and below, regular ones above (a 100-stage chain: 3e-11)
@@ -132,8 +133,9 @@ def minimum_norm_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """The minimum-norm least-squares solution of ``matrix @ step = rhs`` (singular values below
     1e-13 of the largest dropped), by LU when the matrix is well conditioned (LAPACK's estimate of
     the reciprocal condition number above WELL_CONDITIONED: then no singular value is dropped and
-    the two solutions agree to rounding), else by the SVD (scipy.linalg.lstsq). LU costs a fraction
-    of the SVD: 800 unknowns of a 100-stage chain, ~20 ms against ~400 ms."""
+    the two solutions agree to rounding), else by the SVD (scipy.linalg.lstsq; above LARGE_SYSTEM
+    unknowns by its pivoted QR). LU costs a fraction of the SVD: 800 unknowns of a 100-stage chain,
+    ~20 ms against ~900 ms."""
     lu, piv, info = scipy.linalg.lapack.dgetrf(matrix)
     if info == 0:
         rcond, info = scipy.linalg.lapack.dgecon(lu, np.linalg.norm(matrix, 1), norm="1")
@@ -141,7 +143,10 @@ def minimum_norm_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
             step, info = scipy.linalg.lapack.dgetrs(lu, piv, rhs)
             if info == 0 and np.all(np.isfinite(step)):
                 return step
-    return scipy.linalg.lstsq(matrix, rhs, cond=1e-13)[0]
+    # a singular system (the zero-tension start, a self-stress): the SVD's minimum-norm solution; on
+    # large ones the pivoted QR's (also minimum-norm, rank by the same cut-off): 5x faster at 800 unknowns
+    driver = "gelsd" if matrix.shape[0] <= LARGE_SYSTEM else "gelsy"
+    return scipy.linalg.lstsq(matrix, rhs, cond=1e-13, lapack_driver=driver)[0]
 
 
 def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None):
