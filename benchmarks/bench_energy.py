@@ -1,11 +1,14 @@
 """Cost of one evaluation of all energy terms of a model (value, exact gradient and Hessian), and of
-its linearisation, with the closed-form derivatives against the composed second-order jets they
-replaced, in the same run.
+its linearisation: the batched evaluation (``mechanics/potential.py``: all wires, springs and
+weights as stacked arrays) against the terms evaluated one by one with their closed forms (what
+``mechanics/newton.evaluate`` did before the batch) and against the composed second-order jets
+those closed forms replaced, in the same run.
 
-The baseline is the composed-jet formulation of the wire, spring and gravity energies (what
-``mechanics/wire.py`` and ``mechanics/elements.py`` computed before the closed forms), patched in
-for the baseline runs only; both give the same values to rounding, checked here. Alternating
-the two, so machine load hits both alike; medians and best of ``--repeats``.
+The two baselines are kept here: the term-by-term loop (and its linearisation) as it was, and the
+composed-jet wire, spring and gravity energies patched in for the third column only. All three
+give the same values to rounding, checked here. Alternating the three, so machine load hits them
+alike; medians and best of ``--repeats``. ``--model`` takes a bundled name or a file (a chain of
+benchmarks/chain.py).
 
     python benchmarks/bench_energy.py [--model quad] [--repeats 40]
 """
@@ -71,6 +74,57 @@ def composed():
         Wire.energy, Spring.energy, Gravity.energy = saved
 
 
+def term_by_term(terms, x, order):
+    """The baseline: each term's own energy jet over its Context, added block by block."""
+    from sus_cli.mechanics.kinematics import Context
+
+    n = x.shape[0]
+    energy, grad, hess = 0.0, np.zeros(n), np.zeros((n, n))
+    gabs, habs = np.zeros(n), np.zeros((n, n))
+    shared, contexts = {}, {}
+    for term in terms:
+        idx = list(term.deps)
+        ctx = contexts[id(term)] = Context(x, idx, order, shared)
+        e = term.energy(ctx)
+        energy += float(e.val)
+        block = np.ix_(idx, idx)
+        grad[idx] += e.grad
+        gabs[idx] += np.abs(e.grad)
+        hess[block] += e.hess
+        habs[block] += np.abs(e.hess)
+    return energy, grad, hess, gabs, habs, contexts
+
+
+def linearise_term_by_term(model, x, terms):
+    """The baseline linearisation: K, the rounding magnitudes and the loss parts term by term
+    (the mass and damping matrices are left out: they are the same code on both sides)."""
+    import copy
+
+    from sus_cli.mechanics.linearise import Part
+
+    *_, contexts = term_by_term(terms, x, model.order)
+    n = x.shape[0]
+    K, magnitude, parts = np.zeros((n, n)), np.zeros((n, n)), []
+    for term in terms:
+        idx = np.array(term.deps, dtype=int)
+        ctx = contexts[id(term)]
+        hess = term.energy(ctx).hess
+        K[np.ix_(idx, idx)] += hess
+        magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
+        tension = term.tension(ctx)
+        blocks = [(p, "elastic", p, local) for p, local in term.elastic_parts(ctx)]
+        blocks += [(p, "bending", term.loss_only_family, local) for p, local in term.bending_parts(ctx, tension)]
+        for part, kind, family, local in blocks:
+            loss, context = term.losses.get(family, (None, None))
+            if context is not None:
+                context = copy.copy(context)
+                context.tension = tension
+            magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
+                              part=part, kind=kind, family=family, idx=idx, local=local, loss=loss, context=context))
+    return 0.5 * (K + K.T), parts
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", default="quad")
@@ -78,35 +132,42 @@ def main():
     args = parser.parse_args()
     from sus_cli.api import load_model
     from sus_cli.mechanics.linearise import linearise
-    from sus_cli.mechanics.newton import evaluate
+    from sus_cli.mechanics.potential import Potential
 
     model = load_model(args.model)
     eq = model.equilibrium()
     compiled, x, terms = model.compiled, eq.x, eq.terms
-    fast = evaluate(terms, x, compiled.order)
+    n = x.shape[0]
+    batch = Potential(terms, n, compiled.order).evaluate(x)
+    loop = term_by_term(terms, x, compiled.order)
     with composed():
-        slow = evaluate(terms, x, compiled.order)
+        slow = term_by_term(terms, x, compiled.order)
     scale = np.max(np.abs(slow[2]))
-    print(f"{args.model}: {len(terms)} terms; largest difference of the Hessians "
-          f"{np.max(np.abs(fast[2] - slow[2])) / scale:.1e} of the largest entry, of the gradients "
-          f"{np.max(np.abs(fast[1] - slow[1])) / np.max(np.abs(slow[1])):.1e}")
-    times = {k: [] for k in ("evaluate", "evaluate (composed)", "linearise", "linearise (composed)")}
+    print(f"{args.model}: {len(terms)} terms, {n} coordinates; largest difference of the Hessians, batched: "
+          f"{np.max(np.abs(batch.hess - loop[2])) / scale:.1e}, composed jets: "
+          f"{np.max(np.abs(slow[2] - loop[2])) / scale:.1e} of the largest entry")
+    potential = Potential(terms, n, compiled.order)   # built once per solve: its index arrays
+    runs = {
+        "evaluate, batched": lambda: potential.evaluate(x),
+        "building the batches": lambda: Potential(terms, n, compiled.order),
+        "evaluate, term by term": lambda: term_by_term(terms, x, compiled.order),
+        "evaluate, composed jets": lambda: term_by_term(terms, x, compiled.order),
+        "linearise, batched": lambda: linearise(compiled, x, terms),
+        "linearise, term by term": lambda: linearise_term_by_term(compiled, x, terms),
+    }
+    times = {k: [] for k in runs}
     for _ in range(args.repeats):
-        for name, patch in (("", contextlib.nullcontext), (" (composed)", composed)):
-            with patch():
+        for name, fn in runs.items():
+            with (composed() if "composed" in name else contextlib.nullcontext()):
                 t0 = time.perf_counter()
-                evaluate(terms, x, compiled.order)
-                t1 = time.perf_counter()
-                linearise(compiled, x, terms)
-                t2 = time.perf_counter()
-            times["evaluate" + name].append(t1 - t0)
-            times["linearise" + name].append(t2 - t1)
-    for what in ("evaluate", "linearise"):
-        new, old = times[what], times[what + " (composed)"]
-        print(f"{what:10s} closed forms: median {1e3 * statistics.median(new):.2f} ms (best {1e3 * min(new):.2f}); "
-              f"composed jets: median {1e3 * statistics.median(old):.2f} ms (best {1e3 * min(old):.2f}); "
-              f"speed-up {statistics.median(old) / statistics.median(new):.2f}x of medians, "
-              f"{min(old) / min(new):.2f}x of the best")
+                fn()
+                times[name].append(time.perf_counter() - t0)
+    base = {"evaluate": statistics.median(times["evaluate, batched"]),
+            "linearise": statistics.median(times["linearise, batched"])}
+    for name, ts in times.items():
+        what = "evaluate" if name.startswith("building") else name.split(",")[0]
+        print(f"{name:26s} median {1e3 * statistics.median(ts):8.2f} ms (best {1e3 * min(ts):8.2f}); "
+              f"{statistics.median(ts) / base[what]:5.2f}x the batched (medians)")
 
 
 if __name__ == "__main__":

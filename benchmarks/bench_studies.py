@@ -26,17 +26,24 @@ def per_variant(repeats: int):
 
     variants = Variants("quad")
     one, fast, worst = [], [], 0.0
+    parts = {"compile": [], "equilibrium": [], "modes": []}
     for k in range(repeats):
         m3 = 39.6 + 0.001 * (k + 1)
         t0 = time.perf_counter()
         a = load_model("quad", overrides={"m3": m3}).modes().frequencies
         t1 = time.perf_counter()
-        b = mode_set(variants.model({"m3": m3})).frequencies
+        variant = variants.model({"m3": m3})
         t2 = time.perf_counter()
+        variant.equilibrium()
+        t3 = time.perf_counter()
+        b = mode_set(variant).frequencies
+        t4 = time.perf_counter()
         one.append(t1 - t0)
-        fast.append(t2 - t1)
+        fast.append(t4 - t1)
+        for key, dt in zip(parts, (t2 - t1, t3 - t2, t4 - t3)):
+            parts[key].append(dt)
         worst = max(worst, float(np.max(np.abs(a - b) / a)))
-    return one, fast, worst
+    return one, fast, worst, parts
 
 
 def study_time(executor, samples: int):
@@ -60,13 +67,17 @@ def main():
     args = parser.parse_args()
     from sus_cli.studies import executors
 
-    one, fast, worst = per_variant(args.variants)
+    one, fast, worst, parts = per_variant(args.variants)
     print(f"one variant, load_model(...).modes(): median {1e3 * statistics.median(one):.1f} ms, "
           f"best {1e3 * min(one):.1f} ms")
     print(f"one variant, variant path:            median {1e3 * statistics.median(fast):.1f} ms, "
           f"best {1e3 * min(fast):.1f} ms")
     print(f"speed-up (medians): {statistics.median(one) / statistics.median(fast):.2f}x; "
           f"largest relative frequency difference {worst:.1e}")
+    print("  the variant path by parts (medians): "
+          + ", ".join(f"{key} {1e3 * statistics.median(ts):.1f} ms" for key, ts in parts.items()))
+    if args.samples <= 0:
+        return
 
     serial, ref = study_time(executors.InProcess(), args.samples)
     print(f"Monte Carlo, {args.samples} samples (modes + 2 TF points), in-process: {serial:.1f} s "

@@ -167,13 +167,14 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         evaluation = Potential(terms, x.shape[0], model.order).evaluate(x)
     n = x.shape[0]
     K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
-    magnitude = np.zeros((n, n))
     parts: list[Part] = []
     shared = evaluation.shared
+    # each term adds its largest entry (and each of its parts' largest) to its whole block of the
+    # rounding magnitudes: collected per term, scattered once
+    scale_blocks, scale_values = [], []
     for term in terms:
         idx = np.array(term.deps, dtype=int)
-        block = np.ix_(idx, idx)
-        magnitude[block] += np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+        scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
         tension = evaluation.tension(term)
         blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
         blocks += [(part, "bending", term.loss_only_family, local)
@@ -183,26 +184,45 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
             if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
                 context = copy.copy(context)
                 context.tension = tension
-            magnitude[block] += np.abs(local).max(initial=0.0)
+            scale += np.abs(local).max(initial=0.0)
             parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
                               part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
                               context=context,
                               temperature=context.temperature if context is not None else model.temperature))
-    M = np.zeros((n, n))
+        scale_blocks.append(_flat_block(idx, n))
+        scale_values.append(np.full(idx.size ** 2, scale))
+    mass_blocks, mass_values = [], []
     for inertia in model.inertias:
-        idx = list(inertia.deps)
-        local = inertia.local_matrix(Context(x, idx, model.order, shared))
-        M[np.ix_(idx, idx)] += local
-        magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+        idx = np.array(inertia.deps, dtype=int)
+        local = inertia.local_matrix(Context(x, list(idx), model.order, shared))
+        mass_blocks.append(_flat_block(idx, n))
+        mass_values.append(local.ravel())
+        scale_blocks.append(mass_blocks[-1])
+        scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
+    M = _scatter(mass_blocks, mass_values, n)
     G = np.zeros((n, n))
     dampers = []
     for damper in model.dampers:
         idx = np.array(damper.deps, dtype=int)
         local = damper.local_matrix(Context(x, list(idx), model.order, shared))
         G[np.ix_(idx, idx)] += local
-        magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+        scale_blocks.append(_flat_block(idx, n))
+        scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
         dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
+    magnitude = _scatter(scale_blocks, scale_values, n)
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
                     dampers=dampers, magnitude=magnitude)
+
+
+def _flat_block(idx: np.ndarray, n: int) -> np.ndarray:
+    """Flat indices (row-major, n × n) of the block idx × idx."""
+    return (idx[:, None] * n + idx[None, :]).ravel()
+
+
+def _scatter(blocks: list, values: list, n: int) -> np.ndarray:
+    """Σ of values over flat n × n indices, in list order (as block-by-block additions would)."""
+    if not blocks:
+        return np.zeros((n, n))
+    return np.bincount(np.concatenate(blocks), np.concatenate(values), n * n).reshape(n, n)
