@@ -51,6 +51,7 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     if temperature is not None and not temperature > 0:
         raise ModelError(f"temperature must be positive (got {temperature:g} K)")
     model = validate(source) if validated is None else validated
+    expand_copies = _expansions(model) if validated is not None else expand
     params = resolve_parameters(model.parameters, overrides, source)
     namespace, renames = _copy_parameters(model, source, params, overrides, copy_overrides)
     q = Quantities(source, namespace, FRAMES[model.frame])
@@ -63,8 +64,8 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
 
     # coordinates: bodies (vars) first, then floats and blade tips, then the support (params)
     bodies = topo.bodies()
-    blade_copies = expand("blades", model.blades, schema.Blade, source, model.frame, renames=renames)
-    float_copies = expand("floats", model.floats, schema.Float, source, model.frame, key="id", renames=renames)
+    blade_copies = expand_copies("blades", model.blades, schema.Blade, source, model.frame, renames=renames)
+    float_copies = expand_copies("floats", model.floats, schema.Float, source, model.frame, key="id", renames=renames)
     blade_kind = {c.name: c.item.model or model.blade_model for c in blade_copies}
     float_names = topo.floats(float_copies, blade_copies, blade_kind)
     float_names += topo.full_blade_tips(blade_copies, blade_kind, bodies)
@@ -82,7 +83,7 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         terms += weights
         inertias += tip_inertias
     springs += [builders.spring(c, topo, mats)
-                for c in expand("springs", model.springs, schema.Spring, source, model.frame, renames=renames)]
+                for c in expand_copies("springs", model.springs, schema.Spring, source, model.frame, renames=renames)]
     couplings = [builders.inertial_coupling(k, ic, topo) for k, ic in enumerate(model.inertial_couplings)]
     pendulum_terms = []
     for k, ip in enumerate(model.inverted_pendulums):
@@ -91,14 +92,14 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         pendulum_terms += legs
         couplings += percussion
     terms += springs + pendulum_terms
-    wires = [wire(c, topo, mats, without) for c in expand("wires", model.wires, schema.Wire, source, model.frame, renames=renames)]
+    wires = [wire(c, topo, mats, without) for c in expand_copies("wires", model.wires, schema.Wire, source, model.frame, renames=renames)]
     terms += [w.term for w in wires]
     terms += [builders.heat_link(c, topo, mats)
-              for c in expand("heat_links", model.heat_links, schema.HeatLink, source, model.frame, renames=renames)]
+              for c in expand_copies("heat_links", model.heat_links, schema.HeatLink, source, model.frame, renames=renames)]
     dampers = [builders.damper(c, topo, mats)
-               for c in expand("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)]
+               for c in expand_copies("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)]
     actuators = [builders.actuator(c, topo)
-                 for c in expand("actuators", model.actuators, schema.Actuator, source, model.frame, renames=renames)]
+                 for c in expand_copies("actuators", model.actuators, schema.Actuator, source, model.frame, renames=renames)]
 
     compiled = CompiledModel(
         name=model.name, description=model.description, file=source.file, frame=model.frame,
@@ -136,3 +137,28 @@ def _copy_parameters(model, source, params, overrides, copy_overrides):
                 namespace[mapping[name]] = value
         renames[copy_name] = mapping
     return namespace, renames
+
+
+_EXPANDED: dict = {}   # id(schema) -> (schema, {(section, renames): copies}), for the schemas of running studies
+MAX_SCHEMAS = 8
+
+
+def _expansions(model):
+    """:func:`~.mirroring.expand` of one validated schema, memoised: a study compiles its schema
+    for every variant, and the copies depend only on the schema and the copies' renames (the
+    numbers in them are expressions, evaluated per variant)."""
+    entry = _EXPANDED.get(id(model))
+    if entry is None or entry[0] is not model:
+        if len(_EXPANDED) >= MAX_SCHEMAS:
+            _EXPANDED.clear()
+        entry = _EXPANDED[id(model)] = (model, {})
+    memo = entry[1]
+
+    def copies(section, items, cls, source, frame, key="name", renames=None):
+        renamed = frozenset((name, frozenset(mapping.items())) for name, mapping in (renames or {}).items())
+        k = (section, id(source), frame, key, renamed)
+        if k not in memo:
+            memo[k] = expand(section, items, cls, source, frame, key=key, renames=renames)
+        return memo[k]
+
+    return copies
