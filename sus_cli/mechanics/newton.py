@@ -29,9 +29,10 @@ FORCE_TOLERANCE = 1e-11  # converged: |∂V/∂q_i| ≤ this × Σ_terms |∂V_t
 ROUNDING_ULPS = 64       # the rounding floor: this many ε × Σ_j |∂²V/∂q_i∂q_j| × the length scale
 EPS = np.finfo(float).eps
 LARGE_SYSTEM = 200       # unknowns: above this a singular Newton system is solved by pivoted QR, not the SVD
-WELL_CONDITIONED = 1e-11  # a Newton matrix with a reciprocal condition number above this is solved by LU: the
-                          # exact singularities of these systems (four wires on one body, the zero-tension
-                          # start) sit at 1e-17 and below, regular ones above (a 100-stage chain: 3e-11)
+WELL_CONDITIONED = 1e-12  # a Newton matrix with a reciprocal condition number above this (10x the SVD's cut-off
+                          # below) is solved by LU: the exact singularities of these systems (four wires on one
+                          # body, the zero-tension start) sit at 1e-17 and below, regular ones above (chains of
+                          # 100 and 200 stages: 3e-11, 8e-12)
 
 
 class BudgetExhausted(Exception):
