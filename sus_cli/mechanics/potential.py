@@ -1,20 +1,24 @@
-"""The total potential of a model's energy terms, evaluated with its wires and weights batched.
+"""The total potential of a model's energy terms, evaluated with its wires, springs and weights batched.
 
 One evaluation gives the energy, its exact gradient and Hessian over all coordinates, and the
 sums of each term's |gradient| and |Hessian| (the scales of the solver's force tolerance). It is
 the one assembly loop of the package: the Newton solvers and the linearisation use it.
 
-Wires (:class:`~.wire.Wire`) and weights (:class:`~.elements.Gravity`) are evaluated all at
-once, as stacked arrays: the poses of the frames they hang on (bodies by one stacked product of
-rotation derivatives), then every wire's chord, length, twist and energy with their exact
-gradients and Hessians, by the same closed forms as :meth:`Wire.energy` (``jet.norm``,
-``jet.twist_vector``, ``jet.dot``, ``jet.quotient``, written over a batch). Each wire is first
-differentiated over the coordinates of its two end frames side by side (12 for two bodies), then
-folded onto its own coordinates (``Wire.deps``, a one-hot matrix per wire: a coordinate both ends
-depend on gets the sum of both), so each wire's gradient and Hessian are exactly those of
-:meth:`Wire.energy`, to rounding. Every other term (springs, legs, heat links, user terms) is
-evaluated on its own, through the :class:`~.elements.Term` protocol. All contributions are
-scattered into the global arrays by one ``np.bincount`` over precomputed flat indices.
+Wires (:class:`~.wire.Wire`), springs (:class:`~.elements.Spring`) and weights
+(:class:`~.elements.Gravity`) are evaluated all at once, as stacked arrays: the poses of the
+frames they hang on (bodies by one stacked product of rotation derivatives, sliding floats from
+their parent's row), then every wire's chord, length, twist and energy and every spring's
+relative pose and energy, with their exact gradients and Hessians, by the same closed forms as
+:meth:`Wire.energy` and :meth:`Spring.energy` (``jet.norm``, ``jet.twist_vector``, ``jet.dot``,
+``jet.quotient``, ``jet.quadratic``, Euler angles by the same jet functions, written over a
+batch). Each term is first differentiated over the coordinates of its two frames side by side
+(12 for two bodies), then folded onto its own coordinates (``Term.deps``, a one-hot matrix per
+term: a coordinate both frames depend on gets the sum of both), so each term's gradient and
+Hessian are exactly those of its own ``energy``, to rounding. Every other term (legs of inverted
+pendulums, heat links, user terms) is evaluated on its own, through the
+:class:`~.elements.Term` protocol. All contributions are scattered into the global arrays by
+one ``np.bincount`` over precomputed flat indices, in the model's term order (so each entry is
+summed as a loop over the terms would sum it). docs/energy.md describes it for developers.
 
 Units: SI (J, N, N·m, m).
 """
@@ -25,7 +29,7 @@ import numpy as np
 
 from .elements import Gravity, Spring, relative_pose
 from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, euler_angles, rotation_derivatives_batch
-from .wire import Wire, bending_blocks
+from .wire import Wire
 
 
 def anchor(frame) -> tuple:
@@ -216,9 +220,8 @@ class WireBatch:
         lg = np.einsum("wi,win->wn", u, dg)
         lh = (np.einsum("wi,winm->wnm", u, dh)
               + (np.einsum("win,wim->wnm", dg, dg) - lg[:, :, None] * lg[:, None, :]) / length[:, None, None])
-        out = {"length": length, "d": d, "d_grad": dg, "b1": b1, "b2": b2}
         length_grad, length_hess = _fold(lg, lh, self.onehot)
-        out["length_grad"], out["length_hess"] = length_grad, length_hess
+        out = {"length": length, "d": d, "d_grad": dg, "length_grad": length_grad}
         stiffness = np.array([w.stiffness for w in wires])
         l0 = np.array([w.unstretched_length for w in wires])
         stretch = length - l0
@@ -241,8 +244,6 @@ class WireBatch:
                            + (dkappa * theta)[:, None, None] * (cross + np.swapaxes(cross, 1, 2))
                            + kappa[:, None, None] * (theta_grad[:, :, None] * theta_grad[:, None, :]
                                                      + theta[:, None, None] * theta_hess))
-            out["kappa0"] = kappa0
-        out["stiffness"] = stiffness
         out["tension"] = stiffness * stretch
         out["val"], out["grad"], out["hess"] = val, grad, hess
         return out
@@ -283,9 +284,9 @@ class WireBatch:
         return theta, theta_grad, theta_hess
 
     def bending(self, wires, state: dict, poses, tensions) -> list:
-        """The bending parts (:meth:`Wire.bending_parts`, :func:`~.wire.bending_blocks`) of the
-        wires ``wires`` (indices) at ``tensions`` (N), all bending ends at once: a list per wire of
-        (part name, matrix over its own coordinates, padded)."""
+        """The bending parts of the wires ``wires`` (indices) at ``tensions`` (N): the formula of
+        :func:`~.wire.bending_blocks` (what :meth:`Wire.bending_parts` uses) over all their bending
+        ends at once. A list per wire of (part name, matrix over its own coordinates, padded)."""
         pairs = [(j, k, end) for j, k in enumerate(wires) if tensions[j] > 0 for end in self.wires[k].bending_ends]
         out = [[] for _ in wires]
         if not pairs:
@@ -411,7 +412,7 @@ class SpringBatch:
         val = 0.5 * np.einsum("ki,kij,kj->k", delta, stiffness, delta) - np.einsum("ki,ki->k", load, delta)
         grad = np.einsum("ki,kiu->ku", force, dg)
         hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
-        return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg, "stiffness": stiffness}
+        return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg}
 
 
 def _fold_layout(terms, table, rows_a, rows_b, n):
