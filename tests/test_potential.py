@@ -14,7 +14,8 @@ import pytest
 import sus_cli
 from sus_cli.mechanics.elements import Gravity, Spring, relative_pose
 from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
-                                          point_value, rotation)
+                                          point_value, rotation, rotation_derivatives,
+                                          rotation_derivatives_batch)
 from sus_cli.mechanics.linearise import linearise
 from sus_cli.mechanics.potential import Potential
 from sus_cli.mechanics.wire import Wire
@@ -153,3 +154,14 @@ def test_linearisation_from_the_batch_equals_the_terms_one_by_one(quad):
         local = dict(term.elastic_parts(ctx) + term.bending_parts(ctx, tension))[part.part]
         assert_close(part.local, local, part.tag)
         assert list(part.idx) == list(term.deps)
+
+
+@pytest.mark.parametrize("order", [ORDER_LIGO, ORDER_VIRGO])
+def test_stacked_rotation_derivatives_are_the_single_ones(order):
+    """The bodies' poses of a batch come from one stacked product: the same 13 products per body."""
+    angles = rng.normal(size=(7, 3))
+    r, d1, d2 = rotation_derivatives_batch(angles, order)
+    for k in range(7):
+        want = rotation_derivatives(angles[k], order)
+        for got, ref in zip((r[k], d1[k], d2[k]), want):
+            np.testing.assert_array_equal(got, ref)
