@@ -87,7 +87,7 @@ def evaluate(expression, namespace: dict[str, float]) -> float:
 
 
 _VALUES: dict = {}
-MAX_CACHED_VALUES = 100_000
+MAX_CACHED_VALUES = 20_000   # entries (a few MB); a long study with per-copy values starts afresh
 _MISSING = object()
 
 
