@@ -12,6 +12,7 @@ tension/preload × geometry terms (the "Dissipation Dilution" split of Barton's
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,6 +88,14 @@ class Matrices:
     param: np.ndarray
     dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
+    K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
+
+    def dynamic(self) -> "Matrices":
+        """The matrices the dynamics (tf, noise, state space) sees: K plus ``K_dynamic``, the real
+        stiffness that SUMCON's heat links add to its complex Kc but not to its potential."""
+        if self.K_dynamic is None:
+            return self
+        return dataclasses.replace(self, K=self.K + self.K_dynamic, K_dynamic=None)
 
     @property
     def n(self) -> int:
@@ -169,12 +178,18 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
     parts: list[Part] = []
     shared = evaluation.shared
+    K_dynamic = None
     # each term adds its largest entry (and each of its parts' largest) to its whole block of the
     # rounding magnitudes: collected per term, scattered once
     scale_blocks, scale_values = [], []
     for term in terms:
         idx = np.array(term.deps, dtype=int)
         scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+        dynamic = evaluation.dynamic_stiffness(term)
+        if dynamic is not None:   # in the dynamics only (SUMCON's heat links)
+            K_dynamic = np.zeros((n, n)) if K_dynamic is None else K_dynamic
+            K_dynamic[np.ix_(idx, idx)] += dynamic
+            scale += np.abs(dynamic).max(initial=0.0)
         tension = evaluation.tension(term)
         blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
         blocks += [(part, "bending", term.loss_only_family, local)
@@ -213,7 +228,8 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
-                    dampers=dampers, magnitude=magnitude)
+                    dampers=dampers, magnitude=magnitude,
+                    K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))
 
 
 def _flat_block(idx: np.ndarray, n: int) -> np.ndarray:

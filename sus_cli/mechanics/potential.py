@@ -567,6 +567,16 @@ class Evaluation:
     def length(self, term) -> float:
         return self.length_gradient(term)[0]
 
+    def dynamic_stiffness(self, term):
+        """A term's real stiffness of the dynamics only (SUMCON's heat links), or None; batched
+        terms have none."""
+        if self._wire(term) is not None or self._spring(term) is not None:
+            return None
+        batch = self.potential.weights
+        if batch is not None and id(term) in batch.slot:
+            return None
+        return term.dynamic_stiffness(self.context(term))
+
     def tension(self, term) -> float:
         """Static tension (N): a wire's k (l − l0); 0 for terms that carry none."""
         k = self._wire(term)
