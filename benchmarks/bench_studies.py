@@ -8,7 +8,7 @@ Ratios in one run, so machine load hits both sides alike:
 * a Monte Carlo study of the quad (modes + two TF points, per-copy d0 tolerances) in this
   process, on 2 local worker processes, and on a LocalCluster with 2 worker processes.
 
-    python benchmarks/bench_studies.py [--variants 40] [--samples 200]
+    python benchmarks/bench_studies.py [--variants 40] [--samples 200]    # --samples 0: the variants only
 """
 
 from __future__ import annotations
