@@ -9,7 +9,8 @@ import pytest
 import scipy.linalg
 
 import sus_cli
-from sus_cli.mechanics.newton import minimum_norm_solve
+from sus_cli.mechanics.equilibrium import work_budget
+from sus_cli.mechanics.newton import MAX_WORK, minimum_norm_solve
 
 G = 9.81
 CHAIN = Path(__file__).resolve().parents[1] / "benchmarks" / "chain.py"
@@ -59,3 +60,10 @@ def test_singular_system_gets_the_minimum_norm_solution():
     want = vt[:27].T @ ((u[:, :27].T @ b) / s[:27])   # the pseudo-inverse without the null space
     assert np.allclose(got, want, rtol=1e-9, atol=1e-12)
     assert np.allclose(a @ got, b, atol=1e-12 * np.abs(b).max())
+
+
+def test_a_large_model_gets_enough_evaluations():
+    """The work bound is in term evaluations: a quad (24 terms) keeps its 4000, a 400-stage
+    chain (1200 terms) gets 20 evaluations rather than 3."""
+    assert work_budget(24) == MAX_WORK == 4000
+    assert work_budget(1200) == 20 * 1200

@@ -32,6 +32,7 @@ from .potential import Potential
 from .wire import Wire
 
 MAX_CLAMP_ITERATIONS = 50
+MIN_EVALUATIONS = 20   # of all terms, whatever MAX_WORK allows: what a large model's search may take
 ACCEPT = 1e4   # a residual within this many force tolerances is accepted (rounding-floor stops)
 
 
@@ -64,7 +65,13 @@ class Equilibrium:
         return float(np.max(np.abs(self.residual))) if self.residual.size else 0.0
 
 
-def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = MAX_WORK,
+def work_budget(terms: int) -> int:
+    """The default bound of an equilibrium search, in term evaluations: MAX_WORK, but at least
+    MIN_EVALUATIONS evaluations of all terms (a 400-stage chain, 1200 terms, would get 3 of MAX_WORK)."""
+    return max(MAX_WORK, MIN_EVALUATIONS * terms)
+
+
+def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int | None = None,
                       start: Equilibrium | None = None) -> Equilibrium:
     """Find the static equilibrium of a compiled model and linearise about it.
 
@@ -73,12 +80,12 @@ def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = 
     the solved unstretched lengths of loaded wires, flat preloads and flexure shifts are the
     first iterate. The result is the same equilibrium, to the solver's tolerance, in fewer steps.
 
-    The search is bounded: at most ``max_work`` term evaluations (energy evaluations × terms) and
-    ``time_limit`` seconds (wall clock, :func:`time.monotonic`), the clamp iterations
+    The search is bounded: at most ``max_work`` term evaluations (energy evaluations × terms;
+    default :func:`work_budget`) and ``time_limit`` seconds (wall clock, :func:`time.monotonic`), the clamp iterations
     included; a search that runs out raises :class:`EquilibriumError` saying which
     coordinates still carry force and which wires moved most.
     """
-    budget = Budget(max_work, time_limit)
+    budget = Budget(work_budget(len(model.terms)) if max_work is None else max_work, time_limit)
     try:
         return _solve(model, budget, start)
     except BudgetExhausted as exc:
