@@ -1,8 +1,10 @@
 """The variant path: many models that differ only in parameter values, cheaply.
 
 A study evaluates one model many times with other parameter values. :class:`Variants`
-reads the model file once (no re-reading or re-parsing per variant), compiles each variant
-from the parsed source, and warm-starts its equilibrium from the nominal solution (the
+reads and validates the model file once (no re-reading or re-parsing per variant), compiles
+each variant from the validated schema (``compile_model(..., validated=)``: its mirrored copies
+expanded once, expression values cached by the values they use), and warm-starts its
+equilibrium from the nominal solution (the
 free coordinates and the unstretched lengths and preloads the solver determines), so
 Newton needs fewer steps. Modes are computed without the Q bookkeeping unless asked.
 The results are those of ``load_model(model, overrides=…)`` to the equilibrium's
