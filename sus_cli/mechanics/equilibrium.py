@@ -26,11 +26,13 @@ from ..errors import EquilibriumError
 from .elements import Spring
 from .kinematics import Context, root_frame
 from .linearise import Matrices, linearise
-from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluate,
+from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluation,
                      force_tolerance, newton)
+from .potential import Potential
 from .wire import Wire
 
 MAX_CLAMP_ITERATIONS = 50
+MIN_EVALUATIONS = 20   # of all terms, whatever MAX_WORK allows: what a large model's search may take
 ACCEPT = 1e4   # a residual within this many force tolerances is accepted (rounding-floor stops)
 
 
@@ -63,7 +65,13 @@ class Equilibrium:
         return float(np.max(np.abs(self.residual))) if self.residual.size else 0.0
 
 
-def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = MAX_WORK,
+def work_budget(terms: int) -> int:
+    """The default bound of an equilibrium search, in term evaluations: MAX_WORK, but at least
+    MIN_EVALUATIONS evaluations of all terms (a 400-stage chain, 1200 terms, would get 3 of MAX_WORK)."""
+    return max(MAX_WORK, MIN_EVALUATIONS * terms)
+
+
+def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int | None = None,
                       start: Equilibrium | None = None) -> Equilibrium:
     """Find the static equilibrium of a compiled model and linearise about it.
 
@@ -72,12 +80,12 @@ def solve_equilibrium(model, *, time_limit: float = TIME_LIMIT, max_work: int = 
     the solved unstretched lengths of loaded wires, flat preloads and flexure shifts are the
     first iterate. The result is the same equilibrium, to the solver's tolerance, in fewer steps.
 
-    The search is bounded: at most ``max_work`` term evaluations (energy evaluations × terms) and
-    ``time_limit`` seconds (wall clock, :func:`time.monotonic`), the clamp iterations
+    The search is bounded: at most ``max_work`` term evaluations (energy evaluations × terms;
+    default :func:`work_budget`) and ``time_limit`` seconds (wall clock, :func:`time.monotonic`), the clamp iterations
     included; a search that runs out raises :class:`EquilibriumError` saying which
     coordinates still carry force and which wires moved most.
     """
-    budget = Budget(max_work, time_limit)
+    budget = Budget(work_budget(len(model.terms)) if max_work is None else max_work, time_limit)
     try:
         return _solve(model, budget, start)
     except BudgetExhausted as exc:
@@ -143,16 +151,19 @@ def _solve(model, budget, start=None) -> Equilibrium:
     if start is not None:
         _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start)
     iterations = 0
+    potential = Potential(terms, x.shape[0], order)   # the index arrays of all evaluations of this search
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
-            x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget)
+            x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
+                                              potential)
         else:
-            x, grad, its = newton(terms, x, free, order, budget)
+            x, grad, its = newton(terms, x, free, order, budget, potential)
         iterations += its
         updates = []
+        last = budget.evaluation_at(x)
         for term in clamped:
-            tension = term.tension(Context(x, term.deps, order))
+            tension = last.tension(term) if last is not None else term.tension(Context(x, term.deps, order))
             if tension <= 0:
                 raise EquilibriumError(_slack_message(model, term.name, tension) +
                                        " (and its flexure points a = sqrt(E I / T) are undefined)")
@@ -166,13 +177,11 @@ def _solve(model, budget, start=None) -> Equilibrium:
     else:
         raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
     # the solver's last evaluation was at x with these flexure shifts (the clamp loop stops
-    # before changing them): its contexts (chords, poses) serve the checks and the linearisation
-    solved_contexts = (budget.contexts_at(x) if budget.x is x else None) or {}
-    # one context per wire at x: its chord is computed once for the checks and the tensions below
-    contexts = {name: solved_contexts.get(id(t)) or Context(x, t.deps, order) for name, t in wire_terms.items()}
+    # before changing them): its chords and poses serve the checks and the linearisation
+    final = (budget.evaluation_at(x) if budget.x is x else None) or evaluation(potential, x)
     for term, length, name in loaded:
         target = length - term.clamp_shift
-        length = term.length(contexts[name])
+        length = final.length(term)
         if abs(length - target) > 1e-9 * target:
             raise EquilibriumError(f"{model.file}: equilibrium did not converge: wire {name} is "
                                    f"{length:.9g} m long, its loaded length is {target:.9g} m")
@@ -183,8 +192,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
     if budget.x is x:   # the solver's last record is of this very iterate: its tolerance is at hand
         tolerance = budget.tolerance
     else:
-        _, _, _, gabs, habs = evaluate(terms, x, order)
-        tolerance = force_tolerance(gabs, habs, x)
+        tolerance = force_tolerance(final.gabs, final.habs, x)
     # accepted within ACCEPT force tolerances of each coordinate (stiff models stop at their
     # rounding floor), or within the absolute 1e-7 × weight that sus has always accepted
     if np.any(np.abs(residual) > np.maximum(ACCEPT * tolerance, 1e-7 * weight)):
@@ -193,9 +201,8 @@ def _solve(model, budget, start=None) -> Equilibrium:
 
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
-        ctx = contexts[name]
-        tensions[name] = t.tension(ctx)
-        lengths[name] = t.length(ctx)
+        tensions[name] = final.tension(t)
+        lengths[name] = final.length(t)
         l0s[name] = t.unstretched_length
     # a massless wire carries tension only: the stretch energy ½ k (l − l0)² would let it push
     slack = [(t.name, tensions[name]) for name, t in wire_terms.items() if not tensions[name] > 0]
@@ -204,7 +211,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
         others = f" (also slack: {', '.join(n for n, _ in slack if n != name)})" if len(slack) > 1 else ""
         raise EquilibriumError(_slack_message(model, name, tension) + others)
 
-    matrices = linearise(model, x, terms, solved_contexts)
+    matrices = linearise(model, x, terms, final)
     if not (np.all(np.isfinite(matrices.K)) and np.all(np.isfinite(matrices.M))):
         raise EquilibriumError(f"{model.file}: the linearised stiffness or mass matrix is not finite "
                                "(NaN or inf) at the equilibrium: check the model's parameters")
@@ -250,7 +257,13 @@ def _check_mass(model, matrices: Matrices):
     diag = np.diag(mvv)
     if np.all(diag > 0):
         d = np.sqrt(diag)  # on the diagonally scaled M: bodies of 1e-6 and 1e4 kg side by side are fine
-        w, v = np.linalg.eigh(mvv / np.outer(d, d))
+        scaled = mvv / np.outer(d, d)
+        try:   # every eigenvalue above 1e-12 if this factorises: a fraction of the eigen-solve
+            np.linalg.cholesky(scaled - 1e-12 * np.eye(diag.size))
+            return
+        except np.linalg.LinAlgError:
+            pass
+        w, v = np.linalg.eigh(scaled)
         if w.min() > 1e-12:
             return
     else:
@@ -282,7 +295,8 @@ def _check_stability(model, matrices: Matrices, held):
     keff, _ = matrices.effective()
     mvv = matrices.block(matrices.M, "var", "var")
     try:
-        w, v = scipy.linalg.eigh(keff, mvv)
+        # the eigenvalues decide; the shapes only name an unstable one (a third of the cost)
+        w = scipy.linalg.eigh(keff, mvv, eigvals_only=True)
     except np.linalg.LinAlgError:
         masses = np.diag(mvv)
         raise EquilibriumError(f"{model.file}: the eigenvalue problem K e = ω² M e could not be solved: the "
@@ -291,7 +305,8 @@ def _check_stability(model, matrices: Matrices, held):
     scale = max(np.max(np.abs(w)), 1e-300)
     bad = np.where(w < -1e-9 * scale)[0]
     if bad.size:
-        k = bad[0]
+        w, v = scipy.linalg.eigh(keff, mvv)
+        k = int(np.argmin(w))
         shape = v[:, k] / np.linalg.norm(v[:, k])
         names = [model.names[i] for i in matrices.var]
         top = [f"{names[i]} ({shape[i]:+.2f})" for i in np.argsort(-np.abs(shape))[:3] if abs(shape[i]) > 0.1]
