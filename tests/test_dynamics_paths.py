@@ -121,10 +121,18 @@ def dynamics(request):
 def test_the_assembled_dynamic_matrix_equals_the_dense_reference(dynamics):
     """A(f) of every block, from entries and operators, equals the reference to 1e-13 of the scale of
     its row and column (√|A_aa A_bb|): the same sums in another order; what the blocks leave out is
-    below 1e-10 of that scale (the block detection's 1e4 ulps of the terms' own magnitudes)."""
+    below 1e-9 of the row and column's scale without cancellation (√(S_aa S_bb), S = |K| + ω²|M|:
+    A's own diagonal vanishes near a resonance — quad-full's pitch2 at 1.14 Hz — while a dropped
+    coupling is rounding of the terms, the block detection's 1e4 ulps (2e-12) of their own
+    magnitudes, which in quad-full are up to ~600x a row's diagonal: its blades' near-cancelling
+    stiffnesses; the largest found is 7e-11)."""
     A, _ = reference_matrices(dynamics, F)
     diagonal = np.abs(np.diagonal(A, axis1=1, axis2=2))
     scale = np.sqrt(diagonal[:, :, None] * diagonal[:, None, :])
+    mats, solved = dynamics.mats, dynamics.solved
+    uncancelled = (np.abs(np.diag(mats.K))[solved][None]
+                   + (2 * np.pi * F[:, None])**2 * np.abs(np.diag(mats.M))[solved][None])
+    coupling_scale = np.sqrt(uncancelled[:, :, None] * uncancelled[:, None, :])
     labels = dynamics.blocks(F)
     for label in np.unique(labels):
         sub = np.nonzero(labels == label)[0]
@@ -135,7 +143,7 @@ def test_the_assembled_dynamic_matrix_equals_the_dense_reference(dynamics):
         others = np.nonzero(labels != label)[0]
         if others.size:
             outside = A[np.ix_(np.arange(F.size), sub, others)]
-            assert np.max(np.abs(outside) / scale[np.ix_(np.arange(F.size), sub, others)]) < 1e-10
+            assert np.max(np.abs(outside) / coupling_scale[np.ix_(np.arange(F.size), sub, others)]) < 1e-9
 
 
 def test_the_transfer_functions_equal_the_dense_solve(dynamics):

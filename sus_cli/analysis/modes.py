@@ -98,15 +98,21 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
         s_mat = np.maximum(np.asarray(magnitude, dtype=float), np.abs(k_eff))
     largest = float(np.max(np.abs(w))) if w.size else 0.0
     held_mask = np.isin(np.asarray(names, dtype=object), list(held)) if len(held) else np.zeros(len(names), bool)
+    # each mode's inertia eᵀMe and own rounding scale |e|ᵀA|e|, all modes by one matrix product
+    # each (a loop of e @ M @ e over 600 modes of a 100-stage chain took 0.3 s)
+    inertias = quadratic_forms(mass, v)
+    scales = quadratic_forms(s_mat, np.abs(v))
+    if held_mask.any():
+        on_held_all = quadratic_forms(mass[np.ix_(held_mask, held_mask)], v[held_mask])
     modes = []
     for k in np.argsort(w, kind="stable"):
         lam = float(w[k])
         e = v[:, k]
-        inertia = float(e @ mass @ e)
-        own = float(np.abs(e) @ s_mat @ np.abs(e)) / inertia if inertia > 0 else 0.0
+        inertia = float(inertias[k])
+        own = float(scales[k]) / inertia if inertia > 0 else 0.0
         zero = abs(lam) <= ZERO_MODE_TOLERANCE * own or abs(lam) <= rounding[k]
         if not zero and held_mask.any():
-            on_held = float(e[held_mask] @ mass[np.ix_(held_mask, held_mask)] @ e[held_mask]) / inertia
+            on_held = float(on_held_all[k]) / inertia
             zero = on_held >= 0.99 and abs(lam) <= HELD_TOLERANCE * largest
         zero = bool(zero or largest == 0.0)
         shape = e / np.linalg.norm(e)
@@ -118,6 +124,12 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
         modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
                           shape=shape, zero=zero, names=list(names)))
     return Modes(names=list(names), modes=modes)
+
+
+def quadratic_forms(matrix: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """vᵀ A v for each column v of ``vectors``: one BLAS product (einsum's three-operand form
+    does not use BLAS: 0.6 s for the 600 modes of a 100-stage chain)."""
+    return np.sum(vectors * (matrix @ vectors), axis=0)
 
 
 def _canonical_degenerate(w, v, rounding) -> None:
@@ -226,17 +238,17 @@ class EnergyFractions:
 def energy_fractions(mats, shapes: np.ndarray, f: np.ndarray) -> EnergyFractions:
     """Energy bookkeeping of shapes over the vars (nv × k) at their frequencies f (k, Hz)."""
     V = mats.extend(shapes)                         # over all coordinates, one column per shape
-    stored = np.einsum("am,ab,bm->m", V, mats.K, V)
+    stored = quadratic_forms(mats.K, V)
     lossy = np.zeros(V.shape[1])
     dissipated = np.zeros(V.shape[1])
     for part in mats.parts:
         if part.loss is None:
             continue
         Vp = V[part.idx]
-        e = np.einsum("am,ab,bm->m", Vp, part.local, Vp)
+        e = quadratic_forms(part.local, Vp)
         lossy += e
         dissipated += part.phi(f) * e
-    viscous = np.einsum("am,ab,bm->m", V, mats.G, V)
+    viscous = quadratic_forms(mats.G, V)
     return EnergyFractions(stored, lossy, dissipated, viscous)
 
 
