@@ -28,6 +28,7 @@ import numpy as np
 from ..mechanics.kinematics import Context, angular_velocity_jacobian
 from ..mechanics.violin import (ENTRIES, ENTRY_PART, PARTS, Beam, beam_key, entry_stiffness_and_derivatives,
                                 flexure_shifts, wire_beam, wire_modes)
+from .assembly import SMALL_DENSE, group_operator
 
 
 @dataclass
@@ -44,7 +45,7 @@ class MassiveWire:
     axes: np.ndarray     # 3 × 3: rows e₁, e₂, u in internal axes
 
 
-_STATIC: dict = {}   # id(equilibrium) -> (weak reference to it, compiled model, its wires with mass)
+_STATIC: dict = {}   # id(equilibrium) -> (weak reference to it, compiled model, its wires with mass, pairs)
 
 
 def massive_wires(compiled, eq) -> list[MassiveWire]:
@@ -53,14 +54,23 @@ def massive_wires(compiled, eq) -> list[MassiveWire]:
     Static (the beams at their tensions, the clamps' Jacobians), so computed once per
     equilibrium, as its matrices are: every Dynamics of a model shares them.
     """
+    return _static(compiled, eq)[2]
+
+
+def pair_operators(compiled, eq) -> dict:
+    """The store of the wires' pair operators (:func:`pair_operator`) of an equilibrium, keyed by block
+    and wires: static, so shared by every Dynamics of the model, as the wires are."""
+    return _static(compiled, eq)[3]
+
+
+def _static(compiled, eq):
     hit = _STATIC.get(id(eq))
     if hit is not None and hit[0]() is eq and hit[1] is compiled:
-        return hit[2]
-    out = _massive_wires(compiled, eq)
+        return hit
     for key in [k for k, v in _STATIC.items() if v[0]() is None]:   # equilibria gone
         del _STATIC[key]
-    _STATIC[id(eq)] = (weakref.ref(eq), compiled, out)
-    return out
+    _STATIC[id(eq)] = (weakref.ref(eq), compiled, _massive_wires(compiled, eq), {})
+    return _STATIC[id(eq)]
 
 
 def _massive_wires(compiled, eq) -> list[MassiveWire]:
@@ -208,17 +218,25 @@ def pair_operator(entries: list, size: int):
 
     ``entries``: [(positions within a block of ``size`` coordinates, J over them: 12 × k)].
     Returns (columns, Q): the positions in ``ENTRIES`` of the local index pairs a·12 + b that
-    some J moves, and Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(columns), size²), so that
-    the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
+    some J moves, and Q[p] = Σ_w J_w[a]ᵀ J_w[b] over the block (len(columns), size²; a dense
+    array for a small block, scipy.sparse for a large one: each wire touches only its k² entries),
+    so that the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
     """
-    full = np.zeros((ENTRIES.size, size, size))
     rows, cols = ENTRIES // 12, ENTRIES % 12
+    which, where, values = [], [], []
     for at, j in entries:
-        spread = np.zeros((12, size))
-        spread[:, at] = j
-        full += spread[rows][:, :, None] * spread[cols][:, None, :]
-    columns = np.nonzero(np.any(full != 0, axis=(1, 2)))[0]
-    return columns, full[columns].reshape(columns.size, size * size)
+        k = at.size
+        which.append(np.repeat(np.arange(ENTRIES.size), k * k))
+        where.append(np.broadcast_to((at[:, None] * size + at[None, :]).ravel(), (ENTRIES.size, k * k)).ravel())
+        values.append((j[rows][:, :, None] * j[cols][:, None, :]).ravel())
+    operator = group_operator(np.concatenate(which), np.concatenate(where), np.concatenate(values),
+                              ENTRIES.size, size * size, dense_limit=SMALL_DENSE)   # a model has many
+    if isinstance(operator, np.ndarray):
+        columns = np.nonzero(np.any(operator != 0, axis=1))[0]
+        return columns, operator[columns]
+    operator.eliminate_zeros()
+    columns = np.nonzero(np.diff(operator.indptr))[0]
+    return columns, operator[columns]
 
 
 # -- the wires' own modes --------------------------------------------------------------------

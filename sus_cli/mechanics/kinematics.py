@@ -79,6 +79,37 @@ _DERIVATIVE_SLOTS = ([(k, None) for k in range(3)]
 _DERIVATIVE_CHOICES = [(0, 0, 0)] + [tuple(1 if i == k else 0 for i in range(3)) for k in range(3)] + [
     tuple(2 if i == k else 0 for i in range(3)) if k == m else tuple(1 if i in (k, m) else 0 for i in range(3))
     for k in range(3) for m in range(3)]
+_CHOICE_ARRAY = np.array(_DERIVATIVE_CHOICES)
+
+
+def rotation_derivatives_batch(angles: np.ndarray, order=ORDER_LIGO):
+    """:func:`rotation_derivatives` of many angle triples at once: ``angles`` (B, 3) →
+    R (B, 3, 3), dR/dθ (B, 3, 3, 3) and d²R/dθdθ (B, 3, 3, 3, 3), the same 13 products per triple."""
+    angles = np.asarray(angles, dtype=float).reshape(-1, 3)
+    factors, slots = [], []
+    for axis, slot in order:
+        c, s = np.cos(angles[:, slot]), np.sin(angles[:, slot])
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        r = np.zeros((angles.shape[0], 3, 3))
+        r[:, axis, axis] = 1.0
+        r[:, i, i] = c
+        r[:, j, j] = c
+        r[:, i, j] = -s
+        r[:, j, i] = s
+        g = _GENERATORS[axis]
+        rg = r @ g
+        factors.append(np.stack([r, rg, rg @ g], axis=1))   # (B, choice, 3, 3)
+        slots.append(slot)
+    choices = _CHOICE_ARRAY
+    products = factors[0][:, choices[:, 0]] @ factors[1][:, choices[:, 1]] @ factors[2][:, choices[:, 2]]
+    d1 = np.zeros(angles.shape[:1] + (3, 3, 3))
+    d2 = np.zeros(angles.shape[:1] + (3, 3, 3, 3))
+    for (k, m), p in zip(_DERIVATIVE_SLOTS, range(1, 13)):
+        if m is None:
+            d1[..., slots[k]] = products[:, p]
+        else:
+            d2[..., slots[k], slots[m]] = products[:, p]
+    return products[:, 0], d1, d2
 
 
 def euler_angles(rot: Jet, order=ORDER_LIGO):
@@ -87,14 +118,18 @@ def euler_angles(rot: Jet, order=ORDER_LIGO):
     For R = R_i(α)·R_j(β)·R_k(γ) (Tait–Bryan, i, j, k distinct):
     β = asin(s·R_ik), α = atan2(−s·R_jk, R_kk), γ = atan2(−s·R_ij, R_ii),
     with s = +1 for an even permutation (i, j, k) of (x, y, z), −1 for odd.
+    A batch of rotations works the same way: leading axes of ``rot.val`` (..., 3, 3) are kept.
     """
     from .jet import arcsin, arctan2
 
+    def entry(a, b):
+        return Jet(rot.val[..., a, b], rot.grad[..., a, b, :], rot.hess[..., a, b, :, :])
+
     (i, si), (j, sj), (k, sk) = order
     s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
-    beta = arcsin(rot[i, k] * s)
-    alpha = arctan2(rot[j, k] * (-s), rot[k, k])
-    gamma = arctan2(rot[i, j] * (-s), rot[i, i])
+    beta = arcsin(entry(i, k) * s)
+    alpha = arctan2(entry(j, k) * (-s), entry(k, k))
+    gamma = arctan2(entry(i, j) * (-s), entry(i, i))
     out = [None, None, None]
     out[si], out[sj], out[sk] = alpha, beta, gamma
     return out
@@ -264,6 +299,38 @@ class OffsetFrame(Frame):
     def point(self, ctx: Context, b) -> Jet:
         local = self.at + (np.asarray(b, dtype=float) if self.rot is None else self.rot @ np.asarray(b, dtype=float))
         return self.base.point(ctx, local)
+
+
+def point_value(frame: Frame, x: np.ndarray, order, b) -> np.ndarray:
+    """The position of body point ``b`` of ``frame`` at coordinates ``x``, without derivatives
+    (the same arithmetic as :meth:`Frame.point`'s value): what the compiler's nominal lengths need."""
+    b = np.asarray(b, dtype=float)
+    if isinstance(frame, OffsetFrame):
+        return point_value(frame.base, x, order, frame.at + (b if frame.rot is None else frame.rot @ b))
+    origin, rot = pose_value(frame, x, order)
+    return origin + rot @ b
+
+
+def pose_value(frame: Frame, x: np.ndarray, order) -> tuple[np.ndarray, np.ndarray]:
+    """(origin, rotation) of a frame at ``x``, without derivatives."""
+    if isinstance(frame, BodyFrame):
+        return x[list(frame.index6[:3])].astype(float) + frame.offset, rotation(x[list(frame.index6[3:])], order)
+    if isinstance(frame, OffsetFrame):
+        o, r = pose_value(frame.base, x, order)
+        return o + r @ frame.at, (r if frame.rot is None else r @ frame.rot)
+    if isinstance(frame, FloatFrame):
+        o, r = pose_value(frame.parent, x, order)
+        offset = frame.anchor.copy()
+        angles, turned = np.zeros(3), False
+        for slot, g in frame.free.items():
+            if slot < 3:
+                offset[slot] += x[g]
+            else:
+                angles[slot - 3], turned = x[g], True
+        return o + r @ offset, (r @ rotation(angles, order) if turned else r)
+    ctx = Context(x, frame.deps, order)
+    o, r = frame.pose(ctx)
+    return o.val, r.val
 
 
 def angular_velocity_jacobian(rot: Jet) -> np.ndarray:

@@ -11,6 +11,7 @@ tension/preload × geometry terms (the "Dissipation Dilution" split of Barton's
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass, field
 
@@ -18,6 +19,7 @@ import numpy as np
 import scipy.linalg
 
 from .kinematics import Context
+from .potential import Evaluation, Potential
 
 
 @dataclass
@@ -163,59 +165,80 @@ class Matrices:
         return out
 
 
-def linearise(model, x: np.ndarray, terms=None, contexts: dict | None = None) -> Matrices:
+def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = None) -> Matrices:
     """Exact master stiffness, mass and damping matrices at coordinates ``x``, with loss parts.
 
-    ``contexts`` (id(term) → Context at this ``x``, with these terms' flexure shifts): the
-    contexts of the solver's last evaluation, whose chords and poses are reused.
+    ``evaluation``: the potential of these terms already evaluated at this ``x`` (the solver's
+    last evaluation, with these terms' flexure shifts), whose Hessian, chords and poses are reused.
     """
     terms = model.terms if terms is None else terms
-    contexts = contexts or {}
+    if evaluation is None:
+        evaluation = Potential(terms, x.shape[0], model.order).evaluate(x)
     n = x.shape[0]
-    K = np.zeros((n, n))
-    magnitude = np.zeros((n, n))
+    K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
     parts: list[Part] = []
-    shared: dict = {}
+    shared = evaluation.shared
     K_dynamic = None
+    # each term adds its largest entry (and each of its parts' largest) to its whole block of the
+    # rounding magnitudes: collected per term, scattered once
+    scale_blocks, scale_values = [], []
     for term in terms:
         idx = np.array(term.deps, dtype=int)
-        ctx = contexts.get(id(term)) or Context(x, list(idx), model.order, shared)
-        hess = term.energy(ctx).hess
-        K[np.ix_(idx, idx)] += hess
-        magnitude[np.ix_(idx, idx)] += np.abs(hess).max(initial=0.0)
-        dynamic = term.dynamic_stiffness(ctx)
+        scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+        dynamic = evaluation.dynamic_stiffness(term)
         if dynamic is not None:   # in the dynamics only (SUMCON's heat links)
             K_dynamic = np.zeros((n, n)) if K_dynamic is None else K_dynamic
             K_dynamic[np.ix_(idx, idx)] += dynamic
-            magnitude[np.ix_(idx, idx)] += np.abs(dynamic).max(initial=0.0)
-        tension = term.tension(ctx)
-        blocks = [(part, "elastic", part, local) for part, local in term.elastic_parts(ctx)]
-        blocks += [(part, "bending", term.loss_only_family, local) for part, local in term.bending_parts(ctx, tension)]
+            scale += np.abs(dynamic).max(initial=0.0)
+        tension = evaluation.tension(term)
+        blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+        blocks += [(part, "bending", term.loss_only_family, local)
+                   for part, local in evaluation.bending_parts(term, tension)]
         for part, kind, family, local in blocks:
             loss, context = term.losses.get(family, (None, None))
-            if context is not None:
-                context = dataclasses.replace(context, tension=tension)
-            magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+            if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
+                context = copy.copy(context)
+                context.tension = tension
+            scale += np.abs(local).max(initial=0.0)
             parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
                               part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
                               context=context,
                               temperature=context.temperature if context is not None else model.temperature))
-    M = np.zeros((n, n))
+        scale_blocks.append(_flat_block(idx, n))
+        scale_values.append(np.full(idx.size ** 2, scale))
+    mass_blocks, mass_values = [], []
     for inertia in model.inertias:
-        idx = list(inertia.deps)
-        local = inertia.local_matrix(Context(x, idx, model.order, shared))
-        M[np.ix_(idx, idx)] += local
-        magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+        idx = np.array(inertia.deps, dtype=int)
+        local = inertia.local_matrix(Context(x, list(idx), model.order, shared))
+        mass_blocks.append(_flat_block(idx, n))
+        mass_values.append(local.ravel())
+        scale_blocks.append(mass_blocks[-1])
+        scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
+    M = _scatter(mass_blocks, mass_values, n)
     G = np.zeros((n, n))
     dampers = []
     for damper in model.dampers:
         idx = np.array(damper.deps, dtype=int)
         local = damper.local_matrix(Context(x, list(idx), model.order, shared))
         G[np.ix_(idx, idx)] += local
-        magnitude[np.ix_(idx, idx)] += np.abs(local).max(initial=0.0)
+        scale_blocks.append(_flat_block(idx, n))
+        scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
         dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
+    magnitude = _scatter(scale_blocks, scale_values, n)
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
     return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
                     dampers=dampers, magnitude=magnitude,
                     K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))
+
+
+def _flat_block(idx: np.ndarray, n: int) -> np.ndarray:
+    """Flat indices (row-major, n × n) of the block idx × idx."""
+    return (idx[:, None] * n + idx[None, :]).ravel()
+
+
+def _scatter(blocks: list, values: list, n: int) -> np.ndarray:
+    """Σ of values over flat n × n indices, in list order (as block-by-block additions would)."""
+    if not blocks:
+        return np.zeros((n, n))
+    return np.bincount(np.concatenate(blocks), np.concatenate(values), n * n).reshape(n, n)

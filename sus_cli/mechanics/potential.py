@@ -1,0 +1,648 @@
+"""The total potential of a model's energy terms, evaluated with its wires, springs and weights batched.
+
+One evaluation gives the energy, its exact gradient and Hessian over all coordinates, and the
+sums of each term's |gradient| and |Hessian| (the scales of the solver's force tolerance). It is
+the one assembly loop of the package: the Newton solvers and the linearisation use it.
+
+Wires (:class:`~.wire.Wire`), springs (:class:`~.elements.Spring`) and weights
+(:class:`~.elements.Gravity`) are evaluated all at once, as stacked arrays: the poses of the
+frames they hang on (bodies by one stacked product of rotation derivatives, sliding floats from
+their parent's row), then every wire's chord, length, twist and energy and every spring's
+relative pose and energy, with their exact gradients and Hessians, by the same closed forms as
+:meth:`Wire.energy` and :meth:`Spring.energy` (``jet.norm``, ``jet.twist_vector``, ``jet.dot``,
+``jet.quotient``, ``jet.quadratic``, Euler angles by the same jet functions, written over a
+batch). Each term is first differentiated over the coordinates of its two frames side by side
+(12 for two bodies), then folded onto its own coordinates (``Term.deps``, a one-hot matrix per
+term: a coordinate both frames depend on gets the sum of both), so each term's gradient and
+Hessian are exactly those of its own ``energy``, to rounding. Every other term (legs of inverted
+pendulums, heat links, user terms) is evaluated on its own, through the
+:class:`~.elements.Term` protocol. All contributions are scattered into the global arrays by
+one ``np.bincount`` over precomputed flat indices, in the model's term order (so each entry is
+summed as a loop over the terms would sum it). docs/energy.md describes it for developers.
+
+Units: SI (J, N, N·m, m).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .elements import Gravity, Spring, relative_pose
+from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, euler_angles, rotation_derivatives_batch
+from .wire import Wire
+
+
+def anchor(frame) -> tuple:
+    """(root frame, a, C) with frame.point(b) = root.point(a + C b) and the frame's orientation
+    R_root C: a chain of fixed offsets collapsed onto the frame it is fixed on (C None: identity)."""
+    at, rot = np.zeros(3), None
+    while isinstance(frame, OffsetFrame):
+        if frame.rot is not None:
+            at = frame.rot @ at
+            rot = frame.rot if rot is None else frame.rot @ rot
+        at = frame.at + at
+        frame = frame.base
+    return frame, at, rot
+
+
+class FrameTable:
+    """The poses of a set of root frames (bodies, floats) with their derivatives, stacked.
+
+    Row f holds the frame's origin and rotation with their gradients and Hessians over the
+    frame's own coordinates (``Frame.deps``), padded to the widest frame with a dummy
+    coordinate (global index n, which the scatter drops). Bodies with six distinct
+    coordinates are computed together; any other frame by its own jets.
+    """
+
+    def __init__(self, roots: list, n: int):
+        roots = list(roots)
+        sliders = [f for f in roots if _is_slider(f)]
+        for f in sliders:   # a sliding float's pose is built on its parent's row
+            parent = anchor(f.parent)[0]
+            if all(parent is not r for r in roots):
+                roots.append(parent)
+        self.roots = roots
+        self.row = {id(f): k for k, f in enumerate(roots)}
+        most_free = max((len(f.free) for f in sliders), default=0)
+        self.width = max([len(f.deps) for f in roots] + [len(anchor(f.parent)[0].deps) + most_free for f in sliders]
+                         + [1])
+        self.index = np.full((len(roots), self.width), n, dtype=int)
+        for k, f in enumerate(roots):
+            self.index[k, :len(f.deps)] = f.deps
+        self.bodies = np.array([k for k, f in enumerate(roots)
+                                if isinstance(f, BodyFrame) and len(set(f.index6)) == 6], dtype=int)
+        self.index6 = np.array([roots[k].index6 for k in self.bodies], dtype=int).reshape(-1, 6)
+        self.offsets = np.array([roots[k].offset for k in self.bodies], dtype=float).reshape(-1, 3)
+        body_rows = set(self.bodies.tolist())
+        self.sliders = np.array([k for k, f in enumerate(roots) if _is_slider(f)
+                                 and self.row[id(anchor(f.parent)[0])] in body_rows], dtype=int)
+        self.others = [k for k in range(len(roots)) if k not in body_rows and k not in set(self.sliders.tolist())]
+        if self.sliders.size:
+            self._slider_layout(n)
+
+    def _slider_layout(self, n):
+        """A sliding float: origin O_p + R_p (a_p + C_p (anchor + t)), orientation R_p C_p, with t
+        its free translations (parent's axes) and (a_p, C_p) its parent's offset on the row p."""
+        floats = [self.roots[k] for k in self.sliders]
+        parents = [anchor(f.parent) for f in floats]
+        self.slider_parent = np.array([self.row[id(p[0])] for p in parents], dtype=int)
+        self.slider_at = np.array([p[1] for p in parents])
+        self.slider_rot = np.array([np.eye(3) if p[2] is None else p[2] for p in parents])
+        self.slider_anchor = np.array([f.anchor for f in floats])
+        self.slider_width = np.array([len(p[0].deps) for p in parents], dtype=int)
+        k_max = max(len(f.free) for f in floats)
+        self.slider_axes = np.zeros((len(floats), 3, k_max))      # t = axes @ x[free]
+        self.slider_free = np.full((len(floats), k_max), n, dtype=int)
+        for j, f in enumerate(floats):
+            for c, (slot, g) in enumerate(f.free.items()):
+                self.slider_axes[j, slot, c] = 1.0
+                self.slider_free[j, c] = g
+
+    def poses(self, x: np.ndarray, order, shared: dict):
+        """(O, ∇O, ∇²O, R, ∇R, ∇²R) stacked over the rows: (F, 3), (F, 3, m), (F, 3, m, m),
+        (F, 3, 3), (F, 3, 3, m), (F, 3, 3, m, m). The bodies' rotation derivatives are also left
+        in ``shared`` for the terms evaluated one by one."""
+        f, m = len(self.roots), self.width
+        origin, origin_grad, origin_hess = np.zeros((f, 3)), np.zeros((f, 3, m)), np.zeros((f, 3, m, m))
+        rot, rot_grad, rot_hess = np.zeros((f, 3, 3)), np.zeros((f, 3, 3, m)), np.zeros((f, 3, 3, m, m))
+        if self.bodies.size:
+            b = self.bodies
+            r, d1, d2 = rotation_derivatives_batch(x[self.index6[:, 3:]], order)
+            origin[b] = x[self.index6[:, :3]] + self.offsets
+            origin_grad[b, 0, 0] = origin_grad[b, 1, 1] = origin_grad[b, 2, 2] = 1.0
+            rot[b] = r
+            rot_grad[b, :, :, 3:6] = d1
+            rot_hess[b, :, :, 3:6, 3:6] = d2
+            for k, row in enumerate(b):
+                shared[self.roots[row].index6] = (r[k], d1[k], d2[k])
+        if self.sliders.size:
+            self._slider_poses(x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess)
+        for row in self.others:
+            frame = self.roots[row]
+            ctx = Context(x, frame.deps, order, shared)
+            o, r = frame.pose(ctx)
+            k = len(frame.deps)
+            origin[row], origin_grad[row, :, :k], origin_hess[row, :, :k, :k] = o.val, o.grad, o.hess
+            rot[row], rot_grad[row, ..., :k], rot_hess[row, ..., :k, :k] = r.val, r.grad, r.hess
+        return origin, origin_grad, origin_hess, rot, rot_grad, rot_hess
+
+    def _slider_poses(self, x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess):
+        p, s = self.slider_parent, self.sliders
+        c = self.slider_rot
+        t = np.einsum("fsk,fk->fs", self.slider_axes, np.append(x, 0.0)[self.slider_free])
+        local = self.slider_at + np.einsum("fij,fj->fi", c, self.slider_anchor + t)
+        columns = c @ self.slider_axes          # ∂local/∂x_free, (F, 3, k)
+        rp, rgp, rhp = rot[p], rot_grad[p], rot_hess[p]
+        origin[s] = origin[p] + np.einsum("fij,fj->fi", rp, local)
+        og = origin_grad[p] + np.einsum("fijn,fj->fin", rgp, local)
+        oh = origin_hess[p] + np.einsum("fijnm,fj->finm", rhp, local)
+        free_grad = rp @ columns                 # (F, 3, k)
+        cross = np.einsum("fijn,fjk->fink", rgp, columns)   # ∂²/∂(parent) ∂(free)
+        rot[s] = rp @ c
+        rg = np.einsum("fijn,fjk->fikn", rgp, c)
+        rh = np.einsum("fijnm,fjk->fiknm", rhp, c)
+        k = columns.shape[-1]
+        for w in np.unique(self.slider_width):   # the free columns follow the parent's (Frame.deps order)
+            j = np.nonzero(self.slider_width == w)[0]
+            row = s[j]
+            origin_grad[row, :, :w] = og[j, :, :w]
+            origin_grad[row, :, w:w + k] = free_grad[j]
+            origin_hess[row, :, :w, :w] = oh[j, :, :w, :w]
+            origin_hess[row, :, :w, w:w + k] = cross[j, :, :w]
+            origin_hess[row, :, w:w + k, :w] = np.swapaxes(cross[j, :, :w], 2, 3)
+            rot_grad[row, :, :, :w] = rg[j, :, :, :w]
+            rot_hess[row, :, :, :w, :w] = rh[j, :, :, :w, :w]
+
+
+def _is_slider(frame) -> bool:
+    """A float that only slides (free translations) on a frame fixed to a body."""
+    return (isinstance(frame, FloatFrame) and frame.free and all(slot < 3 for slot in frame.free)
+            and isinstance(anchor(frame.parent)[0], BodyFrame)
+            and not set(frame.free.values()) & set(frame.parent.deps))
+
+
+def points(poses, rows: np.ndarray, local: np.ndarray):
+    """p = O + R b of points ``local`` (K, 3) on frames ``rows`` (K,): value, gradient, Hessian."""
+    origin, origin_grad, origin_hess, rot, rot_grad, rot_hess = poses
+    val = origin[rows] + np.einsum("kij,kj->ki", rot[rows], local)
+    grad = origin_grad[rows] + np.einsum("kijn,kj->kin", rot_grad[rows], local)
+    hess = origin_hess[rows] + np.einsum("kijnm,kj->kinm", rot_hess[rows], local)
+    return val, grad, hess
+
+
+def _fold(grad, hess, onehot):
+    """A batch of scalar jets over end slots (W, s), (W, s, s) → over the wires' own coordinates."""
+    return (grad[:, None, :] @ onehot)[:, 0], np.swapaxes(onehot, 1, 2) @ hess @ onehot
+
+
+class WireBatch:
+    """All wires of a term list, evaluated at once (see the module's docstring)."""
+
+    def __init__(self, wires: list, table: FrameTable, n: int):
+        self.wires = wires
+        anchors1 = [anchor(w.frame1) for w in wires]
+        anchors2 = [anchor(w.frame2) for w in wires]
+        self.rows1 = np.array([table.row[id(a[0])] for a in anchors1], dtype=int)
+        self.rows2 = np.array([table.row[id(a[0])] for a in anchors2], dtype=int)
+        self.at1 = np.array([a[1] for a in anchors1]).reshape(-1, 3)
+        self.at2 = np.array([a[1] for a in anchors2]).reshape(-1, 3)
+        eye = np.eye(3)
+        self.const1 = [a[2] for a in anchors1]
+        self.const2 = [a[2] for a in anchors2]
+        c1 = np.array([eye if c is None else c for c in self.const1]).reshape(-1, 3, 3)
+        c2 = np.array([eye if c is None else c for c in self.const2]).reshape(-1, 3, 3)
+        self.c1, self.c2 = c1, c2
+        self.relative = c2 @ np.swapaxes(c1, 1, 2)   # C2 C1ᵀ: Q = R2 C2 C1ᵀ R1ᵀ
+        self.index, self.onehot = _fold_layout(wires, table, self.rows1, self.rows2, n)
+        self.slot = {id(w): k for k, w in enumerate(wires)}
+        self.torsion = np.array([bool(w.torsion) for w in wires])
+
+    def evaluate(self, poses) -> dict:
+        """Energies, gradients and Hessians (W,), (W, U), (W, U, U) over each wire's own
+        coordinates, with the lengths, twists and chords they are built from."""
+        wires = self.wires
+        ends = [w.ends() for w in wires]
+        b1 = self.at1 + np.einsum("wij,wj->wi", self.c1, np.array([e[0] for e in ends]).reshape(-1, 3))
+        b2 = self.at2 + np.einsum("wij,wj->wi", self.c2, np.array([e[1] for e in ends]).reshape(-1, 3))
+        p1, g1, h1 = points(poses, self.rows1, b1)
+        p2, g2, h2 = points(poses, self.rows2, b2)
+        w_count, m = len(wires), g1.shape[-1]
+        s = 2 * m
+        # the chord d = p2 − p1 over the slots (end 1's coordinates, then end 2's)
+        d = p2 - p1
+        dg = np.concatenate([-g1, g2], axis=2)
+        dh = np.zeros((w_count, 3, s, s))
+        dh[:, :, :m, :m] = -h1
+        dh[:, :, m:, m:] = h2
+        # its length (jet.norm)
+        length = np.sqrt(np.einsum("wi,wi->w", d, d))
+        u = d / length[:, None]
+        lg = np.einsum("wi,win->wn", u, dg)
+        lh = (np.einsum("wi,winm->wnm", u, dh)
+              + (np.einsum("win,wim->wnm", dg, dg) - lg[:, :, None] * lg[:, None, :]) / length[:, None, None])
+        length_grad, length_hess = _fold(lg, lh, self.onehot)
+        out = {"length": length, "d": d, "d_grad": dg, "length_grad": length_grad}
+        stiffness = np.array([w.stiffness for w in wires])
+        l0 = np.array([w.unstretched_length for w in wires])
+        stretch = length - l0
+        val = 0.5 * stiffness * stretch * stretch
+        grad = (stiffness * stretch)[:, None] * length_grad
+        hess = stiffness[:, None, None] * (length_grad[:, :, None] * length_grad[:, None, :]
+                                           + stretch[:, None, None] * length_hess)
+        if self.torsion.any():
+            theta, theta_grad, theta_hess = self._twist(poses, d, dg, dh, length, lg, lh, m)
+            out["theta"], out["theta_grad"] = theta, theta_grad
+            kappa0 = np.array([w.torsion_stiffness if w.torsion else 0.0 for w in wires])
+            dkappa = np.array([w.stiffness * (w.polar_moment / w.area) / w.unstretched_length
+                               if w.torsion and w.fixed_torsion_stiffness is None else 0.0 for w in wires])
+            kappa = kappa0 + dkappa * stretch
+            half = 0.5 * dkappa * theta * theta
+            val = val + 0.5 * kappa * theta * theta
+            grad = grad + half[:, None] * length_grad + (kappa * theta)[:, None] * theta_grad
+            cross = length_grad[:, :, None] * theta_grad[:, None, :]
+            hess = hess + (half[:, None, None] * length_hess
+                           + (dkappa * theta)[:, None, None] * (cross + np.swapaxes(cross, 1, 2))
+                           + kappa[:, None, None] * (theta_grad[:, :, None] * theta_grad[:, None, :]
+                                                     + theta[:, None, None] * theta_hess))
+        out["tension"] = stiffness * stretch
+        out["val"], out["grad"], out["hess"] = val, grad, hess
+        return out
+
+    def _twist(self, poses, d, dg, dh, length, lg, lh, m):
+        """θ = d · vee(½(Q − Qᵀ)) / l, Q = R2 C2 C1ᵀ R1ᵀ (jet.twist_vector, jet.dot, jet.quotient),
+        folded onto the wires' own coordinates."""
+        _, _, _, rot, rot_grad, rot_hess = poses
+        r1, r1g, r1h = rot[self.rows1], rot_grad[self.rows1], rot_hess[self.rows1]
+        c = self.relative
+        a = rot[self.rows2] @ c
+        ag = np.einsum("wijn,wjk->wikn", rot_grad[self.rows2], c)
+        ah = np.einsum("wijnm,wjk->wiknm", rot_hess[self.rows2], c)
+        w_count, s = d.shape[0], 2 * m
+        q = a @ np.swapaxes(r1, 1, 2)
+        qg = np.concatenate([np.einsum("wik,wjkn->wijn", a, r1g), np.einsum("wikn,wjk->wijn", ag, r1)], axis=3)
+        qh = np.zeros((w_count, 3, 3, s, s))
+        qh[..., :m, :m] = np.einsum("wik,wjknm->wijnm", a, r1h)
+        qh[..., m:, m:] = np.einsum("wiknm,wjk->wijnm", ah, r1)
+        cross = np.einsum("wikn,wjkm->wijnm", ag, r1g)   # ∂/∂(end 2) ∂/∂(end 1)
+        qh[..., m:, :m] = cross
+        qh[..., :m, m:] = np.swapaxes(cross, 3, 4)
+        rows, cols = _VEE_ROWS, _VEE_COLS
+        tv = 0.5 * (q[:, rows, cols] - q[:, cols, rows])
+        tg = 0.5 * (qg[:, rows, cols] - qg[:, cols, rows])
+        th = 0.5 * (qh[:, rows, cols] - qh[:, cols, rows])
+        # a = d · tv
+        av = np.einsum("wi,wi->w", d, tv)
+        agr = np.einsum("wi,win->wn", d, tg) + np.einsum("wi,win->wn", tv, dg)
+        cr = np.einsum("win,wim->wnm", dg, tg)
+        ahs = np.einsum("wi,winm->wnm", d, th) + np.einsum("wi,winm->wnm", tv, dh) + cr + np.swapaxes(cr, 1, 2)
+        # θ = a / l
+        theta = av / length
+        tgrad = (agr - theta[:, None] * lg) / length[:, None]
+        outer = tgrad[:, :, None] * lg[:, None, :]
+        thess = (ahs - theta[:, None, None] * lh - outer - np.swapaxes(outer, 1, 2)) / length[:, None, None]
+        theta_grad, theta_hess = _fold(tgrad, thess, self.onehot)
+        return theta, theta_grad, theta_hess
+
+    def bending(self, wires, state: dict, poses, tensions) -> list:
+        """The bending parts of the wires ``wires`` (indices) at ``tensions`` (N): the formula of
+        :func:`~.wire.bending_blocks` (what :meth:`Wire.bending_parts` uses) over all their bending
+        ends at once. A list per wire of (part name, matrix over its own coordinates, padded)."""
+        pairs = [(j, k, end) for j, k in enumerate(wires) if tensions[j] > 0 for end in self.wires[k].bending_ends]
+        out = [[] for _ in wires]
+        if not pairs:
+            return out
+        slot, wire_of, ends = (np.array(a) for a in zip(*pairs))
+        onehot = self.onehot[wire_of]
+        length = state["length"][wire_of]
+        u = state["d"][wire_of] / length[:, None]
+        u_grad = (state["d_grad"][wire_of] @ onehot
+                  - u[:, :, None] * state["length_grad"][wire_of][:, None, :]) / length[:, None, None]
+        _, _, _, rot, rot_grad, _ = poses
+        m = rot_grad.shape[-1]
+        first = ends == 1
+        rows = np.where(first, self.rows1[wire_of], self.rows2[wire_of])
+        r = rot[rows]
+        rg = np.zeros(r.shape + (2 * m,))
+        rg[first, :, :, :m] = rot_grad[rows[first]]
+        rg[~first, :, :, m:] = rot_grad[rows[~first]]
+        rg = rg @ onehot[:, None]
+        wire_list = [self.wires[k] for k in wire_of]
+        clamp = np.zeros((len(pairs), 3))
+        for p, (w, end, k) in enumerate(zip(wire_list, ends, wire_of)):
+            given = w.clamp1 if end == 1 else w.clamp2
+            const = self.const1[k] if end == 1 else self.const2[k]
+            if given is None:
+                clamp[p] = r[p].T @ u[p]          # the static chord, fixed in the end's frame
+            else:
+                clamp[p] = given if const is None else const @ given
+        c0 = np.einsum("pij,pj->pi", r, clamp)
+        c_grad = np.einsum("pijn,pj->pin", rg, clamp)
+        axes = np.array([w.width_axis if w.width_axis is not None else (1.0, 0.0, 0.0) for w in wire_list])
+        width = np.einsum("pij,pj->pi", rot[self.rows1[wire_of]], np.einsum("pij,pj->pi", self.c1[wire_of], axes))
+        e1 = width - np.einsum("pi,pi->p", width, c0)[:, None] * c0
+        along = np.linalg.norm(e1, axis=1) < 1e-9   # width axis along the wire: any perpendicular will do
+        if along.any():
+            other = np.where(np.abs(c0[along, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+            e1[along] = np.cross(c0[along], other)
+        e1 = e1 / np.linalg.norm(e1, axis=1)[:, None]
+        e2 = np.cross(c0, e1)
+        mats = np.zeros((len(pairs),) + (u_grad.shape[-1],) * 2)
+        moments = np.array([w.bending_moments for w in wire_list])
+        youngs = np.array([w.youngs_modulus for w in wire_list])
+        tension = np.asarray(tensions, dtype=float)[slot]
+        for a, axis in enumerate((e1, e2)):
+            # axis · ∇(c × u) by the triple product: (u × axis)·∇c + (axis × c)·∇u
+            jac = (np.einsum("pi,pin->pn", np.cross(u, axis), c_grad)
+                   + np.einsum("pi,pin->pn", np.cross(axis, c0), u_grad))
+            mats += (0.5 * np.sqrt(tension * youngs * moments[:, a]))[:, None, None] * (jac[:, :, None] * jac[:, None, :])
+        for p, (j, end) in enumerate(zip(slot, ends)):
+            out[j].append((f"bending {'upper' if end == 1 else 'lower'}", mats[p]))
+        return out
+
+
+_VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
+
+
+class SpringBatch:
+    """All 6-DOF springs of a term list at once: ½ ΔᵀKΔ − fᵀΔ with Δ the pose of frame B in frame A
+    (:func:`~.elements.relative_pose`, :func:`~.jet.quadratic`), over the two frames' coordinates
+    side by side, folded onto each spring's own."""
+
+    def __init__(self, springs: list, table: FrameTable, n: int):
+        self.springs = springs
+        anchors_a = [anchor(t.frame_a) for t in springs]
+        anchors_b = [anchor(t.frame_b) for t in springs]
+        self.rows_a = np.array([table.row[id(a[0])] for a in anchors_a], dtype=int)
+        self.rows_b = np.array([table.row[id(a[0])] for a in anchors_b], dtype=int)
+        self.at_a = np.array([a[1] for a in anchors_a]).reshape(-1, 3)
+        self.at_b = np.array([a[1] for a in anchors_b]).reshape(-1, 3)
+        eye = np.eye(3)
+        self.c_a = np.array([eye if a[2] is None else a[2] for a in anchors_a]).reshape(-1, 3, 3)
+        self.c_b = np.array([eye if a[2] is None else a[2] for a in anchors_b]).reshape(-1, 3, 3)
+        self.index, self.onehot = _fold_layout(springs, table, self.rows_a, self.rows_b, n)
+        self.slot = {id(t): k for k, t in enumerate(springs)}
+
+    def evaluate(self, poses, order) -> dict:
+        from .jet import Jet
+
+        _, _, _, rot, rot_grad, rot_hess = poses
+        oa, oag, oah = points(poses, self.rows_a, self.at_a)
+        ob, obg, obh = points(poses, self.rows_b, self.at_b)
+        k_count, m = oa.shape[0], oag.shape[-1]
+        s = 2 * m
+        ra = rot[self.rows_a] @ self.c_a
+        rag = np.zeros((k_count, 3, 3, s))
+        rag[..., :m] = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_a], self.c_a)
+        rah = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a)
+        rb = rot[self.rows_b] @ self.c_b
+        rbg = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_b], self.c_b)
+        rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
+        # the origin of B in A's axes: dp = R_Aᵀ (o_B − o_A)
+        v = ob - oa
+        vg = np.concatenate([-oag, obg], axis=2)
+        vh = np.zeros((k_count, 3, s, s))
+        vh[:, :, :m, :m] = -oah
+        vh[:, :, m:, m:] = obh
+        dp = np.einsum("kji,kj->ki", ra, v)
+        dpg = np.einsum("kjin,kj->kin", rag, v) + np.einsum("kji,kjn->kin", ra, vg)
+        cross = np.einsum("kjin,kjm->kinm", rag, vg)
+        dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
+        dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
+        # the orientation of B in A: Q = R_Aᵀ R_B, and its angles
+        q = np.einsum("kji,kjl->kil", ra, rb)
+        qg = np.concatenate([np.einsum("kjin,kjl->kiln", rag[..., :m], rb),
+                             np.einsum("kji,kjln->kiln", ra, rbg)], axis=3)
+        qh = np.zeros((k_count, 3, 3, s, s))
+        qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
+        qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
+        cross = np.einsum("kjin,kjlm->kilnm", rag[..., :m], rbg)
+        qh[..., :m, m:] = cross
+        qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
+        angles = euler_angles(Jet(q, qg, qh), order)
+        delta = np.concatenate([dp, np.stack([a.val for a in angles], axis=1)], axis=1)
+        dg = np.concatenate([dpg, np.stack([a.grad for a in angles], axis=1)], axis=1)
+        dh = np.concatenate([dph, np.stack([a.hess for a in angles], axis=1)], axis=1)
+        onehot = self.onehot
+        dg = dg @ onehot
+        dh = np.swapaxes(onehot, 1, 2)[:, None] @ dh @ onehot[:, None]
+        stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
+        load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
+        ks = 0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))
+        force = np.einsum("kij,kj->ki", ks, delta) - load
+        val = 0.5 * np.einsum("ki,kij,kj->k", delta, stiffness, delta) - np.einsum("ki,ki->k", load, delta)
+        grad = np.einsum("ki,kiu->ku", force, dg)
+        hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
+        return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg}
+
+
+def _fold_layout(terms, table, rows_a, rows_b, n):
+    """Each term's own coordinates (``deps``, padded with n) and the one-hot matrices (T, 2m, U)
+    that fold derivatives over its two frames' coordinates side by side onto them."""
+    m = table.width
+    width = max((len(t.deps) for t in terms), default=1)
+    index = np.full((len(terms), width), n, dtype=int)
+    onehot = np.zeros((len(terms), 2 * m, width))
+    for k, t in enumerate(terms):
+        index[k, :len(t.deps)] = t.deps
+        col = {g: j for j, g in enumerate(t.deps)}
+        for slot, g in enumerate(list(table.index[rows_a[k]]) + list(table.index[rows_b[k]])):
+            if g in col:
+                onehot[k, slot, col[g]] = 1.0
+    return index, onehot
+
+
+class GravityBatch:
+    """All weights m g z of a term list at once: −m g · p of each weight's frame origin."""
+
+    def __init__(self, terms: list, table: FrameTable):
+        self.terms = terms
+        anchors = [anchor(t.frame) for t in terms]
+        self.rows = np.array([table.row[id(a[0])] for a in anchors], dtype=int)
+        self.local = np.array([a[1] for a in anchors]).reshape(-1, 3)
+        self.index = table.index[self.rows]
+        self.slot = {id(t): k for k, t in enumerate(terms)}
+
+    def evaluate(self, poses) -> dict:
+        load = np.array([-t.mass * t.g_vector for t in self.terms]).reshape(-1, 3)
+        p, g, h = points(poses, self.rows, self.local)
+        return {"val": np.einsum("ki,ki->k", p, load), "grad": np.einsum("ki,kin->kn", load, g),
+                "hess": np.einsum("ki,kinm->knm", load, h)}
+
+
+class Potential:
+    """The total potential of ``terms`` over ``n`` coordinates (see the module's docstring).
+
+    Built once per solve (its index arrays depend only on the terms' frames and coordinates);
+    each :meth:`evaluate` reads the terms' current numbers (unstretched lengths, preloads,
+    flexure shifts), so the solvers may change them between evaluations.
+    """
+
+    def __init__(self, terms: list, n: int, order):
+        self.terms = list(terms)
+        self.n = n
+        self.order = order
+        wires = [t for t in self.terms if type(t) is Wire]
+        weights = [t for t in self.terms if type(t) is Gravity]
+        springs = [t for t in self.terms if type(t) is Spring]
+        batched = {id(t) for t in wires + weights + springs}
+        self.others = [t for t in self.terms if id(t) not in batched]
+        roots = {}
+        for t in wires:
+            for frame in (t.frame1, t.frame2):
+                root = anchor(frame)[0]
+                roots.setdefault(id(root), root)
+        for t in weights:
+            root = anchor(t.frame)[0]
+            roots.setdefault(id(root), root)
+        for t in springs:
+            for frame in (t.frame_a, t.frame_b):
+                root = anchor(frame)[0]
+                roots.setdefault(id(root), root)
+        self.table = FrameTable(list(roots.values()), n)
+        self.wires = WireBatch(wires, self.table, n) if wires else None
+        self.weights = GravityBatch(weights, self.table) if weights else None
+        self.springs = SpringBatch(springs, self.table, n) if springs else None
+        size = n + 1   # the dummy coordinate n takes the padding
+        position = {id(t): k for k, t in enumerate(self.terms)}
+        flat_grad, flat_hess, owner_grad, owner_hess = [], [], [], []
+        for batch, members in ((self.wires, wires), (self.weights, weights), (self.springs, springs)):
+            if batch is not None:
+                owners = batch.positions = np.array([position[id(t)] for t in members], dtype=int)
+                width = batch.index.shape[1]
+                flat_grad.append(batch.index.ravel())
+                flat_hess.append((batch.index[:, :, None] * size + batch.index[:, None, :]).ravel())
+                owner_grad.append(np.repeat(owners, width))
+                owner_hess.append(np.repeat(owners, width * width))
+        for t in self.others:
+            idx = np.array(t.deps, dtype=int)
+            flat_grad.append(idx)
+            flat_hess.append((idx[:, None] * size + idx[None, :]).ravel())
+            owner_grad.append(np.full(idx.size, position[id(t)]))
+            owner_hess.append(np.full(idx.size ** 2, position[id(t)]))
+        self.other_positions = [position[id(t)] for t in self.others]
+        # the contributions are summed in the model's term order, entry by entry, as a loop over
+        # the terms would (bincount adds in array order): the same rounding whatever the batches
+        self.order_grad = np.argsort(np.concatenate(owner_grad), kind="stable") if owner_grad else np.zeros(0, int)
+        self.order_hess = np.argsort(np.concatenate(owner_hess), kind="stable") if owner_hess else np.zeros(0, int)
+        self.flat_grad = np.concatenate(flat_grad)[self.order_grad] if flat_grad else np.zeros(0, dtype=int)
+        self.flat_hess = np.concatenate(flat_hess)[self.order_hess] if flat_hess else np.zeros(0, dtype=int)
+
+    def evaluate(self, x: np.ndarray) -> "Evaluation":
+        shared: dict = {}
+        poses = self.table.poses(x, self.order, shared) if self.table.roots else None
+        wires = self.wires.evaluate(poses) if self.wires is not None else None
+        weights = self.weights.evaluate(poses) if self.weights is not None else None
+        springs = self.springs.evaluate(poses, self.order) if self.springs is not None else None
+        grads, hesses = [], []
+        values = np.zeros(len(self.terms))   # each term's energy, summed in the model's order below
+        for state, batch in ((wires, self.wires), (weights, self.weights), (springs, self.springs)):
+            if state is not None:
+                grads.append(state["grad"].ravel())
+                hesses.append(state["hess"].ravel())
+                values[batch.positions] = state["val"]
+        contexts, jets = {}, {}
+        for k, t in zip(self.other_positions, self.others):
+            ctx = contexts[id(t)] = Context(x, t.deps, self.order, shared)
+            e = jets[id(t)] = t.energy(ctx)
+            values[k] = float(e.val)
+            grads.append(np.ravel(e.grad))
+            hesses.append(np.ravel(e.hess))
+        g = np.concatenate(grads)[self.order_grad] if grads else np.zeros(0)
+        h = np.concatenate(hesses)[self.order_hess] if hesses else np.zeros(0)
+        size = self.n + 1
+        grad = np.bincount(self.flat_grad, g, size)[:self.n]
+        gabs = np.bincount(self.flat_grad, np.abs(g), size)[:self.n]
+        energy = sum(values.tolist())
+        hess = np.bincount(self.flat_hess, h, size * size).reshape(size, size)[:self.n, :self.n]
+        habs = np.bincount(self.flat_hess, np.abs(h), size * size).reshape(size, size)[:self.n, :self.n]
+        if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
+            raise FloatingPointError("the potential is not finite (NaN or inf)")
+        return Evaluation(self, x, energy, grad, hess, gabs, habs, poses, wires, weights, springs, contexts, jets,
+                          shared)
+
+
+class Evaluation:
+    """One evaluation of a :class:`Potential` at ``x``: energy (J), gradient, Hessian, and the
+    per-term quantities the solvers and the linearisation read (lengths, tensions, contexts)."""
+
+    def __init__(self, potential, x, energy, grad, hess, gabs, habs, poses, wires, weights, springs, contexts, jets,
+                 shared):
+        self.potential = potential
+        self.x = x
+        self.energy, self.grad, self.hess, self.gabs, self.habs = energy, grad, hess, gabs, habs
+        self.poses, self.wire_state, self.weight_state, self.spring_state = poses, wires, weights, springs
+        self.contexts, self.jets, self.shared = contexts, jets, shared
+
+    def _wire(self, term):
+        batch = self.potential.wires
+        return None if batch is None else batch.slot.get(id(term))
+
+    def length_gradient(self, term) -> tuple[float, np.ndarray]:
+        """A wire's chord length (m) and its gradient over ``term.deps``."""
+        k = self._wire(term)
+        if k is None:
+            return term.length_gradient(self.context(term))
+        return float(self.wire_state["length"][k]), self.wire_state["length_grad"][k, :len(term.deps)]
+
+    def length(self, term) -> float:
+        return self.length_gradient(term)[0]
+
+    def dynamic_stiffness(self, term):
+        """A term's real stiffness of the dynamics only (SUMCON's heat links), or None; batched
+        terms have none."""
+        if self._wire(term) is not None or self._spring(term) is not None:
+            return None
+        batch = self.potential.weights
+        if batch is not None and id(term) in batch.slot:
+            return None
+        return term.dynamic_stiffness(self.context(term))
+
+    def tension(self, term) -> float:
+        """Static tension (N): a wire's k (l − l0); 0 for terms that carry none."""
+        k = self._wire(term)
+        if k is None:
+            return term.tension(self.context(term))
+        return term.stiffness * (float(self.wire_state["length"][k]) - term.unstretched_length)
+
+    def context(self, term) -> Context:
+        """The term's context at x (made on demand for batched terms)."""
+        if id(term) not in self.contexts:
+            self.contexts[id(term)] = Context(self.x, term.deps, self.potential.order, self.shared)
+        return self.contexts[id(term)]
+
+    def term_hessian(self, term) -> np.ndarray:
+        """One term's Hessian over ``term.deps``."""
+        k = self._wire(term)
+        n = len(term.deps)
+        if k is not None:
+            return self.wire_state["hess"][k, :n, :n]
+        batch = self.potential.weights
+        if batch is not None and id(term) in batch.slot:
+            return self.weight_state["hess"][batch.slot[id(term)], :n, :n]
+        j = self._spring(term)
+        if j is not None:
+            return self.spring_state["hess"][j, :n, :n]
+        if id(term) not in self.jets:
+            self.jets[id(term)] = term.energy(self.context(term))
+        return self.jets[id(term)].hess
+
+    def _spring(self, term):
+        batch = self.potential.springs
+        return None if batch is None else batch.slot.get(id(term))
+
+    def elastic_parts(self, term) -> list:
+        k = self._wire(term)
+        if k is None:
+            j = self._spring(term)
+            if j is not None:
+                jac = self.spring_state["delta_grad"][j, :, :len(term.deps)]
+                return [("elastic", jac.T @ term.stiffness_matrix @ jac)]
+            return term.elastic_parts(self.context(term))
+        n = len(term.deps)
+        gl = self.wire_state["length_grad"][k, :n]
+        parts = [("stretch", term.stiffness * np.outer(gl, gl))]
+        if term.torsion:
+            gt = self.wire_state["theta_grad"][k, :n]
+            parts.append(("torsion", term.torsion_stiffness * np.outer(gt, gt)))
+        return parts
+
+    def bending_parts(self, term, tension: float) -> list:
+        k = self._wire(term)
+        if k is None:
+            return term.bending_parts(self.context(term), tension)
+        n = len(term.deps)
+        state = self.wire_state
+        if "bending" not in state:   # every wire's at once, at the static tensions
+            batch = self.potential.wires
+            state["bending"] = batch.bending(range(len(batch.wires)), state, self.poses, state["tension"])
+        parts = (state["bending"][k] if tension == state["tension"][k] else
+                 self.potential.wires.bending([k], state, self.poses, [tension])[0])
+        return [(name, mat[:n, :n]) for name, mat in parts]
+
+    def spring_strain(self, spring, slot: int) -> tuple[float, np.ndarray]:
+        """Component ``slot`` of a spring's relative pose Δ and its gradient over ``spring.deps``."""
+        j = self._spring(spring)
+        if j is not None:
+            return float(self.spring_state["delta"][j, slot]), self.spring_state["delta_grad"][j, slot, :len(spring.deps)]
+        delta = relative_pose(spring.frame_a, spring.frame_b, self.context(spring))
+        return float(delta.val[slot]), delta.grad[slot]
