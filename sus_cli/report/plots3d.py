@@ -163,13 +163,20 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
         except TypeError:  # pragma: no cover - matplotlib < 3.9
             ax.add_collection3d(coll)
         root_mid = (plate[0] + plate[1]) / 2  # a thick centre line: seen edge-on, a plate vanishes
-        ax.plot(*np.array([root_mid, plate[2]]).T, color=colour, lw=2.6 * linewidth, alpha=alpha,
-                solid_capstyle="butt")
+        _segment(ax, root_mid, plate[2], color=colour, lw=2.6 * linewidth, alpha=alpha, solid_capstyle="butt")
     for p1, p2 in sc["wires"]:
-        ax.plot(*np.array([p1, p2]).T, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
+        _segment(ax, p1, p2, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
     if sc["floats"]:
         f = np.array(sc["floats"])
         ax.scatter(*f.T, s=6 if faint else 10, color="#999999" if faint else "#d62728", alpha=alpha, depthshade=False)
+
+
+def _segment(ax, p1, p2, **style):
+    """A straight 3-D line from p1 to p2: the line ax.plot would add, without its argument
+    parsing and autoscaling (~0.5 ms a line; the limits are set by label_axes)."""
+    from mpl_toolkits.mplot3d.art3d import Line3D
+
+    ax.add_line(Line3D(*np.array([p1, p2]).T, **style))
 
 
 def label_axes(ax, centre, span, frame, elev=None, azim=None):
@@ -249,11 +256,6 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     Bodies are labelled in every view of an equilibrium picture and in the first view of
     a mode picture. Returns the scale the unit-norm mode shape was drawn with (0 without
     a mode)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from .plots import save_figure
 
     path = check_writable(path, force)
@@ -261,7 +263,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
     views = views or default_views(mode_index)
-    fig = plt.figure(figsize=(4.2 * len(views), 5.2))
+    fig = _figure(4.2 * len(views), 5.2)
     title = f"{c.name} at equilibrium"
     displaced = None
     if mode is not None:
@@ -272,6 +274,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
         title = f"{c.name} mode {mode.index}: {mode.frequency:.4g} Hz  {kind}"
     for k, view in enumerate(views):
         ax = fig.add_subplot(1, len(views), k + 1, projection="3d")
+        ax.set_autoscale_on(False)   # label_axes sets the limits; autoscaling after each line cost ~60 ms
         if displaced is None:
             _draw(ax, base, alpha=0.85, linewidth=1.0, labels=True, size_hint=size_hint)
         else:
@@ -282,32 +285,48 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
         label_axes(ax, centre, span, c.frame, elev, azim)
         ax.set_title(view if isinstance(view, str) else f"elev {elev}, azim {azim}", fontsize=8)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    try:
-        save_figure(fig, path, force=force)
-    finally:
-        plt.close(fig)
+    _margins(fig, len(views))
+    save_figure(fig, path, force=force)
     return float(scale)
+
+
+def _figure(width: float, height: float):
+    """A figure (size in inches) drawn by Agg. Without pyplot: its import and its registry of
+    open figures are not needed to write a file."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _margins(fig, views: int) -> None:
+    """Margins in inches as tight_layout finds them for these pictures (0.15 in around, the
+    title's 0.44 in at the top; measured on the bundled models, 2 and 3 views), without its
+    extra pass over every 3-D artist (~130 ms)."""
+    width, height = fig.get_size_inches()
+    left, right, bottom, top, gap = 0.15, 0.3, 0.15, 0.44, 0.32
+    axes_width = (width - left - right - (views - 1) * gap) / views
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height, top=1 - top / height,
+                        wspace=gap / axes_width)
 
 
 def animate(model, path: Path, mode_index: int, amplitude: float | None = None, frames: int = 24,
             view=(22, -55), *, force: bool = False) -> Path:
     """An animated GIF of one mode oscillating (matplotlib's Pillow writer), written atomically."""
     path = check_writable(path, force)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     c = model.compiled
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
-    fig = plt.figure(figsize=(5, 5.5))
+    fig = _figure(5, 5.5)
     ax = fig.add_subplot(projection="3d")
 
     def frame(i):
         ax.cla()
+        ax.set_autoscale_on(False)   # as in plot(): the limits come from label_axes
         phase = np.sin(2 * np.pi * i / frames)
         _draw(ax, base, alpha=0.15, linewidth=0.5, labels=False, size_hint=size_hint, faint=True)
         _draw(ax, scene(model, x + phase * scale * v), alpha=0.9, linewidth=1.0, labels=False, size_hint=size_hint)
@@ -325,7 +344,4 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
         with np.errstate(over="ignore", invalid="ignore"):
             anim.save(tmp, writer=PillowWriter(fps=12))
 
-    try:
-        return write_atomic(path, save, force=force)
-    finally:
-        plt.close(fig)
+    return write_atomic(path, save, force=force)

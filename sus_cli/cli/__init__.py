@@ -28,9 +28,13 @@ import numpy as np
 import typer
 import typer.core
 
+from . import coercion
+
+coercion.install()   # typer's option conversion without pydantic's model machinery (~60 ms)
+
 
 def _bundled_names() -> str:
-    from .model.files import bundled_models
+    from ..model.files import bundled_models
 
     return ", ".join(bundled_models())
 
@@ -87,7 +91,7 @@ app = typer.Typer(cls=_Group, add_completion=False, no_args_is_help=True, rich_m
 
 def _version(value: bool):
     if value:
-        from .version import __version__
+        from ..version import __version__
 
         print(f"sus {__version__}")
         raise typer.Exit()
@@ -167,7 +171,7 @@ _LOADED: list = []   # the models this command loaded, for warnings found later 
 
 
 def _run(debug: bool, job):
-    from .errors import SusError
+    from ..errors import SusError
 
     _LOADED.clear()
     try:
@@ -184,8 +188,8 @@ def _run(debug: bool, job):
 
 
 def _load(model: str, sets, without=None, temperature=None):
-    from .api import load_model
-    from .model.parameters import parse_assignments
+    from ..api import load_model
+    from ..model.parameters import parse_assignments
 
     loaded = load_model(model, overrides=parse_assignments(sets or []), without=tuple(without or ()),
                         temperature=temperature)
@@ -201,7 +205,7 @@ def _load(model: str, sets, without=None, temperature=None):
 def _print_json(data):
     import json
 
-    from .errors import SusError
+    from ..errors import SusError
 
     try:  # JSON has no NaN or infinity: a result that holds one is a failure, not output
         text = json.dumps(data, indent=2, allow_nan=False)
@@ -217,9 +221,16 @@ def _print(renderable):
     Console().print(renderable)
 
 
+def _print_noise(table_and_hidden):
+    table, hidden = table_and_hidden
+    _print(table)
+    if hidden:
+        _note(f"({hidden} smaller contributions not shown; --json lists all)")
+
+
 def _check_files(force: bool, *paths):
     """Refuse a target that exists (without --force) or cannot be written, before any work."""
-    from .report.files import check_writable
+    from ..report.files import check_writable
 
     for path in paths:
         if path is not None and str(path) != "-":
@@ -227,22 +238,22 @@ def _check_files(force: bool, *paths):
 
 
 def _check_plot_path(path, option="--plot"):
-    from .errors import UsageError
+    from ..errors import UsageError
 
     if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise UsageError(f"{option} {path}: use a .png, .pdf or .svg file name")
 
 
 def _one_stdout(json_: bool, csv):
-    from .errors import UsageError
+    from ..errors import UsageError
 
     if json_ and csv == "-":
         raise UsageError("--json and --csv - both print to stdout: choose one")
 
 
 def _write_csv(target: str, table, force: bool):
-    from .report import tables
-    from .report.files import write_atomic
+    from ..report import tables
+    from ..report.files import write_atomic
 
     text = tables.csv_text(*table)
     if target == "-":
@@ -278,10 +289,10 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
                                                                            "Hz.")] = 5000.0,
           json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Normal modes about the static equilibrium: frequency, Q, dilution and dominant coordinates."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import UsageError
+        from ..errors import UsageError
 
         _one_stdout(json_, csv)
         if csv is not None and shape is not None:
@@ -299,7 +310,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
         if csv is not None:
             _write_csv(csv, tables.modes_csv(loaded, result), force)
         if violin:   # the wires' own modes (report/violin.py)
-            from .report.violin import violin_dict, violin_table
+            from ..report.violin import violin_dict, violin_table
 
             wires = loaded.wire_modes(violin_fmax)
             _show(json_, csv, lambda: {**contracts.modes_dict(loaded, result, threshold),
@@ -318,7 +329,7 @@ def modes(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = N
 def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None,
                 json_: JsonOpt = False, csv: CsvOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Static equilibrium: coordinates, float positions, wire tensions and residual forces."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
         _one_stdout(json_, csv)
@@ -343,10 +354,10 @@ def equilibrium(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutO
 def validate(model: ModelArg = "quad", set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False,
              debug: DebugOpt = False):
     """Parse, validate and compile a model; print a one-screen summary or the error."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import ModelError
+        from ..errors import ModelError
 
         try:
             loaded = _load(model, set_, without)
@@ -375,11 +386,11 @@ def tf(model: ModelArg = "quad",
        set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None,
        plot: PlotOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Transfer functions from inputs to outputs, with every loss and damper (complex K(f))."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import UsageError
-        from .analysis.response import Dynamics, frequencies
+        from ..errors import UsageError
+        from ..analysis.response import Dynamics, frequencies
 
         if not inputs or not outputs:
             raise UsageError("give at least one --in and one --out (e.g. --in x00 --out x3)")
@@ -402,12 +413,12 @@ def tf(model: ModelArg = "quad",
         if csv is not None:
             _write_csv(csv, tables.tf_csv(f, responses), force)
         if plot is not None:
-            from .report import plots
+            from ..report import plots
 
             plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
         _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
-              lambda: _print_tf_table(loaded, f, responses))
+              lambda: _print(tables.tf_table(loaded, f, responses)))
 
     _run(debug, job)
 
@@ -431,12 +442,12 @@ def noise(model: ModelArg = "quad",
           set_: SetOpt = None, without: WithoutOpt = None, json_: JsonOpt = False, csv: CsvOpt = None,
           plot: PlotOpt = None, force: ForceOpt = False, debug: DebugOpt = False):
     """Suspension thermal noise (fluctuation–dissipation) at an output, with a budget per element."""
-    from .report import json as contracts, tables
+    from ..report import json as contracts, tables
 
     def job():
-        from .errors import UsageError
-        from .analysis.noise import thermal_noise
-        from .analysis.response import Dynamics, frequencies
+        from ..errors import UsageError
+        from ..analysis.noise import thermal_noise
+        from ..analysis.response import Dynamics, frequencies
 
         if not outputs:
             raise UsageError("give the output with --out (e.g. --out x3)")
@@ -469,7 +480,7 @@ def noise(model: ModelArg = "quad",
         if csv is not None:
             _write_csv(csv, tables.noise_csv(f, asd, shown, unit), force)
         if plot is not None:
-            from .report import plots
+            from ..report import plots
 
             plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
                          force=force)
@@ -477,7 +488,7 @@ def noise(model: ModelArg = "quad",
         _show(json_, csv,
               lambda: contracts.noise_dict(loaded, output, f, asd, unit, temps, shown if budget else None,
                                            {"arm_length": arm_length, "optics": optics} if strain else None),
-              lambda: _print_noise_table(loaded, f, asd, shown, unit, what, temps))
+              lambda: _print_noise(tables.noise_table(loaded, f, asd, shown, unit, what, temps)))
 
     _run(debug, job)
 
@@ -502,54 +513,6 @@ def _progress(description):
     return _Spinner()
 
 
-def _decades(f):
-    """Indices of frequencies near each decade (and the ends), for a compact table."""
-    marks = 10.0 ** np.arange(np.floor(np.log10(f[0])), np.ceil(np.log10(f[-1])) + 1)
-    picks = {0, f.size - 1}
-    for m in marks:
-        for factor in (1, 3):
-            t = m * factor
-            if f[0] <= t <= f[-1]:
-                picks.add(int(np.argmin(np.abs(np.log(f) - np.log(t)))))
-    return sorted(picks)
-
-
-def _print_tf_table(loaded, f, responses):
-    from rich.table import Table
-
-    table = Table(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
-    table.add_column("f (Hz)", justify="right")
-    for r in responses:
-        table.add_column(f"|{r['input']} → {r['output']}| ({r['unit']})", justify="right")
-        table.add_column("phase (°)", justify="right")
-    for i in _decades(f):
-        row = [f"{f[i]:.4g}"]
-        for r in responses:
-            row += [f"{abs(r['value'][i]):.4g}", f"{np.degrees(np.angle(r['value'][i])):.1f}"]
-        table.add_row(*row)
-    _print(table)
-
-
-def _print_noise_table(loaded, f, asd, contributions, unit, what, temps):
-    from rich.table import Table
-
-    temps = sorted(set(temps))
-    at = f", {temps[0]:g} K" if len(temps) == 1 else (f", {min(temps):g}–{max(temps):g} K" if temps else "")
-    table = Table(title=f"Suspension thermal noise of {loaded.name} at {what}{at}: ASD in {unit}")
-    table.add_column("f (Hz)", justify="right")
-    table.add_column(f"total ({unit})", justify="right", style="bold")
-    # the contributions that matter most somewhere in the band
-    share = {k: np.max(v / np.maximum(asd, 1e-300)) for k, v in contributions.items()}
-    ranked = sorted(contributions, key=lambda k: -share[k])[:4]
-    for name in ranked:
-        table.add_column(name, justify="right")
-    for i in _decades(f):
-        table.add_row(f"{f[i]:.4g}", f"{asd[i]:.3g}", *[f"{contributions[n][i]:.3g}" for n in ranked])
-    _print(table)
-    if len(contributions) > len(ranked):
-        _note(f"({len(contributions) - len(ranked)} smaller contributions not shown; --json lists all)")
-
-
 @app.command(epilog="Example: sus plot quad --mode 1 -o mode1.png\n\n"
                     "Example: sus plot toy   # the model at equilibrium, labelled: writes toy.png\n\n"
                     "Example: sus plot quad --mode 3 --animate mode3.gif")
@@ -570,10 +533,10 @@ def plot(model: ModelArg = "quad",
              "frequency, amplitude) as JSON.")] = False,
          force: ForceOpt = False, debug: DebugOpt = False):
     """3-D picture of a model at equilibrium, or of a mode shape (faint: equilibrium, solid: displaced)."""
-    from .report import json as contracts
+    from ..report import json as contracts
 
     def job():
-        from .errors import UsageError
+        from ..errors import UsageError
 
         target = output
         if old_out is not None:
@@ -592,11 +555,11 @@ def plot(model: ModelArg = "quad",
         if mode is not None and not 1 <= mode <= n_modes:
             raise UsageError(f"--mode must be between 1 and {n_modes} (got {mode})")
         if target is None:   # a plain name here, whatever the model calls itself
-            from .report.files import safe_stem
+            from ..report.files import safe_stem
 
             target = Path(f"{safe_stem(loaded.name)}{'' if mode is None else f'_mode{mode}'}.png")
         _check_files(force, target, animate)
-        from .report import plots3d
+        from ..report import plots3d
 
         with _progress("drawing"):
             scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
@@ -614,8 +577,8 @@ def plot(model: ModelArg = "quad",
 
 
 def _view(text: str):
-    from .errors import UsageError
-    from .report.plots3d import VIEWS
+    from ..errors import UsageError
+    from ..report.plots3d import VIEWS
 
     if text in VIEWS:
         return text
@@ -695,9 +658,9 @@ def export(model: ModelArg = "quad",
            set_: SetOpt = None, without: WithoutOpt = None, debug: DebugOpt = False):
     """State-space model (A, B, C, D with named states, inputs, outputs) for MATLAB, Octave, Python."""
     def job():
-        from .report import export as writers
-        from .errors import UsageError
-        from .analysis.statespace import build_state_space
+        from ..report import export as writers
+        from ..errors import UsageError
+        from ..analysis.statespace import build_state_space
 
         ins, outs = list(inputs or []), list(outputs or [])
         if old_inputs:
@@ -762,26 +725,11 @@ ResumeOpt = Annotated[bool, typer.Option("--resume", help="Complete an interrupt
                                                           "redoing finished samples.")]
 
 
-def _build_mode(as_built):
-    return None if as_built is None else ("as-built" if as_built else "design")
-
-
-def _study_from(kind, study_file, model, flags_given, build):
-    from .errors import UsageError
-    from .studies.study import read_study
-
-    if study_file is not None:
-        if model is not None or flags_given:
-            raise UsageError("--study holds the model and the variations: give them in the file, not as flags")
-        return read_study(study_file, kind)
-    return build(model or "quad")
-
-
 def _run_study(study, runner, workers, scheduler, output, resume, force, json_, histogram=None):
-    from .errors import UsageError
-    from .studies import results as res
-    from .studies.executors import executor
-    from .studies.study import output_keys, study_variants
+    from ..errors import UsageError
+    from ..studies import results as res
+    from ..studies.executors import executor
+    from ..studies.study import output_keys, study_variants
 
     if resume and output is None:
         raise UsageError("--resume completes the study written with -o FILE: give -o")
@@ -797,7 +745,7 @@ def _run_study(study, runner, workers, scheduler, output, resume, force, json_, 
                         progress=progress)
     if output is not None:
         res.write(result, output, force=force or resume)
-        from .studies.runner import finish
+        from ..studies.runner import finish
 
         finish(output)
         _note(f"wrote {output}: {result.n} samples, {int((~result.ok).sum())} failed")
@@ -856,27 +804,14 @@ def sweep(model: ModelArg = None, vary: Annotated[Optional[list[str]], typer.Opt
     """Sweep parameters over a grid; modes are tracked through crossings by their shapes (MAC)."""
 
     def job():
-        from .errors import UsageError
-        from .model.parameters import parse_assignments
-        from .studies import plots as study_plots
-        from .studies.study import Study, check_grid, parse_vary
-        from .studies.sweep import run_sweep
-        from .studies.tables import sweep_dict, sweep_table
+        from ..errors import UsageError
+        from ..studies import plots as study_plots
+        from ..studies.study import study_from, sweep_study
+        from ..studies.sweep import run_sweep
+        from ..studies.tables import sweep_dict, sweep_table
 
-        def build(name):
-            if not vary:
-                raise UsageError("give at least one --vary NAME=START:STOP:N (or --study FILE)")
-            logs = set(log or [])
-            grid = tuple(parse_vary(v, logs) for v in vary)
-            check_grid(grid)
-            unknown = logs - {v.name for v in grid}
-            if unknown:
-                raise UsageError(f"--log {sorted(unknown)[0]}: not a --vary parameter")
-            return Study("sweep", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
-                         vary=grid, build=_build_mode(as_built))
-
-        st = _study_from("sweep", study, model, bool(vary or set_ or without or what or log or as_built is not None),
-                         build)
+        st = study_from("sweep", study, model, bool(vary or set_ or without or what or log or as_built is not None),
+                        lambda name: sweep_study(name, vary, log, set_, without, what, as_built))
         _check_plot_path(plot)
         _check_files(force, plot)
         if plot is not None and len(st.vary) != 1:
@@ -912,28 +847,15 @@ def mc(model: ModelArg = None, tolerance: Annotated[Optional[list[str]], typer.O
     """Monte Carlo over build tolerances: mode spreads, TF/noise values and cross-couplings."""
 
     def job():
-        from .errors import UsageError
-        from .model.parameters import parse_assignments
-        from .studies import plots as study_plots
-        from .studies.distributions import parse_tolerance
-        from .studies.mc import broken, run_mc
-        from .studies.study import Study, check_seed, parse_limit
-        from .studies.tables import mc_dict, mc_table
+        from ..errors import UsageError
+        from ..studies import plots as study_plots
+        from ..studies.mc import broken, run_mc
+        from ..studies.study import mc_study, study_from
+        from ..studies.tables import mc_dict, mc_table
 
-        def build(name):
-            if not tolerance:
-                raise UsageError("give at least one --tolerance NAME=normal(mu,sigma) (or --study FILE)")
-            if samples is None:
-                raise UsageError("give --samples N (the number of samples to draw)")
-            if samples < 1:
-                raise UsageError(f"--samples must be at least 1 (got {samples})")
-            check_seed(seed)
-            return Study("mc", name, parse_assignments(set_ or []), tuple(without or ()), what=tuple(what or ()),
-                         tolerances=tuple(parse_tolerance(t) for t in tolerance), samples=samples, seed=seed,
-                         limits=tuple(parse_limit(x) for x in limit or []), build=_build_mode(as_built))
-
-        st = _study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed
-                                                  or as_built is not None), build)
+        st = study_from("mc", study, model, bool(tolerance or samples or set_ or without or what or limit or seed
+                                                 or as_built is not None),
+                        lambda name: mc_study(name, tolerance, samples, seed, limit, set_, without, what, as_built))
         _check_plot_path(plot)
         _check_files(force, plot)
         if histogram is not None and plot is None:
@@ -963,15 +885,12 @@ def sensitivity(model: ModelArg = None, params: Annotated[Optional[list[str]], t
     """Normalised sensitivities p/f · ∂f/∂p of every mode (and chosen outputs), by two methods."""
 
     def job():
-        from .model.parameters import parse_assignments
-        from .studies.sensitivity import sensitivities
-        from .studies.study import Study, study_variants
-        from .studies.tables import sensitivity_dict, sensitivity_table
+        from ..studies.sensitivity import sensitivities
+        from ..studies.study import sensitivity_study, study_from, study_variants
+        from ..studies.tables import sensitivity_dict, sensitivity_table
 
-        st = _study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
-                         lambda name: Study("sensitivity", name, parse_assignments(set_ or []),
-                                            tuple(without or ()), what=tuple(what or ()),
-                                            params=tuple(params or ()), step=step))
+        st = study_from("sensitivity", study, model, bool(params or set_ or without or what or step != 1e-4),
+                        lambda name: sensitivity_study(name, params, step, set_, without, what))
         variants = study_variants(st)
         with _progress("sensitivities"):
             result = sensitivities(variants, st.params, st.what, st.step)
@@ -1005,8 +924,8 @@ def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...
     file directly (sus modes FILE.m).
     """
     def job():
-        from .errors import UsageError
-        from .model import sumcon_save
+        from ..errors import UsageError
+        from ..model import sumcon_save
 
         for name in files:
             if not sumcon_save.is_save_file(name):
@@ -1026,8 +945,8 @@ def import_sumcon(files: Annotated[list[str], typer.Argument(metavar="FILE.m ...
 
 
 def _import_check(files, json_):
-    from .report.sumcon_table import check_table, notes
-    from .studies.sumcon_check import check as check_file
+    from ..report.sumcon_table import check_table, notes
+    from ..studies.sumcon_check import check as check_file
 
     rows = []
     with _progress(f"checking {len(files)} SUMCON file(s)"):
@@ -1044,7 +963,7 @@ def _import_check(files, json_):
 
 
 def _check_or_error(check_file, name) -> dict:
-    from .errors import SusError
+    from ..errors import SusError
 
     try:
         return check_file(name).as_dict()
@@ -1053,9 +972,9 @@ def _check_or_error(check_file, name) -> dict:
 
 
 def _import_yaml(name, output, json_, force):
-    from .model import sumcon_save
-    from .model.sumcon_yaml import model_yaml
-    from .report.files import write_atomic
+    from ..model import sumcon_save
+    from ..model.sumcon_yaml import model_yaml
+    from ..report.files import write_atomic
 
     stem = Path(name).name.removesuffix(".gz").removesuffix(".m")
     text = model_yaml(sumcon_save.load(name), stem)
@@ -1093,8 +1012,9 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
             json_: JsonOpt = False, debug: DebugOpt = False):
     """A model against measurements: Bode plots with ratio and coherence, measured peaks beside the modes."""
     def job():
-        from .errors import UsageError
-        from .studies import compare as cmp
+        from ..errors import UsageError
+        from ..studies import compare as cmp
+        from ..studies.tables import comparison_tables
 
         if not measured:
             raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
@@ -1107,60 +1027,18 @@ def compare(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt
             tfs = [cmp.compare_tf(loaded, b, modes) for b in bounds]
         mls = [cmp.compare_modes(modes, ml) for ml in mode_lists]
         if plot is not None:
-            from .studies import figures
+            from ..studies import figures
 
-            panels = [{"label": c.label, "f": c.f, "measured": c.measured, "coherence": c.coherence,
-                       "models": [(loaded.name, c.model)], "peaks": [p["measured"] for p in c.peaks]}
-                      for c in tfs]
-            mode_panels = [{"label": c.file, "measured": [r["measured"] for r in c.rows],
-                            "sigma": [r["sigma"] for r in c.rows], "models": [(loaded.name, [r["model"] for r in c.rows])]}
-                           for c in mls]
-            figures.bode_against(plot, f"{loaded.name} against measurements", panels, mode_panels, force=force)
+            figures.bode_against(plot, f"{loaded.name} against measurements", *cmp.figure_panels(loaded, tfs, mls),
+                                 force=force)
             _note(f"wrote {plot}")
         if json_:
             _print_json(cmp.comparison_dict(loaded, tfs, mls))
         else:
-            _print_comparison(loaded, tfs, mls)
+            for table in comparison_tables(loaded, tfs, mls):
+                _print(table)
 
     _run(debug, job)
-
-
-def _print_comparison(loaded, tfs, mls):
-    from rich.table import Table
-
-    for c in tfs:
-        median = c.median_abs_log_ratio
-        where = f"{c.coherent_points} coherent points" if c.coherence is not None else f"{c.f.size} points"
-        table = Table(title=f"{c.label} ({c.output} / {c.input}): median |ln(model/measured)| = "
-                            f"{median:.3g} over {where}")
-        table.add_column("measured peak (Hz)", justify="right")
-        table.add_column("nearest model mode", justify="right")
-        table.add_column("f (Hz)", justify="right")
-        table.add_column("model − measured (Hz)", justify="right")
-        table.add_column("type")
-        for p in c.peaks:
-            table.add_row(f"{p['measured']:.5g}", str(p["mode"]), f"{p['model']:.5g}", f"{p['difference']:+.3g}",
-                          p["dominant"])
-        if not c.peaks:
-            table.caption = "no resonance peak found in the data"
-        _print(table)
-    for c in mls:
-        from rich import box
-
-        # without vertical rules, numbers stay whole on an 80-column terminal (headers and types wrap)
-        table = Table(title=f"Measured modes of {c.file} against {loaded.name}", box=box.SIMPLE_HEAVY,
-                      caption="Δf = model − measured")
-        shapes = any(r["mac"] is not None for r in c.rows)   # a MAC column only for measured shapes
-        for name in ("label", "measured\n(Hz)", "±σ\n(Hz)", "model\nmode", "model\n(Hz)", "Δf\n(Hz)", "Δf/σ",
-                     *(["MAC"] if shapes else []), "type"):
-            numeric = name not in ("label", "type")
-            table.add_column(name, justify="right" if numeric else "left", no_wrap=numeric)
-        for r in c.rows:
-            mac = [f"{r['mac']:.3f}" if r["mac"] is not None else "–"] if shapes else []
-            table.add_row(r["label"] or "", f"{r['measured']:.6g}", f"{r['sigma']:.2g}" if r["sigma"] else "–",
-                          str(r["mode"]), f"{r['model']:.6g}", f"{r['difference']:+.3g}",
-                          f"{r['pull']:+.2f}" if r["pull"] is not None else "–", *mac, r["dominant"])
-        _print(table)
 
 
 @app.command(epilog="Example: sus fit quad --measured docs/measurements/quad_modes.yaml --free m3=35:45 "
@@ -1184,10 +1062,11 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
         debug: DebugOpt = False):
     """Fit model parameters to measured TFs and mode lists: values with 1σ, correlations, χ²/dof."""
     def job():
-        from .errors import SusError, UsageError
-        from .model.parameters import parse_assignments
-        from .studies import compare as cmp, fit as fitting
-        from .version import __version__
+        from ..errors import SusError, UsageError
+        from ..model.parameters import parse_assignments
+        from ..studies import compare as cmp, fit as fitting
+        from ..studies.tables import fit_tables
+        from ..version import __version__
 
         if not measured:
             raise UsageError("give at least one --measured FILE (a transfer function or a mode list)")
@@ -1207,17 +1086,26 @@ def fit(model: ModelArg = "quad", measured: MeasuredOpt = None, map_: MapOpt = N
         with _fit_progress() as progress:
             result = fitting.fit(evaluate, problem, params, max_evaluations=max_evaluations, progress=progress)
         if output is not None:
-            from .report.files import write_atomic
+            from ..report.files import write_atomic
 
             write_atomic(output, fitting.fitted_yaml(result, extends, list(measured), __version__,
                                                      held=parse_assignments(set_ or [])), force=force)
             _note(f"wrote {output}")
         if plot is not None:
-            _plot_fit(plot, loaded, evaluate(result.model_values), problem, force, result.gains)
+            from ..studies import figures
+
+            figures.bode_against(plot, f"{loaded.name}: before and after the fit",
+                                 *fitting.figure_panels(loaded, evaluate(result.model_values), problem, result.gains),
+                                 force=force)
+            _note(f"wrote {plot}")
         if json_:
             _print_json(fitting.fit_dict(result, list(measured)))
         else:
-            _print_fit(result)
+            tables, notes = fit_tables(result)
+            for table in tables:
+                _print(table)
+            for line in notes:
+                _note(line)
         if not result.converged:
             raise SusError(f"the fit {result.message}: the best point is kept"
                            + (f" (written to {output})" if output is not None else ""))
@@ -1245,57 +1133,7 @@ class _fit_progress:
         return None
 
 
-def _plot_fit(plot, start_model, best_model, problem, force, gains=None):
-    from .studies import compare as cmp, figures
+def main():  # pragma: no cover - console-script entry point (and python -m sus_cli.cli)
+    from .lazy import narrowed
 
-    panels = [{"label": b.label, "f": b.measured.f, "measured": b.measured.H, "coherence": b.measured.coherence,
-               "models": [("start", cmp.predict(start_model, b)), ("fitted", cmp.predict(best_model, b, gains))]}
-              for b in problem.tfs]
-    mode_panels = []
-    for ml in problem.mode_lists:
-        lists = []
-        for name, m in (("start", start_model), ("fitted", best_model)):
-            modes = m.modes()
-            lists.append((name, modes.frequencies[cmp.pair_mode_list(modes, ml)]))
-        mode_panels.append({"label": ml.file, "measured": ml.frequencies, "sigma": [m.sigma for m in ml.modes],
-                            "models": lists})
-    figures.bode_against(plot, f"{start_model.name}: before and after the fit", panels, mode_panels, force=force)
-    _note(f"wrote {plot}")
-
-
-def _print_fit(result):
-    from rich.table import Table
-
-    table = Table(title=f"Fit: chi2/dof = {result.chi2:.5g}/{result.dof} = {result.reduced_chi2:.4g} "
-                        f"(start {result.start_chi2:.5g}), {result.evaluations} model evaluations",
-                  caption=("uncertainties from the measured uncertainties" if result.absolute else
-                           "uncertainties scaled by chi2/dof (a measurement has no uncertainty)")
-                          + f"; {result.message}")
-    for name in ("parameter", "start", "best", "1σ", "σ/|best|", "note"):
-        table.add_column(name, justify="left" if name in ("parameter", "note") else "right")
-    for p, b, s in zip(result.parameters, result.best, result.sigma):
-        note = "unconstrained" if p.name in result.unconstrained else ""
-        table.add_row(p.name, f"{p.start:.8g}", f"{b:.8g}", f"{s:.3g}", f"{s / abs(b):.2g}" if b else "–", note)
-    _print(table)
-    names = [p.name for p in result.parameters]
-    if len(names) > 1:
-        corr = Table(title="Correlation matrix")
-        corr.add_column("")
-        for n in names:
-            corr.add_column(n, justify="right")
-        for n, row in zip(names, result.correlation):
-            corr.add_row(n, *[f"{v:+.3f}" for v in row])
-        _print(corr)
-    if result.unconstrained:
-        _note(f"warning: the data do not constrain {', '.join(result.unconstrained)} (near-zero singular values "
-              "of the Jacobian): their values are not determined, only combinations of them")
-    for a, b, c in result.correlated:
-        _note(f"note: {a} and {b} are correlated ({c:+.4f}): the data constrain mainly a combination of them")
-
-
-def main():  # pragma: no cover - console-script entry point
-    app()
-
-
-if __name__ == "__main__":  # pragma: no cover
-    main()
+    narrowed(app, sys.argv[1:])()   # only the command that runs is built (~30 ms)
