@@ -73,6 +73,8 @@ class CompiledModel:
     unsupported: list[str] = field(default_factory=list)  # bodies with no elastic path to the support
     warnings: list[str] = field(default_factory=list)     # plausibility warnings and notes, one line each
     materials: dict = field(default_factory=dict)          # material name -> resolved numbers (SI)
+    # what a later compilation of the same schema may reuse (model/compiler.py Build), or None
+    build: object = field(default=None, repr=False, compare=False)
 
     @property
     def names(self) -> list[str]:

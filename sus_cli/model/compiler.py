@@ -9,13 +9,17 @@ so the compiled terms are final.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..errors import ModelError
 from . import builders, schema
 from .compiled import CompiledModel
 from .conventions import FRAMES
-from .copies import fresh_name
+from .copies import expression_names, fresh_name
 from .files import Source
 from .materials import Materials
 from .mirroring import Copy, expand
@@ -30,7 +34,8 @@ SWITCHES = ("torsion", "bending", "losses", "dampers", "couplings", "violin")
 
 
 def compile_model(source: Source, overrides: dict | None = None, without=(), temperature: float | None = None,
-                  copy_overrides: dict | None = None, validated=None) -> CompiledModel:
+                  copy_overrides: dict | None = None, validated=None, base: CompiledModel | None = None
+                  ) -> CompiledModel:
     """Validate and compile parsed YAML into a numeric model.
 
     ``overrides`` replace parameter values or expressions (dependants are re-evaluated).
@@ -43,6 +48,11 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     (``{"UIM.+x-y": {"d0": 0.0015}}``, see :mod:`.copies`).
     ``validated``: the schema of ``source`` as :func:`~.validate.validate` returned it, when the
     caller compiles one source many times (a study's variants; compiling never changes it).
+    ``base``: a model compiled from the same ``validated`` schema with the same ``without`` and
+    ``temperature`` (a study's nominal model): only the elements a changed parameter reaches are
+    built again, the rest are shared with it (:func:`_rebuild`; the same numbers, to the bit, as a
+    full compilation). Without per-copy values only; otherwise, or when a changed parameter
+    reaches the layout (frames, coordinates, blades, floats, materials), it compiles in full.
     """
     without = frozenset(without)
     unknown = without - set(SWITCHES)
@@ -53,6 +63,10 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     model = validate(source) if validated is None else validated
     expand_copies = _expansions(model) if validated is not None else expand
     params = resolve_parameters(model.parameters, overrides, source)
+    if base is not None and not copy_overrides:
+        rebuilt = _rebuild(base, model, source, params, without, temperature)
+        if rebuilt is not None:
+            return rebuilt
     namespace, renames = _copy_parameters(model, source, params, overrides, copy_overrides)
     q = Quantities(source, namespace, FRAMES[model.frame])
     gravity = q.positive(model.gravity, ("gravity",), "gravity")
@@ -94,14 +108,16 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
         pendulum_terms += legs
         couplings += percussion
     terms += springs + pendulum_terms
-    wires = [wire(c, topo, mats, without) for c in expand_copies("wires", model.wires, schema.Wire, source, model.frame, renames=renames)]
+    wire_copies = expand_copies("wires", model.wires, schema.Wire, source, model.frame, renames=renames)
+    wires = [wire(c, topo, mats, without) for c in wire_copies]
     terms += [w.term for w in wires]
-    terms += [builders.heat_link(c, topo, mats)
-              for c in expand_copies("heat_links", model.heat_links, schema.HeatLink, source, model.frame, renames=renames)]
-    dampers = [builders.damper(c, topo, mats)
-               for c in expand_copies("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)]
-    actuators = [builders.actuator(c, topo)
-                 for c in expand_copies("actuators", model.actuators, schema.Actuator, source, model.frame, renames=renames)]
+    link_copies = expand_copies("heat_links", model.heat_links, schema.HeatLink, source, model.frame, renames=renames)
+    terms += [builders.heat_link(c, topo, mats) for c in link_copies]
+    damper_copies = expand_copies("dampers", model.dampers, schema.Damper, source, model.frame, renames=renames)
+    dampers = [builders.damper(c, topo, mats) for c in damper_copies]
+    actuator_copies = expand_copies("actuators", model.actuators, schema.Actuator, source, model.frame,
+                                    renames=renames)
+    actuators = [builders.actuator(c, topo) for c in actuator_copies]
 
     compiled = CompiledModel(
         name=model.name, description=model.description, file=source.file, frame=model.frame,
@@ -121,7 +137,115 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
                              f"(copies: {', '.join(sorted(known))})", file=source.file)
     compiled.unsupported = unsupported_bodies(terms, bodies, support.id)
     compiled.warnings = plausibility_warnings(compiled)
+    if not copy_overrides:
+        compiled.build = Build(model, id(source), without, temperature, topo, _layout_names(model), {
+            "wires": [(c, expression_names(_fields(c))) for c in wire_copies],
+            "heat_links": [(c, expression_names(_fields(c))) for c in link_copies],
+            "dampers": [(c, expression_names(_fields(c))) for c in damper_copies],
+            "actuators": [(c, expression_names(_fields(c))) for c in actuator_copies]})
     return compiled
+
+
+# sections whose elements can be rebuilt one by one (nothing else refers to them while compiling),
+# and the fields of a body that only its own weight and inertia read
+ELEMENT_SECTIONS = ("wires", "heat_links", "dampers", "actuators")
+BODY_NUMBERS = ("mass", "inertia")
+
+
+@dataclass
+class Build:
+    """What a compilation leaves for a later one of the same schema (``compile_model(base=)``):
+    the layout it built and, per rebuildable element copy, the names its expressions use."""
+
+    schema: object
+    source: int                 # id of the Source
+    without: frozenset
+    temperature: float | None
+    topology: Topology
+    layout_names: set           # names used by everything except the element sections and bodies' numbers
+    copies: dict                # section -> [(copy, names its fields use)], in model order
+
+
+def _fields(c: Copy) -> dict:
+    return c.item.model_dump(by_alias=True, exclude_none=True, warnings=False)
+
+
+def _layout_names(model) -> set[str]:
+    """Every name used by the schema outside the rebuildable element sections and the bodies'
+    masses and inertias (parameter definitions excluded: a changed value is seen where it is used)."""
+    data = model.model_dump(by_alias=True, exclude_none=True, warnings=False)
+    for key in ELEMENT_SECTIONS + ("parameters",):
+        data.pop(key, None)
+    data["bodies"] = [{k: v for k, v in b.items() if k not in BODY_NUMBERS} for b in data.get("bodies", [])]
+    return expression_names(data)
+
+
+def _rebuild(base: CompiledModel, model, source: Source, params: dict, without, temperature):
+    """``base`` with new parameter values: the bodies' weights and inertias and the elements whose
+    expressions use a changed parameter built again (by the same builders, on ``base``'s frames),
+    every other term shared with ``base``; None when the layout itself changes (compile in full)."""
+    build = base.build
+    if (build is None or build.schema is not model or build.source != id(source) or build.without != without
+            or build.temperature != temperature or set(params) != set(base.parameters)):
+        return None
+    changed = {name for name, value in params.items() if value != base.parameters[name]}
+    if changed & build.layout_names:
+        return None
+    q = Quantities(source, params, FRAMES[model.frame])
+    topo = copy.copy(build.topology)   # the same frames and copies; expressions read the new values
+    topo.q = q
+    model_temperature = base.temperature
+    mats = Materials(q, model, model_temperature, temperature, lossless="losses" in without)
+    replaced = {}   # id(old term or inertia) -> new one
+    bodies = []
+    g_vector = np.array([0.0, 0.0, -base.gravity])
+    # the full compilation puts the bodies' weights and inertias first, in body order
+    for i, (b, info, old_weight, old_inertia) in enumerate(zip(model.bodies, base.bodies, base.terms, base.inertias)):
+        path = ("bodies", i)
+        body = dataclasses.replace(info, mass=q.positive(b.mass, path + ("mass",), "mass"),
+                                   inertia=q.inertia(b.inertia, path + ("inertia",)))
+        bodies.append(body)
+        weight, inertia = builders.body_terms(body, g_vector, model.angular_velocity)
+        if old_weight.frame is not info.frame or old_inertia.frame is not info.frame:
+            return None
+        replaced[id(old_weight)], replaced[id(old_inertia)] = weight, inertia
+    old_elements = {"wires": base.wires, "dampers": base.dampers, "actuators": base.actuators,
+                    "heat_links": [t for t in base.terms if type(t).__name__ == "HeatLink"]}
+    new_elements = {}
+    for section, copies in build.copies.items():
+        old = old_elements[section]
+        if section == "dampers" and "dampers" in without:
+            old = [None] * len(copies)
+        if len(old) != len(copies):
+            return None
+        new = []
+        for (c, names), element in zip(copies, old):
+            if names & changed:
+                element = _build_element(section, c, topo, mats, without)
+            new.append(element)
+        new_elements[section] = new
+    for w_old, w_new in zip(base.wires, new_elements["wires"]):
+        replaced[id(w_old.term)] = w_new.term
+    for old, new in zip(old_elements["heat_links"], new_elements["heat_links"]):
+        replaced[id(old)] = new
+    compiled = dataclasses.replace(
+        base, parameters=params, bodies=bodies, terms=[replaced.get(id(t), t) for t in base.terms],
+        springs=list(base.springs),
+        wires=new_elements["wires"], dampers=base.dampers if "dampers" in without else new_elements["dampers"],
+        inertias=[replaced.get(id(t), t) for t in base.inertias], actuators=new_elements["actuators"],
+        materials=mats.values)
+    compiled.warnings = plausibility_warnings(compiled)
+    return compiled
+
+
+def _build_element(section: str, c: Copy, topo: Topology, mats: Materials, without):
+    if section == "wires":
+        return wire(c, topo, mats, without)
+    if section == "heat_links":
+        return builders.heat_link(c, topo, mats)
+    if section == "dampers":
+        return builders.damper(c, topo, mats)
+    return builders.actuator(c, topo)
 
 
 def _copy_parameters(model, source, params, overrides, copy_overrides):

@@ -14,6 +14,8 @@ the time goes.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +50,7 @@ class Variants:
         self.temperature = temperature
         self.nominal = self._build(self.overrides, None, None)
         self.nominal_equilibrium = self.nominal.equilibrium()
+        self.incremental = True   # variants rebuild only the elements a changed parameter reaches
 
     @property
     def file(self) -> str:
@@ -59,8 +62,9 @@ class Variants:
         return dict(self.nominal.compiled.parameters)
 
     def _build(self, overrides, copy_overrides, start) -> Model:
+        base = self.nominal.compiled if start is not None and self.incremental else None
         compiled = compile_model(self.source, overrides, self.without, self.temperature,
-                                 copy_overrides=copy_overrides or None, validated=self.schema)
+                                 copy_overrides=copy_overrides or None, validated=self.schema, base=base)
         return Model(compiled, source=self.name, start=start)
 
     def model(self, overrides: dict | None = None, copy_overrides: dict | None = None, as_built: bool = False
@@ -81,19 +85,26 @@ class Variants:
 
     def _build_as_designed(self, compiled) -> None:
         """Hold the nominal design's unstretched lengths and flat preloads in a fresh compilation
-        (before its equilibrium is solved: nothing has used its terms yet)."""
+        (before its equilibrium is solved: nothing has used its terms yet). The wires and springs
+        changed are copies: a variant may share its other terms with the nominal model."""
         nominal = {w.name: w for w in self.nominal.compiled.wires}
         solved = self.nominal_equilibrium
-        for w in compiled.wires:
+        replaced = {}
+        for k, w in enumerate(compiled.wires):
             if w.loaded_length is not None:
+                term = copy.copy(w.term)
                 # the change of the loaded length first: an unchanged wire keeps l0 to the bit
-                w.term.unstretched_length = (solved.unstretched[w.name]
-                                             + (w.loaded_length - nominal[w.name].loaded_length))
-                w.loaded_length = None
-        for spring in compiled.springs:
+                term.unstretched_length = (solved.unstretched[w.name]
+                                           + (w.loaded_length - nominal[w.name].loaded_length))
+                replaced[id(w.term)] = term
+                compiled.wires[k] = dataclasses.replace(w, term=term, loaded_length=None)
+        for k, spring in enumerate(compiled.springs):
             if spring.flat_slots:
-                spring.preload = np.array(solved.preloads[spring.name], dtype=float)
-                spring.flat_slots = ()
+                own = copy.copy(spring)
+                own.preload = np.array(solved.preloads[spring.name], dtype=float)
+                own.flat_slots = ()
+                replaced[id(spring)] = compiled.springs[k] = own
+        compiled.terms = [replaced.get(id(t), t) for t in compiled.terms]
 
     def check_parameter(self, name: str) -> None:
         if name not in self.nominal.compiled.parameters:

@@ -1,0 +1,111 @@
+"""A variant compiled on its nominal model (``compile_model(base=)``: only the elements a changed
+parameter reaches built again) holds, to the bit, the numbers of a full compilation, and leaves
+the nominal model as it was."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sus_cli.api import read_model_source
+from sus_cli.mechanics.equilibrium import solve_equilibrium
+from sus_cli.model.compiler import compile_model
+from sus_cli.model.validate import validate
+from sus_cli.studies.variants import Variants, mode_set
+
+DAMPED = Path(__file__).parent / "data" / "quad_damped.yaml"
+
+
+def same(a, b, path="model", seen=None):
+    """Assert that a and b hold the same numbers, recursively (objects by their attributes,
+    arrays and floats exactly); object identity is not compared."""
+    seen = set() if seen is None else seen
+    if (id(a), id(b)) in seen:
+        return
+    seen.add((id(a), id(b)))
+    assert type(a) is type(b), f"{path}: {type(a).__name__} != {type(b).__name__}"
+    if isinstance(a, np.ndarray):
+        assert a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a, b, equal_nan=True), path
+    elif isinstance(a, dict):
+        assert list(a) == list(b), f"{path}: keys {list(a)} != {list(b)}"
+        for k in a:
+            same(a[k], b[k], f"{path}[{k!r}]", seen)
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), f"{path}: length {len(a)} != {len(b)}"
+        for k, (x, y) in enumerate(zip(a, b)):
+            same(x, y, f"{path}[{k}]", seen)
+    elif isinstance(a, float):
+        assert a == b or (a != a and b != b), f"{path}: {a!r} != {b!r}"
+        assert np.copysign(1.0, a) == np.copysign(1.0, b), f"{path}: sign of zero"
+    elif isinstance(a, (int, str, bool, type(None), frozenset, set, bytes)) or callable(a):
+        assert a == b or callable(a), f"{path}: {a!r} != {b!r}"
+    elif hasattr(a, "__dict__") or hasattr(a, "__slots__"):
+        names = sorted(set(getattr(a, "__dict__", {})) | set(getattr(type(a), "__slots__", ())))
+        for name in names:
+            if name == "build":   # what a later compilation may reuse, not the model's numbers
+                continue
+            same(getattr(a, name, None), getattr(b, name, None), f"{path}.{name}", seen)
+    else:
+        assert a == b, f"{path}: {a!r} != {b!r}"
+
+
+def compiled_pair(model, overrides):
+    _, _, source = read_model_source(model)
+    schema = validate(source)
+    nominal = compile_model(source, validated=schema)
+    full = compile_model(source, overrides, validated=schema)
+    rebuilt = compile_model(source, overrides, validated=schema, base=nominal)
+    return nominal, full, rebuilt
+
+
+def shared_terms(a, b) -> int:
+    return len({id(t) for t in a.terms} & {id(t) for t in b.terms})
+
+
+@pytest.mark.parametrize("model, overrides, rebuilt_wires", [
+    ("quad", {"m3": 39.7}, 0),            # a body's mass and inertias: its weight and inertia only
+    ("quad", {"r3": 2.1e-4}, 4),          # the fibres' radius: the four fibres
+    ("quad", {"m3": 39.7, "r2": 3.2e-4}, 4),
+    (str(DAMPED), {"m3": 39.65}, 0),      # dampers shared too
+])
+def test_a_variant_on_its_nominal_model_has_the_numbers_of_a_full_compilation(model, overrides, rebuilt_wires):
+    nominal, full, rebuilt = compiled_pair(model, overrides)
+    same(full, rebuilt)
+    assert shared_terms(full, nominal) == 0          # the full compilation builds everything anew
+    new_wires = [w for w, n in zip(rebuilt.wires, nominal.wires) if w.term is not n.term]
+    assert len(new_wires) == rebuilt_wires
+    # every term but the bodies' weights and the rebuilt wires is the nominal model's own
+    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - len(nominal.bodies) - rebuilt_wires
+    solved_full, solved_rebuilt = solve_equilibrium(full), solve_equilibrium(rebuilt)
+    np.testing.assert_array_equal(solved_full.x, solved_rebuilt.x)
+    np.testing.assert_array_equal(solved_full.matrices.K, solved_rebuilt.matrices.K)
+
+
+def test_a_parameter_of_the_layout_compiles_in_full():
+    # d0 moves a wire's break-off and so the bodies' positions (the frames and coordinates)
+    nominal, full, rebuilt = compiled_pair("quad", {"d0": 0.0011})
+    same(full, rebuilt)
+    assert shared_terms(rebuilt, nominal) == 0
+    # blade stiffness kb2 follows m2: the blades (the layout) change, so m2 compiles in full too
+    nominal, full, rebuilt = compiled_pair("quad", {"m2": 39.7})
+    same(full, rebuilt)
+    assert shared_terms(rebuilt, nominal) == 0
+
+
+def test_unchanged_parameters_share_every_element_but_the_bodies():
+    nominal, full, rebuilt = compiled_pair("quad", {})
+    same(nominal, rebuilt)
+    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - len(nominal.bodies)
+
+
+def test_variants_leave_the_nominal_model_and_each_other_alone():
+    variants = Variants("quad")
+    before = compile_model(variants.source, validated=variants.schema)
+    built = variants.model({"m3": 39.8}, as_built=True)   # changes copies of shared wires and blades
+    designed = variants.model({"m3": 39.8})
+    same(before, variants.nominal.compiled)
+    assert built.compiled.wires[0].loaded_length is None and designed.compiled.wires[0].loaded_length is not None
+    variants.incremental = False
+    full = variants.model({"m3": 39.8}, as_built=True)
+    same(full.compiled, built.compiled)
+    np.testing.assert_array_equal(mode_set(full).frequencies, mode_set(built).frequencies)
