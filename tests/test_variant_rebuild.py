@@ -109,3 +109,17 @@ def test_variants_leave_the_nominal_model_and_each_other_alone():
     full = variants.model({"m3": 39.8}, as_built=True)
     same(full.compiled, built.compiled)
     np.testing.assert_array_equal(mode_set(full).frequencies, mode_set(built).frequencies)
+
+
+def test_modes_alone_build_no_loss_parts_and_asking_for_them_gives_the_same_q():
+    variants = Variants("quad")
+    variant = variants.model({"m3": 39.65})
+    mode_set(variant)
+    assert callable(variant.equilibrium().matrices.loss_parts)   # the frequencies did not need them
+    from sus_cli.api import load_model
+    reference = load_model("quad", overrides={"m3": 39.65}).modes()
+    q = mode_set(variants.model({"m3": 39.65}), losses=True)
+    modes = variant.modes()
+    assert isinstance(variant.equilibrium().matrices.loss_parts, list)
+    np.testing.assert_allclose([m.q for m in modes.modes], [m.q for m in reference.modes], rtol=1e-9)
+    np.testing.assert_allclose(q.frequencies, reference.frequencies, rtol=1e-10)

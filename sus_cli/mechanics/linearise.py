@@ -73,14 +73,14 @@ class Matrices:
     """Linearised model about an equilibrium, all over the full coordinate list.
 
     K      real stiffness (exact Hessian of the potential), N/m, N/rad, N·m/rad
-    parts  lossy parts: elastic ones are inside K (K_lossless = K − Σ elastic parts),
+    parts  lossy parts (built on first use): elastic ones are inside K (K_lossless = K − Σ elastic parts),
            bending ones add only an imaginary part
     M      mass matrix (kg, kg·m²); zero on floats; on params only through inertial couplings
     G      damping matrix of the dampers (N·s/m ...); ``dampers`` lists them one by one
     """
 
     K: np.ndarray
-    parts: list
+    loss_parts: object   # the list of Part, or a function that builds it (on first use of ``parts``)
     M: np.ndarray
     G: np.ndarray
     var: np.ndarray
@@ -89,6 +89,14 @@ class Matrices:
     dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
     K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
+
+    @property
+    def parts(self) -> list:
+        """The lossy parts (:class:`Part`), built when first asked: the frequencies of a study
+        need only K, M and the rounding scale; Q, transfer functions and noise need the parts."""
+        if callable(self.loss_parts):
+            self.loss_parts = self.loss_parts()
+        return self.loss_parts
 
     def dynamic(self) -> "Matrices":
         """The matrices the dynamics (tf, noise, state space) sees: K plus ``K_dynamic``, the real
@@ -176,7 +184,7 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         evaluation = Potential(terms, x.shape[0], model.order).evaluate(x)
     n = x.shape[0]
     K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
-    parts: list[Part] = []
+    lossy = []   # (term, idx, static tension, its blocks): the parts, built when asked
     shared = evaluation.shared
     K_dynamic = None
     # each term adds its largest entry (and each of its parts' largest) to its whole block of the
@@ -194,16 +202,10 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
         blocks += [(part, "bending", term.loss_only_family, local)
                    for part, local in evaluation.bending_parts(term, tension)]
-        for part, kind, family, local in blocks:
-            loss, context = term.losses.get(family, (None, None))
-            if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
-                context = copy.copy(context)
-                context.tension = tension
-            scale += np.abs(local).max(initial=0.0)
-            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
-                              part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
-                              context=context,
-                              temperature=context.temperature if context is not None else model.temperature))
+        for block in blocks:
+            scale += np.abs(block[3]).max(initial=0.0)
+        if blocks:
+            lossy.append((term, idx, tension, blocks))
         scale_blocks.append(_flat_block(idx, n))
         scale_values.append(np.full(idx.size ** 2, scale))
     mass_blocks, mass_values = [], []
@@ -226,10 +228,26 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
     magnitude = _scatter(scale_blocks, scale_values, n)
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
-    return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
+    return Matrices(K=K, loss_parts=lambda: _parts(model, lossy), M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
                     dampers=dampers, magnitude=magnitude,
                     K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))
+
+
+def _parts(model, lossy: list) -> list[Part]:
+    """The lossy parts of the terms' blocks, with each loss's context at the static tension."""
+    parts = []
+    for term, idx, tension, blocks in lossy:
+        for part, kind, family, local in blocks:
+            loss, context = term.losses.get(family, (None, None))
+            if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
+                context = copy.copy(context)
+                context.tension = tension
+            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
+                              part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
+                              context=context,
+                              temperature=context.temperature if context is not None else model.temperature))
+    return parts
 
 
 def _flat_block(idx: np.ndarray, n: int) -> np.ndarray:
