@@ -123,3 +123,30 @@ def test_modes_alone_build_no_loss_parts_and_asking_for_them_gives_the_same_q():
     assert isinstance(variant.equilibrium().matrices.loss_parts, list)
     np.testing.assert_allclose([m.q for m in modes.modes], [m.q for m in reference.modes], rtol=1e-9)
     np.testing.assert_allclose(q.frequencies, reference.frequencies, rtol=1e-10)
+
+
+def test_variants_share_the_index_arrays_of_the_potential_and_evaluate_as_a_fresh_one():
+    from sus_cli.mechanics import potential as potential_module
+    from sus_cli.mechanics.potential import Potential
+
+    variants = Variants("quad")
+    a, b = variants.model({"m3": 39.65}).compiled, variants.model({"r3": 2.1e-4}).compiled
+    n = len(a.coordinates)
+    pa, pb = Potential(a.terms, n, a.order), Potential(b.terms, n, b.order)
+    assert pa.table is pb.table and pa.flat_hess is pb.flat_hess   # one structure, one layout
+    x = variants.nominal_equilibrium.x
+    shared = pb.evaluate(x)
+    potential_module._LAYOUTS.clear()
+    fresh_potential = Potential(b.terms, n, b.order)
+    assert fresh_potential.table is not pb.table
+    fresh = fresh_potential.evaluate(x)
+    assert shared.energy == fresh.energy
+    np.testing.assert_array_equal(shared.grad, fresh.grad)
+    np.testing.assert_array_equal(shared.hess, fresh.hess)
+    # another structure (a full compilation: its own frames; fewer terms) gets its own layout
+    full = compile_model(variants.source, {"m3": 39.65}, validated=variants.schema)
+    assert Potential(full.terms, n, full.order).table is not fresh_potential.table
+    fewer = Potential(b.terms[:-1], n, b.order)
+    assert fewer.flat_hess is not fresh_potential.flat_hess
+    np.testing.assert_array_equal(fewer.evaluate(x).hess + Potential(b.terms[-1:], n, b.order).evaluate(x).hess,
+                                  fresh.hess)

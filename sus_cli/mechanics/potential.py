@@ -25,6 +25,8 @@ Units: SI (J, N, N·m, m).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from .elements import Gravity, Spring, relative_pose
@@ -178,7 +180,7 @@ def _fold(grad, hess, onehot):
 class WireBatch:
     """All wires of a term list, evaluated at once (see the module's docstring)."""
 
-    def __init__(self, wires: list, table: FrameTable, n: int):
+    def __init__(self, wires: list, table: FrameTable, n: int, layout=None):
         self.wires = wires
         anchors1 = [anchor(w.frame1) for w in wires]
         anchors2 = [anchor(w.frame2) for w in wires]
@@ -193,7 +195,7 @@ class WireBatch:
         c2 = np.array([eye if c is None else c for c in self.const2]).reshape(-1, 3, 3)
         self.c1, self.c2 = c1, c2
         self.relative = c2 @ np.swapaxes(c1, 1, 2)   # C2 C1ᵀ: Q = R2 C2 C1ᵀ R1ᵀ
-        self.index, self.onehot = _fold_layout(wires, table, self.rows1, self.rows2, n)
+        self.index, self.onehot = layout or _fold_layout(wires, table, self.rows1, self.rows2, n)
         self.slot = {id(w): k for k, w in enumerate(wires)}
         self.torsion = np.array([bool(w.torsion) for w in wires])
 
@@ -348,7 +350,7 @@ class SpringBatch:
     (:func:`~.elements.relative_pose`, :func:`~.jet.quadratic`), over the two frames' coordinates
     side by side, folded onto each spring's own."""
 
-    def __init__(self, springs: list, table: FrameTable, n: int):
+    def __init__(self, springs: list, table: FrameTable, n: int, layout=None):
         self.springs = springs
         anchors_a = [anchor(t.frame_a) for t in springs]
         anchors_b = [anchor(t.frame_b) for t in springs]
@@ -359,7 +361,7 @@ class SpringBatch:
         eye = np.eye(3)
         self.c_a = np.array([eye if a[2] is None else a[2] for a in anchors_a]).reshape(-1, 3, 3)
         self.c_b = np.array([eye if a[2] is None else a[2] for a in anchors_b]).reshape(-1, 3, 3)
-        self.index, self.onehot = _fold_layout(springs, table, self.rows_a, self.rows_b, n)
+        self.index, self.onehot = layout or _fold_layout(springs, table, self.rows_a, self.rows_b, n)
         self.slot = {id(t): k for k, t in enumerate(springs)}
 
     def evaluate(self, poses, order) -> dict:
@@ -449,11 +451,36 @@ class GravityBatch:
                 "hess": np.einsum("ki,kinm->knm", load, h)}
 
 
+@dataclass
+class Layout:
+    """The index arrays of one structure of terms (their kinds, coordinates and root frames), which
+    every potential of that structure shares: built once for a study's variants."""
+
+    roots: list                       # the root frames, in table order (kept: their ids are the key)
+    table: FrameTable
+    wires: tuple | None = None        # (index, onehot) of the wire batch
+    springs: tuple | None = None      # (index, onehot) of the spring batch
+    wire_positions: np.ndarray | None = None     # each batched term's place in the term list
+    weight_positions: np.ndarray | None = None
+    spring_positions: np.ndarray | None = None
+    other_positions: list = field(default_factory=list)
+    order_grad: np.ndarray | None = None
+    order_hess: np.ndarray | None = None
+    flat_grad: np.ndarray | None = None
+    flat_hess: np.ndarray | None = None
+
+
+_LAYOUTS: dict = {}   # structure key -> Layout, for the models in use (oldest dropped first)
+MAX_LAYOUTS = 16
+
+
 class Potential:
     """The total potential of ``terms`` over ``n`` coordinates (see the module's docstring).
 
-    Built once per solve (its index arrays depend only on the terms' frames and coordinates);
-    each :meth:`evaluate` reads the terms' current numbers (unstretched lengths, preloads,
+    Built once per solve; its index arrays depend only on the structure (the terms' kinds and
+    coordinates and the frames they hang on) and are shared by every potential of that structure
+    (:class:`Layout`: a study's variants, whose terms hang on the nominal model's frames); the
+    numbers of the frames' offsets and the terms are read afresh. Each :meth:`evaluate` reads the terms' current numbers (unstretched lengths, preloads,
     flexure shifts), so the solvers may change them between evaluations.
     """
 
@@ -478,19 +505,55 @@ class Potential:
             for frame in (t.frame_a, t.frame_b):
                 root = anchor(frame)[0]
                 roots.setdefault(id(root), root)
-        self.table = FrameTable(list(roots.values()), n)
-        self.wires = WireBatch(wires, self.table, n) if wires else None
+        # the structure: the terms' kinds and coordinates, and the frames they hang on (a study's
+        # variants share the nominal model's frames, so they share one layout)
+        key = (n, tuple(order), tuple(roots), tuple((type(t), t.deps) for t in self.terms))
+        layout = _LAYOUTS.get(key)
+        if layout is not None and not all(a is b for a, b in zip(layout.roots, roots.values())):
+            layout = None   # an id reused by another frame: not this structure
+        if layout is None:
+            layout = self._layout(list(roots.values()), wires, weights, springs)
+            if len(_LAYOUTS) >= MAX_LAYOUTS:
+                _LAYOUTS.pop(next(iter(_LAYOUTS)))
+            _LAYOUTS[key] = layout
+        self.table = layout.table
+        self.wires = WireBatch(wires, self.table, n, layout.wires) if wires else None
         self.weights = GravityBatch(weights, self.table) if weights else None
-        self.springs = SpringBatch(springs, self.table, n) if springs else None
+        self.springs = SpringBatch(springs, self.table, n, layout.springs) if springs else None
+        for batch, positions in ((self.wires, layout.wire_positions), (self.weights, layout.weight_positions),
+                                 (self.springs, layout.spring_positions)):
+            if batch is not None:
+                batch.positions = positions
+        self.other_positions = layout.other_positions
+        self.order_grad, self.order_hess = layout.order_grad, layout.order_hess
+        self.flat_grad, self.flat_hess = layout.flat_grad, layout.flat_hess
+
+    def _layout(self, roots, wires, weights, springs) -> "Layout":
+        """The index arrays of these terms: the frame table, the batches' folds, the flat scatter."""
+        n = self.n
+        table = FrameTable(roots, n)
+        layout = Layout(roots=roots, table=table)
         size = n + 1   # the dummy coordinate n takes the padding
         position = {id(t): k for k, t in enumerate(self.terms)}
         flat_grad, flat_hess, owner_grad, owner_hess = [], [], [], []
-        for batch, members in ((self.wires, wires), (self.weights, weights), (self.springs, springs)):
-            if batch is not None:
-                owners = batch.positions = np.array([position[id(t)] for t in members], dtype=int)
-                width = batch.index.shape[1]
-                flat_grad.append(batch.index.ravel())
-                flat_hess.append((batch.index[:, :, None] * size + batch.index[:, None, :]).ravel())
+        index = {}
+        if wires:
+            a1, a2 = ([table.row[id(anchor(getattr(w, f))[0])] for w in wires] for f in ("frame1", "frame2"))
+            layout.wires = _fold_layout(wires, table, np.array(a1, dtype=int), np.array(a2, dtype=int), n)
+            index["wires"] = layout.wires[0]
+        if weights:
+            index["weights"] = table.index[np.array([table.row[id(anchor(t.frame)[0])] for t in weights], dtype=int)]
+        if springs:
+            a, b = ([table.row[id(anchor(getattr(t, f))[0])] for t in springs] for f in ("frame_a", "frame_b"))
+            layout.springs = _fold_layout(springs, table, np.array(a, dtype=int), np.array(b, dtype=int), n)
+            index["springs"] = layout.springs[0]
+        for name, members in (("wires", wires), ("weights", weights), ("springs", springs)):
+            if members:
+                owners = np.array([position[id(t)] for t in members], dtype=int)
+                setattr(layout, name[:-1] + "_positions", owners)
+                width = index[name].shape[1]
+                flat_grad.append(index[name].ravel())
+                flat_hess.append((index[name][:, :, None] * size + index[name][:, None, :]).ravel())
                 owner_grad.append(np.repeat(owners, width))
                 owner_hess.append(np.repeat(owners, width * width))
         for t in self.others:
@@ -499,13 +562,14 @@ class Potential:
             flat_hess.append((idx[:, None] * size + idx[None, :]).ravel())
             owner_grad.append(np.full(idx.size, position[id(t)]))
             owner_hess.append(np.full(idx.size ** 2, position[id(t)]))
-        self.other_positions = [position[id(t)] for t in self.others]
+        layout.other_positions = [position[id(t)] for t in self.others]
         # the contributions are summed in the model's term order, entry by entry, as a loop over
         # the terms would (bincount adds in array order): the same rounding whatever the batches
-        self.order_grad = np.argsort(np.concatenate(owner_grad), kind="stable") if owner_grad else np.zeros(0, int)
-        self.order_hess = np.argsort(np.concatenate(owner_hess), kind="stable") if owner_hess else np.zeros(0, int)
-        self.flat_grad = np.concatenate(flat_grad)[self.order_grad] if flat_grad else np.zeros(0, dtype=int)
-        self.flat_hess = np.concatenate(flat_hess)[self.order_hess] if flat_hess else np.zeros(0, dtype=int)
+        layout.order_grad = np.argsort(np.concatenate(owner_grad), kind="stable") if owner_grad else np.zeros(0, int)
+        layout.order_hess = np.argsort(np.concatenate(owner_hess), kind="stable") if owner_hess else np.zeros(0, int)
+        layout.flat_grad = np.concatenate(flat_grad)[layout.order_grad] if flat_grad else np.zeros(0, dtype=int)
+        layout.flat_hess = np.concatenate(flat_hess)[layout.order_hess] if flat_hess else np.zeros(0, dtype=int)
+        return layout
 
     def evaluate(self, x: np.ndarray) -> "Evaluation":
         shared: dict = {}
