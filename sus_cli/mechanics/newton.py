@@ -198,6 +198,20 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
     return x, grad, MAX_NEWTON
 
 
+def _free_entries(terms, col: dict) -> tuple:
+    """(term j, slot k, column col[g]) of every coordinate g = terms[j].deps[k] that is free."""
+    entries = [(j, k, col[g]) for j, t in enumerate(terms) for k, g in enumerate(t.deps) if g in col]
+    return tuple(np.array(a, dtype=int) for a in zip(*entries)) if entries else (np.zeros(0, int),) * 3
+
+
+def _padded(rows: list) -> np.ndarray:
+    """Gradients of different lengths as the rows of one zero-padded array."""
+    out = np.zeros((len(rows), max(len(r) for r in rows)))
+    for j, r in enumerate(rows):
+        out[j, :len(r)] = r
+    return out
+
+
 def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
                        potential: Potential | None = None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
@@ -213,6 +227,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
 
     targets = np.array([t for _, t in loaded])
     potential = potential or Potential(terms, x.shape[0], order)
+    # (row j, slot k in its deps, column of the free coordinate) of every free coordinate of the
+    # loaded wires and the flat springs: where their Jacobian entries go
+    wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], col)
+    flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], col)
 
     def evaluate(x):
         # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
@@ -244,20 +262,20 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
             budget.iterations += 1
         J = np.zeros((nf + nl + nfl, nf + nl + nfl))
         J[:nf, :nf] = hess[np.ix_(free, free)] / weight
+        dT = np.zeros(nl)
         for j, (term, target) in enumerate(loaded):
             # dT/dl0 = -k - T/(A c) with k = E/c, c the compliance (= l0/A without necks)
             k_ax = term.stiffness
             tension = k_ax * (lengths[j] - term.unstretched_length)
-            dT = -k_ax if term.fixed_stiffness is not None else -k_ax - tension / (term.area * term.compliance)
-            for k, g in enumerate(term.deps):
-                if g in col:
-                    J[col[g], nf + j] = dT * jac[j][k] / weight
-                    J[nf + j, col[g]] = jac[j][k] / target
-        for m, (spring, _) in enumerate(flat):
-            for k, g in enumerate(spring.deps):
-                if g in col:
-                    J[col[g], nf + nl + m] = -djac[m][k] / weight
-                    J[nf + nl + m, col[g]] = djac[m][k]
+            dT[j] = -k_ax if term.fixed_stiffness is not None else -k_ax - tension / (term.area * term.compliance)
+        if nl:   # the loaded wires' columns and rows, over their free coordinates
+            gl = _padded(jac)[wire_of, wire_slot]
+            J[wire_col, nf + wire_of] = dT[wire_of] * gl / weight
+            J[nf + wire_of, wire_col] = gl / targets[wire_of]
+        if nfl:
+            gs = _padded(djac)[flat_of, flat_slot]
+            J[flat_col, nf + nl + flat_of] = -gs / weight
+            J[nf + nl + flat_of, flat_col] = gs
         # Four wires on one body leave one tension pattern (a self-stress) undetermined by
         # statics and loaded lengths alike. Solve for the new u = l0 − L rather than for its
         # step, in the minimum-norm sense: of all unstretched lengths that meet the loaded
