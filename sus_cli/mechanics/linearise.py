@@ -190,8 +190,15 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     # each term adds its largest entry (and each of its parts' largest) to its whole block of the
     # rounding magnitudes: collected per term, scattered once
     scale_blocks, scale_values = [], []
+    batched = _wire_scales(evaluation)
     for term in terms:
         idx = np.array(term.deps, dtype=int)
+        if id(term) in batched:   # a batched wire: its scale from the batch, its blocks when asked
+            scale, tension = batched[id(term)]
+            lossy.append((term, idx, tension, None))
+            scale_blocks.append(_flat_block(idx, n))
+            scale_values.append(np.full(idx.size ** 2, scale))
+            continue
         scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
         dynamic = evaluation.dynamic_stiffness(term)
         if dynamic is not None:   # in the dynamics only (SUMCON's heat links)
@@ -228,16 +235,51 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
     magnitude = _scatter(scale_blocks, scale_values, n)
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
-    return Matrices(K=K, loss_parts=lambda: _parts(model, lossy), M=0.5 * (M + M.T), G=0.5 * (G + G.T),
+    return Matrices(K=K, loss_parts=lambda: _parts(model, lossy, evaluation), M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
                     dampers=dampers, magnitude=magnitude,
                     K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))
 
 
-def _parts(model, lossy: list) -> list[Part]:
+def _wire_scales(evaluation: Evaluation) -> dict:
+    """id(wire) -> (rounding scale, static tension) of every batched wire, from the batch's arrays:
+    its Hessian's largest entry plus the largest of each of its parts (stretch, torsion, bending),
+    summed in the order the loop over the parts sums them, so the scales are the same numbers."""
+    batch = evaluation.potential.wires
+    if batch is None:
+        return {}
+    state, wires = evaluation.wire_state, batch.wires
+    stiffness = np.array([w.stiffness for w in wires])
+    tension = stiffness * (state["length"] - np.array([w.unstretched_length for w in wires]))
+    if not np.array_equal(tension, state["tension"]):   # terms changed since: the loop over terms
+        return {}
+    if "bending" not in state:   # every wire's at once, at the static tensions
+        state["bending"] = batch.bending(range(len(wires)), state, evaluation.poses, state["tension"])
+    outer = lambda g: g[:, :, None] * g[:, None, :]   # noqa: E731  (np.outer of each row)
+    scale = np.abs(state["hess"]).max(axis=(1, 2), initial=0.0)
+    scale = scale + np.abs(stiffness[:, None, None] * outer(state["length_grad"])).max(axis=(1, 2), initial=0.0)
+    if batch.torsion.any():
+        kappa = np.array([w.torsion_stiffness if w.torsion else 0.0 for w in wires])
+        torsion = np.abs(kappa[:, None, None] * outer(state["theta_grad"])).max(axis=(1, 2), initial=0.0)
+        scale = np.where(batch.torsion, scale + torsion, scale)
+    most = max((len(parts) for parts in state["bending"]), default=0)
+    for slot in range(most):   # the first bending part of every wire, then the second
+        has = np.array([len(parts) > slot for parts in state["bending"]])
+        mats = np.array([parts[slot][1] for parts in state["bending"] if len(parts) > slot])
+        bending = np.zeros(len(wires))
+        bending[has] = np.abs(mats).max(axis=(1, 2), initial=0.0)
+        scale = np.where(has, scale + bending, scale)
+    return {id(w): (scale[k], tension[k]) for k, w in enumerate(wires)}
+
+
+def _parts(model, lossy: list, evaluation: Evaluation) -> list[Part]:
     """The lossy parts of the terms' blocks, with each loss's context at the static tension."""
     parts = []
     for term, idx, tension, blocks in lossy:
+        if blocks is None:   # a batched wire's: from the evaluation, as the loop over terms makes them
+            blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+            blocks += [(part, "bending", term.loss_only_family, local)
+                       for part, local in evaluation.bending_parts(term, tension)]
         for part, kind, family, local in blocks:
             loss, context = term.losses.get(family, (None, None))
             if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
