@@ -2,6 +2,7 @@
 parameter reaches built again) holds, to the bit, the numbers of a full compilation, and leaves
 the nominal model as it was."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -49,12 +50,12 @@ def same(a, b, path="model", seen=None):
         assert a == b, f"{path}: {a!r} != {b!r}"
 
 
-def compiled_pair(model, overrides):
+def compiled_pair(model, overrides, copy_overrides=None):
     _, _, source = read_model_source(model)
     schema = validate(source)
     nominal = compile_model(source, validated=schema)
-    full = compile_model(source, overrides, validated=schema)
-    rebuilt = compile_model(source, overrides, validated=schema, base=nominal)
+    full = compile_model(source, overrides, validated=schema, copy_overrides=copy_overrides)
+    rebuilt = compile_model(source, overrides, validated=schema, base=nominal, copy_overrides=copy_overrides)
     return nominal, full, rebuilt
 
 
@@ -62,14 +63,19 @@ def shared_terms(a, b) -> int:
     return len({id(t) for t in a.terms} & {id(t) for t in b.terms})
 
 
-@pytest.mark.parametrize("model, overrides, rebuilt_wires", [
-    ("quad", {"m3": 39.7}, 0),            # a body's mass and inertias: its weight and inertia only
-    ("quad", {"r3": 2.1e-4}, 4),          # the fibres' radius: the four fibres
-    ("quad", {"m3": 39.7, "r2": 3.2e-4}, 4),
-    (str(DAMPED), {"m3": 39.65}, 0),      # dampers shared too
+@pytest.mark.parametrize("model, overrides, copy_overrides, rebuilt_wires", [
+    ("quad", {"m3": 39.7}, None, 0),            # a body's mass and inertias: its weight and inertia only
+    ("quad", {"r3": 2.1e-4}, None, 4),          # the fibres' radius: the four fibres
+    ("quad", {"m3": 39.7, "r2": 3.2e-4}, None, 4),
+    (str(DAMPED), {"m3": 39.65}, None, 0),      # dampers shared too
+    # per-copy values (a Monte Carlo study's tolerances): only those wire copies
+    ("quad", {}, {"UIM.+x-y": {"d0": 0.0011}}, 1),
+    ("quad", {"m3": 39.7}, {"UIM.+x-y": {"d0": 0.0011}, "UIM.-x-y": {"d0": 0.0009}, "fibre.+x+y": {"r3": 2.1e-4}},
+     3),
 ])
-def test_a_variant_on_its_nominal_model_has_the_numbers_of_a_full_compilation(model, overrides, rebuilt_wires):
-    nominal, full, rebuilt = compiled_pair(model, overrides)
+def test_a_variant_on_its_nominal_model_has_the_numbers_of_a_full_compilation(model, overrides, copy_overrides,
+                                                                             rebuilt_wires):
+    nominal, full, rebuilt = compiled_pair(model, overrides, copy_overrides)
     same(full, rebuilt)
     assert shared_terms(full, nominal) == 0          # the full compilation builds everything anew
     new_wires = [w for w, n in zip(rebuilt.wires, nominal.wires) if w.term is not n.term]
@@ -90,6 +96,18 @@ def test_a_parameter_of_the_layout_compiles_in_full():
     nominal, full, rebuilt = compiled_pair("quad", {"m2": 39.7})
     same(full, rebuilt)
     assert shared_terms(rebuilt, nominal) == 0
+    # a blade copy's own value changes the layout; a shared d0 moves the bodies
+    for overrides, copies in (({}, {"N.+y": {"dn": 0.0011}}), ({"d0": 0.0011}, {"UIM.+x-y": {"d0": 0.0012}})):
+        nominal, full, rebuilt = compiled_pair("quad", overrides, copies)
+        same(full, rebuilt)
+        assert shared_terms(rebuilt, nominal) == 0
+
+
+def test_a_per_copy_value_of_an_unknown_copy_is_refused_with_a_base_too():
+    from sus_cli.errors import ModelError
+
+    with pytest.raises(ModelError, match=re.escape("per-copy override of unknown element copy 'UIM.+x+z'")):
+        compiled_pair("quad", {}, {"UIM.+x+z": {"d0": 0.0011}})
 
 
 def test_unchanged_parameters_share_every_element_but_the_bodies():

@@ -51,8 +51,9 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     ``base``: a model compiled from the same ``validated`` schema with the same ``without`` and
     ``temperature`` (a study's nominal model): only the elements a changed parameter reaches are
     built again, the rest are shared with it (:func:`_rebuild`; the same numbers, to the bit, as a
-    full compilation). Without per-copy values only; otherwise, or when a changed parameter
-    reaches the layout (frames, coordinates, blades, floats, materials), it compiles in full.
+    full compilation). Per-copy values of wires, heat links, dampers and actuators rebuild those
+    copies; when a changed parameter reaches the layout (frames, coordinates, blades, floats,
+    springs, materials), or a per-copy value another copy, it compiles in full.
     """
     without = frozenset(without)
     unknown = without - set(SWITCHES)
@@ -63,11 +64,11 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
     model = validate(source) if validated is None else validated
     expand_copies = _expansions(model) if validated is not None else expand
     params = resolve_parameters(model.parameters, overrides, source)
-    if base is not None and not copy_overrides:
-        rebuilt = _rebuild(base, model, source, params, without, temperature)
+    namespace, renames = _copy_parameters(model, source, params, overrides, copy_overrides)
+    if base is not None and validated is not None:
+        rebuilt = _rebuild(base, model, source, params, namespace, renames, expand_copies, without, temperature)
         if rebuilt is not None:
             return rebuilt
-    namespace, renames = _copy_parameters(model, source, params, overrides, copy_overrides)
     q = Quantities(source, namespace, FRAMES[model.frame])
     gravity = q.positive(model.gravity, ("gravity",), "gravity")
     g_vector = np.array([0.0, 0.0, -gravity])
@@ -180,18 +181,24 @@ def _layout_names(model) -> set[str]:
     return expression_names(data)
 
 
-def _rebuild(base: CompiledModel, model, source: Source, params: dict, without, temperature):
+def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace: dict, renames: dict,
+             expand_copies, without, temperature):
     """``base`` with new parameter values: the bodies' weights and inertias and the elements whose
-    expressions use a changed parameter built again (by the same builders, on ``base``'s frames),
-    every other term shared with ``base``; None when the layout itself changes (compile in full)."""
+    expressions use a changed parameter (or a copy's own value) built again, by the same builders
+    on ``base``'s frames, every other term shared with ``base``; None when the layout itself
+    changes (compile in full)."""
     build = base.build
     if (build is None or build.schema is not model or build.source != id(source) or build.without != without
             or build.temperature != temperature or set(params) != set(base.parameters)):
         return None
-    changed = {name for name, value in params.items() if value != base.parameters[name]}
+    element_copies = {c.name for copies in build.copies.values() for c, _ in copies}
+    if not set(renames) <= element_copies:   # a blade's or float's own values: the layout (or unknown)
+        return None
+    changed = {name for name, value in namespace.items()
+               if name not in base.parameters or value != base.parameters[name]}
     if changed & build.layout_names:
         return None
-    q = Quantities(source, params, FRAMES[model.frame])
+    q = Quantities(source, namespace, FRAMES[model.frame])
     topo = copy.copy(build.topology)   # the same frames and copies; expressions read the new values
     topo.q = q
     model_temperature = base.temperature
@@ -212,16 +219,24 @@ def _rebuild(base: CompiledModel, model, source: Source, params: dict, without, 
     old_elements = {"wires": base.wires, "dampers": base.dampers, "actuators": base.actuators,
                     "heat_links": [t for t in base.terms if type(t).__name__ == "HeatLink"]}
     new_elements = {}
+    classes = {"wires": schema.Wire, "heat_links": schema.HeatLink, "dampers": schema.Damper,
+               "actuators": schema.Actuator}
     for section, copies in build.copies.items():
         old = old_elements[section]
         if section == "dampers" and "dampers" in without:
             old = [None] * len(copies)
-        if len(old) != len(copies):
+        own = [c for c, _ in copies]
+        if renames:   # the copies as the full compilation expands them: those with own values renamed
+            own = expand_copies(section, getattr(model, section), classes[section], source, model.frame,
+                                key="name", renames=renames)
+        if len(old) != len(copies) or len(own) != len(copies):
             return None
         new = []
-        for (c, names), element in zip(copies, old):
-            if names & changed:
-                element = _build_element(section, c, topo, mats, without)
+        for (c, names), mine, element in zip(copies, own, old):
+            if mine.name != c.name:
+                return None
+            if renames.get(c.name) or names & changed:
+                element = _build_element(section, mine, topo, mats, without)
             new.append(element)
         new_elements[section] = new
     for w_old, w_new in zip(base.wires, new_elements["wires"]):
