@@ -168,3 +168,14 @@ def test_variants_share_the_index_arrays_of_the_potential_and_evaluate_as_a_fres
     assert fewer.flat_hess is not fresh_potential.flat_hess
     np.testing.assert_array_equal(fewer.evaluate(x).hess + Potential(b.terms[-1:], n, b.order).evaluate(x).hess,
                                   fresh.hess)
+
+
+def test_a_sumcon_model_with_heat_links_and_dampers():
+    # KAGRA's ETMX (SUMCON, imported): heat links in the dynamics, many bodies
+    model = str(Path(__file__).parent / "data" / "sumcon" / "ETMX_wHL200707.m.gz")
+    _, _, source = read_model_source(model)
+    mass = validate(source).parameters["m_TM"]
+    nominal, full, rebuilt = compiled_pair(model, {"m_TM": float(mass) * 1.01})
+    same(full, rebuilt)
+    assert any(type(t).__name__ == "HeatLink" for t in rebuilt.terms)
+    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - len(nominal.bodies)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ModelError
+from ..mechanics.elements import HeatLink
 from . import builders, schema
 from .compiled import CompiledModel
 from .conventions import FRAMES
@@ -217,7 +218,7 @@ def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace
             return None
         replaced[id(old_weight)], replaced[id(old_inertia)] = weight, inertia
     old_elements = {"wires": base.wires, "dampers": base.dampers, "actuators": base.actuators,
-                    "heat_links": [t for t in base.terms if type(t).__name__ == "HeatLink"]}
+                    "heat_links": [t for t in base.terms if type(t) is HeatLink]}
     new_elements = {}
     classes = {"wires": schema.Wire, "heat_links": schema.HeatLink, "dampers": schema.Damper,
                "actuators": schema.Actuator}
