@@ -2,8 +2,10 @@
 
 A study evaluates one model many times with other parameter values. :class:`Variants`
 reads and validates the model file once (no re-reading or re-parsing per variant), compiles
-each variant from the validated schema (``compile_model(..., validated=)``: its mirrored copies
-expanded once, expression values cached by the values they use), and warm-starts its
+each variant from the validated schema on the nominal model (``compile_model(..., validated=,
+base=)``: its mirrored copies expanded once, expression values cached by the values they use,
+only the elements a changed parameter reaches built again, the rest and the frames shared, so
+the potential's index arrays are shared too), and warm-starts its
 equilibrium from the nominal solution (the
 free coordinates and the unstretched lengths and preloads the solver determines), so
 Newton needs fewer steps. Modes are computed without the Q bookkeeping unless asked.
