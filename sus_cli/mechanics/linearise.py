@@ -73,14 +73,14 @@ class Matrices:
     """Linearised model about an equilibrium, all over the full coordinate list.
 
     K      real stiffness (exact Hessian of the potential), N/m, N/rad, N·m/rad
-    parts  lossy parts: elastic ones are inside K (K_lossless = K − Σ elastic parts),
+    parts  lossy parts (built on first use): elastic ones are inside K (K_lossless = K − Σ elastic parts),
            bending ones add only an imaginary part
     M      mass matrix (kg, kg·m²); zero on floats; on params only through inertial couplings
     G      damping matrix of the dampers (N·s/m ...); ``dampers`` lists them one by one
     """
 
     K: np.ndarray
-    parts: list
+    loss_parts: object   # the list of Part, or a function that builds it (on first use of ``parts``)
     M: np.ndarray
     G: np.ndarray
     var: np.ndarray
@@ -89,6 +89,14 @@ class Matrices:
     dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
     K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
+
+    @property
+    def parts(self) -> list:
+        """The lossy parts (:class:`Part`), built when first asked: the frequencies of a study
+        need only K, M and the rounding scale; Q, transfer functions and noise need the parts."""
+        if callable(self.loss_parts):
+            self.loss_parts = self.loss_parts()
+        return self.loss_parts
 
     def dynamic(self) -> "Matrices":
         """The matrices the dynamics (tf, noise, state space) sees: K plus ``K_dynamic``, the real
@@ -176,14 +184,21 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         evaluation = Potential(terms, x.shape[0], model.order).evaluate(x)
     n = x.shape[0]
     K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
-    parts: list[Part] = []
+    lossy = []   # (term, idx, static tension, its blocks): the parts, built when asked
     shared = evaluation.shared
     K_dynamic = None
     # each term adds its largest entry (and each of its parts' largest) to its whole block of the
     # rounding magnitudes: collected per term, scattered once
     scale_blocks, scale_values = [], []
+    batched = _wire_scales(evaluation)
     for term in terms:
         idx = np.array(term.deps, dtype=int)
+        if id(term) in batched:   # a batched wire: its scale from the batch, its blocks when asked
+            scale, tension = batched[id(term)]
+            lossy.append((term, idx, tension, None))
+            scale_blocks.append(_flat_block(idx, n))
+            scale_values.append(np.full(idx.size ** 2, scale))
+            continue
         scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
         dynamic = evaluation.dynamic_stiffness(term)
         if dynamic is not None:   # in the dynamics only (SUMCON's heat links)
@@ -194,16 +209,10 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
         blocks += [(part, "bending", term.loss_only_family, local)
                    for part, local in evaluation.bending_parts(term, tension)]
-        for part, kind, family, local in blocks:
-            loss, context = term.losses.get(family, (None, None))
-            if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
-                context = copy.copy(context)
-                context.tension = tension
-            scale += np.abs(local).max(initial=0.0)
-            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
-                              part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
-                              context=context,
-                              temperature=context.temperature if context is not None else model.temperature))
+        for block in blocks:
+            scale += np.abs(block[3]).max(initial=0.0)
+        if blocks:
+            lossy.append((term, idx, tension, blocks))
         scale_blocks.append(_flat_block(idx, n))
         scale_values.append(np.full(idx.size ** 2, scale))
     mass_blocks, mass_values = [], []
@@ -226,10 +235,61 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
     magnitude = _scatter(scale_blocks, scale_values, n)
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
-    return Matrices(K=K, parts=parts, M=0.5 * (M + M.T), G=0.5 * (G + G.T),
+    return Matrices(K=K, loss_parts=lambda: _parts(model, lossy, evaluation), M=0.5 * (M + M.T), G=0.5 * (G + G.T),
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
                     dampers=dampers, magnitude=magnitude,
                     K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))
+
+
+def _wire_scales(evaluation: Evaluation) -> dict:
+    """id(wire) -> (rounding scale, static tension) of every batched wire, from the batch's arrays:
+    its Hessian's largest entry plus the largest of each of its parts (stretch, torsion, bending),
+    summed in the order the loop over the parts sums them, so the scales are the same numbers."""
+    batch = evaluation.potential.wires
+    if batch is None:
+        return {}
+    state, wires = evaluation.wire_state, batch.wires
+    stiffness = np.array([w.stiffness for w in wires])
+    tension = stiffness * (state["length"] - np.array([w.unstretched_length for w in wires]))
+    if not np.array_equal(tension, state["tension"]):   # terms changed since: the loop over terms
+        return {}
+    if "bending" not in state:   # every wire's at once, at the static tensions
+        state["bending"] = batch.bending(range(len(wires)), state, evaluation.poses, state["tension"])
+    outer = lambda g: g[:, :, None] * g[:, None, :]   # noqa: E731  (np.outer of each row)
+    scale = np.abs(state["hess"]).max(axis=(1, 2), initial=0.0)
+    scale = scale + np.abs(stiffness[:, None, None] * outer(state["length_grad"])).max(axis=(1, 2), initial=0.0)
+    if batch.torsion.any():
+        kappa = np.array([w.torsion_stiffness if w.torsion else 0.0 for w in wires])
+        torsion = np.abs(kappa[:, None, None] * outer(state["theta_grad"])).max(axis=(1, 2), initial=0.0)
+        scale = np.where(batch.torsion, scale + torsion, scale)
+    most = max((len(parts) for parts in state["bending"]), default=0)
+    for slot in range(most):   # the first bending part of every wire, then the second
+        has = np.array([len(parts) > slot for parts in state["bending"]])
+        mats = np.array([parts[slot][1] for parts in state["bending"] if len(parts) > slot])
+        bending = np.zeros(len(wires))
+        bending[has] = np.abs(mats).max(axis=(1, 2), initial=0.0)
+        scale = np.where(has, scale + bending, scale)
+    return {id(w): (scale[k], tension[k]) for k, w in enumerate(wires)}
+
+
+def _parts(model, lossy: list, evaluation: Evaluation) -> list[Part]:
+    """The lossy parts of the terms' blocks, with each loss's context at the static tension."""
+    parts = []
+    for term, idx, tension, blocks in lossy:
+        if blocks is None:   # a batched wire's: from the evaluation, as the loop over terms makes them
+            blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+            blocks += [(part, "bending", term.loss_only_family, local)
+                       for part, local in evaluation.bending_parts(term, tension)]
+        for part, kind, family, local in blocks:
+            loss, context = term.losses.get(family, (None, None))
+            if context is not None:   # its own copy with the static tension (a shallow copy: cheaper than replace)
+                context = copy.copy(context)
+                context.tension = tension
+            parts.append(Part(tag=f"{term.name}/{part}", element=term.name, group=term.group or term.name,
+                              part=part, kind=kind, family=family, idx=idx, local=local, loss=loss,
+                              context=context,
+                              temperature=context.temperature if context is not None else model.temperature))
+    return parts
 
 
 def _flat_block(idx: np.ndarray, n: int) -> np.ndarray:
