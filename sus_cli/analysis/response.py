@@ -25,9 +25,12 @@ from ..errors import SusError, UsageError
 from .assembly import (CHUNK_BYTES, DENSE_BLOCK, SMALL_DENSE, PartEntries, banded_layout, banded_solve, columns_of,
                        compact, components, dense_solve, group_operator, nonzero_columns, part_entries,
                        stack_rows, static_adjacency, weighted)
+from .mirror import commutes, even_odd_bases, mirror_axes, reduced_map, signed_permutation
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRIES, ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
 
+
+MIRROR_MAP = 2_000_000   # numbers of the dense maps Z of a block's even and odd halves, at most (16 MB)
 
 SINGULAR = ("the dynamic matrix K(f) − ω² M + iω G is singular at one of the frequencies: the model has an "
             "undamped, lossless resonance exactly on the grid or a coordinate without stiffness or mass (change the "
@@ -250,12 +253,25 @@ class Dynamics:
     def solve_block(self, f: np.ndarray, pos: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """x = A(f)⁻¹ rhs over the block ``pos`` (positions in the solved coordinates), rhs (F, block, k).
 
-        A small block is one batched dense solve; a large one a banded solve per frequency in a
+        A small block is one batched dense solve (of its even and odd halves when the model's
+        mirror symmetry splits it, :meth:`mirror_split`, each only if the right-hand side has a part
+        in it beyond 1e4 ulps of the terms of its sums and differences); a large one a banded solve per frequency in a
         reverse Cuthill–McKee order (memory ∝ its entries), or chunks of dense solves if its band
         is wide (:mod:`sus_cli.analysis.assembly`).
         """
         f = np.asarray(f, dtype=float)
         block = self._block(f, pos)
+        if pos.size <= DENSE_BLOCK and self.mirror_split(f, pos):
+            out = np.zeros(rhs.shape, dtype=complex)
+            for basis, half in self.mirror_split(f, pos):   # x = Σ Tᵀ (T A Tᵀ)⁻¹ T rhs over both halves
+                projected = basis @ rhs
+                if np.all(np.abs(projected) <= 1e4 * np.finfo(float).eps * (np.abs(basis) @ np.abs(rhs))):
+                    continue   # a symmetric input or output (the quad's x00, x3) has no odd part but rounding
+                m = basis.shape[0]
+                A = np.zeros((f.size, m * m), dtype=complex)
+                A[:, half.positions] = self._values(f, half)
+                out += basis.T @ self.solve(A.reshape(f.size, m, m), projected)
+            return out
         if pos.size <= DENSE_BLOCK:
             A = np.zeros((f.size, pos.size * pos.size), dtype=complex)
             A[:, block.positions] = self._values(f, block)
@@ -275,6 +291,71 @@ class Dynamics:
         except np.linalg.LinAlgError:
             raise SusError(SINGULAR) from None
         return out
+
+    def mirror_split(self, f: np.ndarray, pos: np.ndarray) -> list:
+        """[(T, BlockOperators of T A(f) Tᵀ)] for the even and the odd half of the block ``pos`` under
+        the model's mirror symmetry (:mod:`sus_cli.analysis.mirror`; T has orthonormal rows), or []
+        if the block has no mirrored pair or the symmetry does not hold to rounding; once per grid
+        and block."""
+        cache = self._for_grid(f)
+        key = ("mirror", pos.tobytes())
+        if key not in cache:
+            cache[key] = []
+            block = self._block(f, pos)
+            coordinates = [self.compiled.coordinates[i] for i in self.solved[pos]]
+            for axis in mirror_axes(coordinates):
+                permutation = signed_permutation(coordinates, self.compiled.frame, axis)
+                bases = None if permutation is None else even_odd_bases(*permutation)
+                if bases is None or not self._mirror_holds(f, pos, block, *permutation):
+                    continue
+                maps = [reduced_map(basis, block.positions, pos.size) for basis in bases]
+                if sum(Z.size for _, Z in maps) > MIRROR_MAP:
+                    continue   # a large block: the dense change of basis would cost more than it saves
+                cache[key] = [(basis, self._reduced(block, *reduced)) for basis, reduced in zip(bases, maps)]
+                break
+        return cache[key]
+
+    def _mirror_holds(self, f: np.ndarray, pos: np.ndarray, block: "BlockOperators", partner, sign) -> bool:
+        """Whether the signed permutation (partner, sign) commutes with K, M, G, the losses' imaginary
+        part and the wires' mass (real and imaginary) over the block, each at the seven frequencies of
+        :meth:`blocks`, entry by entry within 1e4 ulps of its terms' scale (K: its terms' largest
+        entries; M, G: their own largest entry; the losses: the largest φ times K's; the wires: their largest
+        entry at each frequency, as an entry that vanishes by symmetry can be one Jacobian's rounding)."""
+        picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
+        ulps = 1e4 * np.finfo(float).eps
+        noise = static_adjacency(self.mats, self.solved)[0][np.ix_(pos, pos)].ravel()[block.positions]
+        checks = [(block.K, noise), (block.M, np.full(noise.shape, ulps * np.max(np.abs(block.M)))),
+                  (block.G, np.full(noise.shape, ulps * np.max(np.abs(block.G))))]
+        checks = [(values, scale, block.positions) for values, scale in checks]
+        if block.loss is not None:
+            operator, reached = block.loss
+            phis = self.loss_groups(f).phis[:, picks]
+            checks.append((weighted(phis.T, operator), np.max(phis, axis=0)[:, None] * noise[reached][None],
+                           block.positions[reached]))
+        for real, imag, q_op, at in block.wires:   # a wire's rounding: of its largest entries (Jacobians' zeros)
+            magnitude = abs(q_op)
+            for part in (real[picks], imag[picks]):
+                largest = np.max(weighted(np.abs(part), magnitude), axis=1, keepdims=True)
+                checks.append((weighted(part, q_op), np.broadcast_to(ulps * largest, (picks.size, at.size)),
+                               block.positions[at]))
+        return all(commutes(values, scale, positions, pos.size, partner, sign)
+                   for values, scale, positions in checks)
+
+    @staticmethod
+    def _reduced(block: "BlockOperators", positions: np.ndarray, Z: np.ndarray) -> "BlockOperators":
+        """The operators of T A Tᵀ at its flat ``positions`` from A's (T A Tᵀ = A[block.positions] @ Z):
+        each of A's terms mapped by Z, as A(f) is linear in them."""
+        def mapped(operator, rows):
+            product = np.asarray(operator @ Z[rows])
+            keep = np.nonzero(np.any(product != 0, axis=0))[0]
+            return product[:, keep], keep
+
+        loss = None
+        if block.loss is not None:
+            operator, reached = mapped(*block.loss)
+            loss = (operator, reached) if reached.size else None
+        wires = [(real, imag, *mapped(q_op, at)) for real, imag, q_op, at in block.wires]
+        return BlockOperators(positions, block.K @ Z, block.M @ Z, block.G @ Z, loss, wires)
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
