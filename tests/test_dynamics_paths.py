@@ -5,9 +5,10 @@ coordinates the plain way (a dense block per part, the full 12 × 12 L of each w
 support coupling −A_qp s likewise, and solves the whole system densely at every frequency. Dynamics
 assembles A from the parts' entries by sums over loss groups and sparse pair operators, solves the
 independent blocks only (a large block banded, per frequency) and computes the noise budget's
-energies from entries: every one of those methods is checked here, on the quad (with and without
-the wires' mass), quad-full, the toy and chains (symmetric, and one wire 1 mm off: one block,
-solved banded)."""
+energies from entries, and splits a block by the model's mirror symmetry into the even and odd
+halves of the mirrored copies' sums and differences: every one of those methods is checked here, on
+the quad (with and without the wires' mass), quad-full (symmetric, and one blade tip 0.1 mm higher:
+no split), the toy and chains (symmetric, and one wire 1 mm off: one block, solved banded)."""
 
 import sys
 from pathlib import Path
@@ -94,6 +95,22 @@ def chain(stages, offset=0.0):
     return sus_cli.loads_model(chain_model(stages, offset))
 
 
+def quad_full_tip_higher(height=1e-4):
+    """quad-full with the top blade's −y tip ``height`` (m) higher than its mirror image: no mirror symmetry."""
+    import copy
+
+    from sus_cli.api import Model
+    from sus_cli.model.compiler import compile_model
+    from sus_cli.model.files import read_yaml, resolve_model_path
+
+    source = read_yaml(resolve_model_path("quad-full"))
+    data = copy.deepcopy(source.data)
+    blade = next(b for b in data["blades"] if b["name"] == "top")
+    blade["copies"] = {"-y": {"tip": [0, "-nn0", height]}}
+    source.data = data
+    return Model(compile_model(source))
+
+
 # a model, the body whose coordinates are the outputs, whether it has symmetric blocks, and the
 # tolerances of its transfer functions and noise. quad-full's are 1e-9 and 3e-8: its matrices are
 # ill-conditioned (the blades' large stiffnesses nearly cancel: rebuilding its K with other rounding
@@ -104,6 +121,7 @@ MODELS = {
     "quad": (lambda: sus_cli.load_model("quad"), "3", True, 1e-10, 1e-9),
     "quad massless": (lambda: sus_cli.load_model("quad", without=("violin",)), "3", True, 1e-10, 1e-9),
     "quad-full": (lambda: sus_cli.load_model("quad-full"), "3", True, 1e-9, 3e-8),
+    "quad-full, one blade tip 0.1 mm higher": (quad_full_tip_higher, "3", False, 1e-9, 3e-8),
     "toy": (lambda: sus_cli.load_model("toy"), "TM", True, 1e-10, 1e-9),
     "chain 12": (lambda: chain(12), "12", True, 1e-10, 1e-9),
     "chain 12, one wire 1 mm off": (lambda: chain(12, 0.001), "12", False, 1e-8, 1e-9),
@@ -139,6 +157,19 @@ def test_the_assembled_dynamic_matrix_equals_the_dense_reference(dynamics):
         fast = dynamics.dynamic_matrix(F, sub)
         slow = A[np.ix_(np.arange(F.size), sub, sub)]
         assert np.max(np.abs(fast - slow) / scale[np.ix_(np.arange(F.size), sub, sub)]) < 1e-13
+        # its even and odd halves under the mirror symmetry (if it splits): T A Tᵀ of the reference's block,
+        # to the same relative rounding (scale |T| S |T|ᵀ), and nothing couples the halves beyond rounding
+        halves = dynamics.mirror_split(F, sub)
+        for basis, half in halves:
+            m = basis.shape[0]
+            values = np.zeros((F.size, m * m), dtype=complex)
+            values[:, half.positions] = dynamics._values(F, half)
+            block_scale = np.abs(basis) @ scale[np.ix_(np.arange(F.size), sub, sub)] @ np.abs(basis).T
+            assert np.max(np.abs(values.reshape(F.size, m, m) - basis @ slow @ basis.T) / block_scale) < 1e-13
+        if halves:
+            (even, _), (odd, _) = halves
+            cross_scale = np.abs(even) @ coupling_scale[np.ix_(np.arange(F.size), sub, sub)] @ np.abs(odd).T
+            assert np.max(np.abs(even @ slow @ odd.T) / cross_scale) < 1e-9
         # and nothing of A couples this block to another beyond its rounding
         others = np.nonzero(labels != label)[0]
         if others.size:
@@ -181,6 +212,42 @@ def test_the_noise_total_equals_the_dense_admittance(dynamics):
     direct = -4 * K_BOLTZMANN * temperature * np.imag(u @ o) / (2 * np.pi * F)
     result = thermal_noise(dynamics, dynamics.output(output), F, group_by="element")
     assert np.max(np.abs(result.psd - direct) / direct) < dynamics.tolerances[1]
+
+
+def test_the_mirror_split_only_where_the_symmetry_holds():
+    """quad-full's two blocks of 30 split into halves of 17 and 13 under its y mirror (the chain's x, pitch
+    and the mirrored blade tips' sums; yaw and their differences), the quad's y/z/roll block of 18 into
+    7 + 11, blocks with no mirrored pair not at all; with one blade tip 0.1 mm higher (a real asymmetry,
+    caught on K beyond 1e7 times its rounding) nothing splits. A solve that needs one half only (the
+    symmetric x3) or both (a force on one blade tip) equals the dense solve of the block."""
+    full = Dynamics(sus_cli.load_model("quad-full"))
+    names = [full.names[i] for i in full.solved]
+    labels = full.blocks(F)
+    split = {}
+    for label in np.unique(labels):
+        sub = np.nonzero(labels == label)[0]
+        halves = full.mirror_split(F, sub)
+        split[names[sub[0]]] = sorted(basis.shape[0] for basis, _ in halves)
+        for basis, _ in halves:   # orthonormal rows, each a sum or a difference of a mirrored pair, or one coordinate
+            assert np.allclose(basis @ basis.T, np.eye(basis.shape[0]), rtol=0, atol=1e-15)
+            assert set(np.round(np.abs(basis[basis != 0]), 12)) <= {1.0, np.round(np.sqrt(0.5), 12)}
+    assert split == {"x0": [13, 17], "y0": [13, 17]}
+    x_block = np.nonzero(labels == labels[names.index("x3")])[0]
+    for target in ("x3", "xtop.+y"):
+        rhs = np.zeros((F.size, x_block.size, 1), dtype=complex)
+        rhs[:, list(x_block).index(names.index(target))] = 1.0
+        expected = np.linalg.solve(full.dynamic_matrix(F, x_block), rhs)
+        assert np.max(np.abs(full.solve_block(F, x_block, rhs) - expected)) < 1e-9 * np.max(np.abs(expected))
+
+    quad = Dynamics(sus_cli.load_model("quad"))
+    labels = quad.blocks(F)
+    sizes = sorted(tuple(sorted(b.shape[0] for b, _ in quad.mirror_split(F, np.nonzero(labels == label)[0])))
+                   for label in np.unique(labels))
+    assert sizes == [(), (), (7, 11)]
+
+    tilted = Dynamics(quad_full_tip_higher())
+    labels = tilted.blocks(F)
+    assert all(not tilted.mirror_split(F, np.nonzero(labels == label)[0]) for label in np.unique(labels))
 
 
 def test_each_budget_entry_equals_its_dense_energy():
