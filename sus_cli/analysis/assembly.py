@@ -89,6 +89,29 @@ def _part_entries(parts: list, solved_row: np.ndarray, param_row: np.ndarray) ->
     return PartEntries(cat(kinds, np.int8), cat(rows, int), cat(cols, int), cat(values, float), cat(owners, int))
 
 
+_LOSS_KEYS: dict = {}   # id(matrices) -> (weak reference to them, {id(part): key})
+
+
+def loss_keys(mats) -> dict:
+    """{id(part): key} over the lossy parts of a linearisation, equal keys for equal φ(f): the loss
+    model by value (its dataclass repr: the terms and their numbers) and the numbers of its context
+    that φ may use (the part, material, section, temperature and static tension; not the names for
+    error messages). Mirrored copies and the stages that share a material share one φ evaluation;
+    static, computed once per linearisation."""
+    hit = _LOSS_KEYS.get(id(mats))
+    if hit is None or hit[0]() is not mats:
+        for old in [k for k, v in _LOSS_KEYS.items() if v[0]() is None]:   # linearisations gone
+            del _LOSS_KEYS[old]
+        keys = {}
+        for part in mats.parts:
+            if part.loss is not None:
+                c = part.context
+                keys[id(part)] = (type(part.loss).__name__, repr(part.loss), c.part, c.material_name,
+                                  repr(c.material), repr(c.section), repr(c.temperature), repr(c.tension))
+        hit = _LOSS_KEYS[id(mats)] = (weakref.ref(mats), keys)
+    return hit[1]
+
+
 _ADJACENCY: dict = {}   # id(matrices) -> (weak reference to them, solved coordinates, (noise, adjacency))
 
 

@@ -114,12 +114,9 @@ def commutes(values: np.ndarray, scale: np.ndarray, positions: np.ndarray, size:
 
 
 def reduced_map(basis: np.ndarray, positions: np.ndarray, size: int):
-    """(flat positions C of the m × m block T A Tᵀ that A's entries at ``positions`` reach, with its
-    diagonal; Z (P, C) with (T A Tᵀ)[C] = A[positions] @ Z) for T = ``basis`` (m, size)."""
+    """(the flat positions 0 … m² − 1 of the m × m block T A Tᵀ; Z (P, m²) with T A Tᵀ = A[positions] @ Z)
+    for T = ``basis`` (m, size): all of T A Tᵀ's entries, so that it needs no scatter before its solve."""
     m = basis.shape[0]
     a, b = np.divmod(positions, size)
     Z = np.einsum("kp,lp->pkl", basis[:, a], basis[:, b]).reshape(positions.size, m * m)
-    reached = np.any(Z != 0, axis=0)
-    reached[np.arange(m) * (m + 1)] = True
-    columns = np.nonzero(reached)[0]
-    return columns, Z[:, columns]
+    return np.arange(m * m), Z

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import SusError, UsageError
 from .assembly import (CHUNK_BYTES, DENSE_BLOCK, SMALL_DENSE, PartEntries, banded_layout, banded_solve, columns_of,
-                       compact, components, dense_solve, group_operator, nonzero_columns, part_entries,
+                       compact, components, dense_solve, group_operator, loss_keys, nonzero_columns, part_entries,
                        stack_rows, static_adjacency, weighted)
 from .mirror import commutes, even_odd_bases, mirror_axes, reduced_map, signed_permutation
 from .signals import Signal, input_signal, output_signal
@@ -98,6 +98,7 @@ class Dynamics:
         self._grid = None         # the frequency grid the cache below belongs to
         self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
         self._wires = None         # the wires with mass (analysis.violin.MassiveWire), when first asked
+        self._loss_keys = loss_keys(mats)   # parts with equal keys share one φ(f)
 
     # -- signals -------------------------------------------------------------------
     def input(self, text: str) -> Signal:
@@ -115,9 +116,10 @@ class Dynamics:
         return self._solved_row[idx], self._param_row[idx]
 
     def phi(self, part, f: np.ndarray) -> np.ndarray:
-        """φ(f) of a part, computed once per frequency grid."""
+        """φ(f) of a part, computed once per frequency grid and per distinct loss and context
+        (:func:`sus_cli.analysis.assembly.loss_keys`)."""
         cache = self._for_grid(f)
-        key = ("phi", id(part))
+        key = ("phi", self._loss_keys.get(id(part), id(part)))
         if key not in cache:
             cache[key] = part.phi(f)
         return cache[key]
@@ -263,14 +265,17 @@ class Dynamics:
         block = self._block(f, pos)
         if pos.size <= DENSE_BLOCK and self.mirror_split(f, pos):
             out = np.zeros(rhs.shape, dtype=complex)
+            columns = np.ascontiguousarray(rhs.transpose(0, 2, 1)).reshape(-1, pos.size)   # (F k, n): one product
             for basis, half in self.mirror_split(f, pos):   # x = Σ Tᵀ (T A Tᵀ)⁻¹ T rhs over both halves
-                projected = basis @ rhs
-                if np.all(np.abs(projected) <= 1e4 * np.finfo(float).eps * (np.abs(basis) @ np.abs(rhs))):
-                    continue   # a symmetric input or output (the quad's x00, x3) has no odd part but rounding
                 m = basis.shape[0]
-                A = np.zeros((f.size, m * m), dtype=complex)
-                A[:, half.positions] = self._values(f, half)
-                out += basis.T @ self.solve(A.reshape(f.size, m, m), projected)
+                projected = columns @ basis.T
+                rounding = 1e4 * np.finfo(float).eps * (np.abs(columns) @ np.abs(basis.T))
+                if np.all(np.abs(projected) <= rounding):
+                    continue   # a symmetric input or output (the quad's x00, x3) has no odd part but rounding
+                projected = projected.reshape(f.size, -1, m).transpose(0, 2, 1)
+                x = self.solve(self._values(f, half).reshape(f.size, m, m), projected)   # the half is dense
+                out += (np.ascontiguousarray(x.transpose(0, 2, 1)).reshape(-1, m) @ basis).reshape(
+                    f.size, -1, pos.size).transpose(0, 2, 1)
             return out
         if pos.size <= DENSE_BLOCK:
             A = np.zeros((f.size, pos.size * pos.size), dtype=complex)
