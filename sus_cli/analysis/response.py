@@ -127,7 +127,7 @@ class Dynamics:
     def phi_key(self, part, f: np.ndarray) -> bytes:
         """:func:`sus_cli.analysis.violin.phi_key` of a part's φ(f), once per frequency grid."""
         cache = self._for_grid(f)
-        key = ("phi key", id(part))
+        key = ("phi key", self._loss_keys.get(id(part), id(part)))
         if key not in cache:
             cache[key] = phi_key(self.phi(part, f))
         return cache[key]
@@ -240,8 +240,12 @@ class Dynamics:
     def _values(self, f: np.ndarray, block: "BlockOperators", rows=slice(None)) -> np.ndarray:
         """A(f)'s entries at ``block.positions``, (F, P) complex (at the frequency positions ``rows``)."""
         w = 2 * np.pi * f[rows]
-        real = block.K[None] - (w**2)[:, None] * block.M[None]
-        imag = np.zeros(real.shape)
+        out = np.empty((w.size, block.positions.size), dtype=complex)
+        interleaved = out.view(float).reshape(w.size, block.positions.size, 2)   # written in place: no stacking
+        real, imag = interleaved[..., 0], interleaved[..., 1]
+        np.multiply(-(w**2)[:, None], block.M[None], out=real)
+        real += block.K[None]
+        imag[...] = 0.0
         if block.loss is not None:
             operator, reached = block.loss
             imag[:, reached] = weighted(self.loss_groups(f).phis[:, rows].T, operator)
@@ -250,7 +254,7 @@ class Dynamics:
         for real_part, imag_part, q_op, at in block.wires:   # every wire in one product
             real[:, at] += weighted(real_part[rows], q_op)
             imag[:, at] += weighted(imag_part[rows], q_op)
-        return np.stack([real, imag], axis=-1).view(complex)[..., 0]   # contiguous real arrays until here
+        return out
 
     def solve_block(self, f: np.ndarray, pos: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """x = A(f)⁻¹ rhs over the block ``pos`` (positions in the solved coordinates), rhs (F, block, k).
