@@ -88,7 +88,9 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
                            dyn.positions(np.arange(len(dyn.names)))[1])
     rows, cols, values, key_at = entries.select(0, np.array([order[key] for key in owner], dtype=int))
     inside = (where[rows] >= 0) & (where[cols] >= 0)
-    flat, at = np.unique(where[rows[inside]] * ns + where[cols[inside]], return_inverse=True)
+    a, b = where[rows[inside]], where[cols[inside]]
+    # Re(u_a* u_b) = Re(u_b* u_a): the entries (a, b) and (b, a) share one position a ≤ b (half the products)
+    flat, at = np.unique(np.minimum(a, b) * ns + np.maximum(a, b), return_inverse=True)
     # uᴴ K_j u of every entry j at once: Re(u_a* u_b) at the entries' positions, times their values
     energies = weighted(_outer(u, flat, ns), group_operator(at, key_at[inside], values[inside], flat.size,
                                                            len(keys)))       # (F, keys)
