@@ -250,6 +250,19 @@ def test_the_mirror_split_only_where_the_symmetry_holds():
     assert all(not tilted.mirror_split(F, np.nonzero(labels == label)[0]) for label in np.unique(labels))
 
 
+def test_phi_is_shared_only_by_parts_with_the_same_loss_and_numbers():
+    """Dynamics.phi evaluates φ once per distinct loss and context: every part (the static ones and the
+    wires' with mass) still gets exactly its own part.phi(f), and the quad's 62 lossy parts take fewer
+    evaluations (mirrored copies and stages of one material share them)."""
+    dyn = Dynamics(sus_cli.load_model("quad"))
+    parts = [part for part in dyn.mats.parts if part.loss is not None]
+    parts += [part for wire in dyn.wires for part in wire.parts.values()]
+    for part in parts:
+        assert np.array_equal(dyn.phi(part, F), part.phi(F)), part.tag
+    evaluated = {id(dyn.phi(part, F)) for part in parts}
+    assert len(evaluated) < len({id(part) for part in parts})
+
+
 def test_each_budget_entry_equals_its_dense_energy():
     """The massless quad: every contribution 4 k_B T φ uᴴ B u / ω from the parts' dense blocks (and the
     dampers' ω uᴴ G u) with the same u, to 1e-12 of the total."""
