@@ -30,14 +30,6 @@ from ..model.conventions import FRAMES
 SUFFIX = re.compile(r"\.((?:[+-][a-z])+)$")   # the copies' names: "U.+x-y"
 
 
-def reflection_sign(frame: str, dof: str, axis: str) -> int:
-    """The sign of a coordinate of degree of freedom ``dof`` under the reflection axis → −axis."""
-    spec = FRAMES[frame]
-    if dof in spec.angle_axis:   # a rotation about the mirrored axis keeps its sign, the others flip
-        return 1 if spec.angle_axis[dof] == axis else -1
-    return -1 if dof == axis else 1
-
-
 def partner_owner(owner: str, axis: str) -> str:
     """The name of the mirror image of ``owner`` across ``axis`` (itself if not mirrored across it)."""
     match = SUFFIX.search(owner)
@@ -71,7 +63,7 @@ def signed_permutation(coordinates, frame: str, axis: str):
         if (image, c.dof) not in where:
             return None
         partner[n] = where[(image, c.dof)]
-        sign[n] = reflection_sign(frame, c.dof, axis)
+        sign[n] = FRAMES[frame].reflection_sign(c.dof, axis)
     return partner, sign
 
 

@@ -46,6 +46,14 @@ class Convention:
         """Internal slot (0..5) of a model-frame DOF name."""
         return self.perm.index(self.dofs.index(dof))
 
+    def reflection_sign(self, dof: str, axis: str) -> int:
+        """The sign a DOF's coordinate takes under the reflection axis → −axis: −1 for the
+        translation along the axis, +1 for the other two; a rotation about the reflected axis
+        keeps its sign, the other two flip (angles are axial vectors)."""
+        if dof in self.angle_axis:
+            return 1 if self.angle_axis[dof] == axis else -1
+        return -1 if dof == axis else 1
+
 
 FRAMES = {
     "ligo": Convention("ligo", ("x", "y", "z", "yaw", "pitch", "roll"), (0, 1, 2, 3, 4, 5), np.eye(3),

@@ -38,13 +38,7 @@ def _reflect_point(point, axes_idx):
 def _six_signs(frame: str, axis: str) -> list[int]:
     """Sign of each model-order 6-vector component under the reflection axis -> -axis."""
     spec = FRAMES[frame]
-    signs = []
-    for dof in spec.dofs:
-        if dof in ("x", "y", "z"):
-            signs.append(-1 if dof == axis else 1)
-        else:  # a rotation about the reflected axis keeps its sign, the other two flip
-            signs.append(1 if spec.angle_axis[dof] == axis else -1)
-    return signs
+    return [spec.reflection_sign(dof, axis) for dof in spec.dofs]
 
 
 def _reflect_six(values, signs):
@@ -108,9 +102,8 @@ def expand(section: str, items: list, cls, source: Source, frame: str, key: str 
                     if "angles" in data[end]:
                         for a in flipped:
                             ang = data[end]["angles"]  # yaw, pitch, roll in model naming order
-                            names = ("yaw", "pitch", "roll")
-                            data[end]["angles"] = [v if FRAMES[frame].angle_axis[names[k]] == a else _neg(v)
-                                                   for k, v in enumerate(ang)]
+                            data[end]["angles"] = [v if FRAMES[frame].reflection_sign(dof, a) > 0 else _neg(v)
+                                                   for dof, v in zip(("yaw", "pitch", "roll"), ang)]
             for field_name in ("tip", "at", "rest_separation"):
                 if field_name in data and isinstance(data[field_name], list):
                     data[field_name] = _reflect_point(data[field_name], idx)
