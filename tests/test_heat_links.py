@@ -302,3 +302,22 @@ def test_a_bad_heat_link_is_a_located_error(tmp_path, link, where, what):
     assert result.exit_code == 1 and "Traceback" not in result.output
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and f"bad.yaml:{where}: heat_links[0]" in lines[0] and what in lines[0]
+
+
+def test_violin_states_keep_the_heat_links_stiffness():
+    """`export --violin N` (the wires' modes as states) sees the heat link's real stiffness as the exported
+    model without them does: the static force-to-x compliance is 1/(m g/l + k) either way (a wire with mass
+    changes the inertia, not the static stiffness)."""
+    from sus_cli.analysis.statespace import build_state_space
+
+    link = ('heat_links:\n  - {name: h, from: {body: "00", at: [0.3, 0, -0.5]}, to: {body: 1}, '
+            'stiffness: [5, 0, 0, 0, 0, 0], loss: {structural: 0.02}}')
+    text = WIRE.format(extra_name=" and a heat link", extra=link).replace(
+        "youngs_modulus: 2e11, shear_modulus: 7.7e10,", "material: steel,").replace(
+        "bodies:", "materials: {steel: {youngs_modulus: 2e11, shear_modulus: 7.7e10, density: 7800}}\nbodies:", 1)
+    linked = model(text)
+    length = -linked.equilibrium().x[linked.compiled.index["z1"]]
+    static = 1 / (2.0 * 9.81 / length + 5)
+    for violin in (0, 1):
+        ss = build_state_space(linked, inputs=["F_x1"], outputs=["x1"], damping="none", violin=violin)
+        assert ss.frequency_response(np.array([1e-4]))[0, 0, 0].real == pytest.approx(static, rel=1e-6)

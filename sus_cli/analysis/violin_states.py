@@ -80,7 +80,7 @@ def violin_states(model, count: int, kinds=("violin",)) -> ViolinStates:
 
     compiled = model.compiled
     eq = model.equilibrium()
-    mats = eq.matrices
+    mats = eq.matrices.dynamic()   # as the dynamics sees them: with the heat links' real stiffness
     wires = massive_wires(compiled, eq)
     if not wires:
         raise UsageError(f"{model.source}: violin states need wires with mass, and no wire of this model has one "
