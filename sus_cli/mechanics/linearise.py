@@ -103,7 +103,8 @@ class Matrices:
         stiffness that SUMCON's heat links add to its complex Kc but not to its potential."""
         if self.K_dynamic is None:
             return self
-        return dataclasses.replace(self, K=self.K + self.K_dynamic, K_dynamic=None)
+        # the parts are shared, not built again for the copy (the dynamics needs them anyway)
+        return dataclasses.replace(self, K=self.K + self.K_dynamic, K_dynamic=None, loss_parts=self.parts)
 
     @property
     def n(self) -> int:
