@@ -20,6 +20,21 @@ from __future__ import annotations
 import numpy as np
 
 
+def numbers(value) -> np.ndarray:
+    """``value`` as a float array, or a complex one if it is complex: the complex-step derivative
+    (:mod:`sus_cli.mechanics.complex_step`) carries p + i h through the terms, and a cast to float
+    would drop the derivative."""
+    value = np.asarray(value)
+    return value if value.dtype == complex else value.astype(float, copy=False)
+
+
+def scalar(value):
+    """A one-element value as a float, or under a complex step as a numpy complex (whose order
+    comparisons, unlike Python's complex, work: lexicographic, i.e. by the real part here)."""
+    value = np.asarray(value)
+    return value.reshape(()).astype(complex)[()] if value.dtype.kind == "c" else float(value.reshape(()))
+
+
 class Jet:
     """An array value with its exact gradient and Hessian in ``n`` variables."""
 
@@ -35,13 +50,13 @@ class Jet:
     @staticmethod
     def variables(values) -> "Jet":
         """Independent variables: a 1-D jet whose i-th entry is variable i."""
-        values = np.asarray(values, dtype=float)
+        values = numbers(values)
         n = values.shape[0]
         return Jet(values.copy(), np.eye(n), np.zeros((n, n, n)))
 
     @staticmethod
     def constant(value, n: int) -> "Jet":
-        value = np.asarray(value, dtype=float)
+        value = numbers(value)
         return Jet(value, np.zeros(value.shape + (n,)), np.zeros(value.shape + (n, n)))
 
     @property
@@ -82,7 +97,7 @@ class Jet:
     def __add__(self, other) -> "Jet":
         if isinstance(other, Jet):
             return Jet(self.val + other.val, self.grad + other.grad, self.hess + other.hess)
-        other = np.asarray(other, dtype=float)
+        other = numbers(other)
         val = self.val + other
         return Jet(val, np.broadcast_to(self.grad, val.shape + (self.n,)),
                    np.broadcast_to(self.hess, val.shape + (self.n, self.n)))
@@ -97,7 +112,7 @@ class Jet:
 
     def __mul__(self, other) -> "Jet":
         if not isinstance(other, Jet):
-            c = np.asarray(other, dtype=float)
+            c = numbers(other)
             return Jet(self.val * c, self.grad * c[..., None], self.hess * c[..., None, None])
         a, b = self, other
         av, bv = a.val[..., None], b.val[..., None]
@@ -110,7 +125,7 @@ class Jet:
 
     def __truediv__(self, other) -> "Jet":
         if not isinstance(other, Jet):
-            return self * (1.0 / np.asarray(other, dtype=float))
+            return self * (1.0 / numbers(other))
         return self * other.reciprocal()
 
     def __rtruediv__(self, other) -> "Jet":
@@ -202,7 +217,7 @@ def arcsin(x):
 def arctan2(y, x):
     """Two-argument arctangent of jets (or a jet and a constant)."""
     if not isinstance(y, Jet) and not isinstance(x, Jet):
-        return np.arctan2(y, x)
+        return complex_arctan2(y, x)
     y = y if isinstance(y, Jet) else x._lift(y)
     x = x if isinstance(x, Jet) else y._lift(x)
     yv, xv = y.val, x.val
@@ -218,7 +233,16 @@ def arctan2(y, x):
     hess = (t_y[..., None, None] * y.hess + t_x[..., None, None] * x.hess
             + t_yy[..., None, None] * outer(gy, gy) + t_xx[..., None, None] * outer(gx, gx)
             + t_xy[..., None, None] * (outer(gx, gy) + outer(gy, gx)))
-    return Jet(np.arctan2(yv, xv), grad, hess)
+    return Jet(complex_arctan2(yv, xv), grad, hess)
+
+
+def complex_arctan2(y, x):
+    """np.arctan2, and under a complex step (y, x = a + i h a') its first-order extension
+    arctan2(Re y, Re x) + i (Re x Im y − Re y Im x)/|Re|²: np.arctan2 takes no complex numbers."""
+    if not (np.iscomplexobj(y) or np.iscomplexobj(x)):
+        return np.arctan2(y, x)
+    yr, xr = np.real(y), np.real(x)
+    return np.arctan2(yr, xr) + 1j * (xr * np.imag(y) - yr * np.imag(x)) / (xr * xr + yr * yr)
 
 
 def matmul(a, b) -> Jet:
@@ -245,7 +269,7 @@ def matmul(a, b) -> Jet:
             return matmul(b.T, a)
         raise ValueError("matmul supports 1-D and 2-D jets")
     if isinstance(a, Jet):
-        b = np.asarray(b, dtype=float)
+        b = numbers(b)
         if a.val.ndim == 2:
             if b.ndim == 2:
                 return Jet(a.val @ b, np.einsum("ijn,jk->ikn", a.grad, b), np.einsum("ijnm,jk->iknm", a.hess, b))
@@ -254,7 +278,7 @@ def matmul(a, b) -> Jet:
             return Jet(a.val @ b, np.einsum("in,i->n", a.grad, b), np.einsum("inm,i->nm", a.hess, b))
         return Jet(a.val @ b, np.einsum("in,ik->kn", a.grad, b), np.einsum("inm,ik->knm", a.hess, b))
     # constant @ jet
-    a = np.asarray(a, dtype=float)
+    a = numbers(a)
     if b.val.ndim == 2:
         return Jet(a @ b.val, np.einsum("ij,jkn->ikn", a, b.grad), np.einsum("ij,jknm->iknm", a, b.hess))
     if a.ndim == 2:
@@ -281,7 +305,7 @@ def cross(a: Jet, b: Jet) -> Jet:
 
 def norm(d: Jet) -> Jet:
     """|d| of a 3-vector jet: ∇l = u·∇d, ∇²l = u·∇²d + (∇dᵀ∇d − ∇l ∇lᵀ)/l, u = d/l."""
-    length = float(np.sqrt(d.val @ d.val))
+    length = scalar(np.sqrt(d.val @ d.val))
     u = d.val / length
     grad = u @ d.grad
     hess = _contract(u, d.hess) + (d.grad.T @ d.grad - np.outer(grad, grad)) / length
@@ -314,13 +338,13 @@ def dot(a: Jet, b: Jet) -> Jet:
     grad = a.val @ b.grad + b.val @ a.grad
     cross = a.grad.T @ b.grad
     hess = _contract(a.val, b.hess) + _contract(b.val, a.hess) + cross + cross.T
-    return Jet(np.asarray(float(a.val @ b.val)), grad, hess)
+    return Jet(np.asarray(a.val @ b.val), grad, hess)
 
 
 def quotient(a: Jet, b: Jet) -> Jet:
     """a/b of two scalar jets: ∇(a/b) = (∇a − r ∇b)/b, ∇²(a/b) = (∇²a − r ∇²b − ∇r ∇bᵀ − ∇b ∇rᵀ)/b."""
-    bv = float(b.val)
-    r = float(a.val) / bv
+    bv = scalar(b.val)
+    r = scalar(a.val) / bv
     grad = (a.grad - r * b.grad) / bv
     outer = np.outer(grad, b.grad)
     hess = (a.hess - r * b.hess - outer - outer.T) / bv
@@ -332,7 +356,7 @@ def quadratic(delta: Jet, stiffness: np.ndarray, load: np.ndarray) -> Jet:
     K_s = (K + Kᵀ)/2 (the energy sees only the symmetric part)."""
     ks = 0.5 * (stiffness + stiffness.T)
     force = ks @ delta.val - load
-    val = 0.5 * float(delta.val @ (stiffness @ delta.val)) - float(load @ delta.val)
+    val = 0.5 * scalar(delta.val @ (stiffness @ delta.val)) - scalar(load @ delta.val)
     grad = force @ delta.grad
     hess = delta.grad.T @ ks @ delta.grad + _contract(force, delta.hess)
     return Jet(np.asarray(val), grad, hess)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jet import Jet
+from .jet import Jet, numbers
 
 YAW, PITCH, ROLL = 0, 1, 2
 # rotation orders as (axis, angle slot) from left to right
@@ -30,7 +30,7 @@ for _a in range(3):
 def axis_rotation(axis: int, angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    r = np.eye(3)
+    r = np.eye(3, dtype=np.result_type(c, float))   # complex under a complex step
     r[i, i] = c
     r[j, j] = c
     r[i, j] = -s
@@ -62,8 +62,8 @@ def rotation_derivatives(angles, order=ORDER_LIGO):
         slots.append(slot)
     stack = np.array([[factors[k][c[k]] for k in range(3)] for c in _DERIVATIVE_CHOICES])
     products = stack[:, 0] @ stack[:, 1] @ stack[:, 2]
-    d1 = np.zeros((3, 3, 3))
-    d2 = np.zeros((3, 3, 3, 3))
+    d1 = np.zeros((3, 3, 3), dtype=products.dtype)
+    d2 = np.zeros((3, 3, 3, 3), dtype=products.dtype)
     for (k, m), p in zip(_DERIVATIVE_SLOTS, products[1:]):
         if m is None:
             d1[:, :, slots[k]] = p
@@ -163,7 +163,7 @@ class Frame:
 
     def point(self, ctx: Context, b) -> Jet:
         origin, rot = self.pose(ctx)
-        return origin + rot @ np.asarray(b, dtype=float)
+        return origin + rot @ numbers(b)
 
     def rotation(self, ctx: Context) -> Jet:
         """The orientation alone (a wire's twist needs no origin); the pose's when it is at hand."""
@@ -191,8 +191,8 @@ def _rotation_jet(ctx: Context, angles, slots_to_globals: dict, key=None) -> Jet
     """Jet of R(angles) whose derivatives are taken only for the given angle slots."""
     rot, d1, d2 = _derivatives(ctx, angles, key)
     n = ctx.n
-    grad = np.zeros((3, 3, n))
-    hess = np.zeros((3, 3, n, n))
+    grad = np.zeros((3, 3, n), dtype=rot.dtype)
+    hess = np.zeros((3, 3, n, n), dtype=rot.dtype)
     slots = list(slots_to_globals)
     local = [ctx.loc[g] for g in slots_to_globals.values()]
     grad[:, :, local] = d1[:, :, slots]
@@ -212,14 +212,14 @@ class BodyFrame(Frame):
         self.name = name
         self.index6 = tuple(int(i) for i in index6)  # slots x, y, z, yaw, pitch, roll
         self.deps = tuple(dict.fromkeys(self.index6))
-        self.offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=float)
+        self.offset = np.zeros(3) if offset is None else numbers(offset)
 
     def _pose(self, ctx):
         n = ctx.n
         grad = np.zeros((3, n))
         for k in range(3):
             grad[k, ctx.loc[self.index6[k]]] = 1.0
-        origin = Jet(ctx.x[list(self.index6[:3])].astype(float) + self.offset, grad, np.zeros((3, n, n)))
+        origin = Jet(numbers(ctx.x[list(self.index6[:3])]) + self.offset, grad, np.zeros((3, n, n)))
         return origin, self.rotation(ctx)
 
     def _rotation(self, ctx):
@@ -229,14 +229,15 @@ class BodyFrame(Frame):
     def point(self, ctx: Context, b) -> Jet:
         """p = X + R b, built straight from the rotation's derivatives (no 3×3 jet products)."""
         rot, d1, d2 = _derivatives(ctx, ctx.x[list(self.index6[3:])], self.index6)
-        b = np.asarray(b, dtype=float)
+        b = numbers(b)
         n = ctx.n
         pos = [ctx.loc[g] for g in self.index6[:3]]
         ang = [ctx.loc[g] for g in self.index6[3:]]
-        grad = np.zeros((3, n))
+        dtype = np.result_type(d1, b)
+        grad = np.zeros((3, n), dtype=dtype)
         grad[[0, 1, 2], pos] = 1.0
         grad[:, ang] = np.einsum("ijs,j->is", d1, b)
-        hess = np.zeros((3, n, n))
+        hess = np.zeros((3, n, n), dtype=dtype)
         hess[:, np.array(ang)[:, None], np.array(ang)[None, :]] = np.einsum("ijst,j->ist", d2, b)
         return Jet(ctx.x[list(self.index6[:3])] + self.offset + rot @ b, grad, hess)
 
@@ -252,7 +253,7 @@ class FloatFrame(Frame):
     def __init__(self, name: str, parent: Frame, anchor, free: dict):
         self.name = name
         self.parent = parent
-        self.anchor = np.asarray(anchor, dtype=float)
+        self.anchor = numbers(anchor)
         self.free = dict(free)
         self.deps = tuple(parent.deps) + tuple(self.free.values())
 
@@ -264,14 +265,14 @@ class FloatFrame(Frame):
             if slot in self.free:
                 g = np.zeros((3, n))
                 g[slot, ctx.loc[self.free[slot]]] = 1.0
-                val = np.zeros(3)
+                val = np.zeros(3, dtype=ctx.x.dtype)
                 val[slot] = ctx.x[self.free[slot]]
                 offset = offset + Jet(val, g, np.zeros((3, n, n)))
         origin = o_p + r_p @ offset
         angle_slots = {s - 3: g for s, g in self.free.items() if s >= 3}
         if not angle_slots:
             return origin, r_p
-        angles = np.zeros(3)
+        angles = np.zeros(3, dtype=ctx.x.dtype)
         for s, g in angle_slots.items():
             angles[s] = ctx.x[g]
         return origin, r_p @ _rotation_jet(ctx, angles, angle_slots, key=tuple(angle_slots.values()))
@@ -283,8 +284,8 @@ class OffsetFrame(Frame):
     def __init__(self, name: str, base: Frame, at, rot=None):
         self.name = name
         self.base = base
-        self.at = np.asarray(at, dtype=float)
-        self.rot = None if rot is None else np.asarray(rot, dtype=float)
+        self.at = numbers(at)
+        self.rot = None if rot is None else numbers(rot)
         self.deps = base.deps
 
     def _pose(self, ctx):
@@ -297,14 +298,14 @@ class OffsetFrame(Frame):
         return r if self.rot is None else r @ self.rot
 
     def point(self, ctx: Context, b) -> Jet:
-        local = self.at + (np.asarray(b, dtype=float) if self.rot is None else self.rot @ np.asarray(b, dtype=float))
+        local = self.at + (numbers(b) if self.rot is None else self.rot @ numbers(b))
         return self.base.point(ctx, local)
 
 
 def point_value(frame: Frame, x: np.ndarray, order, b) -> np.ndarray:
     """The position of body point ``b`` of ``frame`` at coordinates ``x``, without derivatives
     (the same arithmetic as :meth:`Frame.point`'s value): what the compiler's nominal lengths need."""
-    b = np.asarray(b, dtype=float)
+    b = numbers(b)
     if isinstance(frame, OffsetFrame):
         return point_value(frame.base, x, order, frame.at + (b if frame.rot is None else frame.rot @ b))
     origin, rot = pose_value(frame, x, order)
@@ -314,14 +315,14 @@ def point_value(frame: Frame, x: np.ndarray, order, b) -> np.ndarray:
 def pose_value(frame: Frame, x: np.ndarray, order) -> tuple[np.ndarray, np.ndarray]:
     """(origin, rotation) of a frame at ``x``, without derivatives."""
     if isinstance(frame, BodyFrame):
-        return x[list(frame.index6[:3])].astype(float) + frame.offset, rotation(x[list(frame.index6[3:])], order)
+        return numbers(x[list(frame.index6[:3])]) + frame.offset, rotation(x[list(frame.index6[3:])], order)
     if isinstance(frame, OffsetFrame):
         o, r = pose_value(frame.base, x, order)
         return o + r @ frame.at, (r if frame.rot is None else r @ frame.rot)
     if isinstance(frame, FloatFrame):
         o, r = pose_value(frame.parent, x, order)
-        offset = frame.anchor.copy()
-        angles, turned = np.zeros(3), False
+        offset = frame.anchor.astype(np.result_type(frame.anchor, x))
+        angles, turned = np.zeros(3, dtype=x.dtype), False
         for slot, g in frame.free.items():
             if slot < 3:
                 offset[slot] += x[g]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .elements import Term, frame_deps
-from .jet import Jet, dot, norm, quotient, twist_vector
+from .jet import Jet, dot, norm, quotient, scalar, twist_vector
 from .kinematics import Frame
 
 
@@ -114,14 +114,14 @@ class Wire(Term):
         (the chain rule written out: the same exact values as the composed jets, in few array operations)."""
         d, length = self._chord(ctx)
         k, l0 = self.stiffness, self.unstretched_length
-        s = float(length.val) - l0
+        s = scalar(length.val) - l0
         gl, hl = length.grad, length.hess
         val = 0.5 * k * s * s
         grad = (k * s) * gl
         hess = k * (np.outer(gl, gl) + s * hl)
         if self.torsion:
             theta = self._twist(ctx, d, length)
-            th, gt, ht = float(theta.val), theta.grad, theta.hess
+            th, gt, ht = scalar(theta.val), theta.grad, theta.hess
             kappa = self.torsion_stiffness
             dkappa = 0.0   # dκ/dl
             if self.fixed_torsion_stiffness is None:
@@ -160,12 +160,12 @@ class Wire(Term):
         return bending_blocks(self, tension, u_val, u_grad, {1: (r1.val, r1.grad, None), 2: (r2.val, r2.grad, None)})
 
     def length(self, ctx) -> float:
-        return float(self._chord(ctx)[1].val)
+        return scalar(self._chord(ctx)[1].val)
 
     def length_gradient(self, ctx) -> tuple[float, np.ndarray]:
         """Chord length (m) and its gradient over ``deps``."""
         _, length = self._chord(ctx)
-        return float(length.val), length.grad
+        return scalar(length.val), length.grad
 
     def tension(self, ctx) -> float:
         """T = k (l − l0), N."""
@@ -173,7 +173,7 @@ class Wire(Term):
 
     def flexure_shift(self, tension: float) -> float:
         """a = √(E I_min / T): how far beyond a clamp the wire's flexure point lies, m."""
-        return float(np.sqrt(self.youngs_modulus * min(self.bending_moments) / tension))
+        return scalar(np.sqrt(self.youngs_modulus * min(self.bending_moments, key=np.real) / tension))
 
     @property
     def clamp_shift(self) -> float:
