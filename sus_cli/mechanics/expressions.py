@@ -44,6 +44,10 @@ def short(text: str, limit: int = 60) -> str:
 def _power(a, b):
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.power(np.asarray(a, dtype=float), b)
+    if np.iscomplexobj(a) or np.iscomplexobj(b):   # a complex step's p + i h: the real part decides
+        if np.real(a) < 0 and not float(np.real(b)).is_integer():
+            raise ExpressionError("a negative number to a fractional power")
+        return np.complex128(a) ** b
     if a < 0 and not float(b).is_integer():
         raise ExpressionError("a negative number to a fractional power")
     return math.pow(a, b)   # floats: OverflowError for a huge result, never a huge integer

@@ -34,17 +34,19 @@ def blade(c: Copy, kind: str, topo: Topology, mats: Materials, g_vector) -> tupl
     b, q = c.item, topo.q
     k = q.positive(b.stiffness, c.path + ("stiffness",), "blade stiffness")
     tip = topo.frames[c.name]
-    kmat = np.zeros((6, 6))
+    kmat = np.zeros((6, 6), dtype=np.result_type(k, float))   # complex under a complex step
     if kind == "full":
         if b.tip_stiffness is None:
             raise q.error(c.path, "a full blade needs tip_stiffness (the tip's 6-DOF stiffness)")
-        kmat = q.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness")
+        kmat = q.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness").astype(kmat.dtype)
     kmat[2, :] = kmat[:, 2] = 0.0
     kmat[2, 2] = k
     preload = np.zeros(6)
     flat: tuple = (2,) if kind != "full" else (0, 1, 2, 3, 4, 5)
     if b.preload is not None:
-        preload[2] = q.num(b.preload, c.path + ("preload",))
+        value = q.num(b.preload, c.path + ("preload",))
+        preload = preload.astype(np.result_type(value, float))
+        preload[2] = value
         flat = tuple(sl for sl in flat if sl != 2)
     weights, inertias = [], []
     if kind in ("lite", "full"):

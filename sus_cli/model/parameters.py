@@ -14,6 +14,8 @@ import ast
 import functools
 import math
 
+import numpy as np
+
 from ..errors import ModelError
 from ..mechanics.expressions import ExpressionError, evaluate_expression, parse_expression, short
 
@@ -25,6 +27,35 @@ FUNCTIONS = {
     "abs": abs, "min": min, "max": max, "radians": math.radians, "degrees": math.degrees,
 }
 CONSTANTS = {"pi": math.pi, "e": math.e}
+
+
+def _complex_step(real, numpy_function):
+    """``real`` (a math function), or ``numpy_function`` for a complex argument: the complex-step
+    derivative (sus_cli.mechanics.complex_step) evaluates the parameters at p + i h, and math's
+    functions would drop (or refuse) the imaginary part."""
+    def function(*args):
+        if any(isinstance(a, (complex, np.complexfloating)) for a in args):
+            return numpy_function(*args)
+        return real(*args)
+    function.__name__ = real.__name__
+    return function
+
+
+def _complex_atan2(y, x):
+    # first order in the imaginary parts (all a complex step keeps): atan2(y, x) + i d atan2
+    y, x = np.complex128(y), np.complex128(x)
+    return np.complex128(math.atan2(y.real, x.real)
+                         + 1j * (x.real * y.imag - y.real * x.imag) / (x.real ** 2 + y.real ** 2))
+
+
+FUNCTIONS.update({name: _complex_step(FUNCTIONS[name], function) for name, function in {
+    "sqrt": np.sqrt, "sin": np.sin, "cos": np.cos, "tan": np.tan, "asin": np.arcsin, "acos": np.arccos,
+    "atan": np.arctan, "atan2": _complex_atan2, "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh,
+    "exp": np.exp, "log": np.log, "log10": np.log10, "hypot": lambda a, b: np.sqrt(a * a + b * b),
+    "radians": np.radians, "degrees": np.degrees}.items()})
+FUNCTIONS.update(min=_complex_step(min, lambda *a: min(*a, key=np.real)),
+                 max=_complex_step(max, lambda *a: max(*a, key=np.real)),
+                 abs=_complex_step(abs, lambda a: a if a.real >= 0 else -a))   # |a + i h| would not be analytic
 
 
 def _refuse_non_finite_word(expression: str):
@@ -53,7 +84,7 @@ def _names_in(expression: str) -> frozenset[str]:
 
 def finite(value: float, what: str = "") -> float:
     """``value`` if it is a finite number, else ExpressionError ("must be a finite number (got nan)")."""
-    if not math.isfinite(value):
+    if not np.isfinite(value):
         raise ExpressionError(f"{what}must be a finite number (got {value})")
     return value
 
@@ -62,6 +93,8 @@ def evaluate(expression, namespace: dict[str, float]) -> float:
     """Evaluate a number or an expression string to a finite float."""
     if isinstance(expression, bool):
         raise ExpressionError(f"expected a number, got {expression!r}")
+    if isinstance(expression, (complex, np.complexfloating)):   # a complex step's p + i h (never from a file)
+        return np.complex128(finite(expression))
     if isinstance(expression, (int, float)):
         try:
             return finite(float(expression))
@@ -102,6 +135,8 @@ def _evaluate(expression: str, namespace: dict) -> float:
     names = dict(CONSTANTS)
     names.update(namespace)
     value = evaluate_expression(expression, names, FUNCTIONS)
+    if isinstance(value, (complex, np.complexfloating)):   # under a complex step
+        return finite(np.complex128(value), f"expression {short(expression)} ")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ExpressionError(f"expression {short(expression)} does not give a number")
     try:

@@ -60,6 +60,6 @@ def shape_volume(shape) -> float:
     if not shape:
         return 0.0
     if shape["kind"] == "box":
-        return float(np.prod(shape["size"]))
+        return float(np.real(np.prod(shape["size"])))   # the real part under a complex step
     r1, r2, length = shape["radius1"], shape["radius2"], shape["length"]
-    return float(np.pi * length * (r1 * r1 + r1 * r2 + r2 * r2) / 3)
+    return float(np.real(np.pi * length * (r1 * r1 + r1 * r2 + r2 * r2) / 3))

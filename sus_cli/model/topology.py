@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..mechanics.jet import scalar
 from ..mechanics.kinematics import BodyFrame, FloatFrame, Frame, OffsetFrame, rotation, root_frame
 from . import schema
 from .compiled import BodyInfo, Coordinate
@@ -56,7 +57,7 @@ class Topology:
         for dof, value in zip(dofs, values):
             out.append(len(self.coordinates))
             self.coordinates.append(Coordinate(f"{dof}{owner}", kind, owner, dof))
-            self.nominal.append(float(value))
+            self.nominal.append(scalar(value))   # a float (complex under a complex step)
         return out
 
     def nominal_of(self, frame: Frame) -> np.ndarray:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..mechanics.jet import scalar
 from ..mechanics.kinematics import OffsetFrame, point_value
 from ..mechanics.sections import Section
 from ..mechanics.wire import Wire
@@ -138,4 +139,4 @@ def _nominal_length(term: Wire, x: np.ndarray, order) -> float:
     p1, p2 = term.ends()
     with np.errstate(divide="ignore", invalid="ignore"):
         d = point_value(term.frame2, x, order, p2) - point_value(term.frame1, x, order, p1)
-        return float(np.sqrt(d @ d))
+        return scalar(np.sqrt(d @ d))   # a float (complex under a complex step)
