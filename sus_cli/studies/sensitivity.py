@@ -5,14 +5,14 @@ Two independent routes, checked against each other in the tests:
 * ``difference``: central differences of the whole pipeline, f(p(1+h)) and f(p(1−h)),
   each variant re-solved and its modes tracked to the nominal ones by MAC (h = ``step``,
   1e-4 by default): O(h²) truncation, and the equilibrium's rounding over 2h.
-* ``eigen``: the eigenvalue derivative at the nominal model,
-  ∂λ_k/∂p = φ_kᵀ (∂K/∂p − λ_k ∂M/∂p) φ_k / (φ_kᵀ M φ_k), with K the condensed stiffness
-  and M the mass over the vars, and ∂K/∂p, ∂M/∂p central differences of the matrices of the
-  re-solved equilibria (the equilibrium moves with p, and so do the matrices). It uses
-  the nominal eigenvectors only, not the perturbed eigenvalues, so the two routes share
-  the perturbed matrices but not the eigen-solve or the tracking. The exact ∂K/∂p (an
-  implicit derivative through the equilibrium with exact parameter derivatives of each
-  term) is not implemented.
+* ``eigen``: the eigenvalue derivative at the nominal model, exact to rounding,
+  ∂λ_k/∂p = φ_kᵀ (dK/dp − λ_k dM/dp) φ_k / (φ_kᵀ M φ_k), with K the condensed stiffness and M
+  the mass over the vars, and dK/dp, dM/dp their total derivatives through the equilibrium by
+  the complex step (:mod:`sus_cli.mechanics.complex_step`: the model compiled with p + i h,
+  h = 1e-30; the equilibrium's shift dq*/dp = −(∂R/∂z)⁻¹ ∂R/∂p by the implicit-function theorem,
+  with its loaded-length and flat-blade design conditions; then the Hessian at q* + i h dq*/dp).
+  No difference is taken and no variant is solved: it shares nothing with the first route but
+  the nominal equilibrium.
 
 For ∂f/∂p: f = √λ / 2π, so p/f · ∂f/∂p = p/(2λ) · ∂λ/∂p. A degenerate pair of modes has
 no single derivative; the eigen route then reports NaN for them.
@@ -21,11 +21,14 @@ Transfer-function and noise outputs have central differences only.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import UsageError
+from ..errors import SusError, UsageError
+from ..mechanics.complex_step import STEP, derivatives
+from ..model.compiler import compile_model
 from . import outputs as outs
 from .tracking import match
 from .variants import mode_set
@@ -40,17 +43,29 @@ class Sensitivities:
     frequencies: np.ndarray             # (modes,) nominal, Hz
     dofs: list[str]                     # (modes,) dominant DOF
     difference: np.ndarray              # (modes, params) p/f ∂f/∂p by central differences
-    eigen: np.ndarray                   # (modes, params) by the eigenvalue derivative
+    eigen: np.ndarray                   # (modes, params) by the exact eigenvalue derivative (complex step)
     columns: list[tuple[str, str]]      # other outputs
     values: np.ndarray                  # (columns,) nominal
     output_difference: np.ndarray       # (columns, params) p/v ∂v/∂p
 
 
-def _matrices(model):
-    eq = model.equilibrium()
-    mats = eq.matrices
-    keff, _ = mats.effective()
-    return keff, mats.block(mats.M, "var", "var")
+def exact_derivatives(variants, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(dK_eff/dp, dM_vv/dp) of the nominal model by parameter ``name``, exact (complex step):
+    K_eff the stiffness condensed over the vars (N/m … per unit of p), M_vv the mass over them."""
+    compiled = variants.nominal.compiled
+    value = np.complex128(compiled.parameters[name] + 1j * STEP)
+    with warnings.catch_warnings():
+        # a cast to float on the way would drop the derivative silently: make it an error instead
+        warnings.simplefilter("error", np.exceptions.ComplexWarning)
+        try:
+            stepped = compile_model(variants.source, {**variants.overrides, name: value}, variants.without,
+                                    variants.temperature, validated=variants.schema)
+            d = derivatives(compiled, variants.nominal_equilibrium, stepped)
+        except np.exceptions.ComplexWarning as exc:
+            raise SusError(f"{variants.file}: the exact derivative by '{name}' cannot be taken ({exc}: a "
+                           "number of this model is not carried as complex); the difference route stands") from None
+    var = compiled.indices("var")
+    return d.K_condensed[:var.size, :var.size], d.M[np.ix_(var, var)]
 
 
 def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivities:
@@ -62,7 +77,8 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
     _, others = outs.parse_outputs(what)
     nominal_model = variants.nominal
     modes = mode_set(nominal_model)
-    k0, m0 = _matrices(nominal_model)
+    mats = nominal_model.equilibrium().matrices
+    m0 = mats.block(mats.M, "var", "var")
     lam = (2 * np.pi * modes.frequencies) ** 2
     values0 = outs.evaluate(nominal_model, others)
     names = nominal_model.var_names
@@ -93,9 +109,7 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
         fm = mm.frequencies[match(phi, mm.shapes, m0)[0]]
         with np.errstate(divide="ignore", invalid="ignore"):
             diff[:, j] = p0 / modes.frequencies * (fp - fm) / (2 * h)
-        kp, mpm = _matrices(plus)
-        km, mmm = _matrices(minus)
-        dk, dm = (kp - km) / (2 * h), (mpm - mmm) / (2 * h)
+        dk, dm = exact_derivatives(variants, p)
         dlam = (np.einsum("im,ij,jm->m", phi, dk, phi) - lam * np.einsum("im,ij,jm->m", phi, dm, phi)) / gen_mass
         with np.errstate(divide="ignore", invalid="ignore"):
             eig[:, j] = np.where(separated & (lam > 0), p0 / (2 * lam) * dlam, np.nan)
