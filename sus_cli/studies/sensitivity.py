@@ -14,8 +14,10 @@ Two independent routes, checked against each other in the tests:
   No difference is taken and no variant is solved: it shares nothing with the first route but
   the nominal equilibrium.
 
-For ∂f/∂p: f = √λ / 2π, so p/f · ∂f/∂p = p/(2λ) · ∂λ/∂p. A degenerate pair of modes has
-no single derivative; the eigen route then reports NaN for them.
+For ∂f/∂p: f = √λ / 2π, so p/f · ∂f/∂p = p/(2λ) · ∂λ/∂p. A degenerate group of modes (a
+pendulum's x/y pair) has the derivatives of its reduced eigenproblem; the eigen route reports
+them when they agree (the parameter keeps the degeneracy) and NaN when they split, since the
+split modes are shapes of the perturbation's choosing, not the nominal ones.
 Transfer-function and noise outputs have central differences only.
 """
 
@@ -25,6 +27,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from ..errors import SusError, UsageError
 from ..mechanics.complex_step import STEP, derivatives
@@ -68,6 +71,42 @@ def exact_derivatives(variants, name: str) -> tuple[np.ndarray, np.ndarray]:
     return d.K_condensed[:var.size, :var.size], d.M[np.ix_(var, var)]
 
 
+def degenerate_clusters(lam: np.ndarray) -> list[np.ndarray]:
+    """The modes in groups whose eigenvalues lie within DEGENERATE (relative) of a neighbour's."""
+    order = np.argsort(lam)
+    groups, current = [], [order[0]] if order.size else []
+    for a, b in zip(order[:-1], order[1:]):
+        if abs(lam[b] - lam[a]) <= DEGENERATE * max(abs(lam[a]), abs(lam[b]), 1e-300):
+            current.append(b)
+        else:
+            groups.append(np.array(current))
+            current = [b]
+    if current:
+        groups.append(np.array(current))
+    return groups
+
+
+def eigenvalue_derivatives(lam, phi, mass, dk, dm, clusters) -> np.ndarray:
+    """dλ_k/dp of each mode (rad²/s² per unit of p): φᵀ (dK − λ dM) φ / (φᵀ M φ) of a separated
+    mode; for a degenerate group of modes the eigenvalues of that matrix over the group (with
+    respect to its Φᵀ M Φ), which are its modes' derivatives. They belong to shapes of the
+    group's own choosing, so a group whose derivatives differ has none for the nominal shapes
+    (NaN); one whose derivatives agree (the parameter keeps the symmetry, as a pendulum's length
+    its x/y pair) has that one derivative."""
+    out = np.full(lam.size, np.nan)
+    for group in clusters:
+        shapes = phi[:, group]
+        reduced = shapes.T @ (dk - lam[group].mean() * dm) @ shapes
+        gram = shapes.T @ mass @ shapes
+        if group.size == 1:
+            out[group] = reduced[0, 0] / gram[0, 0]
+            continue
+        mu = scipy.linalg.eigh(0.5 * (reduced + reduced.T), 0.5 * (gram + gram.T), eigvals_only=True)
+        if np.ptp(mu) <= DEGENERATE * max(np.max(np.abs(mu)), 1e-300):
+            out[group] = mu.mean()
+    return out
+
+
 def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivities:
     from .results import output_columns
     from .tracking import dominant_dof
@@ -91,12 +130,7 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
     eig = np.full((nm, len(params)), np.nan)
     out_diff = np.full((values0.size, len(params)), np.nan)
     phi = modes.shapes
-    gen_mass = np.einsum("im,ij,jm->m", phi, m0, phi)
-    separated = np.ones(nm, dtype=bool)
-    for k in range(nm):
-        others_lam = np.delete(lam, k)
-        if others_lam.size and np.min(np.abs(others_lam - lam[k])) <= DEGENERATE * max(lam[k], 1e-300):
-            separated[k] = False
+    clusters = degenerate_clusters(lam)
     for j, p in enumerate(params):
         variants.check_parameter(p)
         p0 = nominal[p]
@@ -110,9 +144,9 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
         with np.errstate(divide="ignore", invalid="ignore"):
             diff[:, j] = p0 / modes.frequencies * (fp - fm) / (2 * h)
         dk, dm = exact_derivatives(variants, p)
-        dlam = (np.einsum("im,ij,jm->m", phi, dk, phi) - lam * np.einsum("im,ij,jm->m", phi, dm, phi)) / gen_mass
+        dlam = eigenvalue_derivatives(lam, phi, m0, dk, dm, clusters)
         with np.errstate(divide="ignore", invalid="ignore"):
-            eig[:, j] = np.where(separated & (lam > 0), p0 / (2 * lam) * dlam, np.nan)
+            eig[:, j] = np.where(lam > 0, p0 / (2 * lam) * dlam, np.nan)
         if values0.size:
             vp, vm = outs.evaluate(plus, others), outs.evaluate(minus, others)
             with np.errstate(divide="ignore", invalid="ignore"):
