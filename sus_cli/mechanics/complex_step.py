@@ -39,12 +39,12 @@ import scipy.linalg
 from ..errors import EquilibriumError
 from .elements import Spring, relative_pose
 from .kinematics import Context
-from .newton import minimum_norm_solve
 from .wire import Wire
 
 STEP = 1e-30          # the imaginary step h (relative to nothing: the derivative's rounding does not depend on it)
 MAX_SHIFT_ITERATIONS = 50
-SHIFT_SETTLED = 1e-13  # relative change of the flexure shifts' derivatives that ends their iteration
+SINGULAR = 1e-14      # singular values of the row-scaled equilibrium Jacobian below this (relative): a self-stress
+SHIFT_SETTLED = 1e-11  # change of the flexure shifts' derivatives, relative to the largest, that ends their iteration
 
 
 @dataclass
@@ -105,14 +105,19 @@ def derivatives(model, equilibrium, stepped, step: float = STEP) -> Derivatives:
                     dtype=int)
     state = _State(model, equilibrium, stepped, free, step)
     dz = np.zeros(state.size)
-    for _ in range(MAX_SHIFT_ITERATIONS):   # the shifts' derivatives follow the tensions, as the solver's shifts do
+    previous = np.inf
+    # the shifts' derivatives follow the tensions, as the solver's shifts do: iterated until they
+    # settle, or stop changing by less than before (their rounding floor: rates that are 0 in exact
+    # arithmetic, a wire's length for its tension, say, go about at ~1e-13)
+    for iteration in range(MAX_SHIFT_ITERATIONS):
         dz = state.solve()
         state.set(dz)
         new = state.shift_derivatives()
-        settled = np.all(np.abs(new - state.shift_rates) <= SHIFT_SETTLED * np.maximum(np.abs(new), 1e-300))
+        change = float(np.max(np.abs(new - state.shift_rates), initial=0.0))
         state.shift_rates = new
-        if settled:
+        if change <= SHIFT_SETTLED * np.max(np.abs(new), initial=0.0) or (iteration >= 2 and change >= previous):
             break
+        previous = change
     else:
         raise EquilibriumError(f"{model.file}: the derivatives of the flexure shifts did not settle")
     state.set(dz)
@@ -205,12 +210,18 @@ class _State:
             jac[:nf, nf + nl + m] = self._column(spring, "preload", slot)
         rhs = -res.imag / h
         # the solver's unknowns: the loaded wires' u = l0 − (L − shifts), whose minimum-norm value
-        # picks the self-stress; du = dl0 − d(L − shifts). Rows scaled as the solver's (forces per
-        # weight, lengths relative): the same solutions, a comparable rank cut-off.
+        # picks the self-stress; du = dl0 − d(L − shifts). The force rows scaled by 1/√|H_ii| (a
+        # wire's axial 1e6 N/m beside a yaw's 1e-3 N·m/rad), the length rows relative: the same
+        # solutions, and a self-stress's singular value at 1e-21…1e-18 of the largest, below the
+        # softest physical direction's (quad-full's blade tips: 2e-13; quad 1e-11, toy 2e-9). The
+        # unknowns are not scaled: the minimum norm is the solver's, in (dx, du, df) (scaling them
+        # too made the toy model's derivatives worse, 1e-6 against 6e-8 of Richardson differences).
         d_target = targets.imag / h
-        weight = max(float(np.max(np.abs(hess.real.diagonal()), initial=0.0)), 1.0)
-        scale = np.r_[np.full(nf, 1.0 / weight), 1.0 / np.real(targets), np.ones(nfl)]
-        dz = minimum_norm_solve(jac * scale[:, None], (rhs - jac[:, nf:nf + nl] @ d_target) * scale)
+        d = np.sqrt(np.abs(hess.real.diagonal()[self.free]))
+        d[~(d > 0)] = 1.0
+        rows = np.r_[1.0 / d, 1.0 / np.real(targets), np.ones(nfl)]
+        dz = scipy.linalg.lstsq(jac * rows[:, None], (rhs - jac[:, nf:nf + nl] @ d_target) * rows,
+                                cond=SINGULAR, lapack_driver="gelsd")[0]
         dz[nf:nf + nl] += d_target
         return dz
 
