@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mechanics.elements import Actuator, Damper, Gravity, HeatLink, Inertia, InertialCoupling, LegWeight, Spring
+from ..mechanics.jet import scalar
 from ..mechanics.kinematics import FloatFrame, Frame, OffsetFrame
 from ..mechanics.sections import Section
 from . import schema
@@ -168,7 +169,7 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
     if len(ip.stiffness) != len(ip.legs):
         raise q.error(c.path + ("stiffness",), f"one stiffness per leg: {len(ip.legs)} legs, "
                                                f"{len(ip.stiffness)} stiffnesses")
-    length = float(top.anchor[2])
+    length = scalar(top.anchor[2])   # a float (complex under a complex step)
     if not length > 0:
         raise q.error(c.path + ("top",), f"the top '{ip.top}' must be above its base (the leg length is "
                                          f"the height difference, got {length:g} m)")
@@ -176,7 +177,7 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
     if not load >= 0:
         raise q.error(c.path + ("load",), f"load must not be negative (got {load:g} kg)")
     n = len(ip.legs)
-    weight = load * float(np.linalg.norm(g_vector)) / n
+    weight = load * scalar(np.sqrt(g_vector @ g_vector)) / n   # |g| (np.linalg.norm is not analytic)
     up = np.array([0.0, 0.0, 1.0])
     percussion = q.num(ip.percussion, c.path + ("percussion",))
     terms, couplings = [], []
@@ -190,7 +191,7 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
         rest = OffsetFrame(f"{c.name} leg {m + 1} rest", base, top.anchor + at)
         pivot = OffsetFrame(f"{c.name} leg {m + 1} pivot", base, top.anchor + at - length * up)
         head = OffsetFrame(f"{c.name} leg {m + 1} head", top, at)
-        kmat = np.zeros((6, 6))
+        kmat = np.zeros((6, 6), dtype=np.result_type(k, float))   # complex under a complex step
         kmat[0, 0] = kmat[1, 1] = k
         terms.append(Spring(f"inverted pendulum {c.name} leg {m + 1}", rest, head, kmat, np.zeros(6),
                             group=f"inverted pendulum {c.base}",
@@ -198,7 +199,7 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
         if weight:
             # the flexure's W/L that the load's anti-spring cancels: lossless, so that the loss
             # (1/Q, measured on the stage) acts on the effective stiffness k, as in SUMCON
-            kmat = np.zeros((6, 6))
+            kmat = np.zeros((6, 6), dtype=np.result_type(weight / length, float))
             kmat[0, 0] = kmat[1, 1] = weight / length
             terms.append(Spring(f"inverted pendulum {c.name} leg {m + 1} compensation", rest, head, kmat,
                                 np.zeros(6), group=f"inverted pendulum {c.base}"))
@@ -212,7 +213,7 @@ def inverted_pendulum(c: Copy, topo: Topology, mats: Materials, g_vector) -> tup
     if not kyaw >= 0:
         raise q.error(c.path + ("yaw_stiffness",), f"yaw stiffness must not be negative (got {kyaw:g})")
     if kyaw:
-        kmat = np.zeros((6, 6))
+        kmat = np.zeros((6, 6), dtype=np.result_type(kyaw, float))
         kmat[3, 3] = kyaw
         centre = OffsetFrame(f"{c.name} centre", base, top.anchor)
         terms.append(Spring(f"inverted pendulum {c.name} yaw", centre, top, kmat, np.zeros(6),

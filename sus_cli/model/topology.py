@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mechanics.jet import scalar
+from ..mechanics.jet import numbers, scalar
 from ..mechanics.kinematics import BodyFrame, FloatFrame, Frame, OffsetFrame, rotation, root_frame
 from . import schema
 from .compiled import BodyInfo, Coordinate
@@ -116,7 +116,7 @@ class Topology:
                                                 for d in own])
         anchor = conv.axes @ (np.asarray(position) - base_position)
         frame = PendulumTop(top, {conv.slot(d): g for d, g in zip(own, idx)}, base, anchor,
-                            np.asarray(position, dtype=float))
+                            numbers(position))
         if base != self.model.support.id:
             _share(frame, self.frames[base])
         return frame

@@ -86,13 +86,15 @@ def degenerate_clusters(lam: np.ndarray) -> list[np.ndarray]:
     return groups
 
 
-def eigenvalue_derivatives(lam, phi, mass, dk, dm, clusters) -> np.ndarray:
+def eigenvalue_derivatives(lam, phi, mass, dk, dm, clusters, value: float = 1.0) -> np.ndarray:
     """dλ_k/dp of each mode (rad²/s² per unit of p): φᵀ (dK − λ dM) φ / (φᵀ M φ) of a separated
     mode; for a degenerate group of modes the eigenvalues of that matrix over the group (with
     respect to its Φᵀ M Φ), which are its modes' derivatives. They belong to shapes of the
     group's own choosing, so a group whose derivatives differ has none for the nominal shapes
     (NaN); one whose derivatives agree (the parameter keeps the symmetry, as a pendulum's length
-    its x/y pair) has that one derivative."""
+    its x/y pair) has that one derivative. They agree when they differ by less than DEGENERATE of
+    the largest or of λ/|p| (``value`` p: a normalised sensitivity of 1e-6), so that a pair the
+    parameter does not move at all (derivatives 0 to rounding) has 0."""
     out = np.full(lam.size, np.nan)
     for group in clusters:
         shapes = phi[:, group]
@@ -102,7 +104,7 @@ def eigenvalue_derivatives(lam, phi, mass, dk, dm, clusters) -> np.ndarray:
             out[group] = reduced[0, 0] / gram[0, 0]
             continue
         mu = scipy.linalg.eigh(0.5 * (reduced + reduced.T), 0.5 * (gram + gram.T), eigvals_only=True)
-        if np.ptp(mu) <= DEGENERATE * max(np.max(np.abs(mu)), 1e-300):
+        if np.ptp(mu) <= DEGENERATE * max(np.max(np.abs(mu)), abs(lam[group].mean() / value), 1e-300):
             out[group] = mu.mean()
     return out
 
@@ -144,7 +146,7 @@ def sensitivities(variants, params, what=(), step: float = 1e-4) -> Sensitivitie
         with np.errstate(divide="ignore", invalid="ignore"):
             diff[:, j] = p0 / modes.frequencies * (fp - fm) / (2 * h)
         dk, dm = exact_derivatives(variants, p)
-        dlam = eigenvalue_derivatives(lam, phi, m0, dk, dm, clusters)
+        dlam = eigenvalue_derivatives(lam, phi, m0, dk, dm, clusters, p0)
         with np.errstate(divide="ignore", invalid="ignore"):
             eig[:, j] = np.where(lam > 0, p0 / (2 * lam) * dlam, np.nan)
         if values0.size:
