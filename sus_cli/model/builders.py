@@ -39,7 +39,8 @@ def blade(c: Copy, kind: str, topo: Topology, mats: Materials, g_vector) -> tupl
     if kind == "full":
         if b.tip_stiffness is None:
             raise q.error(c.path, "a full blade needs tip_stiffness (the tip's 6-DOF stiffness)")
-        kmat = q.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness").astype(kmat.dtype)
+        kmat = q.six(b.tip_stiffness, c.path + ("tip_stiffness",), "tip_stiffness")
+        kmat = kmat.astype(np.result_type(kmat, k))
     kmat[2, :] = kmat[:, 2] = 0.0
     kmat[2, 2] = k
     preload = np.zeros(6)
