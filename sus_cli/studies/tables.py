@@ -102,7 +102,7 @@ def sensitivity_table(result):
     from rich.table import Table
 
     table = Table(title="normalised sensitivities p/f · ∂f/∂p (central differences; "
-                        "the eigenvalue-derivative route in --json)")
+                        "the exact eigenvalue derivative in --json)")
     table.add_column("mode", justify="right")
     table.add_column("f (Hz)", justify="right")
     table.add_column("dof")
