@@ -60,15 +60,14 @@ class Derivatives:
 
 
 def hessian(terms, x: np.ndarray, order) -> tuple[np.ndarray, np.ndarray]:
-    """Gradient and Hessian of Σ terms at ``x``, each term on its own jets (real or complex)."""
+    """Gradient and Hessian of Σ terms at ``x`` (complex), each term on its own jets."""
     n = x.shape[0]
-    grad = np.zeros(n, dtype=x.dtype)
+    grad = np.zeros(n, dtype=complex)
     hess = np.zeros((n, n), dtype=complex)
     shared: dict = {}
     for term in terms:
         idx = np.array(term.deps, dtype=int)
         e = term.energy(Context(x, term.deps, order, shared))
-        grad = grad.astype(np.result_type(grad, e.grad))
         grad[idx] += e.grad
         hess[np.ix_(idx, idx)] += e.hess
     return grad, hess
@@ -120,6 +119,8 @@ def derivatives(model, equilibrium, stepped, step: float = STEP) -> Derivatives:
         previous = change
     else:
         raise EquilibriumError(f"{model.file}: the derivatives of the flexure shifts did not settle")
+    if state.clamped:   # dz of the shifts' last derivatives
+        dz = state.solve()
     state.set(dz)
     _, k = hessian(state.terms, state.x, model.order)
     m = mass_matrix(stepped.inertias, state.x, model.order)
