@@ -239,3 +239,25 @@ def test_a_parameter_not_carried_as_complex_is_one_line(tmp_path, monkeypatch):
     lines = [line for line in result.output.strip().splitlines() if line]
     assert len(lines) == 1 and "the exact derivative by 'L' cannot be taken" in lines[0]
     assert "Traceback" not in result.output
+
+
+@pytest.mark.parametrize("text, derivative", [
+    ("sqrt(a)", lambda a: 0.5 / math.sqrt(a)),
+    ("sin(a) + cos(a) + tan(a)", lambda a: math.cos(a) - math.sin(a) + 1 / math.cos(a) ** 2),
+    ("asin(a / 2) + acos(a / 3) + atan(a)", lambda a: 0.5 / math.sqrt(1 - a * a / 4) - (1 / 3) / math.sqrt(1 - a * a / 9)
+     + 1 / (1 + a * a)),
+    ("atan2(a, 2) + atan2(-1, a)", lambda a: 2 / (4 + a * a) + 1 / (1 + a * a)),
+    ("sinh(a) + cosh(a) + tanh(a)", lambda a: math.cosh(a) + math.sinh(a) + 1 / math.cosh(a) ** 2),
+    ("exp(a) + log(a) + log10(a)", lambda a: math.exp(a) + 1 / a + 1 / (a * math.log(10))),
+    ("hypot(a, 2) + radians(a) + degrees(a)", lambda a: a / math.hypot(a, 2) + math.pi / 180 + 180 / math.pi),
+    ("abs(-a) + min(a, 2) + max(a, 0.1) + a**3 + 2**a", lambda a: 1 + 1 + 1 + 3 * a * a + math.log(2) * 2 ** a),
+])
+def test_parameter_functions_take_the_complex_step(text, derivative):
+    """Every function of the parameter expressions (sus_cli/model/parameters.py) differentiates
+    exactly under the complex step: Im f(a + ih)/h against its derivative written out."""
+    from sus_cli.model.parameters import evaluate
+
+    a = 0.7
+    value = evaluate(text, {"a": np.complex128(a + 1j * STEP)})
+    assert value.real == pytest.approx(evaluate(text, {"a": a}), rel=1e-15)
+    assert value.imag / STEP == pytest.approx(derivative(a), rel=1e-13)

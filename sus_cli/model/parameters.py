@@ -52,7 +52,7 @@ FUNCTIONS.update({name: _complex_step(FUNCTIONS[name], function) for name, funct
     "sqrt": np.sqrt, "sin": np.sin, "cos": np.cos, "tan": np.tan, "asin": np.arcsin, "acos": np.arccos,
     "atan": np.arctan, "atan2": _complex_atan2, "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh,
     "exp": np.exp, "log": np.log, "log10": np.log10, "hypot": lambda a, b: np.sqrt(a * a + b * b),
-    "radians": np.radians, "degrees": np.degrees}.items()})
+    "radians": lambda a: a * (math.pi / 180), "degrees": lambda a: a * (180 / math.pi)}.items()})
 FUNCTIONS.update(min=_complex_step(min, lambda *a: min(*a, key=np.real)),
                  max=_complex_step(max, lambda *a: max(*a, key=np.real)),
                  abs=_complex_step(abs, lambda a: a if a.real >= 0 else -a))   # |a + i h| would not be analytic
