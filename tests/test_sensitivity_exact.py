@@ -205,7 +205,7 @@ def test_quad_frequency_sensitivities_against_richardson(quad):
     gaps = np.array([np.min(np.abs(np.delete(f0, k) - f0[k])) / f0[k] for k in range(f0.size)])
     separated = (gaps > 1e-2) & ~nominal.zero
     assert separated.sum() >= 10
-    np.testing.assert_allclose(s.eigen[separated, 0], reference[separated], rtol=0, atol=2e-9)
+    np.testing.assert_allclose(s.eigen[separated, 0], reference[separated], rtol=0, atol=5e-10)   # seen: 4e-11
 
 
 def test_the_real_parts_are_the_solvers_matrices(quad):
@@ -261,3 +261,26 @@ def test_parameter_functions_take_the_complex_step(text, derivative):
     value = evaluate(text, {"a": np.complex128(a + 1j * STEP)})
     assert value.real == pytest.approx(evaluate(text, {"a": a}), rel=1e-15)
     assert value.imag / STEP == pytest.approx(derivative(a), rel=1e-13)
+
+
+def test_a_degenerate_pair_has_a_derivative_only_while_the_parameter_keeps_it(tmp_path):
+    """A wire above the centre of mass couples x with pitch and y with roll: two degenerate pairs
+    while I_x = I_y. A parameter shared by both keeps them degenerate (one derivative, as the
+    difference route's); one of the two inertias alone splits them: no derivative for the
+    nominal shapes (NaN), whatever the difference route's tracking makes of them."""
+    path = write(tmp_path, "offset.yaml", f"""
+        name: offset pendulum
+        parameters: {{I: 0.01, Ix: I, Iy: I, m: 2.0}}
+        materials: {{steel: {STEEL}}}
+        bodies:
+          - {{id: 1, mass: m, inertia: [Ix, Iy, 0.01], position: [0, 0, -1]}}
+        wires:
+          - {{name: w, from: {{body: "00"}}, to: {{body: 1, at: [0, 0, 0.02]}}, material: steel, radius: {RADIUS},
+              length: {{loaded: 0.98}}}}
+        """)
+    s = sensitivities(Variants(path), ["I", "Iy"])
+    pairs = [k for k, d in enumerate(s.dofs) if d in ("x", "y", "pitch", "roll")]
+    assert len(pairs) == 4
+    np.testing.assert_allclose(s.eigen[pairs, 0], s.difference[pairs, 0], rtol=1e-6, atol=1e-9)
+    assert np.all(np.abs(s.eigen[pairs, 0]) > 1e-3)   # the inertia moves them
+    assert np.isnan(s.eigen[pairs, 1]).all()
