@@ -65,8 +65,8 @@ def exact_derivatives(variants, name: str) -> tuple[np.ndarray, np.ndarray]:
                                     variants.temperature, validated=variants.schema)
             d = derivatives(compiled, variants.nominal_equilibrium, stepped)
         except np.exceptions.ComplexWarning as exc:
-            raise SusError(f"{variants.file}: the exact derivative by '{name}' cannot be taken ({exc}: a "
-                           "number of this model is not carried as complex); the difference route stands") from None
+            raise SusError(f"{variants.file}: the exact derivative by '{name}' cannot be taken: a number it "
+                           f"reaches is not carried as complex by sus ({exc}); please report this model") from None
     var = compiled.indices("var")
     return d.K_condensed[:var.size, :var.size], d.M[np.ix_(var, var)]
 
