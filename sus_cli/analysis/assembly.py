@@ -172,6 +172,22 @@ def group_operator(group: np.ndarray, position: np.ndarray, value: np.ndarray, g
     return out
 
 
+def stacked_operator(K: np.ndarray, M: np.ndarray, G: np.ndarray, loss, groups: int, limit: int = DENSE_PRODUCT):
+    """A(f) = K − ω² M + i ω G + i Σ_g φ_g(f) B_g at P flat positions as one real product: the
+    operator O (3 + groups, 2P) with [1, −ω², ω, φ_1 … φ_g] (F, 3 + groups) @ O = A's real and
+    imaginary parts interleaved, i.e. A (F, P) complex viewed as floats, with no strided writes
+    (one BLAS call instead of five passes over A). ``loss`` is (B (groups, R) dense, the R
+    positions it reaches) or None. None if O would hold more than ``limit`` numbers or B is sparse."""
+    if loss is not None and not isinstance(loss[0], np.ndarray) or (3 + groups) * 2 * K.size > limit:
+        return None
+    out = np.zeros((3 + groups, K.size, 2))
+    out[0, :, 0], out[1, :, 0], out[2, :, 1] = K, M, G
+    if loss is not None:
+        operator, reached = loss
+        out[3:, reached, 1] = operator
+    return out.reshape(3 + groups, 2 * K.size)
+
+
 def weighted(weights: np.ndarray, operator) -> np.ndarray:
     """weights (F, G) @ operator (G, P), for a dense or a scipy.sparse operator: (F, P) dense."""
     if isinstance(operator, np.ndarray):

@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SusError, UsageError
+from ..mechanics.losses import phi_of_terms
 from .assembly import (CHUNK_BYTES, DENSE_BLOCK, SMALL_DENSE, PartEntries, banded_layout, banded_solve, columns_of,
                        compact, components, dense_solve, group_operator, loss_keys, nonzero_columns, part_entries,
-                       stack_rows, static_adjacency, weighted)
+                       stack_rows, stacked_operator, static_adjacency, weighted)
 from .mirror import commutes, even_odd_bases, mirror_axes, reduced_map, signed_permutation
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRIES, ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
@@ -66,6 +67,7 @@ class BlockOperators:
     loss: object              # (operator (groups, R) dense or scipy.sparse, the R positions it reaches) or None
     wires: list
     layout: object = None     # the banded layout of a large block, once asked (False: none)
+    stacked: object = None    # K, M, G and the losses as one real operator (assembly.stacked_operator; False: none)
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -120,9 +122,34 @@ class Dynamics:
         (:func:`sus_cli.analysis.assembly.loss_keys`)."""
         cache = self._for_grid(f)
         key = ("phi", self._loss_keys.get(id(part), id(part)))
+        if key not in cache and "phis" not in cache:
+            self._phis(f)
         if key not in cache:
             cache[key] = part.phi(f)
         return cache[key]
+
+    def _phis(self, f: np.ndarray) -> None:
+        """φ(f) of every distinct loss of the model's parts into the grid's cache: the constants and
+        Debye peaks of all of them (:meth:`sus_cli.mechanics.losses.Loss.phi_terms`) in one array
+        operation, which gives each part's ``phi`` bit for bit (a Python call per loss costs ~50 µs,
+        its arithmetic ~5); a loss of another form (an expression) by its own ``phi``. A value that
+        is not finite or above 1 is passed to the part's ``phi``, which refuses it with its message."""
+        cache = self._for_grid(f)
+        cache["phis"] = True
+        first: dict = {}   # key -> (part, terms): in the parts' order, so errors come in that order
+        for part in self.mats.parts:
+            key = ("phi", self._loss_keys.get(id(part), id(part)))
+            if part.loss is None or key in first or key in cache:
+                continue
+            terms = part.loss.phi_terms(part.context)
+            if terms is None:
+                cache[key] = part.phi(f)
+            else:
+                first[key] = (part, terms)
+        values = phi_of_terms([terms for _, terms in first.values()], f)
+        fine = np.all(np.isfinite(values) & (values <= 1), axis=1)
+        for n, (key, (part, _)) in enumerate(first.items()):
+            cache[key] = values[n] if fine[n] else part.phi(f)
 
     def phi_key(self, part, f: np.ndarray) -> bytes:
         """:func:`sus_cli.analysis.violin.phi_key` of a part's φ(f), once per frequency grid."""
@@ -240,17 +267,28 @@ class Dynamics:
     def _values(self, f: np.ndarray, block: "BlockOperators", rows=slice(None)) -> np.ndarray:
         """A(f)'s entries at ``block.positions``, (F, P) complex (at the frequency positions ``rows``)."""
         w = 2 * np.pi * f[rows]
-        out = np.empty((w.size, block.positions.size), dtype=complex)
-        interleaved = out.view(float).reshape(w.size, block.positions.size, 2)   # written in place: no stacking
-        real, imag = interleaved[..., 0], interleaved[..., 1]
-        np.multiply(-(w**2)[:, None], block.M[None], out=real)
-        real += block.K[None]
-        imag[...] = 0.0
-        if block.loss is not None:
-            operator, reached = block.loss
-            imag[:, reached] = weighted(self.loss_groups(f).phis[:, rows].T, operator)
-        if block.G.any():
-            imag += w[:, None] * block.G[None]
+        phis = self.loss_groups(f).phis
+        if block.stacked is None:
+            stacked = stacked_operator(block.K, block.M, block.G, block.loss, len(phis))
+            block.stacked = False if stacked is None else stacked
+        if block.stacked is not False:   # a small block: one real product gives A's interleaved parts
+            coefficients = np.empty((w.size, block.stacked.shape[0]))
+            coefficients[:, 0], coefficients[:, 1], coefficients[:, 2] = 1.0, -(w**2), w
+            coefficients[:, 3:] = phis[:, rows].T
+            out = (coefficients @ block.stacked).view(complex)
+            real, imag = out.real, out.imag
+        else:
+            out = np.empty((w.size, block.positions.size), dtype=complex)
+            interleaved = out.view(float).reshape(w.size, block.positions.size, 2)   # written in place: no stacking
+            real, imag = interleaved[..., 0], interleaved[..., 1]
+            np.multiply(-(w**2)[:, None], block.M[None], out=real)
+            real += block.K[None]
+            imag[...] = 0.0
+            if block.loss is not None:
+                operator, reached = block.loss
+                imag[:, reached] = weighted(phis[:, rows].T, operator)
+            if block.G.any():
+                imag += w[:, None] * block.G[None]
         for real_part, imag_part, q_op, at in block.wires:   # every wire in one product
             real[:, at] += weighted(real_part[rows], q_op)
             imag[:, at] += weighted(imag_part[rows], q_op)

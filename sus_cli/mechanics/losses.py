@@ -70,6 +70,13 @@ class Loss:
     def phi(self, f: np.ndarray, ctx: LossContext) -> np.ndarray:
         raise NotImplementedError
 
+    def phi_terms(self, ctx: LossContext) -> list | None:
+        """φ(f) as its terms, in the order ``phi`` adds them: (constant, 0, 0) for a constant, (0, Δ, τ)
+        for a Debye peak Δ ωτ / (1 + ω²τ²) (τ in s); None if it is not of that form (an expression).
+        The numbers do not depend on f, so many parts' φ can be evaluated in one array operation
+        (:func:`phi_of_terms`) that gives the same numbers as ``phi``, bit for bit."""
+        return None
+
 
 @dataclass
 class Structural(Loss):
@@ -81,6 +88,12 @@ class Structural(Loss):
             value = _material_value(ctx, "loss_angle", "structural: true")
         return np.full(np.shape(f), float(value))
 
+    def phi_terms(self, ctx):
+        value = self.value
+        if value is None:
+            value = _material_value(ctx, "loss_angle", "structural: true")
+        return [(float(value), 0.0, 0.0)]
+
 
 @dataclass
 class Thermoelastic(Loss):
@@ -89,9 +102,30 @@ class Thermoelastic(Loss):
     error: Callable | None = field(default=None, repr=False, compare=False)  # (path, message) -> ModelError
 
     def phi(self, f, ctx):
-        mat = ctx.material if self.material is None else self.materials[self.material]
         if ctx.part in ("stretch", "torsion"):
             return np.zeros(np.shape(f))
+        tau, delta = self._parameters(ctx)
+        w = 2 * np.pi * np.asarray(f, dtype=float)
+        with np.errstate(all="ignore"):
+            value = delta * w * tau / (1 + (w * tau) ** 2)
+        if not np.all(np.isfinite(value)):
+            raise self.not_finite(ctx, tau, delta)
+        return value
+
+    def phi_terms(self, ctx):
+        if ctx.part in ("stretch", "torsion"):
+            return [(0.0, 0.0, 0.0)]
+        tau, delta = self._parameters(ctx)
+        return [(0.0, float(delta), float(tau))]
+
+    def not_finite(self, ctx, tau, delta) -> ModelError:
+        name = self.material or ctx.material_name or "(none)"
+        return ctx.error(f"the thermoelastic loss of material '{name}' is not a finite number "
+                         f"(τ = {tau:g} s, Δ = {delta:g}): check its numbers")
+
+    def _parameters(self, ctx):
+        """(τ, Δ) of the element, its material's numbers checked."""
+        mat = ctx.material if self.material is None else self.materials[self.material]
         need = ("youngs_modulus", "density", "specific_heat", "thermal_conductivity", "thermal_expansion")
         missing = [k for k in need if mat is None or mat.get(k) is None]
         name = self.material or ctx.material_name or "(none)"
@@ -108,14 +142,29 @@ class Thermoelastic(Loss):
                 ctx.section.kind == "blade" and not ctx.section.thickness > 0:
             raise ctx.error("thermoelastic loss needs the element's cross-section (a blade's thickness, "
                             "a wire's radius or ribbon)")
-        tau, delta = thermoelastic_parameters(mat, ctx.section, ctx.temperature, ctx.tension)
-        w = 2 * np.pi * np.asarray(f, dtype=float)
-        with np.errstate(all="ignore"):
-            value = delta * w * tau / (1 + (w * tau) ** 2)
-        if not np.all(np.isfinite(value)):
-            raise ctx.error(f"the thermoelastic loss of material '{name}' is not a finite number "
-                            f"(τ = {tau:g} s, Δ = {delta:g}): check its numbers")
-        return value
+        return thermoelastic_parameters(mat, ctx.section, ctx.temperature, ctx.tension)
+
+
+def phi_of_terms(terms: list, f: np.ndarray) -> np.ndarray:
+    """φ(f) of several losses at once from their :meth:`Loss.phi_terms`, shape (losses, F): the same
+    operations, element by element and in the same order, as each loss's ``phi`` (a missing term is
+    a constant 0, which adds nothing), so the same numbers bit for bit; not checked (finite, ≤ 1)."""
+    f = np.asarray(f, dtype=float)
+    w = 2 * np.pi * f
+    out = np.zeros((len(terms), f.size))
+    depth = max((len(t) for t in terms), default=0)
+    padded = np.zeros((depth, len(terms), 3))
+    for n, items in enumerate(terms):
+        padded[:len(items), n] = items
+    for constant, delta, tau in padded.transpose(0, 2, 1):   # the k-th term of every loss
+        peak = tau != 0
+        value = np.repeat(constant[:, None], f.size, axis=1)
+        if np.any(peak):
+            wt = w[None] * tau[peak, None]
+            with np.errstate(all="ignore"):
+                value[peak] = delta[peak, None] * w[None] * tau[peak, None] / (1 + wt ** 2)
+        out = out + value
+    return out
 
 
 def thermoelastic_parameters(mat: dict, section: Section, temperature: float, tension: float = 0.0):
@@ -140,6 +189,9 @@ class Surface(Loss):
     depth: float | None  # m; None: the material's surface_loss_depth
 
     def phi(self, f, ctx):
+        return np.full(np.shape(f), self.phi_terms(ctx)[0][0])
+
+    def phi_terms(self, ctx):
         depth = self.depth
         if depth is None:
             depth = _material_value(ctx, "surface_loss_depth", "surface: true")
@@ -150,7 +202,7 @@ class Surface(Loss):
             value = math.inf
         if not math.isfinite(value):
             raise ctx.error("the surface loss is not a finite number (a section of zero size?)")
-        return np.full(np.shape(f), value)
+        return [(float(value), 0.0, 0.0)]
 
 
 def surface_factor(section: Section, part: str) -> float:
@@ -204,6 +256,15 @@ class Sum(Loss):
         out = np.zeros(np.shape(f))
         for term in self.terms:
             out = out + term.phi(f, ctx)
+        return out
+
+    def phi_terms(self, ctx):
+        out = []
+        for term in self.terms:
+            more = term.phi_terms(ctx)
+            if more is None:
+                return None
+            out += more
         return out
 
 
