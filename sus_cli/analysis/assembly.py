@@ -112,6 +112,20 @@ def loss_keys(mats) -> dict:
     return hit[1]
 
 
+_STATIC: dict = {}   # id(matrices) -> (weak reference to them, {key: value})
+
+
+def static_store(mats) -> dict:
+    """A dict for what depends on a linearisation only (not on the frequencies), shared by every
+    Dynamics of it and dropped with it."""
+    hit = _STATIC.get(id(mats))
+    if hit is None or hit[0]() is not mats:
+        for old in [k for k, v in _STATIC.items() if v[0]() is None]:   # linearisations gone
+            del _STATIC[old]
+        hit = _STATIC[id(mats)] = (weakref.ref(mats), {})
+    return hit[1]
+
+
 _ADJACENCY: dict = {}   # id(matrices) -> (weak reference to them, solved coordinates, (noise, adjacency))
 
 

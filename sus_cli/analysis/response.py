@@ -25,7 +25,7 @@ from ..errors import SusError, UsageError
 from ..mechanics.losses import phi_of_terms
 from .assembly import (CHUNK_BYTES, DENSE_BLOCK, SMALL_DENSE, PartEntries, banded_layout, banded_solve, columns_of,
                        compact, components, dense_solve, group_operator, loss_keys, nonzero_columns, part_entries,
-                       stack_rows, stacked_operator, static_adjacency, weighted)
+                       stack_rows, stacked_operator, static_adjacency, static_store, weighted)
 from .mirror import commutes, even_odd_bases, mirror_axes, reduced_map, signed_permutation
 from .signals import Signal, input_signal, output_signal
 from .violin import ENTRIES, ENTRY_PART, WireIncrement, congruence, pair_operator, pair_operators, phi_key
@@ -349,34 +349,61 @@ class Dynamics:
         if key not in cache:
             cache[key] = []
             block = self._block(f, pos)
-            coordinates = [self.compiled.coordinates[i] for i in self.solved[pos]]
-            for axis in mirror_axes(coordinates):
-                permutation = signed_permutation(coordinates, self.compiled.frame, axis)
-                bases = None if permutation is None else even_odd_bases(*permutation)
-                if bases is None or not self._mirror_holds(f, pos, block, *permutation):
-                    continue
-                maps = [reduced_map(basis, block.positions, pos.size) for basis in bases]
-                if sum(Z.size for _, Z in maps) > MIRROR_MAP:
-                    continue   # a large block: the dense change of basis would cost more than it saves
-                cache[key] = [(basis, self._reduced(block, *reduced)) for basis, reduced in zip(bases, maps)]
-                break
+            for split in self._static_splits(pos, block):
+                if self._mirror_holds(f, pos, block, *split["permutation"]):
+                    cache[key] = [(basis, self._reduced(block, positions, Z, static)) for basis, (positions, Z), static
+                                  in zip(split["bases"], split["maps"], split["static"])]
+                    break
         return cache[key]
 
-    def _mirror_holds(self, f: np.ndarray, pos: np.ndarray, block: "BlockOperators", partner, sign) -> bool:
-        """Whether the signed permutation (partner, sign) commutes with K, M, G, the losses' imaginary
-        part and the wires' mass (real and imaginary) over the block, each at the seven frequencies of
-        :meth:`blocks`, entry by entry within 1e4 ulps of its terms' scale (K: its terms' largest
-        entries; M, G: their own largest entry; the losses: the largest φ times K's; the wires: their largest
-        entry at each frequency, as an entry that vanishes by symmetry can be one Jacobian's rounding)."""
-        picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
+    def _static_splits(self, pos: np.ndarray, block: "BlockOperators") -> list:
+        """What of the mirror split of the block ``pos`` does not depend on the frequencies, once per
+        linearisation: for each axis (in turn) whose signed permutation (partner, sign) is an involution
+        of the block's coordinates and commutes with K, M and G (:meth:`_static_holds`), its even and
+        odd bases T, their maps Z and K, M, G mapped by them."""
+        store = static_store(self.mats)
+        key = ("mirror", pos.tobytes(), block.positions.tobytes())
+        if key in store:
+            return store[key]
+        splits = []
+        coordinates = [self.compiled.coordinates[i] for i in self.solved[pos]]
+        for axis in mirror_axes(coordinates):
+            permutation = signed_permutation(coordinates, self.compiled.frame, axis)
+            bases = None if permutation is None else even_odd_bases(*permutation)
+            if bases is None or not self._static_holds(pos, block, *permutation):
+                continue
+            maps = [reduced_map(basis, block.positions, pos.size) for basis in bases]
+            if sum(Z.size for _, Z in maps) > MIRROR_MAP:
+                continue   # a large block: the dense change of basis would cost more than it saves
+            static = [(block.K @ Z, block.M @ Z, block.G @ Z) for _, Z in maps]
+            splits.append({"permutation": permutation, "bases": bases, "maps": maps, "static": static})
+        store[key] = splits
+        return splits
+
+    def _static_holds(self, pos: np.ndarray, block: "BlockOperators", partner, sign) -> bool:
+        """Whether the signed permutation (partner, sign) commutes with K, M and G over the block, entry
+        by entry within 1e4 ulps of its terms' scale (K: its terms' largest entries; M, G: their own
+        largest entry)."""
         ulps = 1e4 * np.finfo(float).eps
         noise = static_adjacency(self.mats, self.solved)[0][np.ix_(pos, pos)].ravel()[block.positions]
         checks = [(block.K, noise), (block.M, np.full(noise.shape, ulps * np.max(np.abs(block.M)))),
                   (block.G, np.full(noise.shape, ulps * np.max(np.abs(block.G))))]
-        checks = [(values, scale, block.positions) for values, scale in checks]
+        return all(commutes(values, scale, block.positions, pos.size, partner, sign) for values, scale in checks)
+
+    def _mirror_holds(self, f: np.ndarray, pos: np.ndarray, block: "BlockOperators", partner, sign) -> bool:
+        """Whether the signed permutation (partner, sign), which commutes with K, M and G
+        (:meth:`_static_holds`), commutes with the losses' imaginary part and the wires' mass (real and
+        imaginary) over the block, each at the seven frequencies of :meth:`blocks`, entry by entry within
+        1e4 ulps of its terms' scale (the losses: the largest φ times K's; the wires: their largest
+        entry at each frequency, as an entry that vanishes by symmetry can be one Jacobian's rounding)."""
+        size = partner.size
+        picks = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
+        ulps = 1e4 * np.finfo(float).eps
+        checks = []
         if block.loss is not None:
             operator, reached = block.loss
             phis = self.loss_groups(f).phis[:, picks]
+            noise = static_adjacency(self.mats, self.solved)[0][np.ix_(pos, pos)].ravel()[block.positions]
             checks.append((weighted(phis.T, operator), np.max(phis, axis=0)[:, None] * noise[reached][None],
                            block.positions[reached]))
         for real, imag, q_op, at in block.wires:   # a wire's rounding: of its largest entries (Jacobians' zeros)
@@ -385,13 +412,13 @@ class Dynamics:
                 largest = np.max(weighted(np.abs(part), magnitude), axis=1, keepdims=True)
                 checks.append((weighted(part, q_op), np.broadcast_to(ulps * largest, (picks.size, at.size)),
                                block.positions[at]))
-        return all(commutes(values, scale, positions, pos.size, partner, sign)
+        return all(commutes(values, scale, positions, size, partner, sign)
                    for values, scale, positions in checks)
 
     @staticmethod
-    def _reduced(block: "BlockOperators", positions: np.ndarray, Z: np.ndarray) -> "BlockOperators":
+    def _reduced(block: "BlockOperators", positions: np.ndarray, Z: np.ndarray, static) -> "BlockOperators":
         """The operators of T A Tᵀ at its flat ``positions`` from A's (T A Tᵀ = A[block.positions] @ Z):
-        each of A's terms mapped by Z, as A(f) is linear in them."""
+        each of A's terms mapped by Z, as A(f) is linear in them; ``static`` is (K Z, M Z, G Z)."""
         def mapped(operator, rows):
             product = np.asarray(operator @ Z[rows])
             keep = np.nonzero(np.any(product != 0, axis=0))[0]
@@ -402,7 +429,7 @@ class Dynamics:
             operator, reached = mapped(*block.loss)
             loss = (operator, reached) if reached.size else None
         wires = [(real, imag, *mapped(q_op, at)) for real, imag, q_op, at in block.wires]
-        return BlockOperators(positions, block.K @ Z, block.M @ Z, block.G @ Z, loss, wires)
+        return BlockOperators(positions, *static, loss, wires)
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
