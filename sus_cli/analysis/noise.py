@@ -75,7 +75,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     for part in lossy:
         phi = dyn.phi(part, f)
         label = part_label(part)
-        key = (label, phi.tobytes(), part.temperature)
+        key = (label, dyn.phi_index(part, f), part.temperature)   # equal φ arrays, equal indices
         keys.setdefault(key, (label, phi, part.temperature))
         owner.append(key)
     for damper in dampers:
@@ -118,7 +118,7 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
             # within ~1e-8 of a wire's own mode ΔD ~ 1/(ω − ω_n)²: its rounding, not a sign error
             scales = (np.abs(d) * np.abs(weights)) @ split
             for n, (part, phi) in enumerate(losses[0]):
-                key = (part_label(part), phi.tobytes(), part.temperature)
+                key = (part_label(part), dyn.phi_index(part, f), part.temperature)
                 keys.setdefault(key, (key[0], phi, part.temperature))
                 present.add(list(keys).index(key))
                 extra[key] = extra.get(key, 0.0) + energy[:, n]

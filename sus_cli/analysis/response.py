@@ -151,6 +151,17 @@ class Dynamics:
         for n, (key, (part, _)) in enumerate(first.items()):
             cache[key] = values[n] if fine[n] else part.phi(f)
 
+    def phi_index(self, part, f: np.ndarray) -> int:
+        """A number for the part's φ(f) on this grid, equal for two parts exactly when their φ arrays
+        are equal (bit for bit); once per grid and distinct loss, so that merging parts by φ hashes
+        each distinct array once, not a copy of it per part."""
+        cache = self._for_grid(f)
+        key = ("phi index", self._loss_keys.get(id(part), id(part)))
+        if key not in cache:
+            index = cache.setdefault("phi indices", {})
+            cache[key] = index.setdefault(self.phi(part, f).tobytes(), len(index))
+        return cache[key]
+
     def phi_key(self, part, f: np.ndarray) -> bytes:
         """:func:`sus_cli.analysis.violin.phi_key` of a part's φ(f), once per frequency grid."""
         cache = self._for_grid(f)
@@ -171,16 +182,17 @@ class Dynamics:
         cache = self._for_grid(f)
         if "groups" not in cache:
             parts = [part for part in self.mats.parts if part.loss is not None]
-            index: dict = {}
+            index: dict = {}   # phi_index -> group, or −1 for a φ that is 0 on the grid
             phis = []
             group_of_part = np.full(len(parts), -1)
             for n, part in enumerate(parts):
-                phi = self.phi(part, f)
-                if not np.any(phi):
-                    continue
-                group_of_part[n] = index.setdefault(phi.tobytes(), len(phis))
-                if group_of_part[n] == len(phis):
-                    phis.append(phi)
+                distinct = self.phi_index(part, f)
+                if distinct not in index:
+                    phi = self.phi(part, f)
+                    index[distinct] = len(phis) if np.any(phi) else -1
+                    if index[distinct] >= 0:
+                        phis.append(phi)
+                group_of_part[n] = index[distinct]
             entries = part_entries(self.mats, parts, self._solved_row, self._param_row)
             cache["groups"] = LossGroups(np.array(phis).reshape(len(phis), f.size), entries, group_of_part)
         return cache["groups"]
