@@ -136,12 +136,15 @@ class Dynamics:
         is not finite or above 1 is passed to the part's ``phi``, which refuses it with its message."""
         cache = self._for_grid(f)
         cache["phis"] = True
+        store = static_store(self.mats)   # the terms depend on the loss and its numbers only: the key
         first: dict = {}   # key -> (part, terms): in the parts' order, so errors come in that order
         for part in self.mats.parts:
             key = ("phi", self._loss_keys.get(id(part), id(part)))
             if part.loss is None or key in first or key in cache:
                 continue
-            terms = part.loss.phi_terms(part.context)
+            if key not in store:
+                store[key] = part.loss.phi_terms(part.context)
+            terms = store[key]
             if terms is None:
                 cache[key] = part.phi(f)
             else:

@@ -157,13 +157,11 @@ def phi_of_terms(terms: list, f: np.ndarray) -> np.ndarray:
     for n, items in enumerate(terms):
         padded[:len(items), n] = items
     for constant, delta, tau in padded.transpose(0, 2, 1):   # the k-th term of every loss
-        peak = tau != 0
-        value = np.repeat(constant[:, None], f.size, axis=1)
-        if np.any(peak):
-            wt = w[None] * tau[peak, None]
+        out += constant[:, None]   # a peak's constant is 0: adding it changes nothing
+        peak = np.nonzero(tau != 0)[0]
+        if peak.size:
             with np.errstate(all="ignore"):
-                value[peak] = delta[peak, None] * w[None] * tau[peak, None] / (1 + wt ** 2)
-        out = out + value
+                out[peak] += delta[peak, None] * w[None] * tau[peak, None] / (1 + (w[None] * tau[peak, None]) ** 2)
     return out
 
 
