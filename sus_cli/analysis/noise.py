@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SusError, UsageError
-from .assembly import columns_of, group_operator, nonzero_columns, part_entries, weighted
+from .assembly import columns_of, group_operator, nonzero_columns, part_entries, static_store, weighted
 from .response import Dynamics, Signal
 from .violin import ENTRY_PART
 
@@ -95,10 +95,8 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     energies = weighted(_outer(u, flat, ns), group_operator(at, key_at[inside], values[inside], flat.size,
                                                            len(keys)))       # (F, keys)
     # the entries of the elements with a coordinate in the block (even if all their values there are 0)
-    items = lossy + dampers
-    owners = np.repeat([order[key] for key in owner], [item.idx.size for item in items]) if items else np.zeros(0, int)
-    solved = dyn.positions(np.concatenate([item.idx for item in items]) if items else np.zeros(0, int))[0]
-    present = set(np.unique(owners[(solved >= 0) & (where[np.maximum(solved, 0)] >= 0)]).tolist())
+    in_block = _items_in_block(dyn, lossy + dampers, sub)
+    present = set(np.array([order[key] for key in owner], dtype=int)[in_block].tolist())
 
     # the wires' mass: uᴴ ΔD_j(ω) u at each frequency, added to the energy of part j's entry; the
     # copies of a wire that share its arrays and its entry take one product (analysis.violin.pair_operator)
@@ -134,10 +132,11 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
             energy[:, i] = energies[:, n]
         if key in extra:
             energy[:, i] += extra[key]
-        if phi is not None:
-            weight[:, i] = phi / w
         if key in rounding:
             tolerance[:, i] = 1e-10 * phi * rounding[key] / w
+    lossy_at = [i for i, (_, _, (_, phi, _)) in enumerate(listed) if phi is not None]
+    if lossy_at:   # φ/ω of every lossy entry in one operation (a damper's weight stays 1)
+        weight[:, lossy_at] = (np.array([listed[i][2][1] for i in lossy_at]) / w).T
     dissipation = weight * energy
     check_dissipation(dissipation, [label for _, _, (label, _, _) in listed], tolerance)
     labels = list(dict.fromkeys(label for _, _, (label, _, _) in listed))
@@ -151,6 +150,19 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
     contributions = {label: psd[:, k].copy() for k, label in enumerate(labels)}
     total = psd.sum(axis=1) if labels else np.zeros(f.size)
     return Noise(frequency=f, psd=total, unit=output.unit, contributions=contributions, temperatures=temperatures)
+
+
+def _items_in_block(dyn: Dynamics, items: list, sub: np.ndarray) -> np.ndarray:
+    """Whether each lossy part or damper has a coordinate in the block ``sub`` (positions in the solved
+    coordinates): static, so once per linearisation, block and list of items."""
+    store = static_store(dyn.mats)
+    key = ("noise items", sub.tobytes(), tuple(id(item) for item in items))
+    if key not in store:
+        where = np.full(dyn.solved.size, -1)
+        where[sub] = np.arange(sub.size)
+        solved = [dyn.positions(item.idx)[0] for item in items]
+        store[key] = np.array([bool(np.any((q >= 0) & (where[np.maximum(q, 0)] >= 0))) for q in solved], dtype=bool)
+    return store[key]
 
 
 def _outer(u: np.ndarray, flat: np.ndarray, size: int) -> np.ndarray:
