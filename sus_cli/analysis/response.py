@@ -320,20 +320,26 @@ class Dynamics:
         """
         f = np.asarray(f, dtype=float)
         block = self._block(f, pos)
-        if pos.size <= DENSE_BLOCK and self.mirror_split(f, pos):
-            out = np.zeros(rhs.shape, dtype=complex)
+        halves = self.mirror_split(f, pos) if pos.size <= DENSE_BLOCK else []
+        if halves:
+            k = rhs.shape[2]
             columns = np.ascontiguousarray(rhs.transpose(0, 2, 1)).reshape(-1, pos.size)   # (F k, n): one product
-            for basis, half in self.mirror_split(f, pos):   # x = Σ Tᵀ (T A Tᵀ)⁻¹ T rhs over both halves
+            bases = np.vstack([basis for basis, _ in halves])    # both halves' rows: T of the whole block
+            projected = columns @ bases.T
+            rounding = 1e4 * np.finfo(float).eps * (np.abs(columns) @ np.abs(bases.T))
+            out = None
+            start = 0
+            for basis, half in halves:   # x = Σ Tᵀ (T A Tᵀ)⁻¹ T rhs over both halves
                 m = basis.shape[0]
-                projected = columns @ basis.T
-                rounding = 1e4 * np.finfo(float).eps * (np.abs(columns) @ np.abs(basis.T))
-                if np.all(np.abs(projected) <= rounding):
+                part, start = slice(start, start + m), start + m
+                if np.all(np.abs(projected[:, part]) <= rounding[:, part]):
                     continue   # a symmetric input or output (the quad's x00, x3) has no odd part but rounding
-                projected = projected.reshape(f.size, -1, m).transpose(0, 2, 1)
-                x = self.solve(self._values(f, half).reshape(f.size, m, m), projected)   # the half is dense
-                out += (np.ascontiguousarray(x.transpose(0, 2, 1)).reshape(-1, m) @ basis).reshape(
-                    f.size, -1, pos.size).transpose(0, 2, 1)
-            return out
+                x = self.solve(self._values(f, half).reshape(f.size, m, m),   # the half is dense
+                               projected[:, part].reshape(f.size, k, m).transpose(0, 2, 1))
+                back = (np.ascontiguousarray(x.transpose(0, 2, 1)).reshape(-1, m) @ basis).reshape(
+                    f.size, k, pos.size).transpose(0, 2, 1)
+                out = back if out is None else out + back
+            return np.zeros(rhs.shape, dtype=complex) if out is None else out
         if pos.size <= DENSE_BLOCK:
             A = np.zeros((f.size, pos.size * pos.size), dtype=complex)
             A[:, block.positions] = self._values(f, block)
