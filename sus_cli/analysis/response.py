@@ -67,7 +67,14 @@ class BlockOperators:
     loss: object              # (operator (groups, R) dense or scipy.sparse, the R positions it reaches) or None
     wires: list
     layout: object = None     # the banded layout of a large block, once asked (False: none)
-    stacked: object = None    # K, M, G and the losses as one real operator (assembly.stacked_operator; False: none)
+    stacked: object = False   # K, M, G and the losses as one real operator (assembly.stacked_operator), or False
+    static_key: tuple = ()    # its frequency-independent part's key in the linearisation's store (static_store)
+
+
+def _stacked(K: np.ndarray, M: np.ndarray, G: np.ndarray, loss, groups: int):
+    """:func:`sus_cli.analysis.assembly.stacked_operator`, or False where there is none."""
+    stacked = stacked_operator(K, M, G, loss, groups)
+    return False if stacked is None else stacked
 
 
 def frequencies(fmin: float, fmax: float, points: int) -> np.ndarray:
@@ -254,19 +261,33 @@ class Dynamics:
         key = ("block", pos.tobytes())
         if key in cache:
             return cache[key]
+        groups = self.loss_groups(f)
+        operators = self.wire_operators(f, pos)
+        # what does not depend on the frequencies but through which parts share a φ: once per linearisation
+        static_key = ("block", pos.tobytes(), groups.group_of_part.tobytes(), len(groups.phis),
+                      tuple(touched.tobytes() for *_, touched in operators))
+        store = static_store(self.mats)
+        if static_key not in store:
+            store[static_key] = self._static_block(pos, groups, [touched for *_, touched in operators])
+        positions, K, M, G, loss, stacked = store[static_key]
+        wires = [(real, imag, q_op, np.searchsorted(positions, touched)) for real, imag, q_op, touched in operators]
+        cache[key] = BlockOperators(positions, K, M, G, loss, wires, stacked=stacked, static_key=static_key)
+        return cache[key]
+
+    def _static_block(self, pos: np.ndarray, groups: "LossGroups", touched: list) -> tuple:
+        """(positions, K, M, G, loss, stacked) of :class:`BlockOperators` over the block ``pos``, from the
+        linearisation, the loss groups' parts and the flat positions some wire's mass reaches."""
         size = pos.size
         q = self.solved[pos]
         K, M, G = (m[np.ix_(q, q)].ravel() for m in (self.mats.K, self.mats.M, self.mats.G))
         where = np.full(self.solved.size, -1)
         where[pos] = np.arange(size)
-        groups = self.loss_groups(f)
         rows, cols, values, group = groups.select(0)
         inside = (where[rows] >= 0) & (where[cols] >= 0)
         loss_flat = where[rows[inside]] * size + where[cols[inside]]
-        operators = self.wire_operators(f, pos)
         # only the entries something reaches (and the diagonal): even a small block is mostly zeros
         reached = [np.nonzero((K != 0) | (M != 0) | (G != 0))[0], loss_flat, np.arange(size) * (size + 1)]
-        positions = np.unique(np.concatenate(reached + [touched for *_, touched in operators]))
+        positions = np.unique(np.concatenate(reached + touched))
         loss = None
         if len(groups.phis) and loss_flat.size:   # over the entries some loss reaches
             reached, at = np.unique(np.searchsorted(positions, loss_flat), return_inverse=True)
@@ -275,17 +296,13 @@ class Dynamics:
             if not isinstance(operator, np.ndarray) and operator.nnz > 0.2 * len(groups.phis) * reached.size:
                 operator = operator.toarray()   # not sparse enough to gain from a sparse product
             loss = (operator, reached)
-        wires = [(real, imag, q_op, np.searchsorted(positions, touched)) for real, imag, q_op, touched in operators]
-        cache[key] = BlockOperators(positions, K[positions], M[positions], G[positions], loss, wires)
-        return cache[key]
+        K, M, G = K[positions], M[positions], G[positions]
+        return positions, K, M, G, loss, _stacked(K, M, G, loss, len(groups.phis))
 
     def _values(self, f: np.ndarray, block: "BlockOperators", rows=slice(None)) -> np.ndarray:
         """A(f)'s entries at ``block.positions``, (F, P) complex (at the frequency positions ``rows``)."""
         w = 2 * np.pi * f[rows]
         phis = self.loss_groups(f).phis
-        if block.stacked is None:
-            stacked = stacked_operator(block.K, block.M, block.G, block.loss, len(phis))
-            block.stacked = False if stacked is None else stacked
         if block.stacked is not False:   # a small block: one real product gives A's interleaved parts
             coefficients = np.empty((w.size, block.stacked.shape[0]))
             coefficients[:, 0], coefficients[:, 1], coefficients[:, 2] = 1.0, -(w**2), w
@@ -370,10 +387,12 @@ class Dynamics:
         if key not in cache:
             cache[key] = []
             block = self._block(f, pos)
-            for split in self._static_splits(pos, block):
+            for axis, split in enumerate(self._static_splits(pos, block)):
                 if self._mirror_holds(f, pos, block, *split["permutation"]):
-                    cache[key] = [(basis, self._reduced(block, positions, Z, static)) for basis, (positions, Z), static
-                                  in zip(split["bases"], split["maps"], split["static"])]
+                    cache[key] = [(basis, self._reduced(block, positions, Z, static, len(self.loss_groups(f).phis),
+                                                        block.static_key + (axis, n)))
+                                  for n, (basis, (positions, Z), static)
+                                  in enumerate(zip(split["bases"], split["maps"], split["static"]))]
                     break
         return cache[key]
 
@@ -436,21 +455,27 @@ class Dynamics:
         return all(commutes(values, scale, positions, size, partner, sign)
                    for values, scale, positions in checks)
 
-    @staticmethod
-    def _reduced(block: "BlockOperators", positions: np.ndarray, Z: np.ndarray, static) -> "BlockOperators":
+    def _reduced(self, block: "BlockOperators", positions: np.ndarray, Z: np.ndarray, static, groups: int,
+                 key: tuple) -> "BlockOperators":
         """The operators of T A Tᵀ at its flat ``positions`` from A's (T A Tᵀ = A[block.positions] @ Z):
-        each of A's terms mapped by Z, as A(f) is linear in them; ``static`` is (K Z, M Z, G Z)."""
+        each of A's terms mapped by Z, as A(f) is linear in them; ``static`` is (K Z, M Z, G Z), ``groups``
+        the number of loss groups. The losses' map is kept in the linearisation's store under ``key``
+        (the block's static key, the axis and the half), the wires' is made per grid."""
         def mapped(operator, rows):
             product = np.asarray(operator @ Z[rows])
             keep = np.nonzero(np.any(product != 0, axis=0))[0]
             return product[:, keep], keep
 
-        loss = None
-        if block.loss is not None:
-            operator, reached = mapped(*block.loss)
-            loss = (operator, reached) if reached.size else None
+        store = static_store(self.mats)
+        if ("half",) + key not in store:
+            loss = None
+            if block.loss is not None:
+                operator, reached = mapped(*block.loss)
+                loss = (operator, reached) if reached.size else None
+            store[("half",) + key] = (loss, _stacked(*static, loss, groups))
+        loss, stacked = store[("half",) + key]
         wires = [(real, imag, *mapped(q_op, at)) for real, imag, q_op, at in block.wires]
-        return BlockOperators(positions, *static, loss, wires)
+        return BlockOperators(positions, *static, loss, wires, stacked=stacked)
 
     def wire_entries(self, f: np.ndarray, pos: np.ndarray, key=None) -> dict:
         """The wires with mass grouped by the L they share (and by ``key(wire's losses)``): {group:
@@ -522,10 +547,15 @@ class Dynamics:
             if len(groups.phis):
                 # the imaginary part as it enters A: parts whose couplings cancel in the sum
                 # (four fibres, each with its own tension-dependent φ) cancel here too
-                rows, cols, values, group = groups.select(0)
-                flat, at = compact(rows * ns + cols, ns * ns)
+                store = static_store(self.mats)   # the operator depends on which parts share a φ only
+                static_key = ("loss adjacency", groups.group_of_part.tobytes(), len(groups.phis))
+                if static_key not in store:
+                    rows, cols, values, group = groups.select(0)
+                    flat, at = compact(rows * ns + cols, ns * ns)
+                    store[static_key] = flat, group_operator(group, at, values, len(groups.phis), flat.size)
+                flat, operator = store[static_key]
                 phis = groups.phis[:, picks]                                   # (groups, picks)
-                imag = weighted(phis.T, group_operator(group, at, values, len(phis), flat.size))   # (picks, P)
+                imag = weighted(phis.T, operator)                              # (picks, P)
                 scale = np.max(phis, axis=0)[:, None] * noise.ravel()[flat][None]
                 adjacency.ravel()[flat[np.any(np.abs(imag) > scale, axis=0)]] = True
             if self.wires:   # the wires' mass, summed over the wires as K is: their symmetric parts cancel
