@@ -140,3 +140,19 @@ def test_a_second_dynamics_reuses_the_static_parts_to_the_same_numbers():
     assert np.array_equal(first[0], second[0]) and np.array_equal(first[1], second[1])
     assert first[2].keys() == second[2].keys()
     assert all(np.array_equal(first[2][k], second[2][k]) for k in first[2])
+
+
+def test_two_grids_with_the_same_size_and_ends_are_not_confused():
+    """One Dynamics asked on a log-spaced grid and then on a linear one with the same size and ends (and
+    back): each answer equals a fresh Dynamics' on that grid (the per-grid cache was keyed by size and
+    ends only, so the second grid got the first one's φ and loss groups)."""
+    model = sus_cli.load_model("quad", without=("violin",))
+    log, linear = np.logspace(0, 2, 50), np.linspace(1, 100, 50)
+    dyn = Dynamics(model)
+
+    def tf(d, f):
+        return d.transfer([d.input("x00")], [d.output("x3")], f)
+
+    first, second, third = tf(dyn, log), tf(dyn, linear), tf(dyn, log)
+    assert np.array_equal(second, tf(Dynamics(model), linear))
+    assert np.array_equal(first, third) and np.array_equal(first, tf(Dynamics(model), log))

@@ -104,7 +104,9 @@ class Dynamics:
         self._solved_row[self.solved] = np.arange(self.solved.size)
         self._param_row = np.full(len(self.names), -1)
         self._param_row[self.param] = np.arange(self.param.size)
-        self._grid = None         # the frequency grid the cache below belongs to
+        self._grid = None         # (size, first, last) of the array last seen, which is _grid_array
+        self._grid_array = None
+        self._grid_values = None  # a copy of the frequency grid the cache below belongs to
         self._cache: dict = {}     # per grid: φ of each part, merged loss groups, blocks
         self._wires = None         # the wires with mass (analysis.violin.MassiveWire), when first asked
         self._loss_keys = loss_keys(mats)   # parts with equal keys share one φ(f)
@@ -181,10 +183,14 @@ class Dynamics:
         return cache[key]
 
     def _for_grid(self, f: np.ndarray) -> dict:
-        """The cache of quantities that depend on the frequency grid, reset when it changes."""
-        grid = (f.size, float(f[0]), float(f[-1]))
-        if grid != self._grid:
-            self._grid, self._cache = grid, {}
+        """The cache of quantities that depend on the frequency grid, reset when it changes: the same
+        array with the same ends as the last call (the hot path, ~100 calls per analysis), else
+        compared by value (two grids may share their size and ends: linear and log-spaced)."""
+        if f is self._grid_array and (f.size, float(f[0]), float(f[-1])) == self._grid:
+            return self._cache
+        if self._grid_values is None or f.shape != self._grid_values.shape or not np.array_equal(f, self._grid_values):
+            self._grid_values, self._cache = np.array(f, dtype=float), {}
+        self._grid_array, self._grid = f, (f.size, float(f[0]), float(f[-1]))
         return self._cache
 
     def loss_groups(self, f: np.ndarray) -> "LossGroups":
