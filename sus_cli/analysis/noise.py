@@ -69,13 +69,12 @@ def thermal_noise(dyn: Dynamics, output: Signal, f: np.ndarray, group_by: str = 
 
     # the parts that share a label, a loss angle and a temperature are merged into one entry
     keys: dict = {}   # key -> (label, φ or None for a damper, temperature)
-    lossy = [part for part in dyn.mats.parts if part.loss is not None]
+    lossy, phis, indices = dyn.lossy_phis(f)
     dampers = list(dyn.mats.dampers)
     owner = []
-    for part in lossy:
-        phi = dyn.phi(part, f)
+    for part, phi, index in zip(lossy, phis, indices):
         label = part_label(part)
-        key = (label, dyn.phi_index(part, f), part.temperature)   # equal φ arrays, equal indices
+        key = (label, index, part.temperature)   # equal φ arrays, equal indices
         keys.setdefault(key, (label, phi, part.temperature))
         owner.append(key)
     for damper in dampers:
@@ -168,7 +167,8 @@ def _items_in_block(dyn: Dynamics, items: list, sub: np.ndarray) -> np.ndarray:
 def _outer(u: np.ndarray, flat: np.ndarray, size: int) -> np.ndarray:
     """Re(u*_a u_b) at the flat positions a·size + b, (F, positions)."""
     a, b = flat // size, flat % size
-    return u.real[:, a] * u.real[:, b] + u.imag[:, a] * u.imag[:, b]
+    real, imag = np.ascontiguousarray(u.real.T), np.ascontiguousarray(u.imag.T)   # (size, F): whole rows gathered
+    return (real[a] * real[b] + imag[a] * imag[b]).T
 
 
 def check_dissipation(dissipation: np.ndarray, tags: list, rounding=0.0) -> None:

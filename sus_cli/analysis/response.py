@@ -174,6 +174,14 @@ class Dynamics:
             cache[key] = index.setdefault(self.phi(part, f).tobytes(), len(index))
         return cache[key]
 
+    def lossy_phis(self, f: np.ndarray) -> tuple:
+        """(the model's lossy parts, φ(f) of each, :meth:`phi_index` of each), once per frequency grid."""
+        cache = self._for_grid(f)
+        if "lossy" not in cache:
+            parts = [part for part in self.mats.parts if part.loss is not None]
+            cache["lossy"] = (parts, [self.phi(part, f) for part in parts], [self.phi_index(part, f) for part in parts])
+        return cache["lossy"]
+
     def phi_key(self, part, f: np.ndarray) -> bytes:
         """:func:`sus_cli.analysis.violin.phi_key` of a part's φ(f), once per frequency grid."""
         cache = self._for_grid(f)
@@ -197,14 +205,12 @@ class Dynamics:
         """The lossy parts merged by equal φ(f) (:class:`LossGroups`), once per frequency grid."""
         cache = self._for_grid(f)
         if "groups" not in cache:
-            parts = [part for part in self.mats.parts if part.loss is not None]
+            parts, part_phis, indices = self.lossy_phis(f)
             index: dict = {}   # phi_index -> group, or −1 for a φ that is 0 on the grid
             phis = []
             group_of_part = np.full(len(parts), -1)
-            for n, part in enumerate(parts):
-                distinct = self.phi_index(part, f)
+            for n, (phi, distinct) in enumerate(zip(part_phis, indices)):
                 if distinct not in index:
-                    phi = self.phi(part, f)
                     index[distinct] = len(phis) if np.any(phi) else -1
                     if index[distinct] >= 0:
                         phis.append(phi)
