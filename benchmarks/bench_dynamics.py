@@ -4,12 +4,15 @@ wires: `--without violin`) and of the same for quad-full, against pygwinc's susp
 
 pygwinc solves two 1-D chains in closed form; sus solves the full 3-D model (the quad: 24 vars +
 6 floats, in its independent blocks) with a complex K(f) built from ~60 lossy parts. Each run
-builds a fresh Dynamics (φ of every part, loss groups, blocks, support force, solves), after the
-equilibrium (bench_modes.py). Targets (issue 14): quad ≤ 2, quad-full ≤ 4. The runs of the four
-jobs and pygwinc's alternate, so that the machine's load hits all alike; one BLAS thread (the
-package's setting).
+builds a fresh Dynamics (φ of every part, loss groups, blocks, mirror checks, support force,
+solves), after the equilibrium (bench_modes.py); what does not depend on the frequencies (the
+blocks' operators, the mirror split's bases and maps) is kept per linearisation, like the
+equilibrium, so the timed runs reuse it. The last lines time the first analysis of a fresh
+linearisation, which builds it too (--cold runs of each; 0 to skip). Targets (issue 14): quad ≤ 2,
+quad-full ≤ 4. The runs of the four jobs and pygwinc's alternate, so that the machine's load hits
+all alike; one BLAS thread (the package's setting).
 
-    python benchmarks/bench_dynamics.py [--repeats 20] [--rounds 3]
+    python benchmarks/bench_dynamics.py [--repeats 20] [--rounds 3] [--cold 5]
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--cold", type=int, default=5, help="first analyses of fresh linearisations")
     args = parser.parse_args()
 
     import gwinc
@@ -68,6 +72,21 @@ def main() -> None:
             print(f"{name:36s} median {statistics.median(values) * 1e3:6.2f} ms (fastest {min(values) * 1e3:6.2f})"
                   f"   ratio of medians {statistics.median(values) / base:4.2f}, of fastest {min(values) / fastest:4.2f}")
         print()
+
+    if args.cold:   # the same jobs on a new equilibrium each time (not timed): its static operators built too
+        times = {name: [] for name in jobs if name.startswith("sus")}
+        for _ in range(args.cold):
+            for name in ("quad", "quad-full"):
+                fresh = {job: sus_cli.load_model(name, without=("violin",)) for job in ("noise", "tf")}
+                for job, model in fresh.items():
+                    model.equilibrium()
+                    label = next(label for label in times if label.startswith(f"sus {job} {name} "))
+                    start = time.perf_counter()
+                    (noise if job == "noise" else tf)(model)
+                    times[label].append(time.perf_counter() - start)
+        for label, values in times.items():
+            print(f"{label + ', first on a new linearisation':58s} median {statistics.median(values) * 1e3:6.2f} ms"
+                  f" (fastest {min(values) * 1e3:6.2f})")
 
 
 if __name__ == "__main__":
