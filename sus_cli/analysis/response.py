@@ -179,7 +179,15 @@ class Dynamics:
         cache = self._for_grid(f)
         if "lossy" not in cache:
             parts = [part for part in self.mats.parts if part.loss is not None]
-            cache["lossy"] = (parts, [self.phi(part, f) for part in parts], [self.phi_index(part, f) for part in parts])
+            if "phis" not in cache:
+                self._phis(f)
+            keys = [self._loss_keys[id(part)] for part in parts]   # every lossy part of the model has one
+            phis = [cache[("phi", key)] for key in keys]            # all evaluated by _phis
+            index = cache.setdefault("phi indices", {})
+            for key, phi in zip(keys, phis):   # as phi_index, without a call per part
+                if ("phi index", key) not in cache:
+                    cache[("phi index", key)] = index.setdefault(phi.tobytes(), len(index))
+            cache["lossy"] = (parts, phis, [cache[("phi index", key)] for key in keys])
         return cache["lossy"]
 
     def phi_key(self, part, f: np.ndarray) -> bytes:
