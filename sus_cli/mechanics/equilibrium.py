@@ -28,7 +28,7 @@ from .kinematics import Context, root_frame
 from .linearise import Matrices, linearise
 from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluation,
                      force_tolerance, newton)
-from .potential import Potential
+from .potential import Difference, Potential
 from .wire import Wire
 
 MAX_CLAMP_ITERATIONS = 50
@@ -52,6 +52,7 @@ class Equilibrium:
     held: list[str]               # coordinates held at nominal (unsupported bodies)
 
     originals: list = field(default_factory=list)  # the compiled model's terms, in the order of ``terms``
+    evaluation: object = None     # the potential of ``terms`` evaluated at x (what K is): a variant's first step
 
     def solved(self, term):
         """The solved copy of one of the compiled model's terms (same position in the list)."""
@@ -152,13 +153,15 @@ def _solve(model, budget, start=None) -> Equilibrium:
         _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start)
     iterations = 0
     potential = Potential(terms, x.shape[0], order)   # the index arrays of all evaluations of this search
+    first = _first_evaluation(model, terms, x, start, budget) if start is not None else None
     for _ in range(MAX_CLAMP_ITERATIONS):
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
             x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
-                                              potential)
+                                              potential, first)
         else:
-            x, grad, its = newton(terms, x, free, order, budget, potential)
+            x, grad, its = newton(terms, x, free, order, budget, potential, first)
+        first = None   # only the first search starts where the warm start's evaluation was
         iterations += its
         updates = []
         last = budget.evaluation_at(x)
@@ -178,7 +181,10 @@ def _solve(model, budget, start=None) -> Equilibrium:
         raise EquilibriumError(f"{model.file}: flexure points of clamped wires did not settle")
     # the solver's last evaluation was at x with these flexure shifts (the clamp loop stops
     # before changing them): its chords and poses serve the checks and the linearisation
-    final = (budget.evaluation_at(x) if budget.x is x else None) or evaluation(potential, x)
+    kept = budget.evaluation_at(x) if budget.x is x else None
+    final = kept or evaluation(potential, x)
+    if kept is None:   # evaluated afresh (the solver stopped where it started, or where it had been)
+        grad = final.grad
     for term, length, name in loaded:
         target = length - term.clamp_shift
         length = final.length(term)
@@ -189,7 +195,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
     # grad: the gradient at x with the final unstretched lengths and preloads (from the solver)
     residual = np.zeros_like(grad)
     residual[free] = grad[free]
-    if budget.x is x:   # the solver's last record is of this very iterate: its tolerance is at hand
+    if kept is not None:   # the solver's last record is of this very iterate: its tolerance is at hand
         tolerance = budget.tolerance
     else:
         tolerance = force_tolerance(final.gabs, final.habs, x)
@@ -220,7 +226,25 @@ def _solve(model, budget, start=None) -> Equilibrium:
     preloads = {s.name: np.array(s.preload) for s in terms if isinstance(s, Spring)}
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
                        preloads=preloads, terms=terms, iterations=iterations, matrices=matrices,
-                       held=[names[i] for i in held], originals=list(model.terms))
+                       held=[names[i] for i in held], originals=list(model.terms), evaluation=final)
+
+
+def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference | None:
+    """The evaluation at the warm start ``x`` by difference from ``start``'s last one, when ``x`` is
+    ``start.x`` and only a few terms are other objects than ``start``'s (a variant compiled on the
+    nominal model shares every term a changed parameter does not reach): the evaluation of those
+    terms alone, old and new, instead of all of them. None where a full evaluation is as cheap."""
+    reference = start.evaluation
+    if reference is None or reference.x.shape != x.shape or not np.array_equal(reference.x, x):
+        return None
+    if (len(start.originals) != len(model.terms) or len(reference.potential.terms) != len(start.terms)
+            or any(a is not b for a, b in zip(reference.potential.terms, start.terms))):
+        return None
+    changed = [k for k, (a, b) in enumerate(zip(model.terms, start.originals)) if a is not b]
+    if 2 * len(changed) > len(terms):
+        return None
+    budget.spend(2 * len(changed))
+    return Difference(reference, terms, start.terms, changed, model.order)
 
 
 def _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start: Equilibrium):

@@ -150,11 +150,12 @@ def minimum_norm_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return scipy.linalg.lstsq(matrix, rhs, cond=1e-13, lapack_driver=driver)[0]
 
 
-def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None):
+def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None, first=None):
     """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations).
 
     Converged when every free |∂V/∂q_i| is within :func:`force_tolerance`; stops early at
-    the rounding floor (no decrease, or a step that moves nothing).
+    the rounding floor (no decrease, or a step that moves nothing). ``first``: the evaluation at
+    ``x`` if already known (a :class:`~.potential.Difference`), instead of evaluating there.
     """
     x = x.copy()
     potential = potential or Potential(terms, x.shape[0], order)
@@ -163,7 +164,10 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
         e = evaluation(potential, x, budget)
         return e.energy, e.grad, e.hess, e.gabs, e.habs
 
-    energy, grad, hess, gabs, habs = evaluate(x)
+    if first is not None:
+        energy, grad, hess, gabs, habs = first.energy, first.grad, first.hess, first.gabs, first.habs
+    else:
+        energy, grad, hess, gabs, habs = evaluate(x)
     for it in range(1, MAX_NEWTON + 1):
         g = grad[free]
         tol = force_tolerance(gabs, habs, x, 1.0)[free]
@@ -213,14 +217,15 @@ def _padded(rows: list) -> np.ndarray:
 
 
 def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
-                       potential: Potential | None = None):
+                       potential: Potential | None = None, first=None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
     Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
     flat preload components. Equations: ∂V/∂q = 0, l(x) = L for each loaded wire and
     Δ_k(x) = 0 for each flat component. ∂(∂V/∂q)/∂l0 = (dT/dl0) ∇l (the torsion's weak
     l0 dependence is left out of the Jacobian only) and ∂(∂V/∂q)/∂f_k = −∇Δ_k, since a
-    spring's energy has the term −fᵀΔ.
+    spring's energy has the term −fᵀΔ. ``first``: the evaluation at ``x`` if already known (a
+    :class:`~.potential.Difference`), instead of evaluating there.
     """
     col = {g: k for k, g in enumerate(free)}
     nf, nl, nfl = free.size, len(loaded), len(flat)
@@ -232,10 +237,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], col)
     flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], col)
 
-    def evaluate(x):
+    def evaluate(x, e=None):
         # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
         # strains it has already computed
-        e = evaluation(potential, x, budget)
+        e = e or evaluation(potential, x, budget)
         lengths, jac = np.zeros(nl), [None] * nl
         for j, (term, _) in enumerate(loaded):
             lengths[j], jac[j] = e.length_gradient(term)
@@ -245,7 +250,7 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         res = np.r_[e.grad[free] / weight, (lengths - targets) / targets, deltas]
         return res, e.grad, e.hess, lengths, jac, djac, force_tolerance(e.gabs, e.habs, x)
 
-    res, grad, hess, lengths, jac, djac, loose = evaluate(x)
+    res, grad, hess, lengths, jac, djac, loose = evaluate(x, first)
     for it in range(1, MAX_NEWTON + 1):
         if budget is not None:
             budget.record(x, grad, loose)

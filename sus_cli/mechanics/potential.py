@@ -710,3 +710,45 @@ class Evaluation:
             return float(self.spring_state["delta"][j, slot]), self.spring_state["delta_grad"][j, slot, :len(spring.deps)]
         delta = relative_pose(spring.frame_a, spring.frame_b, self.context(spring))
         return float(delta.val[slot]), delta.grad[slot]
+
+
+class Difference:
+    """The evaluation of a term list at ``x`` from a reference evaluation at the same ``x`` of a list
+    that differs from it in a few terms: the reference's sums minus the replaced terms' plus their
+    replacements' (exact sums, so the same numbers to rounding). A variant of a model whose warm
+    start is its nominal solution gets its first Newton step from the nominal model's last
+    evaluation and an evaluation of only the terms a parameter changed.
+
+    It offers what the solvers read of a first evaluation (energy, gradient, Hessian, the scales
+    ``gabs`` and ``habs``, loaded wires' lengths and flat springs' strains), not the per-term
+    state the linearisation reads: it is never a final evaluation.
+    """
+
+    def __init__(self, reference: Evaluation, terms: list, reference_terms: list, changed: list, order):
+        """``terms`` and ``reference_terms``: the two lists, position by position; ``changed``: the
+        positions where they differ (the other terms have the same numbers)."""
+        x, n = reference.x, reference.x.shape[0]
+        old = Potential([reference_terms[k] for k in changed], n, order).evaluate(x)
+        new = Potential([terms[k] for k in changed], n, order).evaluate(x)
+        self.x = x
+        self.energy = reference.energy - old.energy + new.energy
+        self.grad = reference.grad - old.grad + new.grad
+        self.hess = reference.hess - old.hess + new.hess
+        # Σ_terms |∂V_term/∂q| less the replaced terms' own, plus their replacements'
+        self.gabs = reference.gabs - old.gabs + new.gabs
+        self.habs = reference.habs - old.habs + new.habs
+        self.reference, self.new = reference, new
+        replaced = set(changed)
+        self.reference_term = {id(t): r for k, (t, r) in enumerate(zip(terms, reference_terms)) if k not in replaced}
+
+    def _source(self, term):
+        reference = self.reference_term.get(id(term))
+        return (self.new, term) if reference is None else (self.reference, reference)
+
+    def length_gradient(self, term) -> tuple[float, np.ndarray]:
+        evaluation, term = self._source(term)
+        return evaluation.length_gradient(term)
+
+    def spring_strain(self, spring, slot: int) -> tuple[float, np.ndarray]:
+        evaluation, spring = self._source(spring)
+        return evaluation.spring_strain(spring, slot)
