@@ -89,6 +89,7 @@ class Matrices:
     dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
     K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
+    _condensed: np.ndarray = field(default=None, init=False, repr=False, compare=False)  # condensed(K), once
 
     @property
     def parts(self) -> list:
@@ -151,10 +152,16 @@ class Matrices:
         return -scipy.linalg.solve(kff, mat[np.ix_(self.float, kept)], assume_a="sym")
 
     def effective(self, mat=None):
-        """(K_eff over vars, K_vp(eff) vars × params): the var rows of :meth:`condensed`."""
-        s = self.condensed(mat)
+        """(K_eff over vars, K_vp(eff) vars × params): the var rows of :meth:`condensed` (of K's,
+        computed once: the stability check and the modes both ask; each caller gets its own copy)."""
+        if mat is None:
+            if self._condensed is None:
+                self._condensed = self.condensed()
+            s = self._condensed
+        else:
+            s = self.condensed(mat)
         nv = self.var.size
-        return s[:nv, :nv], s[:nv, nv:]
+        return s[:nv, :nv].copy(), s[:nv, nv:].copy()
 
     def extend(self, shapes: np.ndarray, mat=None) -> np.ndarray:
         """Shapes over the vars (nv or nv × k) → over all coordinates, floats relaxed, params 0."""

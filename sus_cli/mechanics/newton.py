@@ -202,10 +202,23 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
     return x, grad, MAX_NEWTON
 
 
-def _free_entries(terms, col: dict) -> tuple:
-    """(term j, slot k, column col[g]) of every coordinate g = terms[j].deps[k] that is free."""
-    entries = [(j, k, col[g]) for j, t in enumerate(terms) for k, g in enumerate(t.deps) if g in col]
-    return tuple(np.array(a, dtype=int) for a in zip(*entries)) if entries else (np.zeros(0, int),) * 3
+_ENTRIES: dict = {}   # (the terms' deps, the free coordinates) -> _free_entries: a study's variants share them
+MAX_ENTRIES = 64
+
+
+def _free_entries(terms, free: np.ndarray) -> tuple:
+    """(term j, slot k, column of g among ``free``) of every coordinate g = terms[j].deps[k] that is
+    free; kept per structure (the index arrays are read only)."""
+    key = (tuple(tuple(t.deps) for t in terms), free.tobytes())
+    out = _ENTRIES.get(key)
+    if out is None:
+        col = {int(g): k for k, g in enumerate(free)}
+        entries = [(j, k, col[g]) for j, t in enumerate(terms) for k, g in enumerate(t.deps) if g in col]
+        out = tuple(np.array(a, dtype=int) for a in zip(*entries)) if entries else (np.zeros(0, int),) * 3
+        if len(_ENTRIES) >= MAX_ENTRIES:
+            _ENTRIES.pop(next(iter(_ENTRIES)))
+        _ENTRIES[key] = out
+    return out
 
 
 def _padded(rows: list) -> np.ndarray:
@@ -227,15 +240,14 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     spring's energy has the term −fᵀΔ. ``first``: the evaluation at ``x`` if already known (a
     :class:`~.potential.Difference`), instead of evaluating there.
     """
-    col = {g: k for k, g in enumerate(free)}
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
     targets = np.array([t for _, t in loaded])
     potential = potential or Potential(terms, x.shape[0], order)
     # (row j, slot k in its deps, column of the free coordinate) of every free coordinate of the
     # loaded wires and the flat springs: where their Jacobian entries go
-    wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], col)
-    flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], col)
+    wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], free)
+    flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], free)
 
     def evaluate(x, e=None):
         # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
