@@ -244,7 +244,7 @@ def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference
     if 2 * len(changed) > len(terms):
         return None
     budget.spend(2 * len(changed))
-    return Difference(reference, terms, start.terms, changed, model.order)
+    return Difference(reference, terms, changed)
 
 
 def _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start: Equilibrium):

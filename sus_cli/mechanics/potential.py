@@ -470,6 +470,7 @@ class Layout:
     flat_hess: np.ndarray | None = None
 
 
+MAX_SUBSETS = 64   # subset evaluations kept per evaluation (a study's kinds of variant)
 _LAYOUTS: dict = {}   # structure key -> Layout, for the models in use (oldest dropped first)
 MAX_LAYOUTS = 16
 
@@ -616,6 +617,18 @@ class Evaluation:
         self.energy, self.grad, self.hess, self.gabs, self.habs = energy, grad, hess, gabs, habs
         self.poses, self.wire_state, self.weight_state, self.spring_state = poses, wires, weights, springs
         self.contexts, self.jets, self.shared = contexts, jets, shared
+        self.subsets: dict = {}   # positions -> the evaluation of those terms alone (see :meth:`subset`)
+
+    def subset(self, positions: tuple) -> "Evaluation":
+        """The evaluation at x of the terms at these positions of the term list alone; kept, since
+        every variant that changes the same terms asks for it (:class:`Difference`)."""
+        if positions not in self.subsets:
+            if len(self.subsets) >= MAX_SUBSETS:
+                self.subsets.pop(next(iter(self.subsets)))
+            potential = self.potential
+            terms = [potential.terms[k] for k in positions]
+            self.subsets[positions] = Potential(terms, potential.n, potential.order).evaluate(self.x)
+        return self.subsets[positions]
 
     def _wire(self, term):
         batch = self.potential.wires
@@ -724,12 +737,13 @@ class Difference:
     state the linearisation reads: it is never a final evaluation.
     """
 
-    def __init__(self, reference: Evaluation, terms: list, reference_terms: list, changed: list, order):
-        """``terms`` and ``reference_terms``: the two lists, position by position; ``changed``: the
-        positions where they differ (the other terms have the same numbers)."""
+    def __init__(self, reference: Evaluation, terms: list, changed: list):
+        """``terms``: the list, position by position as the reference's (``reference.potential.terms``);
+        ``changed``: the positions where they differ (the other terms have the same numbers)."""
         x, n = reference.x, reference.x.shape[0]
-        old = Potential([reference_terms[k] for k in changed], n, order).evaluate(x)
-        new = Potential([terms[k] for k in changed], n, order).evaluate(x)
+        reference_terms = reference.potential.terms
+        old = reference.subset(tuple(changed))
+        new = Potential([terms[k] for k in changed], n, reference.potential.order).evaluate(x)
         self.x = x
         self.energy = reference.energy - old.energy + new.energy
         self.grad = reference.grad - old.grad + new.grad
