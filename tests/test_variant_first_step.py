@@ -1,0 +1,128 @@
+"""The variant path's shortcuts keep its results: the first Newton step by difference from the
+nominal model's last evaluation (``potential.Difference``), the stability check by a Cholesky
+factorisation first, K_eff condensed once. Each against an independent computation: a full
+evaluation of the same terms, ``load_model(..., overrides=…)`` compiled and solved from scratch,
+the eigenvalues of K e = ω² M e."""
+
+import types
+
+import numpy as np
+import pytest
+
+import sus_cli.mechanics.equilibrium as equilibrium
+from sus_cli.api import load_model
+from sus_cli.errors import EquilibriumError
+from sus_cli.mechanics.linearise import Matrices
+from sus_cli.mechanics.potential import Difference, Potential
+from sus_cli.studies.variants import Variants, mode_set
+
+
+@pytest.fixture(scope="module")
+def quad():
+    return Variants("quad")
+
+
+def mixed_terms(quad, overrides):
+    """The nominal model's solved terms with those a variant replaces swapped for the variant's solved
+    ones, the positions swapped, and a point away from both equilibria."""
+    nominal = quad.nominal_equilibrium
+    variant = quad.model(overrides).equilibrium()
+    changed = [k for k, (a, b) in enumerate(zip(variant.originals, nominal.originals)) if a is not b]
+    terms = list(nominal.terms)
+    for k in changed:
+        terms[k] = variant.terms[k]
+    x = nominal.x + 1e-4 * np.sin(np.arange(nominal.x.size))   # not an equilibrium: forces everywhere
+    return nominal, terms, changed, x
+
+
+@pytest.mark.parametrize("overrides, replaced", [({"m3": 41.0}, 4), ({"r3": 0.0003}, 8)])
+def test_an_evaluation_by_difference_is_a_full_evaluation(quad, overrides, replaced):
+    nominal, terms, changed, x = mixed_terms(quad, overrides)
+    assert len(changed) == replaced   # the bodies' weights (and the fibres: r3 sets their stiffness)
+    n, order = x.size, quad.nominal.compiled.order
+    reference = Potential(nominal.terms, n, order).evaluate(x)
+    by_difference = Difference(reference, terms, changed)
+    full = Potential(terms, n, order).evaluate(x)
+    scale = np.abs(full.hess).max()
+    assert by_difference.energy == pytest.approx(full.energy, rel=1e-13)
+    np.testing.assert_allclose(by_difference.grad, full.grad, rtol=0, atol=1e-14 * np.abs(full.gabs).max())
+    np.testing.assert_allclose(by_difference.hess, full.hess, rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(by_difference.gabs, full.gabs, rtol=1e-13, atol=1e-14 * np.abs(full.gabs).max())
+    np.testing.assert_allclose(by_difference.habs, full.habs, rtol=1e-13, atol=1e-14 * scale)
+    # and it differs from the reference where it should: the test can fail
+    assert np.abs(reference.grad - full.grad).max() > 1e-6 * np.abs(full.gabs).max()
+    for w in quad.nominal.compiled.wires:
+        term = terms[[id(t) for t in nominal.originals].index(id(w.term))]
+        length, grad = by_difference.length_gradient(term)
+        length_full, grad_full = full.length_gradient(term)
+        assert length == length_full
+        np.testing.assert_array_equal(grad, grad_full)
+    flat = [t for t in terms if getattr(t, "flat_slots", ())]
+    assert flat
+    for spring in flat:
+        for slot in spring.flat_slots:
+            delta, grad = by_difference.spring_strain(spring, slot)
+            delta_full, grad_full = full.spring_strain(spring, slot)
+            assert delta == delta_full
+            np.testing.assert_array_equal(grad, grad_full)
+
+
+@pytest.mark.parametrize("overrides, by_difference", [
+    ({"m3": 39.65}, True),      # a mass: the bodies' weights are replaced
+    ({"r3": 0.000205}, True),   # the fibres' radius: their stiffness
+    ({"d0": 0.0021}, False),    # a wire break-off: the layout, compiled in full
+    ({"kb2": 2600.0}, False),   # a blade stiffness: compiled in full
+])
+def test_the_variant_path_gives_the_modes_of_a_fresh_model(quad, overrides, by_difference, monkeypatch):
+    made = []
+    real = equilibrium.Difference
+    monkeypatch.setattr(equilibrium, "Difference", lambda *a: made.append(1) or real(*a))
+    variant = mode_set(quad.model(overrides))
+    assert bool(made) is by_difference
+    fresh = load_model("quad", overrides=overrides).modes().frequencies
+    assert np.abs(fresh / mode_set(quad.nominal).frequencies - 1).max() > 1e-6   # the parameter moves the modes
+    np.testing.assert_allclose(variant.frequencies, fresh, rtol=1e-10, atol=0)
+
+
+def test_a_variant_equal_to_the_nominal_model_converges_where_it_starts(quad):
+    same = quad.model({"m3": quad.parameters["m3"]}).equilibrium()   # weights rebuilt, same numbers
+    assert same.iterations == 0
+    np.testing.assert_array_equal(same.x, quad.nominal_equilibrium.x)
+    np.testing.assert_array_equal(same.matrices.K, quad.nominal_equilibrium.matrices.K)
+
+
+def matrices(k, m):
+    n = k.shape[0]
+    return Matrices(K=np.array(k, float), loss_parts=[], M=np.array(m, float), G=np.zeros((n, n)),
+                    var=np.arange(n), float=np.zeros(0, int), param=np.zeros(0, int))
+
+
+@pytest.mark.parametrize("eigenvalues, stable", [
+    ((4.0, 1.0, 9.0), True),          # positive definite: the Cholesky factorisation decides
+    ((4.0, 0.0, 9.0), True),          # a free body: no stiffness, not unstable
+    ((4.0, -1e-12, 9.0), True),       # rounding below the threshold of −1e-9 of the largest
+    ((4.0, -1e-6, 9.0), False),       # a saddle
+])
+def test_the_stability_check_decides_as_the_eigenvalues(eigenvalues, stable):
+    rotation = np.linalg.qr(np.arange(1.0, 10.0).reshape(3, 3) + np.eye(3))[0]
+    mass = np.diag([2.0, 3.0, 5.0])
+    root = np.sqrt(mass)
+    k = root @ rotation @ np.diag(eigenvalues) @ rotation.T @ root   # K e = ω² M e has these ω²
+    model = types.SimpleNamespace(file="m.yaml", names=["x", "y", "z"])
+    mats = matrices(k, mass)
+    if stable:
+        equilibrium._check_stability(model, mats, [])
+    else:
+        with pytest.raises(EquilibriumError, match="unstable"):
+            equilibrium._check_stability(model, mats, [])
+
+
+def test_k_eff_is_condensed_once_and_each_caller_gets_its_own(quad):
+    mats = quad.nominal_equilibrium.matrices
+    first, coupling = mats.effective()
+    first += 1.0   # a caller's own copy
+    again, _ = mats.effective()
+    kept = np.r_[mats.var, mats.param]
+    direct = mats.K[np.ix_(kept, kept)] + mats.K[np.ix_(kept, mats.float)] @ mats.relaxation()
+    np.testing.assert_array_equal(again, direct[:mats.var.size, :mats.var.size])
+    np.testing.assert_array_equal(coupling, direct[:mats.var.size, mats.var.size:])
