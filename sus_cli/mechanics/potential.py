@@ -325,17 +325,17 @@ class WireBatch:
         along = np.linalg.norm(e1, axis=1) < 1e-9   # width axis along the wire: any perpendicular will do
         if along.any():
             other = np.where(np.abs(c0[along, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-            e1[along] = np.cross(c0[along], other)
+            e1[along] = _cross(c0[along], other)
         e1 = e1 / np.linalg.norm(e1, axis=1)[:, None]
-        e2 = np.cross(c0, e1)
+        e2 = _cross(c0, e1)
         mats = np.zeros((len(pairs),) + (u_grad.shape[-1],) * 2)
         moments = np.array([w.bending_moments for w in wire_list])
         youngs = np.array([w.youngs_modulus for w in wire_list])
         tension = np.asarray(tensions, dtype=float)[slot]
         for a, axis in enumerate((e1, e2)):
             # axis · ∇(c × u) by the triple product: (u × axis)·∇c + (axis × c)·∇u
-            jac = (np.einsum("pi,pin->pn", np.cross(u, axis), c_grad)
-                   + np.einsum("pi,pin->pn", np.cross(axis, c0), u_grad))
+            jac = (np.einsum("pi,pin->pn", _cross(u, axis), c_grad)
+                   + np.einsum("pi,pin->pn", _cross(axis, c0), u_grad))
             mats += (0.5 * np.sqrt(tension * youngs * moments[:, a]))[:, None, None] * (jac[:, :, None] * jac[:, None, :])
         for p, (j, end) in enumerate(zip(slot, ends)):
             out[j].append((f"bending {'upper' if end == 1 else 'lower'}", mats[p]))
@@ -343,6 +343,17 @@ class WireBatch:
 
 
 _VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a × b of (K, 3) arrays (b may be one row): ``np.cross``'s arithmetic, to the bit,
+    without its axis handling (which costs more than the products at these sizes)."""
+    a, b = np.broadcast_arrays(a, b)
+    out = np.empty(a.shape)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 class SpringBatch:
