@@ -199,11 +199,25 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     # rounding magnitudes: collected per term, scattered once
     scale_blocks, scale_values = [], []
     batched = _wire_scales(evaluation)
+    # batched weights and springs are exactly Gravity and Spring: no tension, no bending part, no
+    # dynamic stiffness, a spring's one elastic part (the generic loop below would find the same)
+    weights = evaluation.potential.weights.slot if evaluation.potential.weights is not None else {}
+    springs = evaluation.potential.springs.slot if evaluation.potential.springs is not None else {}
     for term in terms:
         idx = np.array(term.deps, dtype=int)
         if id(term) in batched:   # a batched wire: its scale from the batch, its blocks when asked
             scale, tension = batched[id(term)]
             lossy.append((term, idx, tension, None))
+            scale_blocks.append(_flat_block(idx, n))
+            scale_values.append(np.full(idx.size ** 2, scale))
+            continue
+        if id(term) in weights or id(term) in springs:
+            scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+            if id(term) in springs:
+                blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+                for block in blocks:
+                    scale += np.abs(block[3]).max(initial=0.0)
+                lossy.append((term, idx, 0.0, blocks))
             scale_blocks.append(_flat_block(idx, n))
             scale_values.append(np.full(idx.size ** 2, scale))
             continue
