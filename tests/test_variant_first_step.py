@@ -35,10 +35,10 @@ def mixed_terms(quad, overrides):
     return nominal, terms, changed, x
 
 
-@pytest.mark.parametrize("overrides, replaced", [({"m3": 41.0}, 4), ({"r3": 0.0003}, 8)])
+@pytest.mark.parametrize("overrides, replaced", [({"m3": 41.0}, 1), ({"r3": 0.0003}, 4), ({"m3": 41.0, "r2": 3e-4}, 5)])
 def test_an_evaluation_by_difference_is_a_full_evaluation(quad, overrides, replaced):
     nominal, terms, changed, x = mixed_terms(quad, overrides)
-    assert len(changed) == replaced   # the bodies' weights (and the fibres: r3 sets their stiffness)
+    assert len(changed) == replaced   # the test mass's weight; the fibres (r3 sets their stiffness); both
     n, order = x.size, quad.nominal.compiled.order
     reference = Potential(nominal.terms, n, order).evaluate(x)
     by_difference = Difference(reference, terms, changed)
@@ -68,7 +68,7 @@ def test_an_evaluation_by_difference_is_a_full_evaluation(quad, overrides, repla
 
 
 @pytest.mark.parametrize("overrides, by_difference", [
-    ({"m3": 39.65}, True),      # a mass: the bodies' weights are replaced
+    ({"m3": 39.65}, True),      # a mass: the test mass's weight is replaced
     ({"r3": 0.000205}, True),   # the fibres' radius: their stiffness
     ({"d0": 0.0021}, False),    # a wire break-off: the layout, compiled in full
     ({"kb2": 2600.0}, False),   # a blade stiffness: compiled in full
@@ -85,7 +85,7 @@ def test_the_variant_path_gives_the_modes_of_a_fresh_model(quad, overrides, by_d
 
 
 def test_a_variant_equal_to_the_nominal_model_converges_where_it_starts(quad):
-    same = quad.model({"m3": quad.parameters["m3"]}).equilibrium()   # weights rebuilt, same numbers
+    same = quad.model({"m3": quad.parameters["m3"]}).equilibrium()   # no term replaced
     assert same.iterations == 0
     np.testing.assert_array_equal(same.x, quad.nominal_equilibrium.x)
     np.testing.assert_array_equal(same.matrices.K, quad.nominal_equilibrium.matrices.K)

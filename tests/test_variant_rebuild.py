@@ -63,25 +63,27 @@ def shared_terms(a, b) -> int:
     return len({id(t) for t in a.terms} & {id(t) for t in b.terms})
 
 
-@pytest.mark.parametrize("model, overrides, copy_overrides, rebuilt_wires", [
-    ("quad", {"m3": 39.7}, None, 0),            # a body's mass and inertias: its weight and inertia only
-    ("quad", {"r3": 2.1e-4}, None, 4),          # the fibres' radius: the four fibres
-    ("quad", {"m3": 39.7, "r2": 3.2e-4}, None, 4),
-    (str(DAMPED), {"m3": 39.65}, None, 0),      # dampers shared too
+@pytest.mark.parametrize("model, overrides, copy_overrides, rebuilt_wires, rebuilt_bodies", [
+    ("quad", {"m3": 39.7}, None, 0, 1),            # a body's mass and inertias: its weight and inertia only
+    ("quad", {"r3": 2.1e-4}, None, 4, 0),          # the fibres' radius: the four fibres
+    ("quad", {"m3": 39.7, "r2": 3.2e-4}, None, 4, 1),
+    (str(DAMPED), {"m3": 39.65}, None, 0, 1),      # dampers shared too
     # per-copy values (a Monte Carlo study's tolerances): only those wire copies
-    ("quad", {}, {"UIM.+x-y": {"d0": 0.0011}}, 1),
+    ("quad", {}, {"UIM.+x-y": {"d0": 0.0011}}, 1, 0),
     ("quad", {"m3": 39.7}, {"UIM.+x-y": {"d0": 0.0011}, "UIM.-x-y": {"d0": 0.0009}, "fibre.+x+y": {"r3": 2.1e-4}},
-     3),
+     3, 1),
 ])
 def test_a_variant_on_its_nominal_model_has_the_numbers_of_a_full_compilation(model, overrides, copy_overrides,
-                                                                             rebuilt_wires):
+                                                                             rebuilt_wires, rebuilt_bodies):
     nominal, full, rebuilt = compiled_pair(model, overrides, copy_overrides)
     same(full, rebuilt)
     assert shared_terms(full, nominal) == 0          # the full compilation builds everything anew
     new_wires = [w for w, n in zip(rebuilt.wires, nominal.wires) if w.term is not n.term]
     assert len(new_wires) == rebuilt_wires
-    # every term but the bodies' weights and the rebuilt wires is the nominal model's own
-    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - len(nominal.bodies) - rebuilt_wires
+    # every term but the weights of the bodies whose mass or inertia uses a changed parameter and
+    # the rebuilt wires is the nominal model's own
+    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - rebuilt_bodies - rebuilt_wires
+    assert sum(b is not n for b, n in zip(rebuilt.bodies, nominal.bodies)) == rebuilt_bodies
     solved_full, solved_rebuilt = solve_equilibrium(full), solve_equilibrium(rebuilt)
     np.testing.assert_array_equal(solved_full.x, solved_rebuilt.x)
     np.testing.assert_array_equal(solved_full.matrices.K, solved_rebuilt.matrices.K)
@@ -110,10 +112,11 @@ def test_a_per_copy_value_of_an_unknown_copy_is_refused_with_a_base_too():
         compiled_pair("quad", {}, {"UIM.+x+z": {"d0": 0.0011}})
 
 
-def test_unchanged_parameters_share_every_element_but_the_bodies():
+def test_unchanged_parameters_share_every_element_and_body():
     nominal, full, rebuilt = compiled_pair("quad", {})
     same(nominal, rebuilt)
-    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - len(nominal.bodies)
+    assert shared_terms(rebuilt, nominal) == len(nominal.terms)
+    assert all(b is n for b, n in zip(rebuilt.bodies, nominal.bodies))
 
 
 def test_variants_leave_the_nominal_model_and_each_other_alone():
@@ -178,4 +181,5 @@ def test_a_sumcon_model_with_heat_links_and_dampers():
     nominal, full, rebuilt = compiled_pair(model, {"m_TM": float(mass) * 1.01})
     same(full, rebuilt)
     assert any(type(t).__name__ == "HeatLink" for t in rebuilt.terms)
-    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - len(nominal.bodies)
+    # the test mass's weight is built again (its mass is m_TM), every other term is shared
+    assert shared_terms(rebuilt, nominal) == len(nominal.terms) - 1

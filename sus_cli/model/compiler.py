@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -144,7 +144,7 @@ def compile_model(source: Source, overrides: dict | None = None, without=(), tem
             "wires": [(c, expression_names(_fields(c))) for c in wire_copies],
             "heat_links": [(c, expression_names(_fields(c))) for c in link_copies],
             "dampers": [(c, expression_names(_fields(c))) for c in damper_copies],
-            "actuators": [(c, expression_names(_fields(c))) for c in actuator_copies]})
+            "actuators": [(c, expression_names(_fields(c))) for c in actuator_copies]}, _body_names(model))
     return compiled
 
 
@@ -166,10 +166,18 @@ class Build:
     topology: Topology
     layout_names: set           # names used by everything except the element sections and bodies' numbers
     copies: dict                # section -> [(copy, names its fields use)], in model order
+    body_names: list = field(default_factory=list)   # per body, the names its mass and inertia use
 
 
 def _fields(c: Copy) -> dict:
     return c.item.model_dump(by_alias=True, exclude_none=True, warnings=False)
+
+
+def _body_names(model) -> list[set[str]]:
+    """Per body, every name its mass and inertia use: a body none of whose names changed keeps its
+    weight and inertia (the same numbers)."""
+    data = model.model_dump(by_alias=True, exclude_none=True, warnings=False)
+    return [expression_names({k: v for k, v in b.items() if k in BODY_NUMBERS}) for b in data.get("bodies", [])]
 
 
 def _layout_names(model) -> set[str]:
@@ -184,8 +192,9 @@ def _layout_names(model) -> set[str]:
 
 def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace: dict, renames: dict,
              expand_copies, without, temperature):
-    """``base`` with new parameter values: the bodies' weights and inertias and the elements whose
-    expressions use a changed parameter (or a copy's own value) built again, by the same builders
+    """``base`` with new parameter values: the weights and inertias of the bodies whose mass or
+    inertia uses a changed parameter, and the elements whose expressions use a changed parameter
+    (or a copy's own value), built again by the same builders
     on ``base``'s frames, every other term shared with ``base``; None when the layout itself
     changes (compile in full)."""
     build = base.build
@@ -209,13 +218,16 @@ def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace
     g_vector = np.array([0.0, 0.0, -base.gravity])
     # the full compilation puts the bodies' weights and inertias first, in body order
     for i, (b, info, old_weight, old_inertia) in enumerate(zip(model.bodies, base.bodies, base.terms, base.inertias)):
+        if old_weight.frame is not info.frame or old_inertia.frame is not info.frame:
+            return None
+        if i < len(build.body_names) and not build.body_names[i] & changed:   # its numbers are base's
+            bodies.append(info)
+            continue
         path = ("bodies", i)
         body = dataclasses.replace(info, mass=q.positive(b.mass, path + ("mass",), "mass"),
                                    inertia=q.inertia(b.inertia, path + ("inertia",)))
         bodies.append(body)
         weight, inertia = builders.body_terms(body, g_vector, model.angular_velocity)
-        if old_weight.frame is not info.frame or old_inertia.frame is not info.frame:
-            return None
         replaced[id(old_weight)], replaced[id(old_inertia)] = weight, inertia
     old_elements = {"wires": base.wires, "dampers": base.dampers, "actuators": base.actuators,
                     "heat_links": [t for t in base.terms if type(t) is HeatLink]}
