@@ -34,9 +34,25 @@ from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, euler_angle
 from .wire import Wire
 
 
+_ANCHORS: dict = {}   # id(frame) -> (frame, anchor(frame)): frames are not changed once built
+MAX_ANCHORS = 4096
+
+
 def anchor(frame) -> tuple:
     """(root frame, a, C) with frame.point(b) = root.point(a + C b) and the frame's orientation
-    R_root C: a chain of fixed offsets collapsed onto the frame it is fixed on (C None: identity)."""
+    R_root C: a chain of fixed offsets collapsed onto the frame it is fixed on (C None: identity).
+    Kept per frame (a study's variants build their potentials on the same frames); the arrays
+    are read only."""
+    entry = _ANCHORS.get(id(frame))
+    if entry is not None and entry[0] is frame:
+        return entry[1]
+    if len(_ANCHORS) >= MAX_ANCHORS:
+        _ANCHORS.clear()
+    out = _ANCHORS[id(frame)] = (frame, _collapse(frame))
+    return out[1]
+
+
+def _collapse(frame) -> tuple:
     at, rot = np.zeros(3), None
     while isinstance(frame, OffsetFrame):
         if frame.rot is not None:
