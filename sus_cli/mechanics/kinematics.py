@@ -135,6 +135,29 @@ def euler_angles(rot: Jet, order=ORDER_LIGO):
     return out
 
 
+def euler_angle_gradients(rot: np.ndarray, rot_grad: np.ndarray, order=ORDER_LIGO) -> list:
+    """(value, gradient) of each of :func:`euler_angles`' (yaw, pitch, roll) from a rotation's value
+    (..., 3, 3) and gradient (..., 3, 3, n) alone: the same arithmetic as the jets' first
+    derivatives (the same numbers), without their second."""
+    (i, si), (j, sj), (k, sk) = order
+    s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    c = np.asarray(s, dtype=float)
+
+    def arcsin(v, g):
+        return np.arcsin(v), (1.0 / np.sqrt(1.0 - v * v))[..., None] * g
+
+    def arctan2(yv, gy, xv, gx):
+        r2 = xv * xv + yv * yv
+        return np.arctan2(yv, xv), (xv / r2)[..., None] * gy + (-yv / r2)[..., None] * gx
+
+    beta = arcsin(rot[..., i, k] * c, rot_grad[..., i, k, :] * c[..., None])
+    alpha = arctan2(rot[..., j, k] * -c, rot_grad[..., j, k, :] * (-c)[..., None], rot[..., k, k], rot_grad[..., k, k, :])
+    gamma = arctan2(rot[..., i, j] * -c, rot_grad[..., i, j, :] * (-c)[..., None], rot[..., i, i], rot_grad[..., i, i, :])
+    out = [None, None, None]
+    out[si], out[sj], out[sk] = alpha, beta, gamma
+    return out
+
+
 class Context:
     """Local variables of one energy term: the global coordinates it depends on."""
 

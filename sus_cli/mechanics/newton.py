@@ -103,13 +103,14 @@ def evaluate(terms, x, order, budget: Budget | None = None):
     return e.energy, e.grad, e.hess, e.gabs, e.habs
 
 
-def evaluation(potential: Potential, x, budget: Budget | None = None) -> Evaluation:
+def evaluation(potential: Potential, x, budget: Budget | None = None, hessian: bool = True) -> Evaluation:
     """One evaluation of the potential at ``x``, charged to and kept by the budget: what every
-    Newton step of both solvers evaluates."""
+    Newton step of both solvers evaluates. One without ``hessian`` (gradients only) is charged
+    but not kept: the linearisation needs the Hessian."""
     if budget is not None:
         budget.spend(len(potential.terms))
-    e = potential.evaluate(x)
-    if budget is not None:
+    e = potential.evaluate(x, hessian)
+    if budget is not None and hessian:
         budget.remember(e)
     return e
 
@@ -238,7 +239,11 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     Δ_k(x) = 0 for each flat component. ∂(∂V/∂q)/∂l0 = (dT/dl0) ∇l (the torsion's weak
     l0 dependence is left out of the Jacobian only) and ∂(∂V/∂q)/∂f_k = −∇Δ_k, since a
     spring's energy has the term −fᵀΔ. ``first``: the evaluation at ``x`` if already known (a
-    :class:`~.potential.Difference`), instead of evaluating there.
+    :class:`~.potential.Difference`: a variant warm-started from its nominal solution), instead of
+    evaluating there. From such a start the first step's trials are evaluated without their
+    Hessian (half the cost), and the next step is taken on the start's Hessian (a chord step: the
+    start is close, so it converges about as fast); a chord step that does not decrease the
+    residual is taken again on the iterate's own Hessian. Convergence is judged as always.
     """
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
@@ -249,10 +254,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], free)
     flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], free)
 
-    def evaluate(x, e=None):
+    def evaluate(x, e=None, hessian=True, earlier=None):
         # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
-        # strains it has already computed
-        e = e or evaluation(potential, x, budget)
+        # strains it has already computed; one without its Hessian takes ``earlier``'s (H, |H|)
+        e = e or evaluation(potential, x, budget, hessian)
         lengths, jac = np.zeros(nl), [None] * nl
         for j, (term, _) in enumerate(loaded):
             lengths[j], jac[j] = e.length_gradient(term)
@@ -260,9 +265,11 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         for m, (spring, slot) in enumerate(flat):
             deltas[m], djac[m] = e.spring_strain(spring, slot)
         res = np.r_[e.grad[free] / weight, (lengths - targets) / targets, deltas]
-        return res, e.grad, e.hess, lengths, jac, djac, force_tolerance(e.gabs, e.habs, x)
+        hess, habs = (e.hess, e.habs) if e.hess is not None else earlier
+        return res, e.grad, hess, lengths, jac, djac, force_tolerance(e.gabs, habs, x), habs
 
-    res, grad, hess, lengths, jac, djac, loose = evaluate(x, first)
+    res, grad, hess, lengths, jac, djac, loose, habs = evaluate(x, first)
+    stale = False   # hess is an earlier iterate's (a chord step), not this one's
     for it in range(1, MAX_NEWTON + 1):
         if budget is not None:
             budget.record(x, grad, loose)
@@ -307,6 +314,7 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         if scale > 1:
             step /= scale
         base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k in flat])
+        gradients_only = first is not None and it == 1   # the step from a variant's start: see above
         t_step = 1.0
         for _ in range(40):
             x_try = base[0].copy()
@@ -315,18 +323,22 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
                 term.unstretched_length = base[1][j] + t_step * step[nf + j]
             for m, (spring, slot) in enumerate(flat):
                 spring.preload[slot] = base[2][m] + t_step * step[nf + nl + m]
-            trial = evaluate(x_try)
-            if np.linalg.norm(trial[0]) < np.linalg.norm(res) or t_step < 1e-9:
+            trial = evaluate(x_try, hessian=not gradients_only, earlier=(hess, habs))
+            if np.linalg.norm(trial[0]) < np.linalg.norm(res) or t_step < 1e-9 or stale:
                 break
             t_step *= 0.5
         if np.linalg.norm(trial[0]) >= np.linalg.norm(res):
-            # no further decrease: rounding floor; restore and stop
             x = base[0]
             for j, (term, _) in enumerate(loaded):
                 term.unstretched_length = base[1][j]
             for m, (spring, slot) in enumerate(flat):
                 spring.preload[slot] = base[2][m]
-            return x, grad, it
+            if stale:   # the chord step did not decrease: this iterate's own Hessian, and again
+                res, grad, hess, lengths, jac, djac, loose, habs = evaluate(x)
+                stale = False
+                continue
+            return x, grad, it   # no further decrease: rounding floor; restored, stop
         x = x_try
-        res, grad, hess, lengths, jac, djac, loose = trial
+        res, grad, hess, lengths, jac, djac, loose, habs = trial
+        stale = gradients_only
     return x, grad, MAX_NEWTON

@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .elements import Gravity, Spring, relative_pose
-from .kinematics import BodyFrame, Context, FloatFrame, OffsetFrame, euler_angles, rotation_derivatives_batch
+from .kinematics import (BodyFrame, Context, FloatFrame, OffsetFrame, euler_angle_gradients, euler_angles,
+                         rotation_derivatives_batch)
 from .wire import Wire
 
 
@@ -116,13 +117,16 @@ class FrameTable:
                 self.slider_axes[j, slot, c] = 1.0
                 self.slider_free[j, c] = g
 
-    def poses(self, x: np.ndarray, order, shared: dict):
+    def poses(self, x: np.ndarray, order, shared: dict, hessian: bool = True):
         """(O, ∇O, ∇²O, R, ∇R, ∇²R) stacked over the rows: (F, 3), (F, 3, m), (F, 3, m, m),
-        (F, 3, 3), (F, 3, 3, m), (F, 3, 3, m, m). The bodies' rotation derivatives are also left
-        in ``shared`` for the terms evaluated one by one."""
+        (F, 3, 3), (F, 3, 3, m), (F, 3, 3, m, m); without ``hessian`` ∇²O and ∇²R are None (the
+        rest the same numbers). The bodies' rotation derivatives are also left in ``shared`` for
+        the terms evaluated one by one."""
         f, m = len(self.roots), self.width
-        origin, origin_grad, origin_hess = np.zeros((f, 3)), np.zeros((f, 3, m)), np.zeros((f, 3, m, m))
-        rot, rot_grad, rot_hess = np.zeros((f, 3, 3)), np.zeros((f, 3, 3, m)), np.zeros((f, 3, 3, m, m))
+        origin, origin_grad = np.zeros((f, 3)), np.zeros((f, 3, m))
+        rot, rot_grad = np.zeros((f, 3, 3)), np.zeros((f, 3, 3, m))
+        origin_hess = np.zeros((f, 3, m, m)) if hessian else None
+        rot_hess = np.zeros((f, 3, 3, m, m)) if hessian else None
         if self.bodies.size:
             b = self.bodies
             r, d1, d2 = rotation_derivatives_batch(x[self.index6[:, 3:]], order)
@@ -130,7 +134,8 @@ class FrameTable:
             origin_grad[b, 0, 0] = origin_grad[b, 1, 1] = origin_grad[b, 2, 2] = 1.0
             rot[b] = r
             rot_grad[b, :, :, 3:6] = d1
-            rot_hess[b, :, :, 3:6, 3:6] = d2
+            if hessian:
+                rot_hess[b, :, :, 3:6, 3:6] = d2
             for k, row in enumerate(b):
                 shared[self.roots[row].index6] = (r[k], d1[k], d2[k])
         if self.sliders.size:
@@ -140,8 +145,10 @@ class FrameTable:
             ctx = Context(x, frame.deps, order, shared)
             o, r = frame.pose(ctx)
             k = len(frame.deps)
-            origin[row], origin_grad[row, :, :k], origin_hess[row, :, :k, :k] = o.val, o.grad, o.hess
-            rot[row], rot_grad[row, ..., :k], rot_hess[row, ..., :k, :k] = r.val, r.grad, r.hess
+            origin[row], origin_grad[row, :, :k] = o.val, o.grad
+            rot[row], rot_grad[row, ..., :k] = r.val, r.grad
+            if hessian:
+                origin_hess[row, :, :k, :k], rot_hess[row, ..., :k, :k] = o.hess, r.hess
         return origin, origin_grad, origin_hess, rot, rot_grad, rot_hess
 
     def _slider_poses(self, x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess):
@@ -150,26 +157,30 @@ class FrameTable:
         t = np.einsum("fsk,fk->fs", self.slider_axes, np.append(x, 0.0)[self.slider_free])
         local = self.slider_at + np.einsum("fij,fj->fi", c, self.slider_anchor + t)
         columns = c @ self.slider_axes          # ∂local/∂x_free, (F, 3, k)
-        rp, rgp, rhp = rot[p], rot_grad[p], rot_hess[p]
+        hessian = rot_hess is not None
+        rp, rgp = rot[p], rot_grad[p]
         origin[s] = origin[p] + np.einsum("fij,fj->fi", rp, local)
         og = origin_grad[p] + np.einsum("fijn,fj->fin", rgp, local)
-        oh = origin_hess[p] + np.einsum("fijnm,fj->finm", rhp, local)
         free_grad = rp @ columns                 # (F, 3, k)
-        cross = np.einsum("fijn,fjk->fink", rgp, columns)   # ∂²/∂(parent) ∂(free)
         rot[s] = rp @ c
         rg = np.einsum("fijn,fjk->fikn", rgp, c)
-        rh = np.einsum("fijnm,fjk->fiknm", rhp, c)
+        if hessian:
+            rhp = rot_hess[p]
+            oh = origin_hess[p] + np.einsum("fijnm,fj->finm", rhp, local)
+            cross = np.einsum("fijn,fjk->fink", rgp, columns)   # ∂²/∂(parent) ∂(free)
+            rh = np.einsum("fijnm,fjk->fiknm", rhp, c)
         k = columns.shape[-1]
         for w in np.unique(self.slider_width):   # the free columns follow the parent's (Frame.deps order)
             j = np.nonzero(self.slider_width == w)[0]
             row = s[j]
             origin_grad[row, :, :w] = og[j, :, :w]
             origin_grad[row, :, w:w + k] = free_grad[j]
-            origin_hess[row, :, :w, :w] = oh[j, :, :w, :w]
-            origin_hess[row, :, :w, w:w + k] = cross[j, :, :w]
-            origin_hess[row, :, w:w + k, :w] = np.swapaxes(cross[j, :, :w], 2, 3)
             rot_grad[row, :, :, :w] = rg[j, :, :, :w]
-            rot_hess[row, :, :, :w, :w] = rh[j, :, :, :w, :w]
+            if hessian:
+                origin_hess[row, :, :w, :w] = oh[j, :, :w, :w]
+                origin_hess[row, :, :w, w:w + k] = cross[j, :, :w]
+                origin_hess[row, :, w:w + k, :w] = np.swapaxes(cross[j, :, :w], 2, 3)
+                rot_hess[row, :, :, :w, :w] = rh[j, :, :, :w, :w]
 
 
 def _is_slider(frame) -> bool:
@@ -180,17 +191,22 @@ def _is_slider(frame) -> bool:
 
 
 def points(poses, rows: np.ndarray, local: np.ndarray):
-    """p = O + R b of points ``local`` (K, 3) on frames ``rows`` (K,): value, gradient, Hessian."""
+    """p = O + R b of points ``local`` (K, 3) on frames ``rows`` (K,): value, gradient, Hessian
+    (None for poses without Hessians)."""
     origin, origin_grad, origin_hess, rot, rot_grad, rot_hess = poses
     val = origin[rows] + np.einsum("kij,kj->ki", rot[rows], local)
     grad = origin_grad[rows] + np.einsum("kijn,kj->kin", rot_grad[rows], local)
+    if rot_hess is None:
+        return val, grad, None
     hess = origin_hess[rows] + np.einsum("kijnm,kj->kinm", rot_hess[rows], local)
     return val, grad, hess
 
 
 def _fold(grad, hess, onehot):
-    """A batch of scalar jets over end slots (W, s), (W, s, s) → over the wires' own coordinates."""
-    return (grad[:, None, :] @ onehot)[:, 0], np.swapaxes(onehot, 1, 2) @ hess @ onehot
+    """A batch of scalar jets over end slots (W, s), (W, s, s) → over the wires' own coordinates
+    (a Hessian None stays None)."""
+    folded = (grad[:, None, :] @ onehot)[:, 0]
+    return folded, None if hess is None else np.swapaxes(onehot, 1, 2) @ hess @ onehot
 
 
 class WireBatch:
@@ -217,8 +233,10 @@ class WireBatch:
 
     def evaluate(self, poses) -> dict:
         """Energies, gradients and Hessians (W,), (W, U), (W, U, U) over each wire's own
-        coordinates, with the lengths, twists and chords they are built from."""
+        coordinates, with the lengths, twists and chords they are built from (Hessians None for
+        poses without them)."""
         wires = self.wires
+        hessian = poses[5] is not None
         ends = [w.ends() for w in wires]
         b1 = self.at1 + np.einsum("wij,wj->wi", self.c1, np.array([e[0] for e in ends]).reshape(-1, 3))
         b2 = self.at2 + np.einsum("wij,wj->wi", self.c2, np.array([e[1] for e in ends]).reshape(-1, 3))
@@ -229,15 +247,18 @@ class WireBatch:
         # the chord d = p2 − p1 over the slots (end 1's coordinates, then end 2's)
         d = p2 - p1
         dg = np.concatenate([-g1, g2], axis=2)
-        dh = np.zeros((w_count, 3, s, s))
-        dh[:, :, :m, :m] = -h1
-        dh[:, :, m:, m:] = h2
+        dh = lh = None
+        if hessian:
+            dh = np.zeros((w_count, 3, s, s))
+            dh[:, :, :m, :m] = -h1
+            dh[:, :, m:, m:] = h2
         # its length (jet.norm)
         length = np.sqrt(np.einsum("wi,wi->w", d, d))
         u = d / length[:, None]
         lg = np.einsum("wi,win->wn", u, dg)
-        lh = (np.einsum("wi,winm->wnm", u, dh)
-              + (np.einsum("win,wim->wnm", dg, dg) - lg[:, :, None] * lg[:, None, :]) / length[:, None, None])
+        if hessian:
+            lh = (np.einsum("wi,winm->wnm", u, dh)
+                  + (np.einsum("win,wim->wnm", dg, dg) - lg[:, :, None] * lg[:, None, :]) / length[:, None, None])
         length_grad, length_hess = _fold(lg, lh, self.onehot)
         out = {"length": length, "d": d, "d_grad": dg, "length_grad": length_grad}
         stiffness = np.array([w.stiffness for w in wires])
@@ -245,8 +266,10 @@ class WireBatch:
         stretch = length - l0
         val = 0.5 * stiffness * stretch * stretch
         grad = (stiffness * stretch)[:, None] * length_grad
-        hess = stiffness[:, None, None] * (length_grad[:, :, None] * length_grad[:, None, :]
-                                           + stretch[:, None, None] * length_hess)
+        hess = None
+        if hessian:
+            hess = stiffness[:, None, None] * (length_grad[:, :, None] * length_grad[:, None, :]
+                                               + stretch[:, None, None] * length_hess)
         if self.torsion.any():
             theta, theta_grad, theta_hess = self._twist(poses, d, dg, dh, length, lg, lh, m)
             out["theta"], out["theta_grad"] = theta, theta_grad
@@ -257,45 +280,49 @@ class WireBatch:
             half = 0.5 * dkappa * theta * theta
             val = val + 0.5 * kappa * theta * theta
             grad = grad + half[:, None] * length_grad + (kappa * theta)[:, None] * theta_grad
-            cross = length_grad[:, :, None] * theta_grad[:, None, :]
-            hess = hess + (half[:, None, None] * length_hess
-                           + (dkappa * theta)[:, None, None] * (cross + np.swapaxes(cross, 1, 2))
-                           + kappa[:, None, None] * (theta_grad[:, :, None] * theta_grad[:, None, :]
-                                                     + theta[:, None, None] * theta_hess))
+            if hessian:
+                cross = length_grad[:, :, None] * theta_grad[:, None, :]
+                hess = hess + (half[:, None, None] * length_hess
+                               + (dkappa * theta)[:, None, None] * (cross + np.swapaxes(cross, 1, 2))
+                               + kappa[:, None, None] * (theta_grad[:, :, None] * theta_grad[:, None, :]
+                                                         + theta[:, None, None] * theta_hess))
         out["tension"] = stiffness * stretch
         out["val"], out["grad"], out["hess"] = val, grad, hess
         return out
 
     def _twist(self, poses, d, dg, dh, length, lg, lh, m):
         """θ = d · vee(½(Q − Qᵀ)) / l, Q = R2 C2 C1ᵀ R1ᵀ (jet.twist_vector, jet.dot, jet.quotient),
-        folded onto the wires' own coordinates."""
+        folded onto the wires' own coordinates (the Hessian None for poses without Hessians)."""
         _, _, _, rot, rot_grad, rot_hess = poses
-        r1, r1g, r1h = rot[self.rows1], rot_grad[self.rows1], rot_hess[self.rows1]
+        r1, r1g = rot[self.rows1], rot_grad[self.rows1]
         c = self.relative
         a = rot[self.rows2] @ c
         ag = np.einsum("wijn,wjk->wikn", rot_grad[self.rows2], c)
-        ah = np.einsum("wijnm,wjk->wiknm", rot_hess[self.rows2], c)
         w_count, s = d.shape[0], 2 * m
         q = a @ np.swapaxes(r1, 1, 2)
         qg = np.concatenate([np.einsum("wik,wjkn->wijn", a, r1g), np.einsum("wikn,wjk->wijn", ag, r1)], axis=3)
+        rows, cols = _VEE_ROWS, _VEE_COLS
+        tv = 0.5 * (q[:, rows, cols] - q[:, cols, rows])
+        tg = 0.5 * (qg[:, rows, cols] - qg[:, cols, rows])
+        # a = d · tv
+        av = np.einsum("wi,wi->w", d, tv)
+        agr = np.einsum("wi,win->wn", d, tg) + np.einsum("wi,win->wn", tv, dg)
+        # θ = a / l
+        theta = av / length
+        tgrad = (agr - theta[:, None] * lg) / length[:, None]
+        if rot_hess is None:
+            return theta, _fold(tgrad, None, self.onehot)[0], None
+        r1h = rot_hess[self.rows1]
+        ah = np.einsum("wijnm,wjk->wiknm", rot_hess[self.rows2], c)
         qh = np.zeros((w_count, 3, 3, s, s))
         qh[..., :m, :m] = np.einsum("wik,wjknm->wijnm", a, r1h)
         qh[..., m:, m:] = np.einsum("wiknm,wjk->wijnm", ah, r1)
         cross = np.einsum("wikn,wjkm->wijnm", ag, r1g)   # ∂/∂(end 2) ∂/∂(end 1)
         qh[..., m:, :m] = cross
         qh[..., :m, m:] = np.swapaxes(cross, 3, 4)
-        rows, cols = _VEE_ROWS, _VEE_COLS
-        tv = 0.5 * (q[:, rows, cols] - q[:, cols, rows])
-        tg = 0.5 * (qg[:, rows, cols] - qg[:, cols, rows])
         th = 0.5 * (qh[:, rows, cols] - qh[:, cols, rows])
-        # a = d · tv
-        av = np.einsum("wi,wi->w", d, tv)
-        agr = np.einsum("wi,win->wn", d, tg) + np.einsum("wi,win->wn", tv, dg)
         cr = np.einsum("win,wim->wnm", dg, tg)
         ahs = np.einsum("wi,winm->wnm", d, th) + np.einsum("wi,winm->wnm", tv, dh) + cr + np.swapaxes(cr, 1, 2)
-        # θ = a / l
-        theta = av / length
-        tgrad = (agr - theta[:, None] * lg) / length[:, None]
         outer = tgrad[:, :, None] * lg[:, None, :]
         thess = (ahs - theta[:, None, None] * lh - outer - np.swapaxes(outer, 1, 2)) / length[:, None, None]
         theta_grad, theta_hess = _fold(tgrad, thess, self.onehot)
@@ -395,6 +422,7 @@ class SpringBatch:
         from .jet import Jet
 
         _, _, _, rot, rot_grad, rot_hess = poses
+        hessian = rot_hess is not None
         oa, oag, oah = points(poses, self.rows_a, self.at_a)
         ob, obg, obh = points(poses, self.rows_b, self.at_b)
         k_count, m = oa.shape[0], oag.shape[-1]
@@ -402,45 +430,50 @@ class SpringBatch:
         ra = rot[self.rows_a] @ self.c_a
         rag = np.zeros((k_count, 3, 3, s))
         rag[..., :m] = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_a], self.c_a)
-        rah = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a)
         rb = rot[self.rows_b] @ self.c_b
         rbg = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_b], self.c_b)
-        rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
         # the origin of B in A's axes: dp = R_Aᵀ (o_B − o_A)
         v = ob - oa
         vg = np.concatenate([-oag, obg], axis=2)
-        vh = np.zeros((k_count, 3, s, s))
-        vh[:, :, :m, :m] = -oah
-        vh[:, :, m:, m:] = obh
         dp = np.einsum("kji,kj->ki", ra, v)
         dpg = np.einsum("kjin,kj->kin", rag, v) + np.einsum("kji,kjn->kin", ra, vg)
-        cross = np.einsum("kjin,kjm->kinm", rag, vg)
-        dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
-        dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
         # the orientation of B in A: Q = R_Aᵀ R_B, and its angles
         q = np.einsum("kji,kjl->kil", ra, rb)
         qg = np.concatenate([np.einsum("kjin,kjl->kiln", rag[..., :m], rb),
                              np.einsum("kji,kjln->kiln", ra, rbg)], axis=3)
-        qh = np.zeros((k_count, 3, 3, s, s))
-        qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
-        qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
-        cross = np.einsum("kjin,kjlm->kilnm", rag[..., :m], rbg)
-        qh[..., :m, m:] = cross
-        qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
-        angles = euler_angles(Jet(q, qg, qh), order)
-        delta = np.concatenate([dp, np.stack([a.val for a in angles], axis=1)], axis=1)
-        dg = np.concatenate([dpg, np.stack([a.grad for a in angles], axis=1)], axis=1)
-        dh = np.concatenate([dph, np.stack([a.hess for a in angles], axis=1)], axis=1)
+        if hessian:
+            rah = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a)
+            rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
+            vh = np.zeros((k_count, 3, s, s))
+            vh[:, :, :m, :m] = -oah
+            vh[:, :, m:, m:] = obh
+            cross = np.einsum("kjin,kjm->kinm", rag, vg)
+            dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
+            dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
+            qh = np.zeros((k_count, 3, 3, s, s))
+            qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
+            qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
+            cross = np.einsum("kjin,kjlm->kilnm", rag[..., :m], rbg)
+            qh[..., :m, m:] = cross
+            qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
+            angles = [(a.val, a.grad, a.hess) for a in euler_angles(Jet(q, qg, qh), order)]
+        else:
+            angles = [(val, grad, None) for val, grad in euler_angle_gradients(q, qg, order)]
+        delta = np.concatenate([dp, np.stack([a[0] for a in angles], axis=1)], axis=1)
+        dg = np.concatenate([dpg, np.stack([a[1] for a in angles], axis=1)], axis=1)
         onehot = self.onehot
         dg = dg @ onehot
-        dh = np.swapaxes(onehot, 1, 2)[:, None] @ dh @ onehot[:, None]
         stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
         load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
         ks = 0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))
         force = np.einsum("kij,kj->ki", ks, delta) - load
         val = 0.5 * np.einsum("ki,kij,kj->k", delta, stiffness, delta) - np.einsum("ki,ki->k", load, delta)
         grad = np.einsum("ki,kiu->ku", force, dg)
-        hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
+        hess = None
+        if hessian:
+            dh = np.concatenate([dph, np.stack([a[2] for a in angles], axis=1)], axis=1)
+            dh = np.swapaxes(onehot, 1, 2)[:, None] @ dh @ onehot[:, None]
+            hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
         return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg}
 
 
@@ -475,7 +508,7 @@ class GravityBatch:
         load = np.array([-t.mass * t.g_vector for t in self.terms]).reshape(-1, 3)
         p, g, h = points(poses, self.rows, self.local)
         return {"val": np.einsum("ki,ki->k", p, load), "grad": np.einsum("ki,kin->kn", load, g),
-                "hess": np.einsum("ki,kinm->knm", load, h)}
+                "hess": None if h is None else np.einsum("ki,kinm->knm", load, h)}
 
 
 @dataclass
@@ -599,9 +632,11 @@ class Potential:
         layout.flat_hess = np.concatenate(flat_hess)[layout.order_hess] if flat_hess else np.zeros(0, dtype=int)
         return layout
 
-    def evaluate(self, x: np.ndarray) -> "Evaluation":
+    def evaluate(self, x: np.ndarray, hessian: bool = True) -> "Evaluation":
+        """The energy, gradient and Hessian at ``x`` (without ``hessian``: ``hess`` and ``habs``
+        None, every other number the same; what a Newton step that keeps an earlier Hessian needs)."""
         shared: dict = {}
-        poses = self.table.poses(x, self.order, shared) if self.table.roots else None
+        poses = self.table.poses(x, self.order, shared, hessian) if self.table.roots else None
         wires = self.wires.evaluate(poses) if self.wires is not None else None
         weights = self.weights.evaluate(poses) if self.weights is not None else None
         springs = self.springs.evaluate(poses, self.order) if self.springs is not None else None
@@ -610,7 +645,8 @@ class Potential:
         for state, batch in ((wires, self.wires), (weights, self.weights), (springs, self.springs)):
             if state is not None:
                 grads.append(state["grad"].ravel())
-                hesses.append(state["hess"].ravel())
+                if hessian:
+                    hesses.append(state["hess"].ravel())
                 values[batch.positions] = state["val"]
         contexts, jets = {}, {}
         for k, t in zip(self.other_positions, self.others):
@@ -620,14 +656,16 @@ class Potential:
             grads.append(np.ravel(e.grad))
             hesses.append(np.ravel(e.hess))
         g = np.concatenate(grads)[self.order_grad] if grads else np.zeros(0)
-        h = np.concatenate(hesses)[self.order_hess] if hesses else np.zeros(0)
         size = self.n + 1
         grad = np.bincount(self.flat_grad, g, size)[:self.n]
         gabs = np.bincount(self.flat_grad, np.abs(g), size)[:self.n]
         energy = sum(values.tolist())
-        hess = np.bincount(self.flat_hess, h, size * size).reshape(size, size)[:self.n, :self.n]
-        habs = np.bincount(self.flat_hess, np.abs(h), size * size).reshape(size, size)[:self.n, :self.n]
-        if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and np.all(np.isfinite(hess))):
+        hess = habs = None
+        if hessian:
+            h = np.concatenate(hesses)[self.order_hess] if hesses else np.zeros(0)
+            hess = np.bincount(self.flat_hess, h, size * size).reshape(size, size)[:self.n, :self.n]
+            habs = np.bincount(self.flat_hess, np.abs(h), size * size).reshape(size, size)[:self.n, :self.n]
+        if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and (hess is None or np.all(np.isfinite(hess)))):
             raise FloatingPointError("the potential is not finite (NaN or inf)")
         return Evaluation(self, x, energy, grad, hess, gabs, habs, poses, wires, weights, springs, contexts, jets,
                           shared)
