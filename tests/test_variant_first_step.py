@@ -12,6 +12,9 @@ import pytest
 import sus_cli.mechanics.equilibrium as equilibrium
 from sus_cli.api import load_model
 from sus_cli.errors import EquilibriumError
+from sus_cli.mechanics.jet import Jet
+from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, euler_angle_gradients, euler_angles,
+                                         rotation_derivatives_batch)
 from sus_cli.mechanics.linearise import Matrices
 from sus_cli.mechanics.potential import Difference, Potential
 from sus_cli.studies.variants import Variants, mode_set
@@ -72,6 +75,7 @@ def test_an_evaluation_by_difference_is_a_full_evaluation(quad, overrides, repla
     ({"r3": 0.000205}, True),   # the fibres' radius: their stiffness
     ({"d0": 0.0021}, False),    # a wire break-off: the layout, compiled in full
     ({"kb2": 2600.0}, False),   # a blade stiffness: compiled in full
+    ({"m3": 120.0}, True),      # three times the test mass: several steps after the chord step
 ])
 def test_the_variant_path_gives_the_modes_of_a_fresh_model(quad, overrides, by_difference, monkeypatch):
     made = []
@@ -126,3 +130,60 @@ def test_k_eff_is_condensed_once_and_each_caller_gets_its_own(quad):
     direct = mats.K[np.ix_(kept, kept)] + mats.K[np.ix_(kept, mats.float)] @ mats.relaxation()
     np.testing.assert_array_equal(again, direct[:mats.var.size, :mats.var.size])
     np.testing.assert_array_equal(coupling, direct[:mats.var.size, mats.var.size:])
+
+
+@pytest.mark.parametrize("name", ["quad", "triple", "toy", "quad-lite", "quad-full"])
+def test_an_evaluation_without_hessians_has_the_full_evaluations_gradients(name):
+    solved = load_model(name).equilibrium()
+    potential = solved.evaluation.potential
+    x = solved.x + 1e-4 * np.cos(np.arange(solved.x.size))
+    full, light = potential.evaluate(x), potential.evaluate(x, hessian=False)
+    assert light.hess is None and light.habs is None
+    assert light.energy == full.energy
+    np.testing.assert_array_equal(light.grad, full.grad)
+    np.testing.assert_array_equal(light.gabs, full.gabs)
+    for term in potential.terms:   # what the solvers read: wire lengths, spring strains
+        if potential.wires is not None and id(term) in potential.wires.slot:
+            assert light.length_gradient(term)[0] == full.length_gradient(term)[0]
+            np.testing.assert_array_equal(light.length_gradient(term)[1], full.length_gradient(term)[1])
+    if potential.springs is not None:
+        np.testing.assert_array_equal(light.spring_state["delta"], full.spring_state["delta"])
+        np.testing.assert_array_equal(light.spring_state["delta_grad"], full.spring_state["delta_grad"])
+
+
+@pytest.mark.parametrize("order", [ORDER_LIGO, ORDER_VIRGO])
+def test_euler_angle_gradients_are_the_jets_first_derivatives(order):
+    rng = np.random.default_rng(3)
+    angles = rng.uniform(-0.4, 0.4, (5, 3))
+    r, d1, _ = rotation_derivatives_batch(angles, order)
+    grad = rng.standard_normal((5, 3, 4))            # a chain rule onto 4 other coordinates
+    rot_grad = np.einsum("bijk,bkn->bijn", d1, grad)
+    jets = euler_angles(Jet(r, rot_grad, np.zeros(rot_grad.shape + (4,))), order)
+    for (value, gradient), jet in zip(euler_angle_gradients(r, rot_grad, order), jets):
+        np.testing.assert_array_equal(value, jet.val)
+        np.testing.assert_array_equal(gradient, jet.grad)
+    # and they are the angles and their derivatives: the inverse of the rotation
+    recovered = np.stack([v for v, _ in euler_angle_gradients(r, rot_grad, order)], axis=1)
+    np.testing.assert_allclose(recovered, angles, rtol=0, atol=1e-14)
+    for slot in range(3):
+        np.testing.assert_allclose(euler_angle_gradients(r, rot_grad, order)[slot][1], grad[:, slot], atol=1e-13)
+
+
+def test_a_chord_step_that_does_not_decrease_is_taken_again_on_the_iterates_own_hessian(quad, monkeypatch):
+    # the chord step (the second Newton step of a variant, on its start's Hessian) reversed, so that
+    # it cannot decrease the residual: the solver evaluates its iterate in full and steps again
+    import sus_cli.mechanics.newton as newton
+    solve, seen, steps = newton.minimum_norm_solve, [], []
+    monkeypatch.setattr(newton, "minimum_norm_solve",
+                        lambda j, r: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(j, r))
+    evaluation = newton.evaluation
+    monkeypatch.setattr(newton, "evaluation", lambda p, x, budget=None, hessian=True:
+                        seen.append((x.copy(), hessian)) or evaluation(p, x, budget, hessian))
+    overrides = {"m3": 39.75}
+    variant = mode_set(quad.model(overrides))
+    light = [x for x, hessian in seen if not hessian]
+    assert [hessian for _, hessian in seen][:3] == [False, True, True]   # the first trial, the chord trial, ...
+    assert np.array_equal(seen[2][0], light[-1])                        # ... the iterate again, in full
+    assert len(steps) >= 3
+    fresh = load_model("quad", overrides=overrides).modes().frequencies
+    np.testing.assert_allclose(variant.frequencies, fresh, rtol=1e-10, atol=0)
