@@ -4,7 +4,8 @@ Ratios in one run, so machine load hits both sides alike:
 
 * the variant path (``sus_cli.studies.variants``: source read once, equilibrium warm-started,
   modes without Q) against the one-at-a-time path ``load_model("quad", overrides=…).modes()``,
-  alternately, on the same parameter values (``m3`` moved by a few grams each time);
+  alternately, on the same parameter values (``m3`` moved by a few grams each time), with the
+  variant path's time by parts and the evaluations of the potential one variant needs;
 * a Monte Carlo study of the quad (modes + two TF points, per-copy d0 tolerances) in this
   process, on 2 local worker processes, and on a LocalCluster with 2 worker processes.
 
@@ -20,13 +21,30 @@ import time
 import numpy as np
 
 
+def counting_evaluations(counts: dict, terms: int):
+    """Wrap Potential.evaluate to count the variant path's evaluations by kind (restored by the caller)."""
+    from sus_cli.mechanics.potential import Potential
+
+    evaluate = Potential.evaluate
+
+    def counted(self, x, hessian=True):
+        kind = "of the replaced terms" if len(self.terms) < terms else "full" if hessian else "gradients only"
+        counts[kind] = counts.get(kind, 0) + 1
+        return evaluate(self, x, hessian)
+
+    Potential.evaluate = counted
+    return evaluate
+
+
 def per_variant(repeats: int):
     from sus_cli.api import load_model
+    from sus_cli.mechanics.potential import Potential
     from sus_cli.studies.variants import Variants, mode_set
 
     variants = Variants("quad")
     one, fast, worst = [], [], 0.0
     parts = {"compile": [], "equilibrium": [], "modes": []}
+    counts: dict = {}
     for k in range(repeats):
         m3 = 39.6 + 0.001 * (k + 1)
         t0 = time.perf_counter()
@@ -43,7 +61,13 @@ def per_variant(repeats: int):
         for key, dt in zip(parts, (t2 - t1, t3 - t2, t4 - t3)):
             parts[key].append(dt)
         worst = max(worst, float(np.max(np.abs(a - b) / a)))
-    return one, fast, worst, parts
+    # the evaluations of one more variant counted (not timed)
+    evaluate = counting_evaluations(counts, len(variants.nominal.compiled.terms))
+    try:
+        variants.model({"m3": 39.6 + 0.001 * repeats / 2}).equilibrium()
+    finally:
+        Potential.evaluate = evaluate
+    return one, fast, worst, parts, counts
 
 
 def study_time(executor, samples: int):
@@ -67,7 +91,7 @@ def main():
     args = parser.parse_args()
     from sus_cli.studies import executors
 
-    one, fast, worst, parts = per_variant(args.variants)
+    one, fast, worst, parts, counts = per_variant(args.variants)
     print(f"one variant, load_model(...).modes(): median {1e3 * statistics.median(one):.1f} ms, "
           f"best {1e3 * min(one):.1f} ms")
     print(f"one variant, variant path:            median {1e3 * statistics.median(fast):.1f} ms, "
@@ -76,6 +100,8 @@ def main():
           f"largest relative frequency difference {worst:.1e}")
     print("  the variant path by parts (medians): "
           + ", ".join(f"{key} {1e3 * statistics.median(ts):.1f} ms" for key, ts in parts.items()))
+    print("  evaluations of the potential in one variant's equilibrium: "
+          + ", ".join(f"{n} {kind}" for kind, n in counts.items()))
     if args.samples <= 0:
         return
 

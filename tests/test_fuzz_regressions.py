@@ -49,7 +49,11 @@ def test_an_eigensolver_failure_is_an_equilibrium_error(monkeypatch, quad):
     def failing(*args, **kwargs):
         raise np.linalg.LinAlgError("the algorithm failed to compute an eigenvalue")
 
+    def not_positive_definite(*args, **kwargs):   # K_eff not positive definite: the eigenvalues decide
+        raise np.linalg.LinAlgError("Matrix is not positive definite")
+
     monkeypatch.setattr(equilibrium.scipy.linalg, "eigh", failing)
+    monkeypatch.setattr(equilibrium.np.linalg, "cholesky", not_positive_definite)
     with pytest.raises(sus_cli.EquilibriumError, match="could not be solved: the masses and inertias span"):
         equilibrium.solve_equilibrium(quad.compiled)
     assert scipy.linalg.eigh is failing
