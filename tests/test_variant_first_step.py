@@ -187,3 +187,68 @@ def test_a_chord_step_that_does_not_decrease_is_taken_again_on_the_iterates_own_
     assert len(steps) >= 3
     fresh = load_model("quad", overrides=overrides).modes().frequencies
     np.testing.assert_allclose(variant.frequencies, fresh, rtol=1e-10, atol=0)
+
+
+def test_terms_with_the_same_numbers_count_as_unchanged(quad):
+    import copy
+
+    solved = quad.nominal_equilibrium.terms
+    wire = next(t for t in solved if type(t).__name__ == "Wire")
+    spring = next(t for t in solved if getattr(t, "flat_slots", ()))
+    same_wire = copy.copy(wire)
+    same_wire.unstretched_length = float(np.float64(wire.unstretched_length))   # an equal number, another object
+    assert equilibrium._same_numbers(same_wire, wire)
+    longer = copy.copy(wire)
+    longer.unstretched_length = wire.unstretched_length * (1 + 1e-15)
+    assert not equilibrium._same_numbers(longer, wire)
+    as_built = copy.copy(spring)
+    as_built.preload, as_built.flat_slots = np.array(spring.preload), ()   # a design's preload, held
+    assert equilibrium._same_numbers(as_built, spring)
+    as_built.preload[0] += 1e-12
+    assert not equilibrium._same_numbers(as_built, spring)
+    moved = copy.copy(wire)
+    moved.frame1 = wire.frame2   # another frame: not compared by value
+    assert not equilibrium._same_numbers(moved, wire)
+    assert not equilibrium._same_numbers(wire, spring)
+
+
+@pytest.mark.parametrize("overrides, copies, replaced", [
+    ({"m3": 39.65}, None, ["gravity 3"]),
+    ({}, {"UIM.+x-y": {"d0": 0.0011}}, ["wire UIM.+x-y"]),   # a Monte Carlo sample's per-copy value
+])
+def test_a_variant_as_built_replaces_only_what_changed_and_gives_a_full_compilations_modes(
+        quad, overrides, copies, replaced, monkeypatch):
+    made = []
+    real = equilibrium.Difference
+    monkeypatch.setattr(equilibrium, "Difference",
+                        lambda ref, terms, changed: made.append([terms[k].name for k in changed]) or
+                        real(ref, terms, changed))
+    built = mode_set(quad.model(overrides, copies, as_built=True))
+    assert made == [replaced]
+    quad.incremental = False   # compiled in full: new frames, no first step by difference
+    try:
+        full = mode_set(quad.model(overrides, copies, as_built=True))
+    finally:
+        quad.incremental = True
+    assert made == [replaced]
+    np.testing.assert_allclose(built.frequencies, full.frequencies, rtol=1e-10, atol=0)
+
+
+def test_a_chord_step_of_the_plain_newton_that_does_not_decrease_is_taken_again(quad, monkeypatch):
+    # a variant as built has no loaded lengths or flat blades left to design: the plain Newton
+    # solves it; its chord step reversed, as above
+    import sus_cli.mechanics.newton as newton
+    solve, seen, steps = newton._scaled_solve, [], []
+    monkeypatch.setattr(newton, "_scaled_solve",
+                        lambda h, g: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(h, g))
+    evaluation = newton.evaluation
+    monkeypatch.setattr(newton, "evaluation", lambda p, x, budget=None, hessian=True:
+                        seen.append((x.copy(), hessian)) or evaluation(p, x, budget, hessian))
+    overrides = {"m3": 39.75}
+    variant = mode_set(quad.model(overrides, as_built=True))
+    light = [x for x, hessian in seen if not hessian]
+    assert [hessian for _, hessian in seen][:3] == [False, True, True]
+    assert np.array_equal(seen[2][0], light[-1]) and len(steps) >= 3
+    monkeypatch.undo()
+    plain = mode_set(quad.model(overrides, as_built=True))
+    np.testing.assert_allclose(variant.frequencies, plain.frequencies, rtol=1e-10, atol=0)

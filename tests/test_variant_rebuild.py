@@ -129,7 +129,9 @@ def test_variants_leave_the_nominal_model_and_each_other_alone():
     variants.incremental = False
     full = variants.model({"m3": 39.8}, as_built=True)
     same(full.compiled, built.compiled)
-    np.testing.assert_array_equal(mode_set(full).frequencies, mode_set(built).frequencies)
+    # the same numbers; the solves differ in their path only (the incremental variant shares the
+    # nominal's terms, so its first step is by difference): the same modes to the solver's tolerance
+    np.testing.assert_allclose(mode_set(full).frequencies, mode_set(built).frequencies, rtol=1e-10, atol=0)
 
 
 def test_modes_alone_build_no_loss_parts_and_asking_for_them_gives_the_same_q():

@@ -17,6 +17,7 @@ Both are solved together with the equilibrium, by Newton on the augmented system
 from __future__ import annotations
 
 import copy
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -231,20 +232,47 @@ def _solve(model, budget, start=None) -> Equilibrium:
 
 def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference | None:
     """The evaluation at the warm start ``x`` by difference from ``start``'s last one, when ``x`` is
-    ``start.x`` and only a few terms are other objects than ``start``'s (a variant compiled on the
-    nominal model shares every term a changed parameter does not reach): the evaluation of those
-    terms alone, old and new, instead of all of them. None where a full evaluation is as cheap."""
+    ``start.x`` and only a few terms hold other numbers than ``start``'s (a variant compiled on the
+    nominal model shares every term a changed parameter does not reach; one as built holds copies
+    of them with the nominal's solved lengths and preloads): the evaluation of those terms alone,
+    old and new, instead of all of them. None where a full evaluation is as cheap."""
     reference = start.evaluation
     if reference is None or reference.x.shape != x.shape or not np.array_equal(reference.x, x):
         return None
     if (len(start.originals) != len(model.terms) or len(reference.potential.terms) != len(start.terms)
             or any(a is not b for a, b in zip(reference.potential.terms, start.terms))):
         return None
-    changed = [k for k, (a, b) in enumerate(zip(model.terms, start.originals)) if a is not b]
+    changed = [k for k, (a, b) in enumerate(zip(model.terms, start.originals))
+               if a is not b and not _same_numbers(terms[k], start.terms[k])]
     if 2 * len(changed) > len(terms):
         return None
     budget.spend(2 * len(changed))
     return Difference(reference, terms, changed)
+
+
+def _same_numbers(a, b) -> bool:
+    """Whether two terms (the solvers' copies) hold the same numbers, so the same energy: of one
+    class, every attribute the same object (a shallow copy shares its original's) or an equal
+    number, string, tuple or array; which preload slots are flat is not in the energy. Anything
+    else (another frame, another loss table) counts as different."""
+    if type(a) is not type(b) or vars(a).keys() != vars(b).keys():
+        return False
+    for key, value in vars(a).items():
+        other = vars(b)[key]
+        if value is other or key == "flat_slots":
+            continue
+        if isinstance(value, np.ndarray) and isinstance(other, np.ndarray):
+            if value.shape != other.shape or not np.array_equal(value, other):
+                return False
+        elif isinstance(value, numbers.Real) and isinstance(other, numbers.Real):   # floats, numpy scalars
+            if isinstance(value, bool) != isinstance(other, bool) or value != other:
+                return False
+        elif isinstance(value, (str, tuple)) and type(value) is type(other):
+            if value != other:
+                return False
+        else:
+            return False
+    return True
 
 
 def _warm_start(model, terms, x, free, loaded, flat_springs, clamped, start: Equilibrium):

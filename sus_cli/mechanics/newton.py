@@ -156,19 +156,24 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
 
     Converged when every free |∂V/∂q_i| is within :func:`force_tolerance`; stops early at
     the rounding floor (no decrease, or a step that moves nothing). ``first``: the evaluation at
-    ``x`` if already known (a :class:`~.potential.Difference`), instead of evaluating there.
+    ``x`` if already known (a :class:`~.potential.Difference`: a variant warm-started from its
+    nominal solution), instead of evaluating there; from it, as in :func:`constrained_newton`, the
+    first step's trials are evaluated without Hessians and the next step is a chord step.
     """
     x = x.copy()
     potential = potential or Potential(terms, x.shape[0], order)
 
-    def evaluate(x):
-        e = evaluation(potential, x, budget)
-        return e.energy, e.grad, e.hess, e.gabs, e.habs
+    def evaluate(x, hessian=True, earlier=None):
+        # one without its Hessian takes ``earlier``'s (H, |H|)
+        e = evaluation(potential, x, budget, hessian)
+        hess, habs = (e.hess, e.habs) if e.hess is not None else earlier
+        return e.energy, e.grad, hess, e.gabs, habs
 
     if first is not None:
         energy, grad, hess, gabs, habs = first.energy, first.grad, first.hess, first.gabs, first.habs
     else:
         energy, grad, hess, gabs, habs = evaluate(x)
+    stale = False   # hess is an earlier iterate's (a chord step), not this one's
     for it in range(1, MAX_NEWTON + 1):
         g = grad[free]
         tol = force_tolerance(gabs, habs, x, 1.0)[free]
@@ -186,18 +191,27 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
         # convergence, where energy differences drown in rounding)
         weights = 1.0 / np.maximum(tol, 1e-300)
         merit = np.linalg.norm(g * weights)
-        t = 1.0
+        gradients_only = first is not None and it == 1   # the step from a variant's start
+        t, again = 1.0, False
         for _ in range(MAX_BACKTRACK):
             trial = x.copy()
             trial[free] += t * step
-            e2, g2, h2, ga2, ha2 = evaluate(trial)
+            e2, g2, h2, ga2, ha2 = evaluate(trial, not gradients_only, (hess, habs))
             if e2 < energy or np.linalg.norm(g2[free] * weights) < merit:
+                break
+            if stale:   # a chord step that does not decrease: step again on this iterate's own Hessian
+                again = True
                 break
             t *= 0.5
         else:
             return x, grad, it
+        if again:
+            energy, grad, hess, gabs, habs = evaluate(x)
+            stale = False
+            continue
         tiny = np.max(np.abs(trial[free] - x[free])) < 1e-15 * max(1.0, np.max(np.abs(x)))
         x, energy, grad, hess, gabs, habs = trial, e2, g2, h2, ga2, ha2
+        stale = gradients_only
         if tiny:  # the step no longer moves anything: rounding floor
             return x, grad, it
     return x, grad, MAX_NEWTON
