@@ -559,9 +559,10 @@ def plot(model: ModelArg = "quad",
 
             target = Path(f"{safe_stem(loaded.name)}{'' if mode is None else f'_mode{mode}'}.png")
         _check_files(force, target, animate)
-        from ..report import plots3d
+        from ..report import plot_canvas, plots3d
 
         with _progress("drawing"):
+            plot_canvas.import_matplotlib(quick=True)   # nobody reads matplotlib's docstrings in a command
             scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
         _note(f"wrote {target}")
         if animate is not None:

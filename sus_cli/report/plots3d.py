@@ -23,6 +23,7 @@ import numpy as np
 from ..mechanics.kinematics import Context, OffsetFrame
 from ..model.conventions import FRAMES
 from .files import check_writable, write_atomic
+from .plot_canvas import new_figure
 
 VIEWS = {"front": (5, 0), "side": (5, -90), "top": (89, -90), "iso": (22, -55)}
 BLADE_COLOUR = "#4d4d4d"
@@ -263,7 +264,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
     views = views or default_views(mode_index)
-    fig = _figure(4.2 * len(views), 5.2)
+    fig = new_figure(4.2 * len(views), 5.2)
     title = f"{c.name} at equilibrium"
     displaced = None
     if mode is not None:
@@ -290,17 +291,6 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
     return float(scale)
 
 
-def _figure(width: float, height: float):
-    """A figure (size in inches) drawn by Agg. Without pyplot: its import and its registry of
-    open figures are not needed to write a file."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height))
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def _margins(fig, views: int) -> None:
     """Margins in inches as tight_layout finds them for these pictures (0.15 in around, the
     title's 0.44 in at the top; measured on the bundled models, 2 and 3 views), without its
@@ -321,7 +311,7 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
     c = model.compiled
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
-    fig = _figure(5, 5.5)
+    fig = new_figure(5, 5.5)
     ax = fig.add_subplot(projection="3d")
 
     def frame(i):
