@@ -413,8 +413,9 @@ def tf(model: ModelArg = "quad",
         if csv is not None:
             _write_csv(csv, tables.tf_csv(f, responses), force)
         if plot is not None:
-            from ..report import plots
+            from ..report import plot_canvas, plots
 
+            plot_canvas.import_matplotlib(quick=True)   # nobody reads matplotlib's docstrings in a command
             plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
         _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
@@ -480,8 +481,9 @@ def noise(model: ModelArg = "quad",
         if csv is not None:
             _write_csv(csv, tables.noise_csv(f, asd, shown, unit), force)
         if plot is not None:
-            from ..report import plots
+            from ..report import plot_canvas, plots
 
+            plot_canvas.import_matplotlib(quick=True)   # nobody reads matplotlib's docstrings in a command
             plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
                          force=force)
             _note(f"wrote {plot}")

@@ -6,9 +6,10 @@ Three things make a picture cheaper to start and to write, none of them changing
   matplotlib docstrings nobody reads) imports matplotlib without the docstrings it
   writes for every artist class's ``set()`` (an inspection of every setter's docstring,
   ~40 % of the import, ~130 ms);
-* :class:`Canvas` writes a PNG with its own encoder: rows unfiltered, zlib level 3,
-  three channels when the picture is opaque (~10 ms against ~45 ms for PIL's adaptive
-  filters and level 6, for a file ~5 % smaller or larger);
+* the canvas (:func:`canvas_class`) writes a PNG with its own encoder (:func:`encode_png`:
+  every row "up"-filtered, zlib level 3, three channels when the picture is opaque):
+  ~10 ms against ~45 ms for PIL's adaptive filters at level 6, the files 10 % larger to
+  7 % smaller;
 * :func:`new_figure` builds the figure on that canvas, so pyplot's import and its
   registry of open figures are not needed to write a file.
 
@@ -25,7 +26,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-PNG_COMPRESSION = 3   # zlib level: 1 is barely faster here, 6 (PIL's default) twice as slow for 6 % less
+PNG_COMPRESSION = 3   # zlib level: 1 is barely faster here, 6 (PIL's default) twice as slow for ~5 % less
 
 
 def import_matplotlib(quick: bool = False) -> None:
@@ -123,14 +124,17 @@ def _png_text(metadata: dict | None) -> dict:
 def encode_png(rgba: np.ndarray, dpi: float, text: dict | None = None) -> bytes:
     """PNG bytes of an (height, width, 4) uint8 image (straight alpha, as Agg's buffer).
 
-    Opaque images are written as 8-bit RGB, others as RGBA; rows unfiltered, zlib level
+    Opaque images are written as 8-bit RGB, others as RGBA; rows "up"-filtered, zlib level
     :data:`PNG_COMPRESSION`; the resolution (``dpi``, dots per inch) as a pHYs chunk and
     ``text`` as tEXt chunks (Latin-1), as PIL writes them for matplotlib."""
     height, width, _ = rgba.shape
     opaque = bool(np.all(rgba[..., 3] == 255))
     pixels = rgba[..., :3] if opaque else rgba
-    rows = np.zeros((height, 1 + width * pixels.shape[2]), dtype=np.uint8)   # a 0 byte a row: no filter
-    rows[:, 1:] = pixels.reshape(height, -1)
+    flat = pixels.reshape(height, -1)
+    rows = np.empty((height, 1 + flat.shape[1]), dtype=np.uint8)
+    rows[:, 0] = 2   # PNG's "up" filter on every row: the difference from the row above, modulo 256
+    rows[0, 1:] = flat[0]
+    np.subtract(flat[1:], flat[:-1], out=rows[1:, 1:])
     per_metre = int(dpi / 0.0254 + 0.5)   # as PIL rounds
     chunks = [_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2 if opaque else 6, 0, 0, 0)),
               _chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1))]

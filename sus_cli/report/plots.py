@@ -11,19 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from .files import check_writable, write_atomic
+from .plot_canvas import new_figure
 
 # matplotlib's default cycle without its grey, which is reserved for "others" in budgets
 CYCLE = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf"]
 OTHERS_STYLE = {"color": "#404040", "ls": "--", "lw": 1.2}
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def save_figure(fig, path: Path, *, force: bool = False, dpi: int = 120) -> Path:
@@ -56,10 +48,9 @@ def bode(path: Path, f: np.ndarray, responses: list[dict], title: str, *, force:
     ``f``. Responses that are identically zero cannot be drawn on a log axis: they are
     listed in a note on the figure instead."""
     path = check_writable(path, force)
-    plt = _pyplot()
     f = np.asarray(f, dtype=float)
-    fig, (ax_mag, ax_ph) = plt.subplots(2, 1, sharex=True, figsize=(8, 6.5),
-                                        gridspec_kw={"height_ratios": [2, 1]})
+    fig = new_figure(8, 6.5)
+    ax_mag, ax_ph = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     drawn, zero, phases = [], [], []
     for k, r in enumerate(responses):
         value = np.asarray(r["value"], dtype=complex)
@@ -99,10 +90,7 @@ def bode(path: Path, f: np.ndarray, responses: list[dict], title: str, *, force:
     _phase_axis(ax_ph, phases)
     ax_ph.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    try:
-        return save_figure(fig, path, force=force)
-    finally:
-        plt.close(fig)
+    return save_figure(fig, path, force=force)
 
 
 def budget(path: Path, f: np.ndarray, total: np.ndarray, contributions: dict, unit: str, title: str,
@@ -114,9 +102,9 @@ def budget(path: Path, f: np.ndarray, total: np.ndarray, contributions: dict, un
     those beyond the ``top`` largest (ranked by their largest share of the total), are summed in quadrature into one "others" line (dashed dark grey, a style no
     contribution uses)."""
     path = check_writable(path, force)
-    plt = _pyplot()
     total = np.asarray(total, dtype=float)
-    fig, ax = plt.subplots(figsize=(8, 5.5))
+    fig = new_figure(8, 5.5)
+    ax = fig.subplots()
     positive = total[np.isfinite(total) & (total > 0)]
     if positive.size:
         lo, hi = positive.min() * 1e-3, positive.max() * 3
@@ -150,7 +138,4 @@ def budget(path: Path, f: np.ndarray, total: np.ndarray, contributions: dict, un
     if positive.size:
         ax.legend(fontsize="small", loc="upper right")
     fig.tight_layout()
-    try:
-        return save_figure(fig, path, force=force)
-    finally:
-        plt.close(fig)
+    return save_figure(fig, path, force=force)

@@ -163,21 +163,28 @@ def _draw(ax, sc, *, alpha, linewidth, labels, size_hint, faint=False):
             ax.add_collection3d(coll, autolim=False)
         except TypeError:  # pragma: no cover - matplotlib < 3.9
             ax.add_collection3d(coll)
-        root_mid = (plate[0] + plate[1]) / 2  # a thick centre line: seen edge-on, a plate vanishes
-        _segment(ax, root_mid, plate[2], color=colour, lw=2.6 * linewidth, alpha=alpha, solid_capstyle="butt")
-    for p1, p2 in sc["wires"]:
-        _segment(ax, p1, p2, color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
+    if sc.get("blades"):   # a thick centre line: seen edge-on, a plate vanishes
+        centres = [((plate[0] + plate[1]) / 2, plate[2]) for plate in sc["blades"]]
+        _segments(ax, centres, color="#aaaaaa" if faint else BLADE_COLOUR, lw=2.6 * linewidth, alpha=alpha,
+                  solid_capstyle="butt")
+    if sc["wires"]:
+        _segments(ax, sc["wires"], color="#999999" if faint else "black", lw=linewidth, alpha=alpha)
     if sc["floats"]:
         f = np.array(sc["floats"])
         ax.scatter(*f.T, s=6 if faint else 10, color="#999999" if faint else "#d62728", alpha=alpha, depthshade=False)
 
 
-def _segment(ax, p1, p2, **style):
-    """A straight 3-D line from p1 to p2: the line ax.plot would add, without its argument
-    parsing and autoscaling (~0.5 ms a line; the limits are set by label_axes)."""
+def _segments(ax, segments, **style):
+    """Straight 3-D lines, one for each (p1, p2), as one Line3D broken by NaN points: one
+    artist instead of one a segment (~40 in a quad: ~0.5 ms each to build and draw), and
+    without ax.plot's argument parsing and autoscaling (the limits are set by label_axes).
+    Lines are drawn before the bodies, which cover them, as separate lines were."""
     from mpl_toolkits.mplot3d.art3d import Line3D
 
-    ax.add_line(Line3D(*np.array([p1, p2]).T, **style))
+    points = np.full((3 * len(segments), 3), np.nan)
+    points[0::3] = [p1 for p1, _ in segments]
+    points[1::3] = [p2 for _, p2 in segments]
+    ax.add_line(Line3D(*points.T, **style))
 
 
 def label_axes(ax, centre, span, frame, elev=None, azim=None):
@@ -185,7 +192,7 @@ def label_axes(ax, centre, span, frame, elev=None, azim=None):
 
     Seen end-on (front, side and top views), an axis is foreshortened to a few pixels and
     its tick labels would pile up on each other."""
-    from matplotlib.ticker import MaxNLocator, NullFormatter
+    from matplotlib.ticker import FixedLocator, NullFormatter
 
     names = FRAMES[frame].axis_names
     half = span * 0.55
@@ -198,7 +205,7 @@ def label_axes(ax, centre, span, frame, elev=None, azim=None):
     # the direction from the scene to the viewer: an axis along it points at (+) or away from (−) the viewer
     towards_viewer = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
     for k, (axis, setter) in enumerate(zip(axes, (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel))):
-        axis.set_major_locator(MaxNLocator(5))
+        axis.set_major_locator(FixedLocator(_ticks(*axis.get_view_interval())))
         if abs(towards_viewer[k]) > 0.9:
             axis.set_major_formatter(NullFormatter())
             where = "towards viewer" if towards_viewer[k] > 0 else "away from viewer"
@@ -210,6 +217,17 @@ def label_axes(ax, centre, span, frame, elev=None, azim=None):
         ax.set_box_aspect((1, 1, 1))
     except AttributeError:  # pragma: no cover - old matplotlib
         pass
+
+
+def _ticks(lo: float, hi: float) -> np.ndarray:
+    """At most 5 round ticks (MaxNLocator(5)), those within [lo, hi] (with the axis's own
+    tolerance): an axis draws only those, but would build a tick for each one its
+    locator returns (~1 ms each, 12 of 48 in a quad picture lie outside)."""
+    from matplotlib.ticker import MaxNLocator
+
+    ticks = MaxNLocator(5).tick_values(lo, hi)
+    tolerance = 1e-10 * (hi - lo)
+    return ticks[(ticks >= lo - tolerance) & (ticks <= hi + tolerance)]
 
 
 def mode_displacement(model, mode) -> np.ndarray:
