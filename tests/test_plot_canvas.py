@@ -160,3 +160,63 @@ def test_ticks_are_the_round_ones_inside_the_limits(tmp_path, drawn_figures):
             expected = [t for t in MaxNLocator(5).tick_values(lo, hi) if lo <= t <= hi]
             assert 3 <= len(expected) <= 6
             assert np.allclose(axis.get_ticklocs(), expected)
+
+
+def _value(label: str) -> float:
+    """The number a plain log label shows (2×10⁻¹ → 0.2), read back from its characters."""
+    normal = label.translate(str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789"))
+    coefficient, _, power = normal.rpartition("×")
+    assert power.startswith("10"), label
+    return float(coefficient or 1) * 10.0 ** int(power[2:])
+
+
+@pytest.mark.parametrize("lo, hi", [(0.3, 0.9), (0.1, 2.0), (1.0, 1e3), (1e-26, 1e-13), (2e-3, 7e-2)])
+def test_plain_log_labels_label_matplotlibs_ticks_with_their_values(lo, hi):
+    """Drawn on a log axis, the plain labels are on the ticks matplotlib labels (mathtext),
+    and each shows its tick's value."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    labelled = {}
+    for plain in (False, True):
+        fig = plot_canvas.new_figure(4, 3)
+        ax = fig.add_subplot()
+        ax.loglog([lo, hi], [lo, hi])
+        ax.set_xlim(lo, hi)
+        if plain:
+            plot_canvas.plain_log_labels(ax)
+        else:
+            assert type(ax.xaxis.get_major_formatter()) is LogFormatterSciNotation   # what plain replaces
+        fig.canvas.draw()
+        labelled[plain] = {(which, t.get_position()[0]): t.get_text()
+                           for which in ("major", "minor") for t in ax.xaxis.get_ticklabels(which=which)
+                           if t.get_text()}
+    mathtext, plain = labelled[False], labelled[True]
+    assert mathtext and mathtext.keys() == plain.keys()
+    for (which, x), label in plain.items():
+        assert "$" not in label and _value(label) == pytest.approx(x, rel=1e-9)
+        assert mathtext[(which, x)].startswith("$\\mathdefault{")
+
+
+def test_plain_text_leaves_other_labels():
+    assert plot_canvas.plain_text("$\\mathdefault{10^{-2}}$") == "10⁻²"
+    assert plot_canvas.plain_text("$\\mathdefault{2\\times10^{3}}$") == "2×10³"
+    for other in ["", "0.5", "$\\mathdefault{10^{-2.50}}$", "$x^2$", "$\\mathdefault{\\alpha}$"]:
+        assert plot_canvas.plain_text(other) == other
+
+
+def test_tight_margins_are_tight_layouts_and_leave_no_engine():
+    def figure():
+        fig = plot_canvas.new_figure(5, 4)
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        top.set_title("a long title of a plot")
+        top.set_ylabel("magnitude (m/m)")
+        bottom.set_xlabel("frequency (Hz)")
+        bottom.semilogx([0.1, 100], [1, 2])
+        return fig
+
+    ours, theirs = figure(), figure()
+    plot_canvas.tight_margins(ours)
+    theirs.tight_layout()
+    params = ("left", "right", "top", "bottom", "wspace", "hspace")
+    assert [getattr(ours.subplotpars, p) for p in params] == [getattr(theirs.subplotpars, p) for p in params]
+    assert ours.get_layout_engine() is None and theirs.get_layout_engine() is not None

@@ -19,6 +19,7 @@ PDF and SVG are written by matplotlib as before.
 from __future__ import annotations
 
 import functools
+import re
 import struct
 import sys
 import zlib
@@ -26,6 +27,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
+DPI = 120   # the resolution pictures are written at (dots per inch)
 PNG_COMPRESSION = 3   # zlib level: 1 is barely faster here, 6 (PIL's default) twice as slow for ~5 % less
 
 
@@ -77,14 +79,66 @@ def _without_set_docstrings():
         artist.kwdoc = kwdoc
 
 
-def new_figure(width: float, height: float):
-    """A matplotlib Figure (size in inches) on a :class:`Canvas`."""
+def new_figure(width: float, height: float, dpi: float = DPI):
+    """A matplotlib Figure (size in inches) on the canvas of :func:`canvas_class`.
+
+    Its resolution is the one it is written at (:data:`DPI`): text sizes measured for a
+    layout (tight_layout) are then those the picture is drawn with, and are measured once."""
     import_matplotlib()
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height))
+    fig = Figure(figsize=(width, height), dpi=dpi)
     canvas_class()(fig)
     return fig
+
+
+def tight_margins(fig) -> None:
+    """The margins ``fig.tight_layout()`` sets, without the placeholder layout engine it
+    leaves on the figure: with one, savefig lays out and measures the whole figure once
+    more before it draws it."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    TightLayoutEngine().execute(fig)
+
+
+def plain_log_labels(ax) -> None:
+    """Label the log-scaled axes of ``ax`` as matplotlib does (10⁻², 2×10⁻¹, the same
+    ticks labelled), in Unicode text instead of mathtext: the first mathtext label
+    costs building matplotlib's mathtext parser (~100 ms), each new one a parse."""
+    for axis in (ax.xaxis, ax.yaxis):
+        if axis.get_scale() == "log":
+            base = axis.get_transform().base
+            axis.set_major_formatter(plain_log_formatter()(base))
+            axis.set_minor_formatter(plain_log_formatter()(base, labelOnlyBase=False))   # matplotlib's defaults
+
+
+SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+@functools.cache
+def plain_log_formatter():
+    """matplotlib's LogFormatterSciNotation with its labels turned into plain text (the
+    class is made on first use: its base is matplotlib's)."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            return plain_text(super().__call__(x, pos))
+
+    return PlainLogFormatter
+
+
+def plain_text(label: str) -> str:
+    """A log-axis label of matplotlib's, ``$\\mathdefault{2\\times10^{-1}}$``, as the
+    text mathtext draws: ``2×10⁻¹`` (its minus is U+2212). Other labels are returned as they are."""
+    prefix, suffix = "$\\mathdefault{", "}$"
+    if not (label.startswith(prefix) and label.endswith(suffix)):
+        return label
+    body = label[len(prefix):-len(suffix)].replace("\\times", "×")
+    body = re.sub(r"\^\{(-?\d+)\}", lambda m: m[1].translate(SUPERSCRIPTS), body)
+    if any(c in body for c in "\\{}^$"):   # something else of TeX's: leave it to mathtext
+        return label
+    return body.replace("-", "\u2212")
 
 
 @functools.cache

@@ -11,14 +11,14 @@ from pathlib import Path
 import numpy as np
 
 from .files import check_writable, write_atomic
-from .plot_canvas import new_figure
+from .plot_canvas import DPI, new_figure, plain_log_labels, tight_margins
 
 # matplotlib's default cycle without its grey, which is reserved for "others" in budgets
 CYCLE = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf"]
 OTHERS_STYLE = {"color": "#404040", "ls": "--", "lw": 1.2}
 
 
-def save_figure(fig, path: Path, *, force: bool = False, dpi: int = 120) -> Path:
+def save_figure(fig, path: Path, *, force: bool = False, dpi: float = DPI) -> Path:
     """Write a matplotlib figure atomically (format from the suffix); refuse to overwrite unless ``force``."""
     return write_atomic(Path(path), lambda tmp: fig.savefig(tmp, dpi=dpi), force=force)
 
@@ -89,7 +89,9 @@ def bode(path: Path, f: np.ndarray, responses: list[dict], title: str, *, force:
     ax_ph.set_xlabel("frequency (Hz)")
     _phase_axis(ax_ph, phases)
     ax_ph.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
+    for ax in (ax_mag, ax_ph):
+        plain_log_labels(ax)
+    tight_margins(fig)
     return save_figure(fig, path, force=force)
 
 
@@ -137,5 +139,6 @@ def budget(path: Path, f: np.ndarray, total: np.ndarray, contributions: dict, un
     ax.grid(True, which="both", alpha=0.3)
     if positive.size:
         ax.legend(fontsize="small", loc="upper right")
-    fig.tight_layout()
+    plain_log_labels(ax)
+    tight_margins(fig)
     return save_figure(fig, path, force=force)
