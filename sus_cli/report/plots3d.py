@@ -329,7 +329,7 @@ def animate(model, path: Path, mode_index: int, amplitude: float | None = None, 
     c = model.compiled
     x, base, centre, span, mode, v, scale = _setup(model, mode_index, amplitude)
     size_hint = span * 0.03
-    fig = new_figure(5, 5.5)
+    fig = new_figure(5, 5.5, dpi=100)   # the frames are written at the figure's resolution
     ax = fig.add_subplot(projection="3d")
 
     def frame(i):
