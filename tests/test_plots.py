@@ -31,6 +31,10 @@ def test_animation(tmp_path, monkeypatch):
     assert result.exit_code == 0, result.output
     gif = (tmp_path / "m3.gif").read_bytes()
     assert gif[:6] in (b"GIF89a", b"GIF87a") and len(gif) > 20_000
+    from PIL import Image
+
+    frames = Image.open(tmp_path / "m3.gif")
+    assert frames.size == (500, 550) and frames.n_frames == 24   # 5 x 5.5 in at 100 dpi, 24 frames
 
 
 @pytest.mark.parametrize("args, message", [
