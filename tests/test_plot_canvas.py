@@ -220,3 +220,17 @@ def test_tight_margins_are_tight_layouts_and_leave_no_engine():
     params = ("left", "right", "top", "bottom", "wspace", "hspace")
     assert [getattr(ours.subplotpars, p) for p in params] == [getattr(theirs.subplotpars, p) for p in params]
     assert ours.get_layout_engine() is None and theirs.get_layout_engine() is not None
+
+
+def test_plain_log_labels_leave_tex_to_tex():
+    import matplotlib
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    fig = plot_canvas.new_figure(4, 3)
+    ax = fig.add_subplot()
+    ax.loglog([1, 100], [1, 100])
+    with matplotlib.rc_context({"text.usetex": True}):
+        plot_canvas.plain_log_labels(ax)
+    assert type(ax.xaxis.get_major_formatter()) is LogFormatterSciNotation
+    plot_canvas.plain_log_labels(ax)
+    assert type(ax.xaxis.get_major_formatter()) is plot_canvas.plain_log_formatter()

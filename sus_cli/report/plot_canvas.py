@@ -104,7 +104,12 @@ def tight_margins(fig) -> None:
 def plain_log_labels(ax) -> None:
     """Label the log-scaled axes of ``ax`` as matplotlib does (10⁻², 2×10⁻¹, the same
     ticks labelled), in Unicode text instead of mathtext: the first mathtext label
-    costs building matplotlib's mathtext parser (~100 ms), each new one a parse."""
+    costs building matplotlib's mathtext parser (~100 ms), each new one a parse. With
+    ``text.usetex`` (TeX draws every text) the labels are left to TeX."""
+    import matplotlib
+
+    if matplotlib.rcParams["text.usetex"]:
+        return
     for axis in (ax.xaxis, ax.yaxis):
         if axis.get_scale() == "log":
             base = axis.get_transform().base
