@@ -234,3 +234,21 @@ def test_plain_log_labels_leave_tex_to_tex():
     assert type(ax.xaxis.get_major_formatter()) is LogFormatterSciNotation
     plot_canvas.plain_log_labels(ax)
     assert type(ax.xaxis.get_major_formatter()) is plot_canvas.plain_log_formatter()
+
+
+def test_command_drawing_pauses_the_collector_and_gives_it_back():
+    import gc
+
+    assert gc.isenabled()
+    with pytest.raises(RuntimeError):
+        with plot_canvas.command_drawing():
+            assert not gc.isenabled()
+            raise RuntimeError("a picture that fails")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with plot_canvas.command_drawing():
+            pass
+        assert not gc.isenabled()   # what the caller had
+    finally:
+        gc.enable()

@@ -415,8 +415,8 @@ def tf(model: ModelArg = "quad",
         if plot is not None:
             from ..report import plot_canvas, plots
 
-            plot_canvas.import_matplotlib(quick=True)   # nobody reads matplotlib's docstrings in a command
-            plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
+            with plot_canvas.command_drawing():
+                plots.bode(plot, f, responses, f"{loaded.name}: transfer functions", force=force)
             _note(f"wrote {plot}")
         _show(json_, csv, lambda: contracts.tf_dict(loaded, f, responses),
               lambda: _print(tables.tf_table(loaded, f, responses)))
@@ -483,9 +483,9 @@ def noise(model: ModelArg = "quad",
         if plot is not None:
             from ..report import plot_canvas, plots
 
-            plot_canvas.import_matplotlib(quick=True)   # nobody reads matplotlib's docstrings in a command
-            plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
-                         force=force)
+            with plot_canvas.command_drawing():
+                plots.budget(plot, f, asd, shown, unit, f"{loaded.name}: suspension thermal noise, {what}",
+                             force=force)
             _note(f"wrote {plot}")
         _show(json_, csv,
               lambda: contracts.noise_dict(loaded, output, f, asd, unit, temps, shown if budget else None,
@@ -563,8 +563,7 @@ def plot(model: ModelArg = "quad",
         _check_files(force, target, animate)
         from ..report import plot_canvas, plots3d
 
-        with _progress("drawing"):
-            plot_canvas.import_matplotlib(quick=True)   # nobody reads matplotlib's docstrings in a command
+        with _progress("drawing"), plot_canvas.command_drawing():
             scale = plots3d.plot(loaded, target, mode_index=mode, amplitude=amplitude, views=views, force=force)
         _note(f"wrote {target}")
         if animate is not None:

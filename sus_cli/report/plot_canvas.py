@@ -5,7 +5,8 @@ Three things make a picture cheaper to start and to write, none of them changing
 * :func:`import_matplotlib` with ``quick=True`` (for a command-line process, whose
   matplotlib docstrings nobody reads) imports matplotlib without the docstrings it
   writes for every artist class's ``set()`` (an inspection of every setter's docstring,
-  ~40 % of the import, ~130 ms);
+  ~40 % of the import, ~130 ms); :func:`command_drawing` does that and pauses the garbage
+  collector while a command draws;
 * the canvas (:func:`canvas_class`) writes a PNG with its own encoder (:func:`encode_png`:
   every row "up"-filtered, zlib level 3, three channels when the picture is opaque):
   ~10 ms against ~45 ms for PIL's adaptive filters at level 6, the files 10 % larger to
@@ -19,6 +20,7 @@ PDF and SVG are written by matplotlib as before.
 from __future__ import annotations
 
 import functools
+import gc
 import re
 import struct
 import sys
@@ -45,6 +47,24 @@ def import_matplotlib(quick: bool = False) -> None:
             _import_figure_modules()
     else:
         _import_figure_modules()
+
+
+@contextmanager
+def command_drawing():
+    """How a command (a process that draws one picture and ends) draws: matplotlib imported
+    with ``quick=True``, and Python's cyclic garbage collector paused until the picture is
+    written. matplotlib's import and artists make ~10⁵ objects; the collections they set
+    off, each going over all the objects alive, were ~10 % of `sus plot`'s time after the
+    floor's imports. The garbage left meanwhile is a few MB (~6 MB for a 3-view picture
+    and a Bode plot), freed by the collector once it is back."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        import_matplotlib(quick=True)
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _import_figure_modules() -> None:
