@@ -1,18 +1,21 @@
 """The canvas every picture is drawn on: matplotlib's Figure on the Agg canvas, without pyplot.
 
-Three things make a picture cheaper to start and to write, none of them changing a pixel:
+What makes a picture cheaper to start, lay out and write (docs/performance.md has the
+measurements):
 
 * :func:`import_matplotlib` with ``quick=True`` (for a command-line process, whose
   matplotlib docstrings nobody reads) imports matplotlib without the docstrings it
   writes for every artist class's ``set()`` (an inspection of every setter's docstring,
-  ~40 % of the import, ~130 ms); :func:`command_drawing` does that and pauses the garbage
+  ~40 % of the import); :func:`command_drawing` does that and pauses the garbage
   collector while a command draws;
 * the canvas (:func:`canvas_class`) writes a PNG with its own encoder (:func:`encode_png`:
   every row "up"-filtered, zlib level 3, three channels when the picture is opaque):
-  ~10 ms against ~45 ms for PIL's adaptive filters at level 6, the files 10 % larger to
-  7 % smaller;
-* :func:`new_figure` builds the figure on that canvas, so pyplot's import and its
-  registry of open figures are not needed to write a file.
+  ~10 ms against ~45 ms for PIL's adaptive filters at level 6, the same pixels;
+* :func:`new_figure` builds the figure on that canvas (pyplot's import and its registry
+  of open figures are not needed to write a file), at the resolution it is written at;
+* :func:`tight_margins` sets tight_layout's margins without making savefig lay the
+  figure out again, and :func:`plain_log_labels` writes log-axis labels as Unicode text
+  instead of mathtext (the only change one can see: superscripts a little smaller).
 
 PDF and SVG are written by matplotlib as before.
 """
@@ -123,8 +126,8 @@ def tight_margins(fig) -> None:
 
 def plain_log_labels(ax) -> None:
     """Label the log-scaled axes of ``ax`` as matplotlib does (10⁻², 2×10⁻¹, the same
-    ticks labelled), in Unicode text instead of mathtext: the first mathtext label
-    costs building matplotlib's mathtext parser (~100 ms), each new one a parse. With
+    ticks labelled), in Unicode text instead of mathtext: building matplotlib's mathtext
+    parser for the first label and parsing each new one were ~30 % of a Bode plot. With
     ``text.usetex`` (TeX draws every text) the labels are left to TeX."""
     import matplotlib
 
