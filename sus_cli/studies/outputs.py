@@ -86,18 +86,39 @@ def parse_outputs(items) -> tuple[bool, list[Output]]:
 
 
 def evaluate(model, outputs: list[Output]) -> np.ndarray:
-    """The numbers of every output for one model, in the order of their :meth:`Output.columns`."""
+    """The numbers of every output for one model, in the order of their :meth:`Output.columns`.
+
+    Every output is read off one frequency grid, the outputs' distinct frequencies: the model's
+    :class:`~sus_cli.analysis.response.Dynamics` does its work per grid (loss groups, the wires'
+    increments, its blocks) once, not once per output. One transfer function per distinct input
+    (to every output asked of it) and one noise budget per noise output; the numbers are those of
+    asking each output at its own frequency, to rounding (tested to 1e-12).
+    """
+    if not outputs:
+        return np.zeros(0)
+    grid = np.array(sorted({o.frequency for o in outputs}), dtype=float)
+    column = {f: k for k, f in enumerate(grid)}
+    asked: dict[str, list[str]] = {}   # input -> the outputs asked of it, in order
+    for o in outputs:
+        if o.kind in ("tf", "coupling"):
+            names = asked.setdefault(o.input, [])
+            for name in (o.output,) if o.kind == "tf" else (o.output, o.reference):
+                if name not in names:
+                    names.append(name)
+    responses = {name: model.transfer(name, names, f=grid) for name, names in asked.items()}
+    noises = {o.output: model.noise(o.output, f=grid).asd for o in outputs if o.kind == "noise"}
     values = []
     for o in outputs:
+        k = column[o.frequency]
         if o.kind == "tf":
-            h = complex(model.transfer(o.input, o.output, f=[o.frequency])[o.output, o.input][0])
+            h = complex(responses[o.input][o.output, o.input][k])
             values += [abs(h), math.degrees(math.atan2(h.imag, h.real))]
         elif o.kind == "noise":
-            values.append(float(model.noise(o.output, f=[o.frequency]).asd[0]))
+            values.append(float(noises[o.output][k]))
         else:
-            tf = model.transfer(o.input, [o.output, o.reference], f=[o.frequency])
-            reference = abs(tf[o.reference, o.input][0])
-            values.append(abs(tf[o.output, o.input][0]) / reference if reference else math.nan)
+            tf = responses[o.input]
+            reference = abs(tf[o.reference, o.input][k])
+            values.append(abs(tf[o.output, o.input][k]) / reference if reference else math.nan)
     return np.array(values, dtype=float)
 
 
