@@ -73,26 +73,61 @@ def _static(compiled, eq):
     return _STATIC[id(eq)]
 
 
+_STRUCTURE: dict = {}   # a model's structure (its wires' names and coordinates, its lossy parts) -> WireStructure
+
+
+@dataclass(frozen=True)
+class WireStructure:
+    """What finding the wires with mass needs that no parameter value changes: which wires may have
+    mass, their coordinates, and where each one's lossy parts are in the equilibrium's parts. The
+    variants of a study share it (their numbers, the beams and the clamps' Jacobians, are their own)."""
+
+    wires: tuple    # (position in compiled.wires, coordinate indices (the deps), {family: position in parts})
+
+
+def wire_structure(compiled, eq) -> WireStructure:
+    """The :class:`WireStructure` of a model, found once per structure: the wires' names and
+    coordinates and the lossy parts' elements and families are its key, so a variant that differs
+    only in numbers (a length, a tension, a mass) finds the nominal model's."""
+    parts = eq.matrices.parts
+    key = (tuple((info.name, info.term.name, tuple(info.term.deps)) for info in compiled.wires),
+           tuple((part.element, part.family, part.loss is not None) for part in parts))
+    hit = _STRUCTURE.get(key)
+    if hit is None:
+        wires = []
+        for k, info in enumerate(compiled.wires):
+            families: dict = {}
+            for n, part in enumerate(parts):
+                if part.element == info.term.name and part.family in PARTS and part.loss is not None:
+                    families.setdefault(part.family, n)
+            wires.append((k, np.array(info.term.deps, dtype=int), families))
+        if len(_STRUCTURE) > 16:   # a process that sees many models keeps only the latest
+            _STRUCTURE.clear()
+        hit = _STRUCTURE[key] = WireStructure(tuple(wires))
+    return hit
+
+
 def _massive_wires(compiled, eq) -> list[MassiveWire]:
     out = []
-    for info in compiled.wires:
-        if not info.term.density > 0:
+    shared: dict = {}   # the bodies' rotation derivatives at eq.x, shared by every wire's context
+    parts = eq.matrices.parts
+    for k, idx, families in wire_structure(compiled, eq).wires:
+        info = compiled.wires[k]
+        if not info.term.density > 0:   # numbers: a density or a tension may change with a parameter
             continue
         term = eq.solved(info.term)
         tension = eq.tensions[info.name]
         if not tension > 0:
             continue
-        idx = np.array(term.deps, dtype=int)
-        ctx = Context(eq.x, list(idx), compiled.order)
+        if tuple(term.deps) != tuple(idx):   # the solved copy moves as the compiled term does; if not, its own
+            idx = np.array(term.deps, dtype=int)
+        ctx = Context(eq.x, list(idx), compiled.order, shared=shared)
         d, length = _chord(term, ctx)
         beam = wire_beam(term, tension, length)
-        parts = {}
-        for part in eq.matrices.parts:
-            if part.element == term.name and part.family in PARTS and part.loss is not None:
-                parts.setdefault(part.family, part)
         jac, axes = clamp_jacobian(term, ctx, tension, d / length)
         jac[np.abs(jac) < 1e-13 * np.max(np.abs(jac))] = 0.0   # rounding of symmetric geometry: exact zeros
-        out.append(MassiveWire(info.name, term.name, term.group or term.name, beam, idx, jac, parts, axes))
+        out.append(MassiveWire(info.name, term.name, term.group or term.name, beam, idx.copy(), jac,
+                               {family: parts[n] for family, n in families.items()}, axes))
     return out
 
 
