@@ -257,6 +257,8 @@ def pair_operator(entries: list, size: int):
     array for a small block, scipy.sparse for a large one: each wire touches only its k² entries),
     so that the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
     """
+    if len(entries) == 1:   # one wire (a copy with its own numbers): no duplicates to sum
+        return _pair_operator_of_one(*entries[0], size)
     rows, cols = ENTRIES // 12, ENTRIES % 12
     which, where, values = [], [], []
     for at, j in entries:
@@ -272,6 +274,30 @@ def pair_operator(entries: list, size: int):
     operator.eliminate_zeros()
     columns = np.nonzero(np.diff(operator.indptr))[0]
     return columns, operator[columns]
+
+
+def _pair_operator_of_one(at: np.ndarray, j: np.ndarray, size: int):
+    """:func:`pair_operator` of one wire, built directly: its k² flat positions are distinct, so Q's
+    entries are the products J[a]ᵀ J[b] themselves, and the sparse form is written row by row
+    (sorted positions, zeros left out: the canonical form the general route reaches by summing)."""
+    rows, cols = ENTRIES // 12, ENTRIES % 12
+    flat = (at[:, None] * size + at[None, :]).ravel()
+    values = (j[rows][:, :, None] * j[cols][:, None, :]).reshape(ENTRIES.size, -1)   # (40, k²)
+    if ENTRIES.size * size * size <= SMALL_DENSE:
+        operator = np.zeros((ENTRIES.size, size * size))
+        operator[:, flat] = values
+        columns = np.nonzero(np.any(operator != 0, axis=1))[0]
+        return columns, operator[columns]
+    from scipy.sparse import csr_matrix
+
+    order = np.argsort(flat, kind="stable")
+    flat, values = flat[order], values[:, order]
+    nonzero = values != 0
+    columns = np.nonzero(np.any(nonzero, axis=1))[0]
+    nonzero, values = nonzero[columns], values[columns]
+    indices = np.broadcast_to(flat, values.shape)[nonzero]
+    indptr = np.r_[0, np.cumsum(np.count_nonzero(nonzero, axis=1))]
+    return columns, csr_matrix((values[nonzero], indices, indptr), shape=(columns.size, size * size))
 
 
 # -- the wires' own modes --------------------------------------------------------------------
