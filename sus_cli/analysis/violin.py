@@ -145,18 +145,18 @@ def clamp_jacobian(term, ctx, tension: float, u: np.ndarray):
     clamp point's displacement and δφ the end frame's small rotation (internal axes). A clamp
     end's clamp is its given point; a given flexure point's clamp lies a behind it on the chord.
     """
-    _, rot1 = term.frame1.pose(ctx)
+    rot1 = term.frame1.rotation(ctx)   # the pose's orientation, without the origin's jet (not needed)
     width = rot1.val @ (term.width_axis if term.width_axis is not None else np.array([1.0, 0, 0]))
     e1 = width - (width @ u) * u
     if np.linalg.norm(e1) < 1e-9:
         e1 = np.cross(u, [0.0, 1.0, 0.0] if abs(u[1]) < 0.9 else [1.0, 0, 0])
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(u, e1)
+    e2 = _cross(u, e1)
     a1, a2 = flexure_shifts(term, tension)
     rows = []
     for end, frame, point, clamp, a, sign in ((1, term.frame1, term.point1, term.clamp1, a1, -1.0),
                                               (2, term.frame2, term.point2, term.clamp2, a2, 1.0)):
-        _, rot = frame.pose(ctx)
+        rot = frame.rotation(ctx)
         b = np.asarray(point, dtype=float)
         if clamp is None:   # the clamp a given flexure point stands for: a behind it, on the chord
             b = b + rot.val.T @ (sign * a * u)
@@ -164,6 +164,11 @@ def clamp_jacobian(term, ctx, tension: float, u: np.ndarray):
         jw = rot.val @ angular_velocity_jacobian(rot)              # space-frame rotation, 3 × n
         rows += [e1 @ jp, e2 @ jw, e2 @ jp, -(e1 @ jw), u @ jp, u @ jw]
     return np.array(rows), np.array([e1, e2, u])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors: numpy.cross's arithmetic (a₁b₂ − a₂b₁ …) without its generality's cost."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 @dataclass
