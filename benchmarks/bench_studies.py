@@ -84,6 +84,33 @@ def study_time(executor, samples: int):
     return time.perf_counter() - t0, result
 
 
+def sample_parts(samples: int) -> dict:
+    """CPU time (ms) per Monte Carlo sample of the study above by part, in this process: compile,
+    equilibrium, modes, the Dynamics, finding the wires with mass, the outputs (the TF points)."""
+    from sus_cli.studies import outputs
+    from sus_cli.studies.distributions import parse_tolerance
+    from sus_cli.studies.mc import draws
+    from sus_cli.studies.study import Study
+    from sus_cli.studies.variants import Variants, mode_set
+
+    study = Study("mc", "quad", tolerances=(parse_tolerance("d0+=normal(0, 1e-4)"),), samples=samples, seed=1,
+                  what=("modes", "tf:x00:x3@1", "tf:x00:x3@10"))
+    variants = Variants("quad")
+    _, others = outputs.parse_outputs(study.what)
+    parts = dict.fromkeys(("compile", "equilibrium", "modes", "dynamics", "wires", "outputs"), 0.0)
+    for sample in draws(study, variants)[0]:
+        clock = [time.process_time()]
+        model = variants.model(sample.overrides, sample.copy_overrides, as_built=True)
+        for step in (model.equilibrium, lambda: mode_set(model), lambda: model.dynamics,
+                     lambda: model.dynamics.wires, lambda: outputs.evaluate(model, others)):
+            clock.append(time.process_time())
+            step()
+        clock.append(time.process_time())
+        for key, start, stop in zip(parts, clock, clock[1:]):
+            parts[key] += 1e3 * (stop - start) / samples
+    return parts
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=40)
@@ -108,6 +135,9 @@ def main():
     serial, ref = study_time(executors.InProcess(), args.samples)
     print(f"Monte Carlo, {args.samples} samples (modes + 2 TF points), in-process: {serial:.1f} s "
           f"({1e3 * serial / args.samples:.1f} ms per sample)")
+    parts = sample_parts(min(args.samples, 100))
+    print(f"  CPU per sample by part ({min(args.samples, 100)} samples): {sum(parts.values()):.1f} ms = "
+          + ", ".join(f"{key} {ms:.1f}" for key, ms in parts.items()))
     local, res = study_time(executors.LocalProcesses(2), args.samples)
     assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
     print(f"  2 local workers: {local:.1f} s, speed-up {serial / local:.2f}x (identical results)")
