@@ -105,6 +105,8 @@ def evaluate(model, outputs: list[Output]) -> np.ndarray:
             for name in (o.output,) if o.kind == "tf" else (o.output, o.reference):
                 if name not in names:
                     names.append(name)
+    # one call per input, not one for all: the solve decides per call which mirror halves of a block
+    # to solve (those some input reaches), so each input is solved as when it is asked alone
     responses = {name: model.transfer(name, names, f=grid) for name, names in asked.items()}
     noises = {o.output: model.noise(o.output, f=grid).asd for o in outputs if o.kind == "noise"}
     values = []
