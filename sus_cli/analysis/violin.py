@@ -73,26 +73,61 @@ def _static(compiled, eq):
     return _STATIC[id(eq)]
 
 
+_STRUCTURE: dict = {}   # a model's structure (its wires' names and coordinates, its lossy parts) -> WireStructure
+
+
+@dataclass(frozen=True)
+class WireStructure:
+    """What finding the wires with mass needs that no parameter value changes: which wires may have
+    mass, their coordinates, and where each one's lossy parts are in the equilibrium's parts. The
+    variants of a study share it (their numbers, the beams and the clamps' Jacobians, are their own)."""
+
+    wires: tuple    # (position in compiled.wires, coordinate indices (the deps), {family: position in parts})
+
+
+def wire_structure(compiled, eq) -> WireStructure:
+    """The :class:`WireStructure` of a model, found once per structure: the wires' names and
+    coordinates and the lossy parts' elements and families are its key, so a variant that differs
+    only in numbers (a length, a tension, a mass) finds the nominal model's."""
+    parts = eq.matrices.parts
+    key = (tuple((info.name, info.term.name, tuple(info.term.deps)) for info in compiled.wires),
+           tuple((part.element, part.family, part.loss is not None) for part in parts))
+    hit = _STRUCTURE.get(key)
+    if hit is None:
+        wires = []
+        for k, info in enumerate(compiled.wires):
+            families: dict = {}
+            for n, part in enumerate(parts):
+                if part.element == info.term.name and part.family in PARTS and part.loss is not None:
+                    families.setdefault(part.family, n)
+            wires.append((k, np.array(info.term.deps, dtype=int), families))
+        if len(_STRUCTURE) > 16:   # a process that sees many models keeps only the latest
+            _STRUCTURE.clear()
+        hit = _STRUCTURE[key] = WireStructure(tuple(wires))
+    return hit
+
+
 def _massive_wires(compiled, eq) -> list[MassiveWire]:
     out = []
-    for info in compiled.wires:
-        if not info.term.density > 0:
+    shared: dict = {}   # the bodies' rotation derivatives at eq.x, shared by every wire's context
+    parts = eq.matrices.parts
+    for k, idx, families in wire_structure(compiled, eq).wires:
+        info = compiled.wires[k]
+        if not info.term.density > 0:   # numbers: a density or a tension may change with a parameter
             continue
         term = eq.solved(info.term)
         tension = eq.tensions[info.name]
         if not tension > 0:
             continue
-        idx = np.array(term.deps, dtype=int)
-        ctx = Context(eq.x, list(idx), compiled.order)
+        if tuple(term.deps) != tuple(idx):   # the solved copy moves as the compiled term does; if not, its own
+            idx = np.array(term.deps, dtype=int)
+        ctx = Context(eq.x, list(idx), compiled.order, shared=shared)
         d, length = _chord(term, ctx)
         beam = wire_beam(term, tension, length)
-        parts = {}
-        for part in eq.matrices.parts:
-            if part.element == term.name and part.family in PARTS and part.loss is not None:
-                parts.setdefault(part.family, part)
         jac, axes = clamp_jacobian(term, ctx, tension, d / length)
         jac[np.abs(jac) < 1e-13 * np.max(np.abs(jac))] = 0.0   # rounding of symmetric geometry: exact zeros
-        out.append(MassiveWire(info.name, term.name, term.group or term.name, beam, idx, jac, parts, axes))
+        out.append(MassiveWire(info.name, term.name, term.group or term.name, beam, idx.copy(), jac,
+                               {family: parts[n] for family, n in families.items()}, axes))
     return out
 
 
@@ -110,18 +145,18 @@ def clamp_jacobian(term, ctx, tension: float, u: np.ndarray):
     clamp point's displacement and δφ the end frame's small rotation (internal axes). A clamp
     end's clamp is its given point; a given flexure point's clamp lies a behind it on the chord.
     """
-    _, rot1 = term.frame1.pose(ctx)
+    rot1 = term.frame1.rotation(ctx)   # the pose's orientation, without the origin's jet (not needed)
     width = rot1.val @ (term.width_axis if term.width_axis is not None else np.array([1.0, 0, 0]))
     e1 = width - (width @ u) * u
     if np.linalg.norm(e1) < 1e-9:
         e1 = np.cross(u, [0.0, 1.0, 0.0] if abs(u[1]) < 0.9 else [1.0, 0, 0])
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(u, e1)
+    e2 = _cross(u, e1)
     a1, a2 = flexure_shifts(term, tension)
     rows = []
     for end, frame, point, clamp, a, sign in ((1, term.frame1, term.point1, term.clamp1, a1, -1.0),
                                               (2, term.frame2, term.point2, term.clamp2, a2, 1.0)):
-        _, rot = frame.pose(ctx)
+        rot = frame.rotation(ctx)
         b = np.asarray(point, dtype=float)
         if clamp is None:   # the clamp a given flexure point stands for: a behind it, on the chord
             b = b + rot.val.T @ (sign * a * u)
@@ -129,6 +164,11 @@ def clamp_jacobian(term, ctx, tension: float, u: np.ndarray):
         jw = rot.val @ angular_velocity_jacobian(rot)              # space-frame rotation, 3 × n
         rows += [e1 @ jp, e2 @ jw, e2 @ jp, -(e1 @ jw), u @ jp, u @ jw]
     return np.array(rows), np.array([e1, e2, u])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors: numpy.cross's arithmetic (a₁b₂ − a₂b₁ …) without its generality's cost."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 @dataclass
@@ -222,6 +262,8 @@ def pair_operator(entries: list, size: int):
     array for a small block, scipy.sparse for a large one: each wire touches only its k² entries),
     so that the sum is L[:, columns] @ Q: one matrix product for every frequency and copy.
     """
+    if len(entries) == 1:   # one wire (a copy with its own numbers): no duplicates to sum
+        return _pair_operator_of_one(*entries[0], size)
     rows, cols = ENTRIES // 12, ENTRIES % 12
     which, where, values = [], [], []
     for at, j in entries:
@@ -237,6 +279,30 @@ def pair_operator(entries: list, size: int):
     operator.eliminate_zeros()
     columns = np.nonzero(np.diff(operator.indptr))[0]
     return columns, operator[columns]
+
+
+def _pair_operator_of_one(at: np.ndarray, j: np.ndarray, size: int):
+    """:func:`pair_operator` of one wire, built directly: its k² flat positions are distinct, so Q's
+    entries are the products J[a]ᵀ J[b] themselves, and the sparse form is written row by row
+    (sorted positions, zeros left out: the canonical form the general route reaches by summing)."""
+    rows, cols = ENTRIES // 12, ENTRIES % 12
+    flat = (at[:, None] * size + at[None, :]).ravel()
+    values = (j[rows][:, :, None] * j[cols][:, None, :]).reshape(ENTRIES.size, -1)   # (40, k²)
+    if ENTRIES.size * size * size <= SMALL_DENSE:
+        operator = np.zeros((ENTRIES.size, size * size))
+        operator[:, flat] = values
+        columns = np.nonzero(np.any(operator != 0, axis=1))[0]
+        return columns, operator[columns]
+    from scipy.sparse import csr_matrix
+
+    order = np.argsort(flat, kind="stable")
+    flat, values = flat[order], values[:, order]
+    nonzero = values != 0
+    columns = np.nonzero(np.any(nonzero, axis=1))[0]
+    nonzero, values = nonzero[columns], values[columns]
+    indices = np.broadcast_to(flat, values.shape)[nonzero]
+    indptr = np.r_[0, np.cumsum(np.count_nonzero(nonzero, axis=1))]
+    return columns, csr_matrix((values[nonzero], indices, indptr), shape=(columns.size, size * size))
 
 
 # -- the wires' own modes --------------------------------------------------------------------
