@@ -216,6 +216,15 @@ def _print_json(data):
 
 
 def _print(renderable):
+    from ..report.text_table import TextTable, plain_console_width
+
+    if isinstance(renderable, TextTable):   # plain output (a pipe, a file) without rich's import and layout
+        width = plain_console_width()
+        text = renderable.plain(width) if width is not None else None
+        if text is not None:
+            sys.stdout.write(text)
+            return
+        renderable = renderable.to_rich()
     from rich.console import Console
 
     Console().print(renderable)

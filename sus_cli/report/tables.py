@@ -1,5 +1,5 @@
-"""Renderers for people: rich tables (the --json dicts are in report/json.py), and the
-rows of --csv tables (units in the header)."""
+"""Renderers for people: tables (report/text_table.py: plain text, or rich on a terminal; the
+--json dicts are in report/json.py), and the rows of --csv tables (units in the header)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import numpy as np
 from ..model.conventions import FRAMES
 
 from . import json as contracts
+from .text_table import TextTable
 
 
 def format_dominant(dominant) -> str:
@@ -15,9 +16,7 @@ def format_dominant(dominant) -> str:
 
 
 def modes_table(model, modes, threshold: float):
-    from rich.table import Table
-
-    table = Table(title=f"Normal modes of {model.name}", caption=model.compiled.description or None)
+    table = TextTable(title=f"Normal modes of {model.name}", caption=model.compiled.description or None)
     table.add_column("N", justify="right")
     table.add_column("f (Hz)", justify="right")
     lossy = any(m.q is not None for m in modes.modes)
@@ -48,9 +47,7 @@ def decades(f):
 
 def tf_table(loaded, f, responses):
     """A few frequencies (near each decade and 3 ×) of each transfer function: magnitude and phase."""
-    from rich.table import Table
-
-    table = Table(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
+    table = TextTable(title=f"Transfer functions of {loaded.name} (use --plot, --csv or --json for all points)")
     table.add_column("f (Hz)", justify="right")
     for r in responses:
         table.add_column(f"|{r['input']} → {r['output']}| ({r['unit']})", justify="right")
@@ -65,11 +62,9 @@ def tf_table(loaded, f, responses):
 
 def noise_table(loaded, f, asd, contributions, unit, what, temps):
     """The total noise and its four largest contributions near each decade; (table, number not shown)."""
-    from rich.table import Table
-
     temps = sorted(set(temps))
     at = f", {temps[0]:g} K" if len(temps) == 1 else (f", {min(temps):g}–{max(temps):g} K" if temps else "")
-    table = Table(title=f"Suspension thermal noise of {loaded.name} at {what}{at}: ASD in {unit}")
+    table = TextTable(title=f"Suspension thermal noise of {loaded.name} at {what}{at}: ASD in {unit}")
     table.add_column("f (Hz)", justify="right")
     table.add_column(f"total ({unit})", justify="right", style="bold")
     # the contributions that matter most somewhere in the band
@@ -83,10 +78,8 @@ def noise_table(loaded, f, asd, contributions, unit, what, temps):
 
 
 def equilibrium_tables(model, eq):
-    from rich.table import Table
-
     c = model.compiled
-    coords = Table(title=f"Equilibrium of {model.name}")
+    coords = TextTable(title=f"Equilibrium of {model.name}")
     coords.add_column("coordinate")
     coords.add_column("value", justify="right")
     coords.add_column("unit")
@@ -97,7 +90,7 @@ def equilibrium_tables(model, eq):
         angle = co.dof in ("yaw", "pitch", "roll")
         coords.add_row(co.name, f"{eq.x[i]:.9g}", "rad" if angle else "m", f"{c.nominal[i]:.6g}",
                        f"{eq.residual[i]:.2e} {'N·m' if angle else 'N'}")
-    wires = Table(title="Wires")
+    wires = TextTable(title="Wires")
     wires.add_column("wire")
     wires.add_column("tension (N)", justify="right")
     wires.add_column("length (m)", justify="right")
@@ -135,12 +128,10 @@ def summary_table(model):
 
 
 def shape_table(model, mode, body_fixed: bool = False):
-    from rich.table import Table
-
     data = contracts.shape_dict(model, mode, body_fixed)
     # Euler-angle increments in the frame's coordinate order, or rotations about the body's x, y, z
     columns = ("x", "y", "z", "rx", "ry", "rz") if body_fixed else FRAMES[model.compiled.frame].dofs
-    table = Table(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm"
+    table = TextTable(title=f"{model.name} mode {mode.index}: {mode.frequency:.6g} Hz (m and rad, unit norm"
                         f"{'; rotations about body axes' if body_fixed else ''})")
     table.add_column("body")
     for dof in columns:
