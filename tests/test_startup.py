@@ -75,3 +75,18 @@ def test_the_narrowed_app_runs_as_the_whole_app(args):
         assert len(one.registered_commands) + len(one.registered_groups) == 1   # it was narrowed
     whole, narrow = CliRunner().invoke(app, args), CliRunner().invoke(one, args)
     assert (narrow.exit_code, narrow.output) == (whole.exit_code, whole.output)
+
+
+def test_the_bundled_models_are_found_where_importlib_resources_says():
+    """model/files.py finds the packaged folder from its own path (importlib.resources' first call
+    costs ~5 ms of every start): the same models as importlib.resources and the checkout's folder."""
+    from importlib import resources
+
+    from sus_cli.model.files import bundled_models
+
+    folders = [Path(str(resources.files("sus_cli"))) / "models", ROOT / "models"]
+    expected = {}
+    for folder in (f for f in folders if f.is_dir()):
+        for path in sorted(folder.glob("*.yaml")):
+            expected.setdefault(path.stem, path.resolve())
+    assert {k: v.resolve() for k, v in bundled_models().items()} == expected and "quad" in expected

@@ -167,3 +167,17 @@ def test_a_terminal_still_gets_richs_styles(monkeypatch):
     monkeypatch.setenv("TERM", "xterm-256color")
     cli._print(table)
     assert "\x1b[" in tty.getvalue()   # rich drew it, with its escape codes
+
+
+def test_the_word_and_emoji_rules_are_richs_patterns():
+    """text_table splits words and spots emoji codes without regular expressions (their compilation
+    is a millisecond of every start): the same answers as rich's patterns on plain text."""
+    import re
+
+    words, emoji = re.compile(r"\s*\S+\s*"), re.compile(r"(:(\S*?)(?:(?:\-)(emoji|text))?:)")
+    rng = random.Random(3)
+    for _ in range(3000):
+        text = "".join(rng.choice("ab :-") for _ in range(rng.randint(0, 12)))
+        assert list(text_table._words(text)) == [(m.start(), m.group(0)) for m in words.finditer(text)], text
+        assert text_table._emoji_code(text) == bool(emoji.search(text)), text
+

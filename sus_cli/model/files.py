@@ -21,7 +21,6 @@ import os
 import re
 import stat
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import yaml
@@ -317,7 +316,9 @@ def bundled_models() -> dict[str, Path]:
 
 
 def _model_folders():
-    packaged = Path(str(resources.files("sus_cli"))) / "models"
+    # the folder a wheel installs (sus_cli/models; what importlib.resources.files("sus_cli") names
+    # for a package on disk, without its ~5 ms first call), then a source checkout's
+    packaged = Path(__file__).resolve().parents[1] / "models"
     repo = Path(__file__).resolve().parents[2] / "models"  # a source checkout / editable install
     return [p for p in (packaged, repo) if p.is_dir()]
 

@@ -18,15 +18,11 @@ random tables.
 from __future__ import annotations
 
 import os
-import re
 import sys
 
 # Characters one cell wide in every terminal (rich's cell_len gives 1 for each: the test checks);
 # a table with any other character is drawn by rich.
 _NARROW = frozenset(chr(c) for c in range(0x20, 0x7F)) | frozenset("≥≤–—→←°√·×±µμπΩλθφ…’″′∂ΔΣ²³")
-_EMOJI_CODE = re.compile(r"(:(\S*?)(?:(?:\-)(emoji|text))?:)")   # rich's emoji replacement pattern
-_WORD = re.compile(r"\s*\S+\s*")   # rich's words for wrapping (a word with the spaces around it)
-_TRAILING_SPACE = re.compile(r"\s+$")
 
 
 class TextTable:
@@ -106,7 +102,32 @@ class TextTable:
 
 def _plain_text(text: str) -> bool:
     """True for text rich shows as it is: no markup, no emoji codes, one cell per character."""
-    return "[" not in text and _NARROW.issuperset(text) and not _EMOJI_CODE.search(text)
+    return "[" not in text and _NARROW.issuperset(text) and not _emoji_code(text)
+
+
+def _emoji_code(text: str) -> bool:
+    """Whether rich's emoji pattern ``(:(\\S*?)(?:(?:\\-)(emoji|text))?:)`` matches: two colons
+    with no space between them (the only space in plain text is " ")."""
+    between = text.split(":")[1:-1]
+    return any(" " not in part for part in between)
+
+
+def _words(text: str):
+    """rich's words for wrapping (its pattern ``\\s*\\S+\\s*``, the only space being " "):
+    (start, word with the spaces around it)."""
+    start, end = 0, len(text)
+    while True:
+        i = start
+        while i < end and text[i] == " ":
+            i += 1
+        if i == end:
+            return
+        i = text.find(" ", i)
+        i = end if i < 0 else i
+        while i < end and text[i] == " ":
+            i += 1
+        yield start, text[start:i]
+        start = i
 
 
 def _measure(text: str, limit: int) -> tuple[int, int]:
@@ -182,8 +203,7 @@ def _wrap(text: str, width: int, justify: str) -> list[str] | None:
     if width < 1:
         return None
     breaks, offset = [], 0
-    for match in _WORD.finditer(text):
-        start, word = match.start(), match.group(0)
+    for start, word in _words(text):
         length = len(word.rstrip())
         if length > width:
             return None   # rich would cut it with an ellipsis or fold it
@@ -197,9 +217,8 @@ def _wrap(text: str, width: int, justify: str) -> list[str] | None:
     out = []
     for line in lines:
         if len(line) > width:   # rich's rstrip_end: spaces beyond the width go
-            space = _TRAILING_SPACE.search(line)
-            if space is not None:
-                line = line[:len(line) - min(len(space.group(0)), len(line) - width)]
+            spaces = len(line) - len(line.rstrip(" "))
+            line = line[:len(line) - min(spaces, len(line) - width)]
         if justify in ("right", "center"):
             line = line.rstrip()
         if len(line) > width or justify not in ("left", "right", "center"):
