@@ -240,7 +240,8 @@ def plain_console_width(stream=None) -> int | None:
     stream = sys.stdout if stream is None else stream
     env = os.environ
     if any(k in env for k in ("TTY_COMPATIBLE", "FORCE_COLOR", "TTY_INTERACTIVE", "JUPYTER_COLUMNS",
-                              "JUPYTER_LINES", "DATABRICKS_RUNTIME_VERSION")) or "IPython" in sys.modules:
+                              "JUPYTER_LINES", "DATABRICKS_RUNTIME_VERSION")) or "IPython" in sys.modules \
+            or sys.platform == "win32":   # Windows: rich's legacy console rules (a column less, other boxes)
         return None
     try:
         if stream.isatty():
