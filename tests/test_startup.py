@@ -40,9 +40,9 @@ def test_blas_is_limited_when_it_loads_and_the_environment_is_kept(preset):
 
 def test_a_plain_command_loads_only_what_it_uses():
     heavy = ["matplotlib", "scipy.sparse", "scipy.optimize", "pydantic.main", "typer._adapters", "threadpoolctl",
-             "rich.progress"]
-    code = ("import sys\nfrom sus_cli.cli import app\ntry:\n    app(['modes', 'toy', '--json'])\n"
-            "except SystemExit:\n    pass\n"
+             "rich"]
+    code = ("import sys\nfrom sus_cli.cli import app\nfor args in (['modes', 'toy', '--json'], ['modes', 'toy']):\n"
+            "    try:\n        app(args)\n    except SystemExit:\n        pass\n"
             f"print('loaded:', *[m for m in {heavy!r} if m in sys.modules])")
     assert _python(code) == "loaded:"
 
