@@ -15,12 +15,17 @@ first on PYTHONPATH), interleaved with this one, e.g. the code before a change.
 sus loads OpenBLAS with one thread (sus_cli/api.py), which the floor does not: the floor is
 also timed with ``OPENBLAS_NUM_THREADS=1`` ("bare imports, 1 BLAS thread"), so the part of
 a ratio that is OpenBLAS's thread start-up (large on a loaded machine) can be told apart.
+Each run's CPU time (user + system, from the child's resource usage) is reported too, as a
+ratio to the 1-thread floor's: on a busy machine, where the wall times wait for the other
+jobs, it is the steadier measure of what a command costs (a single-threaded process on an
+idle machine takes as long as its CPU time, plus file reads from the page cache).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -46,10 +51,16 @@ def arguments(command: str, model: str, scratch: Path) -> list[str]:
             "plot": ["plot", model, "-o", str(scratch / "model.png"), "--force"]}[command]
 
 
-def timed(cmd: list[str], env: dict = ENV) -> float:
+def timed(cmd: list[str], env: dict = ENV, cpu: list | None = None) -> float:
+    """Wall seconds of one run; its CPU seconds (user + system) are appended to ``cpu``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if cpu is not None:
+        cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return wall
 
 
 def main() -> None:
@@ -73,13 +84,14 @@ def main() -> None:
                 timed(cmd, other)
         one_thread = {**ENV, "OPENBLAS_NUM_THREADS": "1"}
         times = {c: [] for c in [*commands, *(f"{c} (compared)" for c in commands if other), "floor", "floor1"]}
+        cpu = {c: [] for c in times}
         for _ in range(args.repeats):
             for c in commands:   # the floor between every two commands: each ratio is of neighbours
-                times[c].append(timed(cmds[c]))
-                times["floor"].append(timed(floor_cmd))
-                times["floor1"].append(timed(floor_cmd, one_thread))
+                times[c].append(timed(cmds[c], cpu=cpu[c]))
+                times["floor"].append(timed(floor_cmd, cpu=cpu["floor"]))
+                times["floor1"].append(timed(floor_cmd, one_thread, cpu=cpu["floor1"]))
                 if other:
-                    times[f"{c} (compared)"].append(timed(cmds[c], other))
+                    times[f"{c} (compared)"].append(timed(cmds[c], other, cpu=cpu[f"{c} (compared)"]))
     f, f0 = statistics.median(times["floor"]), min(times["floor"])
     g, g0 = statistics.median(times["floor1"]), min(times["floor1"])
     print(f"{args.repeats} runs of each, load average {os.getloadavg()[0]:.1f}; {' '.join(prefix[-1:])} ...")
@@ -91,6 +103,14 @@ def main() -> None:
             print(f"{'sus ' + label:24s} median {s * 1e3:4.0f} ms, fastest {s0 * 1e3:4.0f} ms;"
                   f" ratio of medians {s / f:.2f} (target <= {TARGETS[c]}), of fastest runs {s0 / f0:.2f};"
                   f" to the 1-thread floor {s / g:.2f} / {s0 / g0:.2f}")
+    # CPU time is what the process itself spent, whatever else runs: on a busy machine it is the
+    # steadier measure (against the 1-thread floor: OpenBLAS's idle threads spin in the other)
+    c1 = statistics.median(cpu["floor1"])
+    print(f"CPU time (user + system), medians: bare imports with 1 BLAS thread {c1 * 1e3:4.0f} ms")
+    for c in commands:
+        for label in [c] + ([f"{c} (compared)"] if other else []):
+            s = statistics.median(cpu[label])
+            print(f"{'  sus ' + label:24s} {s * 1e3:4.0f} ms, ratio {s / c1:.2f}")
 
 if __name__ == "__main__":
     main()
