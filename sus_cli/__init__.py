@@ -14,10 +14,36 @@ The lower-level pieces are re-exported too: :class:`Dynamics`, :func:`frequencie
 :func:`thermal_noise`, and the errors.
 """
 
-from .api import Model, load_model, loads_model
-from .errors import EquilibriumError, ModelError, SusError, UsageError
-from .model.files import bundled_models
-from .version import __version__
+import gc
+import sys
+from pathlib import Path
+
+
+def _is_the_sus_command() -> bool:
+    """Whether this process is the ``sus`` command: its console script or ``python -m sus_cli.cli``."""
+    if sys.argv and Path(sys.argv[0]).name in ("sus", "sus.exe", "sus-script.py"):
+        return True
+    argv = getattr(sys, "orig_argv", [])
+    return bool(sys.argv) and sys.argv[0] == "-m" and "-m" in argv and argv[argv.index("-m") + 1:][:1] == ["sus_cli.cli"]
+
+
+# Importing numpy, scipy, pydantic-core and sus makes ~80 000 objects that live as long as the
+# process, and almost no garbage; the cyclic collector would scan them again and again while
+# they are made (~100 collections, a tenth of a command's start). It is paused for the import;
+# the sus command then also leaves them out of every later collection (gc.freeze: new objects
+# are collected as always). A program that imports sus_cli only has the pause.
+_COLLECTING = gc.isenabled()
+gc.disable()
+try:
+    from .api import Model, load_model, loads_model
+    from .errors import EquilibriumError, ModelError, SusError, UsageError
+    from .model.files import bundled_models
+    from .version import __version__
+finally:
+    if _COLLECTING:
+        if _is_the_sus_command():
+            gc.freeze()
+        gc.enable()
 
 __all__ = ["Model", "load_model", "loads_model", "bundled_models", "Dynamics", "frequencies", "thermal_noise",
            "SusError", "ModelError", "EquilibriumError", "UsageError", "__version__"]

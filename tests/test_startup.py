@@ -90,3 +90,31 @@ def test_the_bundled_models_are_found_where_importlib_resources_says():
         for path in sorted(folder.glob("*.yaml")):
             expected.setdefault(path.stem, path.resolve())
     assert {k: v.resolve() for k, v in bundled_models().items()} == expected and "quad" in expected
+
+
+GC_REPORT = ("import atexit, gc, sys\n"
+             "atexit.register(lambda: print('gc:', gc.isenabled(), gc.get_freeze_count(), file=sys.stderr))\n")
+
+
+def _gc_state(tmp_path, args):
+    """(collector on at exit, objects frozen) of a process, reported by a sitecustomize at exit."""
+    (tmp_path / "sitecustomize.py").write_text(GC_REPORT)
+    base = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    run = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path,
+                         env={**base, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT)])})
+    assert run.returncode == 0, run.stderr
+    line = [x for x in run.stderr.splitlines() if x.startswith("gc:")][-1].split()
+    return line[1] == "True", int(line[2])
+
+
+def test_the_command_freezes_what_its_imports_made_and_a_library_import_does_not(tmp_path):
+    """sus_cli/__init__.py pauses the cyclic collector for the import; only the sus command then
+    leaves the imported objects out of later collections (gc.freeze). The collector is on after."""
+    on, frozen = _gc_state(tmp_path, [sys.executable, "-m", "sus_cli.cli", "modes", "toy", "--json"])
+    assert on and frozen > 10_000
+    script = Path(sys.executable).parent / "sus"
+    if script.exists():   # the console script (an installed sus)
+        on, frozen = _gc_state(tmp_path, [str(script), "modes", "toy", "--json"])
+        assert on and frozen > 10_000
+    for code in ("import sus_cli; sus_cli.load_model('toy').modes()", "import numpy; import sus_cli.cli"):
+        assert _gc_state(tmp_path, [sys.executable, "-c", code]) == (True, 0)
