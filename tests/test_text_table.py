@@ -181,3 +181,26 @@ def test_the_word_and_emoji_rules_are_richs_patterns():
         assert list(text_table._words(text)) == [(m.start(), m.group(0)) for m in words.finditer(text)], text
         assert text_table._emoji_code(text) == bool(emoji.search(text)), text
 
+
+
+@pytest.mark.parametrize("args", [["modes", "quad"], ["modes", "quad", "--shape", "2"], ["equilibrium", "toy"],
+                                  ["tf", "quad", "--in", "x00", "--out", "x3"], ["noise", "quad", "--out", "x3"]],
+                         ids=" ".join)
+def test_each_command_prints_what_rich_printed(monkeypatch, args):
+    """The whole output of a command, with the tables drawn by text_table and by rich (the code
+    before it: ``_print`` falls back to rich when there is no plain width)."""
+    from typer.testing import CliRunner
+
+    from sus_cli.cli import app
+
+    def no_rich(self):
+        raise AssertionError("drawn by rich")
+
+    monkeypatch.setenv("COLUMNS", "80")
+    with monkeypatch.context() as m:   # every table of the command drawn by text_table
+        m.setattr(TextTable, "to_rich", no_rich)
+        plain = CliRunner().invoke(app, args)
+    monkeypatch.setattr(text_table, "plain_console_width", lambda stream=None: None)
+    drawn_by_rich = CliRunner().invoke(app, args)
+    assert plain.exit_code == drawn_by_rich.exit_code == 0, plain.output
+    assert plain.stdout == drawn_by_rich.stdout and "┏" in plain.stdout
