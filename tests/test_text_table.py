@@ -30,6 +30,15 @@ def _rich(table: TextTable, width: int) -> str:
     return out.getvalue()
 
 
+def test_rich_prints_a_text_table_as_its_rich_table():
+    table = TextTable(title="t", caption="c")
+    table.add_column("N", justify="right")
+    table.add_row("1")
+    out = io.StringIO()
+    Console(file=out, width=40).print(table)
+    assert out.getvalue() == _rich(table, 40) == table.plain(40)
+
+
 @pytest.fixture(scope="module")
 def command_tables():
     quad, toy = sus_cli.load_model("quad"), sus_cli.load_model("toy")

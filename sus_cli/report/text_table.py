@@ -42,6 +42,9 @@ class TextTable:
             raise ValueError(f"a row of {len(cells)} cells in a table of {len(self.columns)} columns")
         self.rows.append(tuple(cells))
 
+    def __rich__(self):   # rich prints a TextTable as the rich Table it stands for
+        return self.to_rich()
+
     def to_rich(self):
         """The same table as a ``rich.table.Table``."""
         from rich.table import Table
