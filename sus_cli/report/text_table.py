@@ -59,18 +59,16 @@ class TextTable:
     def plain(self, width: int) -> str | None:
         """The text rich prints for this table on a plain (not a terminal) console ``width``
         characters wide, or None where the table needs rich's own drawing."""
-        texts = [t for t in (self.title, self.caption) if t] + [h for h, _, _ in self.columns] \
-            + [c for row in self.rows for c in row]
+        headers = [h for h, _, _ in self.columns]   # (a column's style shows only on a terminal)
+        texts = [t for t in (self.title, self.caption) if t] + headers + [c for row in self.rows for c in row]
         if not self.columns or not all(_plain_text(t) for t in texts):
             return None
-        widths = _column_widths([[h, *col] for h, col in zip((h for h, _, _ in self.columns),
-                                                              zip(*self.rows) if self.rows else
-                                                              [()] * len(self.columns))],
-                                width - len(self.columns) - 1)
+        columns = [[header, *(row[i] for row in self.rows)] for i, header in enumerate(headers)]
+        widths = _column_widths(columns, width - len(headers) - 1)   # the borders: one more than the columns
         if widths is None:
             return None
         cells = []   # per row, per column: the cell's lines (padding included)
-        for r, row in enumerate([tuple(h for h, _, _ in self.columns), *self.rows]):
+        for r, row in enumerate([headers, *self.rows]):
             rendered = []
             for text, w, (_, justify, _) in zip(row, widths, self.columns):
                 lines = _wrap(text, w - 2, justify)
