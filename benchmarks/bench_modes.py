@@ -19,18 +19,24 @@ Each run's CPU time (user + system, from the child's resource usage) is reported
 ratio to the 1-thread floor's: on a busy machine, where the wall times wait for the other
 jobs, it is the steadier measure of what a command costs (a single-threaded process on an
 idle machine takes as long as its CPU time, plus file reads from the page cache).
+
+Output goes to /dev/null, as from a script, where the command tables draw themselves without
+rich (report/text_table.py). ``--terminal`` gives each sus command a pseudo-terminal instead,
+as a user at a shell has: rich is imported and draws the tables in colour (~40 ms more).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import pty
 import resource
 import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -51,12 +57,33 @@ def arguments(command: str, model: str, scratch: Path) -> list[str]:
             "plot": ["plot", model, "-o", str(scratch / "model.png"), "--force"]}[command]
 
 
-def timed(cmd: list[str], env: dict = ENV, cpu: list | None = None) -> float:
-    """Wall seconds of one run; its CPU seconds (user + system) are appended to ``cpu``."""
+def _drain(fd: int) -> None:
+    """Read a pseudo-terminal until its other end closes (a full terminal would block the writer)."""
+    try:
+        while os.read(fd, 65536):
+            pass
+    except OSError:   # EIO: the child closed its end
+        pass
+
+
+def timed(cmd: list[str], env: dict = ENV, cpu: list | None = None, terminal: bool = False) -> float:
+    """Wall seconds of one run; its CPU seconds (user + system) are appended to ``cpu``.
+    ``terminal``: the command's standard output is a pseudo-terminal (read and discarded)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    wall = time.perf_counter() - start
+    if terminal:
+        master, slave = pty.openpty()
+        reader = threading.Thread(target=_drain, args=(master,))
+        reader.start()
+        start = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=slave, stderr=subprocess.DEVNULL, env=env)
+        wall = time.perf_counter() - start
+        os.close(slave)
+        reader.join()
+        os.close(master)
+    else:
+        start = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if cpu is not None:
         cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
@@ -69,6 +96,8 @@ def main() -> None:
     parser.add_argument("--model", default="quad")
     parser.add_argument("--commands", default="modes,tf,noise,export,plot")
     parser.add_argument("--compare", metavar="DIR", help="another checkout of sus, timed alongside")
+    parser.add_argument("--terminal", action="store_true",
+                        help="sus's output on a pseudo-terminal (rich draws the tables) instead of /dev/null")
     args = parser.parse_args()
     sus = shutil.which("sus")
     prefix = [sus] if sus else [sys.executable, "-m", "sus_cli.cli"]
@@ -79,22 +108,25 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="sus-bench-") as scratch:
         cmds = {c: prefix + arguments(c, args.model, Path(scratch)) for c in commands}
         for cmd in [*cmds.values(), floor_cmd]:
-            timed(cmd)  # warm the file and bytecode caches
+            timed(cmd, terminal=args.terminal and cmd is not floor_cmd)  # warm the file and bytecode caches
             if other:
-                timed(cmd, other)
+                timed(cmd, other, terminal=args.terminal)
         one_thread = {**ENV, "OPENBLAS_NUM_THREADS": "1"}
         times = {c: [] for c in [*commands, *(f"{c} (compared)" for c in commands if other), "floor", "floor1"]}
         cpu = {c: [] for c in times}
         for _ in range(args.repeats):
             for c in commands:   # the floor between every two commands: each ratio is of neighbours
-                times[c].append(timed(cmds[c], cpu=cpu[c]))
+                times[c].append(timed(cmds[c], cpu=cpu[c], terminal=args.terminal))
                 times["floor"].append(timed(floor_cmd, cpu=cpu["floor"]))
                 times["floor1"].append(timed(floor_cmd, one_thread, cpu=cpu["floor1"]))
                 if other:
-                    times[f"{c} (compared)"].append(timed(cmds[c], other, cpu=cpu[f"{c} (compared)"]))
+                    times[f"{c} (compared)"].append(timed(cmds[c], other, cpu=cpu[f"{c} (compared)"],
+                                                          terminal=args.terminal))
     f, f0 = statistics.median(times["floor"]), min(times["floor"])
     g, g0 = statistics.median(times["floor1"]), min(times["floor1"])
-    print(f"{args.repeats} runs of each, load average {os.getloadavg()[0]:.1f}; {' '.join(prefix[-1:])} ...")
+    where = "a pseudo-terminal" if args.terminal else "/dev/null"
+    print(f"{args.repeats} runs of each, load average {os.getloadavg()[0]:.1f}; {' '.join(prefix[-1:])} ...,"
+          f" output to {where}")
     print(f"{'bare imports':24s} median {f * 1e3:4.0f} ms, fastest {f0 * 1e3:4.0f} ms")
     print(f"{'  with 1 BLAS thread':24s} median {g * 1e3:4.0f} ms, fastest {g0 * 1e3:4.0f} ms")
     for c in commands:
