@@ -156,3 +156,40 @@ def test_two_grids_with_the_same_size_and_ends_are_not_confused():
     first, second, third = tf(dyn, log), tf(dyn, linear), tf(dyn, log)
     assert np.array_equal(second, tf(Dynamics(model), linear))
     assert np.array_equal(first, third) and np.array_equal(first, tf(Dynamics(model), log))
+
+
+def _part_entries_part_by_part(parts, solved_row, param_row):
+    """The lossy parts' entries written out part by part and kind by kind (the straightforward
+    loop that assembly.part_entries does in one array operation)."""
+    kinds, rows, cols, values, owners = [], [], [], [], []
+    for n, part in enumerate(parts):
+        size = part.idx.size
+        a, b = np.divmod(np.arange(size * size), size)
+        value = part.local.ravel()
+        nz = value != 0
+        a, b, value = a[nz], b[nz], value[nz]
+        for kind, r, c in ((0, solved_row[part.idx[a]], solved_row[part.idx[b]]),
+                           (1, solved_row[part.idx[a]], param_row[part.idx[b]]),
+                           (2, param_row[part.idx[a]], param_row[part.idx[b]])):
+            for k in range(value.size):
+                if r[k] >= 0 and c[k] >= 0:
+                    kinds.append(kind), rows.append(r[k]), cols.append(c[k]), values.append(value[k]), owners.append(n)
+    return np.array(kinds), np.array(rows), np.array(cols), np.array(values), np.array(owners)
+
+
+@pytest.mark.parametrize("name", ["quad", "quad-full", "toy"])
+def test_part_entries_equal_the_part_by_part_loop(name):
+    """The lossy parts' entries in one array operation: the same entries, in the same order (the
+    order the summed matrices' rounding depends on), as placing them part by part."""
+    from sus_cli.analysis.assembly import part_entries
+
+    mats = sus_cli.load_model(name).equilibrium().matrices
+    n = mats.K.shape[0]
+    rng = np.random.default_rng(3)
+    solved = rng.random(n) < 0.7
+    solved_row = np.where(solved, np.cumsum(solved) - 1, -1)
+    param_row = np.where(~solved, np.cumsum(~solved) - 1, -1)
+    entries = part_entries(mats, mats.parts, solved_row, param_row)
+    expected = _part_entries_part_by_part(mats.parts, solved_row, param_row)
+    for got, want in zip((entries.kind, entries.row, entries.col, entries.value, entries.part), expected):
+        assert got.shape == want.shape and np.array_equal(got, want)

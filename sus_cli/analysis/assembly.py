@@ -68,25 +68,38 @@ def part_entries(mats, parts: list, solved_row: np.ndarray, param_row: np.ndarra
 
 
 def _part_entries(parts: list, solved_row: np.ndarray, param_row: np.ndarray) -> PartEntries:
-    kinds, rows, cols, values, owners = [], [], [], [], []
+    """Every part's nonzero local entries placed in the qq, qp and pp blocks, in the order part by
+    part and, within a part, kind by kind (the order the sums over entries take, so it is kept:
+    the rounding of the summed matrices depends on it). One array operation over all parts."""
+    if not parts:
+        return PartEntries(np.zeros(0, np.int8), np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0, int))
+    pairs: dict = {}   # size -> (row, column) of each entry of a size × size local matrix, row-major
+    ia, ib, values, owners = [], [], [], []
     for n, part in enumerate(parts):
         size = part.idx.size
-        a = np.repeat(np.arange(size), size)
-        b = np.tile(np.arange(size), size)
-        value = part.local.ravel()
-        nonzero = value != 0
-        a, b, value = a[nonzero], b[nonzero], value[nonzero]
-        qa, qb = solved_row[part.idx[a]], solved_row[part.idx[b]]
-        pa, pb = param_row[part.idx[a]], param_row[part.idx[b]]
-        for kind, r, c in ((0, qa, qb), (1, qa, pb), (2, pa, pb)):
-            hit_ = (r >= 0) & (c >= 0)
-            kinds.append(np.full(int(hit_.sum()), kind, dtype=np.int8))
-            rows.append(r[hit_])
-            cols.append(c[hit_])
-            values.append(value[hit_])
-            owners.append(np.full(int(hit_.sum()), n))
-    cat = (lambda xs, dtype: np.concatenate(xs).astype(dtype) if xs else np.zeros(0, dtype))
-    return PartEntries(cat(kinds, np.int8), cat(rows, int), cat(cols, int), cat(values, float), cat(owners, int))
+        if size not in pairs:
+            pairs[size] = (np.repeat(np.arange(size), size), np.tile(np.arange(size), size))
+        a, b = pairs[size]
+        ia.append(part.idx[a])
+        ib.append(part.idx[b])
+        values.append(part.local.ravel())
+        owners.append(np.full(size * size, n))
+    ia, ib, value, owner = (np.concatenate(x) for x in (ia, ib, values, owners))
+    nonzero = value != 0
+    ia, ib, value, owner = ia[nonzero], ib[nonzero], value[nonzero], owner[nonzero]
+    qa, qb, pa, pb = solved_row[ia], solved_row[ib], param_row[ia], param_row[ib]
+    kinds, rows, cols, at = [], [], [], []
+    for kind, r, c in ((0, qa, qb), (1, qa, pb), (2, pa, pb)):
+        hit = np.flatnonzero((r >= 0) & (c >= 0))
+        kinds.append(np.full(hit.size, kind, dtype=np.int8))
+        rows.append(r[hit])
+        cols.append(c[hit])
+        at.append(hit)
+    kind, row, col, at = (np.concatenate(x) for x in (kinds, rows, cols, at))
+    order = np.lexsort((at, kind, owner[at]))   # part, then kind, then the entry's place in the part
+    at = at[order]
+    return PartEntries(kind[order], row[order].astype(int), col[order].astype(int), value[at].astype(float),
+                       owner[at].astype(int))
 
 
 _LOSS_KEYS: dict = {}   # id(matrices) -> (weak reference to them, {id(part): key})
