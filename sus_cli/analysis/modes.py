@@ -67,6 +67,16 @@ class Modes:
         return self.modes[i]
 
 
+@dataclass
+class ModeArrays:
+    """Modes as arrays, sorted by frequency (what :func:`normal_modes` builds its Mode objects from)."""
+
+    eigenvalues: np.ndarray    # (modes,) ω², (rad/s)²; 0 for a zero mode
+    frequencies: np.ndarray    # (modes,) Hz; 0 for a zero mode
+    shapes: np.ndarray         # (vars, modes) unit 2-norm columns (m and rad), largest entry positive
+    zero: np.ndarray           # (modes,) bool: free (rigid-body) modes
+
+
 def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magnitude: np.ndarray | None = None,
                  held=()) -> Modes:
     """Modes of K_eff e = ω² M e; ``mass`` must be positive definite.
@@ -85,6 +95,17 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
     its eigenvalue is below HELD_TOLERANCE × the largest eigenvalue: nothing elastic holds
     those bodies, so a rigid mode of theirs has only the eigensolver's rounding.
     """
+    found = mode_arrays(k_eff, mass, names, magnitude=magnitude, held=held)
+    modes = [Mode(index=k + 1, frequency=float(found.frequencies[k]), eigenvalue=float(found.eigenvalues[k]),
+                  shape=found.shapes[:, k].copy(), zero=bool(found.zero[k]), names=list(names))
+             for k in range(found.frequencies.size)]
+    return Modes(names=list(names), modes=modes)
+
+
+def mode_arrays(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magnitude: np.ndarray | None = None,
+                held=()) -> ModeArrays:
+    """The modes of :func:`normal_modes` (same arguments, same numbers) as arrays, without the
+    Mode objects: what a study of many variants needs (the objects cost more than the eigen-solve)."""
     k_eff = np.asarray(k_eff, dtype=float)
     mass = np.asarray(mass, dtype=float)
     if not (np.all(np.isfinite(k_eff)) and np.all(np.isfinite(mass))):
@@ -98,32 +119,26 @@ def normal_modes(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magni
         s_mat = np.maximum(np.asarray(magnitude, dtype=float), np.abs(k_eff))
     largest = float(np.max(np.abs(w))) if w.size else 0.0
     held_mask = np.isin(np.asarray(names, dtype=object), list(held)) if len(held) else np.zeros(len(names), bool)
+    order = np.argsort(w, kind="stable")
+    lam, v, rounding = w[order], v[:, order], rounding[order]
     # each mode's inertia eᵀMe and own rounding scale |e|ᵀA|e|, all modes by one matrix product
     # each (a loop of e @ M @ e over 600 modes of a 100-stage chain took 0.3 s)
     inertias = quadratic_forms(mass, v)
     scales = quadratic_forms(s_mat, np.abs(v))
+    own = np.where(inertias > 0, scales / np.where(inertias > 0, inertias, 1.0), 0.0)
+    zero = (np.abs(lam) <= ZERO_MODE_TOLERANCE * own) | (np.abs(lam) <= rounding)
     if held_mask.any():
-        on_held_all = quadratic_forms(mass[np.ix_(held_mask, held_mask)], v[held_mask])
-    modes = []
-    for k in np.argsort(w, kind="stable"):
-        lam = float(w[k])
-        e = v[:, k]
-        inertia = float(inertias[k])
-        own = float(scales[k]) / inertia if inertia > 0 else 0.0
-        zero = abs(lam) <= ZERO_MODE_TOLERANCE * own or abs(lam) <= rounding[k]
-        if not zero and held_mask.any():
-            on_held = float(on_held_all[k]) / inertia
-            zero = on_held >= 0.99 and abs(lam) <= HELD_TOLERANCE * largest
-        zero = bool(zero or largest == 0.0)
-        shape = e / np.linalg.norm(e)
-        # positive where largest; of a mirrored pair's equal amplitudes (to rounding), the first
-        big = int(np.argmax(np.abs(shape) >= (1 - 1e-9) * np.max(np.abs(shape))))
-        if shape[big] < 0:
-            shape = -shape
-        freq = 0.0 if zero else float(np.sqrt(max(lam, 0.0)) / (2 * np.pi))
-        modes.append(Mode(index=len(modes) + 1, frequency=freq, eigenvalue=0.0 if zero else lam,
-                          shape=shape, zero=zero, names=list(names)))
-    return Modes(names=list(names), modes=modes)
+        on_held = quadratic_forms(mass[np.ix_(held_mask, held_mask)], v[held_mask]) / inertias
+        zero |= (on_held >= 0.99) & (np.abs(lam) <= HELD_TOLERANCE * largest)
+    zero |= largest == 0.0
+    # each column by its own 2-norm (as a vector: the same rounding as one mode at a time)
+    shapes = v / np.array([np.linalg.norm(v[:, k]) for k in range(v.shape[1])])
+    # positive where largest; of a mirrored pair's equal amplitudes (to rounding), the first
+    magnitudes = np.abs(shapes)
+    big = np.argmax(magnitudes >= (1 - 1e-9) * np.max(magnitudes, axis=0, initial=0.0), axis=0)
+    shapes *= np.where(shapes[big, np.arange(shapes.shape[1])] < 0, -1.0, 1.0)
+    frequencies = np.where(zero, 0.0, np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi))
+    return ModeArrays(eigenvalues=np.where(zero, 0.0, lam), frequencies=frequencies, shapes=shapes, zero=zero)
 
 
 def quadratic_forms(matrix: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -192,6 +207,25 @@ def connected_groups(link: np.ndarray) -> np.ndarray:
     return np.unique(labels, return_inverse=True)[1]
 
 
+_GROUPS: dict = {}   # the bytes of a coupling pattern -> its groups: a study's variants share one pattern
+MAX_GROUPS = 64
+
+
+def _groups(link: np.ndarray) -> list[np.ndarray]:
+    """The coordinates of each connected group of ``link``, kept per pattern (read only)."""
+    key = (link.shape[0], np.packbits(link).tobytes())
+    out = _GROUPS.get(key)
+    if out is None:
+        labels = connected_groups(link)
+        out = [np.where(labels == label)[0] for label in np.unique(labels)]
+        for idx in out:
+            idx.flags.writeable = False
+        if len(_GROUPS) >= MAX_GROUPS:
+            _GROUPS.pop(next(iter(_GROUPS)))
+        _GROUPS[key] = out
+    return out
+
+
 def _eigh_by_blocks(k_eff, mass):
     """Eigenpairs of K e = λ M e, solved block by block over the uncoupled groups of coordinates.
 
@@ -202,11 +236,9 @@ def _eigh_by_blocks(k_eff, mass):
     of each λ: 16 ε × the largest |λ| of its group).
     """
     n = k_eff.shape[0]
-    labels = connected_groups((k_eff != 0) | (mass != 0))
     w, v, rounding = np.zeros(n), np.zeros((n, n)), np.zeros(n)
     col = 0
-    for label in np.unique(labels):
-        idx = np.where(labels == label)[0]
+    for idx in _groups(((k_eff != 0) | (mass != 0))):
         try:
             wb, vb = scipy.linalg.eigh(k_eff[np.ix_(idx, idx)], mass[np.ix_(idx, idx)])
         except np.linalg.LinAlgError as exc:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..api import Model, read_model_source
-from ..analysis.modes import normal_modes, with_losses
+from ..analysis.modes import mode_arrays, normal_modes, with_losses
 from ..errors import UsageError
 from ..model.compiler import compile_model
 from ..model.copies import dependants, expression_names
@@ -139,9 +139,12 @@ def mode_set(model: Model, losses: bool = False) -> ModeSet:
     eq = model.equilibrium()
     mats = eq.matrices
     keff, _ = mats.effective()
-    modes = normal_modes(keff, mats.block(mats.M, "var", "var"), model.var_names,
-                         magnitude=mats.block(mats.magnitude, "var", "var"), held=eq.held)
+    names = model.compiled.names   # model.var_names, listing the names once rather than once per var
+    args = (keff, mats.block(mats.M, "var", "var"), [names[i] for i in mats.var])
+    options = dict(magnitude=mats.block(mats.magnitude, "var", "var"), held=eq.held)
     if losses:
-        with_losses(modes, mats)
-    return ModeSet(frequencies=modes.frequencies, shapes=np.array([m.shape for m in modes.modes]).T,
-                   zero=np.array([m.zero for m in modes.modes]))
+        modes = with_losses(normal_modes(*args, **options), mats)
+        return ModeSet(frequencies=modes.frequencies, shapes=np.array([m.shape for m in modes.modes]).T,
+                       zero=np.array([m.zero for m in modes.modes]))
+    found = mode_arrays(*args, **options)   # the same numbers without the Mode objects
+    return ModeSet(frequencies=found.frequencies, shapes=found.shapes, zero=found.zero)
