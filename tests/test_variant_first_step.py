@@ -173,9 +173,9 @@ def test_a_chord_step_that_does_not_decrease_is_taken_again_on_the_iterates_own_
     # the chord step (the second Newton step of a variant, on its start's Hessian) reversed, so that
     # it cannot decrease the residual: the solver evaluates its iterate in full and steps again
     import sus_cli.mechanics.newton as newton
-    solve, seen, steps = newton.minimum_norm_solve, [], []
-    monkeypatch.setattr(newton, "minimum_norm_solve",
-                        lambda j, r: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(j, r))
+    solve, seen, steps = newton.minimum_norm_solve_deflated, [], []   # the variant path's solve
+    monkeypatch.setattr(newton, "minimum_norm_solve_deflated",
+                        lambda j, r, s: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(j, r, s))
     evaluation = newton.evaluation
     monkeypatch.setattr(newton, "evaluation", lambda p, x, budget=None, hessian=True:
                         seen.append((x.copy(), hessian)) or evaluation(p, x, budget, hessian))

@@ -159,7 +159,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
             x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
-                                              potential, first)
+                                              potential, first, shared_structure=start is not None)
         else:
             x, grad, its = newton(terms, x, free, order, budget, potential, first)
         first = None   # only the first search starts where the warm start's evaluation was

@@ -204,11 +204,11 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     weights = evaluation.potential.weights.slot if evaluation.potential.weights is not None else {}
     springs = evaluation.potential.springs.slot if evaluation.potential.springs is not None else {}
     for term in terms:
-        idx = np.array(term.deps, dtype=int)
+        idx, flat = _block_indices(term.deps, n)
         if id(term) in batched:   # a batched wire: its scale from the batch, its blocks when asked
             scale, tension = batched[id(term)]
             lossy.append((term, idx, tension, None))
-            scale_blocks.append(_flat_block(idx, n))
+            scale_blocks.append(flat)
             scale_values.append(np.full(idx.size ** 2, scale))
             continue
         if id(term) in weights or id(term) in springs:
@@ -218,7 +218,7 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
                 for block in blocks:
                     scale += np.abs(block[3]).max(initial=0.0)
                 lossy.append((term, idx, 0.0, blocks))
-            scale_blocks.append(_flat_block(idx, n))
+            scale_blocks.append(flat)
             scale_values.append(np.full(idx.size ** 2, scale))
             continue
         scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
@@ -235,13 +235,13 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
             scale += np.abs(block[3]).max(initial=0.0)
         if blocks:
             lossy.append((term, idx, tension, blocks))
-        scale_blocks.append(_flat_block(idx, n))
+        scale_blocks.append(flat)
         scale_values.append(np.full(idx.size ** 2, scale))
     mass_blocks, mass_values = [], []
     for inertia in model.inertias:
-        idx = np.array(inertia.deps, dtype=int)
+        idx, flat = _block_indices(inertia.deps, n)
         local = inertia.local_matrix(Context(x, list(idx), model.order, shared))
-        mass_blocks.append(_flat_block(idx, n))
+        mass_blocks.append(flat)
         mass_values.append(local.ravel())
         scale_blocks.append(mass_blocks[-1])
         scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
@@ -249,10 +249,10 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     G = np.zeros((n, n))
     dampers = []
     for damper in model.dampers:
-        idx = np.array(damper.deps, dtype=int)
+        idx, flat = _block_indices(damper.deps, n)
         local = damper.local_matrix(Context(x, list(idx), model.order, shared))
         G[np.ix_(idx, idx)] += local
-        scale_blocks.append(_flat_block(idx, n))
+        scale_blocks.append(flat)
         scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
         dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
     magnitude = _scatter(scale_blocks, scale_values, n)
@@ -312,6 +312,25 @@ def _parts(model, lossy: list, evaluation: Evaluation) -> list[Part]:
                               context=context,
                               temperature=context.temperature if context is not None else model.temperature))
     return parts
+
+
+_BLOCKS: dict = {}   # (deps, n) -> (idx, flat block indices): the same for every variant of a structure
+MAX_BLOCKS = 4096
+
+
+def _block_indices(deps, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(the coordinates ``deps`` as an index array, :func:`_flat_block` of them), kept (read only)."""
+    key = (tuple(deps), n)
+    out = _BLOCKS.get(key)
+    if out is None:
+        idx = np.array(deps, dtype=int)
+        out = (idx, _flat_block(idx, n))
+        for a in out:
+            a.flags.writeable = False
+        if len(_BLOCKS) >= MAX_BLOCKS:
+            _BLOCKS.pop(next(iter(_BLOCKS)))
+        _BLOCKS[key] = out
+    return out
 
 
 def _flat_block(idx: np.ndarray, n: int) -> np.ndarray:

@@ -151,6 +151,69 @@ def minimum_norm_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return scipy.linalg.lstsq(matrix, rhs, cond=1e-13, lapack_driver=driver)[0]
 
 
+_NULL_SPACES: dict = {}   # a Newton system's structure -> its matrix's (right, left) null spaces, or None
+MAX_NULL_SPACES = 64      # (regular): a study's variants share one structure, so one SVD serves them all
+
+
+def minimum_norm_solve_deflated(matrix: np.ndarray, rhs: np.ndarray, structure) -> np.ndarray:
+    """:func:`minimum_norm_solve`'s solution (to rounding, not to the bit) by one LU factorisation,
+    for the many variants of one structure: the singular Newton matrices of a study share their
+    rank and nearly their null spaces (four wires on one body: one self-stress).
+
+    With N₀, L₀ an earlier matrix's right and left null spaces (kept per pattern of nonzeros, from
+    one SVD), A = J + L₀N₀ᵀ is regular, and A⁻¹L₀ and A⁻ᵀN₀ span J's own null spaces N and L
+    exactly (A N(N₀ᵀN)⁻¹ = L₀, whatever N₀'s error); then with b' = b − L Lᵀb (the part of b in
+    J's range), A x = b' gives J x = b', and x − N Nᵀx is the minimum-norm least-squares solution.
+    ``structure``: what the matrices sharing null spaces have in common (hashable; a wrong match
+    costs only the fallback). Falls back to :func:`minimum_norm_solve` (and keeps this matrix's null spaces by its SVD) when
+    nothing is kept for the pattern, A is ill conditioned (another singular value: the rank
+    changed) or the null space found is not one of J (|J N| above the SVD's cut-off, 1e-13 ‖J‖).
+    """
+    key = (matrix.shape, structure)
+    if key in _NULL_SPACES:
+        null = _NULL_SPACES[key]
+        step = minimum_norm_solve(matrix, rhs) if null is None else _deflated_solve(matrix, rhs, *null)
+        if step is not None:
+            return step
+    u, s, vt = np.linalg.svd(matrix)
+    dropped = ~(s > 1e-13 * s[0]) if s.size else np.zeros(0, bool)   # lstsq's rank rule (cond=1e-13)
+    if len(_NULL_SPACES) >= MAX_NULL_SPACES:
+        _NULL_SPACES.pop(next(iter(_NULL_SPACES)))
+    _NULL_SPACES[key] = (vt[dropped].T.copy(), u[:, dropped].copy()) if dropped.any() else None
+    return minimum_norm_solve(matrix, rhs)
+
+
+def _orthonormal(columns: np.ndarray) -> np.ndarray:
+    """An orthonormal basis of the columns' span (one column: itself normalised, a fraction of a QR)."""
+    if columns.shape[1] == 1:
+        return columns / np.linalg.norm(columns)
+    return np.linalg.qr(columns)[0]
+
+
+def _deflated_solve(matrix, rhs, right, left) -> np.ndarray | None:
+    """The minimum-norm solution by A = J + L₀N₀ᵀ (see :func:`minimum_norm_solve_deflated`), or None."""
+    bordered = matrix + left @ right.T
+    lu, piv, info = scipy.linalg.lapack.dgetrf(bordered)
+    if info != 0:
+        return None
+    rcond, info = scipy.linalg.lapack.dgecon(lu, np.linalg.norm(bordered, 1), norm="1")
+    if info != 0 or not rcond > WELL_CONDITIONED:
+        return None
+    z, info_z = scipy.linalg.lapack.dgetrs(lu, piv, right, trans=1)   # Aᵀ z = N₀: J's left null space
+    y, info_y = scipy.linalg.lapack.dgetrs(lu, piv, left)             # A y = L₀: its right null space
+    if info_z or info_y:
+        return None
+    left_null, right_null = _orthonormal(z), _orthonormal(y)
+    if not np.linalg.norm(matrix @ right_null) <= 1e-13 * np.linalg.norm(matrix):
+        return None
+    projected = rhs - left_null @ (left_null.T @ rhs)
+    x, info = scipy.linalg.lapack.dgetrs(lu, piv, projected)
+    if info != 0:
+        return None
+    x = x - right_null @ (right_null.T @ x)
+    return x if np.all(np.isfinite(x)) else None
+
+
 def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None, first=None):
     """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations).
 
@@ -245,7 +308,7 @@ def _padded(rows: list) -> np.ndarray:
 
 
 def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
-                       potential: Potential | None = None, first=None):
+                       potential: Potential | None = None, first=None, shared_structure: bool = False):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
     Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
@@ -258,6 +321,9 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     Hessian (half the cost), and the next step is taken on the start's Hessian (a chord step: the
     start is close, so it converges about as fast); a chord step that does not decrease the
     residual is taken again on the iterate's own Hessian. Convergence is judged as always.
+    ``shared_structure``: one of many variants of one structure (the variant path), whose singular
+    Newton matrices are solved by :func:`minimum_norm_solve_deflated` (one LU on the null spaces kept
+    from the first variant's SVD) rather than by an SVD each: the same solution to rounding.
     """
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
@@ -267,6 +333,8 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     # loaded wires and the flat springs: where their Jacobian entries go
     wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], free)
     flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], free)
+    structure = ((free.tobytes(), tuple(tuple(t.deps) for t, _ in loaded), tuple((tuple(s.deps), k) for s, k in flat))
+                 if shared_structure else None)   # the system's unknowns and equations: see minimum_norm_solve_deflated
 
     def evaluate(x, e=None, hessian=True, earlier=None):
         # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
@@ -322,7 +390,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         # directions have no stiffness yet.
         u = np.array([t.unstretched_length - target for t, target in loaded])
         rhs = -res + J[:, nf:nf + nl] @ u
-        step = minimum_norm_solve(J, rhs)
+        if shared_structure:
+            step = minimum_norm_solve_deflated(J, rhs, structure)
+        else:
+            step = minimum_norm_solve(J, rhs)
         step[nf:nf + nl] -= u
         scale = np.max(np.abs(step[:nf]), initial=0.0) / 0.05
         if scale > 1:
