@@ -5,7 +5,8 @@ Ratios in one run, so machine load hits both sides alike:
 * the variant path (``sus_cli.studies.variants``: source read once, equilibrium warm-started,
   modes without Q) against the one-at-a-time path ``load_model("quad", overrides=…).modes()``,
   alternately, on the same parameter values (``m3`` moved by a few grams each time), with the
-  variant path's time by parts and the evaluations of the potential one variant needs;
+  variant path's CPU time (``time.process_time``: what other processes' load changes least), its
+  time by parts and the evaluations of the potential one variant needs;
 * a Monte Carlo study of the quad (modes + two TF points, per-copy d0 tolerances) in this
   process, on 2 local worker processes, and on a LocalCluster with 2 worker processes.
 
@@ -42,20 +43,21 @@ def per_variant(repeats: int):
     from sus_cli.studies.variants import Variants, mode_set
 
     variants = Variants("quad")
-    one, fast, worst = [], [], 0.0
+    one, fast, cpu, worst = [], [], [], 0.0
     parts = {"compile": [], "equilibrium": [], "modes": []}
     counts: dict = {}
     for k in range(repeats):
         m3 = 39.6 + 0.001 * (k + 1)
         t0 = time.perf_counter()
         a = load_model("quad", overrides={"m3": m3}).modes().frequencies
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         variant = variants.model({"m3": m3})
         t2 = time.perf_counter()
         variant.equilibrium()
         t3 = time.perf_counter()
         b = mode_set(variant).frequencies
-        t4 = time.perf_counter()
+        t4, c4 = time.perf_counter(), time.process_time()
+        cpu.append(c4 - c1)
         one.append(t1 - t0)
         fast.append(t4 - t1)
         for key, dt in zip(parts, (t2 - t1, t3 - t2, t4 - t3)):
@@ -67,7 +69,7 @@ def per_variant(repeats: int):
         variants.model({"m3": 39.6 + 0.001 * repeats / 2}).equilibrium()
     finally:
         Potential.evaluate = evaluate
-    return one, fast, worst, parts, counts
+    return one, fast, cpu, worst, parts, counts
 
 
 def study_time(executor, samples: int):
@@ -118,11 +120,13 @@ def main():
     args = parser.parse_args()
     from sus_cli.studies import executors
 
-    one, fast, worst, parts, counts = per_variant(args.variants)
+    one, fast, cpu, worst, parts, counts = per_variant(args.variants)
     print(f"one variant, load_model(...).modes(): median {1e3 * statistics.median(one):.1f} ms, "
           f"best {1e3 * min(one):.1f} ms")
     print(f"one variant, variant path:            median {1e3 * statistics.median(fast):.1f} ms, "
           f"best {1e3 * min(fast):.1f} ms")
+    print(f"  the variant path's CPU time (time.process_time): median {1e3 * statistics.median(cpu):.2f} ms, "
+          f"best {1e3 * min(cpu):.2f} ms (issue 11's target: 5 ms)")
     print(f"speed-up (medians): {statistics.median(one) / statistics.median(fast):.2f}x; "
           f"largest relative frequency difference {worst:.1e}")
     print("  the variant path by parts (medians): "
