@@ -54,6 +54,7 @@ class Equilibrium:
 
     originals: list = field(default_factory=list)  # the compiled model's terms, in the order of ``terms``
     evaluation: object = None     # the potential of ``terms`` evaluated at x (what K is): a variant's first step
+    predictor: object = None      # a newton.StepPredictor for the variants warm-started from this one, or None
 
     def solved(self, term):
         """The solved copy of one of the compiled model's terms (same position in the list)."""
@@ -159,7 +160,8 @@ def _solve(model, budget, start=None) -> Equilibrium:
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
             x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
-                                              potential, first, shared_structure=start is not None)
+                                              potential, first, shared_structure=start is not None,
+                                              predictor=start.predictor if start is not None else None)
         else:
             x, grad, its = newton(terms, x, free, order, budget, potential, first)
         first = None   # only the first search starts where the warm start's evaluation was

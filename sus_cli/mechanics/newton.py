@@ -280,57 +280,60 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
     return x, grad, MAX_NEWTON
 
 
-_CORRECTIONS: dict = {}   # a Newton system's structure -> (reference first step, [(α, correction), ...])
-MAX_CORRECTIONS = 64
-KEPT_POINTS = 8   # corrections kept per structure, the newest
+KEPT_POINTS = 8   # corrections a StepPredictor keeps per structure, the newest
 ACCURATE = 0.1    # a correction is kept from a solution this far within the solver's tolerances only: one
                   # that just met them (a predicted step) would carry its error into every prediction after
 PARALLEL = 1e-6   # a first step this close (relative, ∞-norm) to a multiple α of the reference gets its
-                  # correction predicted; the m3 variants of the quad, 1 to 60 g: ≤ 4e-11
+                  # correction predicted; the m3 variants of the quad, 1 to 60 g: ≤ 1e-10
 
 
-def _projection(first_step: np.ndarray, structure):
-    """(the kept entry, α) when ``first_step`` is α × the structure's reference first step (to PARALLEL)."""
-    kept = _CORRECTIONS.get((first_step.shape, structure))
-    if kept is None:
-        return None, None
-    reference = kept[0]
-    alpha = float(first_step @ reference) / float(reference @ reference)
-    size = np.max(np.abs(first_step), initial=0.0)
-    if not size > 0 or alpha == 0 or np.max(np.abs(first_step - alpha * reference)) > PARALLEL * size:
-        return None, None
-    return kept, alpha
-
-
-def predicted_step(first_step: np.ndarray, structure) -> np.ndarray | None:
-    """The whole step from a variant's start to its solution, predicted from earlier variants of this
-    structure whose first steps pointed the same way (a study of one parameter: first steps α s_ref).
+class StepPredictor:
+    """Predicts a variant's whole Newton step from earlier variants of the same structure whose first
+    steps pointed the same way (a study of one parameter: first steps α s_ref), for
+    :func:`constrained_newton`: then one full evaluation at the predicted point often converges, where
+    a first step and a chord step take two evaluations.
 
     Newton's first step s leaves the solution a correction c(α) = α² A + O(α³) away (what the
     residual ½ ∂³V[s, s] needs); an earlier variant solved to well within the tolerances gives c at
     its α (its converged displacement less its first step), so c(α) ≈ (α/α₁)² c(α₁) from the one of
     nearest α₁. (A cubic through two such points did worse: each c is known to the solver's
-    tolerance only, and the small-α ones least well relative to their size.) Only a predictor: the
-    solver evaluates the point and judges convergence as always. None when nothing parallel is kept."""
-    kept, alpha = _projection(first_step, structure)
-    if kept is None:
-        return None
-    a1, c1 = min(kept[1], key=lambda p: abs(p[0] - alpha))
-    return first_step + (alpha / a1) ** 2 * c1
+    tolerance only, the small-α ones least well relative to their size.) Only a predictor: the solver
+    evaluates the point and judges convergence as always; but its solutions then depend, within the
+    tolerance (~1e-12 in the frequencies), on which variants were solved before.
+    """
 
+    def __init__(self):
+        self.kept: dict = {}   # (shape, structure) -> (reference first step, [(α, correction), ...])
 
-def keep_correction(first_step: np.ndarray, displacement: np.ndarray, structure) -> None:
-    """Keep a converged variant's correction (its displacement to the solution less its first step)
-    for :func:`predicted_step`; the first of a structure (or one not parallel to it) is the reference."""
-    kept, alpha = _projection(first_step, structure)
-    correction = displacement - first_step
-    if kept is None:
-        if len(_CORRECTIONS) >= MAX_CORRECTIONS:
-            _CORRECTIONS.pop(next(iter(_CORRECTIONS)))
-        _CORRECTIONS[(first_step.shape, structure)] = (first_step.copy(), [(1.0, correction)])
-        return
-    points = [p for p in kept[1] if p[0] != alpha][-(KEPT_POINTS - 1):] + [(alpha, correction)]
-    kept[1][:] = points
+    def _projection(self, first_step: np.ndarray, structure):
+        """(the kept entry, α) when ``first_step`` is α × the structure's reference first step (to PARALLEL)."""
+        kept = self.kept.get((first_step.shape, structure))
+        if kept is None:
+            return None, None
+        reference = kept[0]
+        alpha = float(first_step @ reference) / float(reference @ reference)
+        size = np.max(np.abs(first_step), initial=0.0)
+        if not size > 0 or alpha == 0 or np.max(np.abs(first_step - alpha * reference)) > PARALLEL * size:
+            return None, None
+        return kept, alpha
+
+    def predict(self, first_step: np.ndarray, structure) -> np.ndarray | None:
+        """The predicted step to the solution, or None when nothing parallel is kept."""
+        kept, alpha = self._projection(first_step, structure)
+        if kept is None:
+            return None
+        a1, c1 = min(kept[1], key=lambda p: abs(p[0] - alpha))
+        return first_step + (alpha / a1) ** 2 * c1
+
+    def keep(self, first_step: np.ndarray, displacement: np.ndarray, structure) -> None:
+        """Keep a converged variant's correction (its displacement to the solution less its first
+        step); the first of a structure (or one not parallel to it) becomes the reference."""
+        kept, alpha = self._projection(first_step, structure)
+        correction = displacement - first_step
+        if kept is None:
+            self.kept[(first_step.shape, structure)] = (first_step.copy(), [(1.0, correction)])
+            return
+        kept[1][:] = [p for p in kept[1] if p[0] != alpha][-(KEPT_POINTS - 1):] + [(alpha, correction)]
 
 
 _ENTRIES: dict = {}   # (the terms' deps, the free coordinates) -> _free_entries: a study's variants share them
@@ -361,7 +364,8 @@ def _padded(rows: list) -> np.ndarray:
 
 
 def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
-                       potential: Potential | None = None, first=None, shared_structure: bool = False):
+                       potential: Potential | None = None, first=None, shared_structure: bool = False,
+                       predictor: StepPredictor | None = None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
     Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
@@ -377,6 +381,8 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     ``shared_structure``: one of many variants of one structure (the variant path), whose singular
     Newton matrices are solved by :func:`minimum_norm_solve_deflated` (one LU on the null spaces kept
     from the first variant's SVD) rather than by an SVD each: the same solution to rounding.
+    ``predictor``: a :class:`StepPredictor` (with ``first`` and ``shared_structure``): the first step
+    is replaced by its prediction, evaluated in full, when one is at hand and decreases the residual.
     """
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
@@ -405,7 +411,7 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
 
     res, grad, hess, lengths, jac, djac, loose, habs = evaluate(x, first)
     stale = False   # hess is an earlier iterate's (a chord step), not this one's
-    first_step = None   # a variant's first step, whole and unscaled: its solution's correction is kept
+    first_step = None   # a variant's first step, whole and unscaled: the predictor learns from it
     start = (x.copy(), np.array([t.unstretched_length for t, _ in loaded]), np.array([s.preload[k] for s, k in flat]))
     for it in range(1, MAX_NEWTON + 1):
         if budget is not None:
@@ -420,10 +426,12 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         if done_force and done_geometry:
             accurate = (np.max(np.abs(grad[free]), initial=0.0) <= ACCURATE * tol
                         and np.all(np.abs(res[nf:]) <= ACCURATE * geometry))
-            if first_step is not None and accurate:   # how far its solution was beyond its first step
-                keep_correction(first_step, np.r_[x[free] - start[0][free], np.array(
-                    [t.unstretched_length for t, _ in loaded]) - start[1], np.array(
-                    [s.preload[k] for s, k in flat]) - start[2]], structure)
+            if predictor is not None and first_step is not None and accurate:
+                # how far the solution was from the start, in the system's unknowns
+                displacement = np.r_[x[free] - start[0][free],
+                                     np.array([t.unstretched_length for t, _ in loaded]) - start[1],
+                                     np.array([s.preload[k] for s, k in flat]) - start[2]]
+                predictor.keep(first_step, displacement, structure)
             return x, grad, it - 1
         if budget is not None:
             budget.iterations += 1
@@ -471,12 +479,12 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
             return x_try
 
         gradients_only = first is not None and it == 1   # the step from a variant's start: see above
-        if gradients_only and structure is not None:
+        if gradients_only and structure is not None and predictor is not None:
             if scale <= 1:
                 first_step = step.copy()   # kept with the solution's displacement, when converged
             # the whole step predicted from earlier variants': one full evaluation, then (when that
             # converges, as the test above judges) no second one
-            predicted = predicted_step(step, structure) if scale <= 1 else None
+            predicted = predictor.predict(step, structure) if scale <= 1 else None
             if predicted is not None and np.max(np.abs(predicted[:nf]), initial=0.0) <= 0.05:
                 x_try = move(predicted)
                 trial = evaluate(x_try)
