@@ -160,6 +160,9 @@ def resolve_parameters(parameters: dict, overrides: dict | None, source) -> dict
             raise ModelError(f"override of unknown parameter '{name}' (parameters: {known})", file=source.file)
         exprs[name] = value
     overridden = set(overrides or {})
+    again = _resolve_again(parameters, exprs, source, overridden)
+    if again is not None:
+        return again
 
     deps: dict[str, set[str]] = {}
     for name, expr in exprs.items():
@@ -194,6 +197,44 @@ def resolve_parameters(parameters: dict, overrides: dict | None, source) -> dict
 
     for name in exprs:
         visit(name, [])
+    # kept: the order the names were evaluated in (each after the names it uses), for _resolve_again
+    _LAST[id(parameters)] = (parameters, exprs, deps, list(values), values)
+    if len(_LAST) > MAX_LAST:
+        _LAST.pop(next(iter(_LAST)))
+    return {name: values[name] for name in exprs}
+
+
+_LAST: dict = {}   # id(parameters) -> (parameters, exprs, deps, order, values) of its last resolution
+MAX_LAST = 8
+
+
+def _resolve_again(parameters, exprs: dict, source, overridden) -> dict | None:
+    """The values of ``exprs`` from the last resolution of the same ``parameters`` (a study's
+    variants: the schema's mapping, other override values), re-evaluating only the names that use a
+    changed one, in the order they were evaluated then: the same values (each expression sees the
+    same numbers). None unless only plain numbers changed (another expression may use other names)."""
+    last = _LAST.get(id(parameters))
+    if last is None or last[0] is not parameters or last[1].keys() != exprs.keys():
+        return None
+    _, old, deps, order, old_values = last
+    changed = set()
+    for name, value in exprs.items():
+        before = old[name]
+        if value is before or (type(value) is type(before) and value == before):
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return None
+        changed.add(name)
+    reached = set(changed)
+    values = dict(old_values)
+    for name in order:   # each name after the names it uses: what they reach is known by then
+        if name not in reached and not deps[name] & reached:
+            continue
+        reached.add(name)
+        try:
+            values[name] = evaluate(exprs[name], values)
+        except ExpressionError as exc:
+            raise _param_error(source, name, overridden, str(exc)) from None
     return {name: values[name] for name in exprs}
 
 
