@@ -9,9 +9,11 @@ Ratios in one run, so machine load hits both sides alike:
   time by parts and the evaluations of the potential one variant needs, and its CPU time with the
   Newton step predicted from the variants before (``Variants(..., predict_steps=True)``);
 * a Monte Carlo study of the quad (modes + two TF points, per-copy d0 tolerances) in this
-  process, on 2 local worker processes, and on a LocalCluster with 2 worker processes.
+  process, on 2 local worker processes, and on a LocalCluster with 2 worker processes, the three
+  taking turns in ``--rounds`` rounds (a long run's minutes see the machine's speed drift: a
+  study run on each executor in turn, minutes apart, measured that drift as much as the workers).
 
-    python benchmarks/bench_studies.py [--variants 40] [--samples 200]    # --samples 0: the variants only
+    python benchmarks/bench_studies.py [--variants 40] [--samples 200] [--rounds 5]    # --samples 0: the variants only
 """
 
 from __future__ import annotations
@@ -78,13 +80,13 @@ def per_variant(repeats: int):
     return one, fast, cpu, worst, parts, counts, predicted
 
 
-def study_time(executor, samples: int):
+def study_time(executor, samples: int, seed: int = 1):
     from sus_cli.studies.distributions import parse_tolerance
     from sus_cli.studies.mc import run_mc
     from sus_cli.studies.study import Study
     from sus_cli.studies.variants import Variants
 
-    study = Study("mc", "quad", tolerances=(parse_tolerance("d0+=normal(0, 1e-4)"),), samples=samples, seed=1,
+    study = Study("mc", "quad", tolerances=(parse_tolerance("d0+=normal(0, 1e-4)"),), samples=samples, seed=seed,
                   what=("modes", "tf:x00:x3@1", "tf:x00:x3@10"))
     variants = Variants("quad")
     t0 = time.perf_counter()
@@ -123,6 +125,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=40)
     parser.add_argument("--samples", type=int, default=200)
+    parser.add_argument("--rounds", type=int, default=5, help="the executors take turns in this many rounds")
     args = parser.parse_args()
     from sus_cli.studies import executors
 
@@ -145,24 +148,45 @@ def main():
     if args.samples <= 0:
         return
 
-    serial, ref = study_time(executors.InProcess(), args.samples)
-    print(f"Monte Carlo, {args.samples} samples (modes + 2 TF points), in-process: {serial:.1f} s "
-          f"({1e3 * serial / args.samples:.1f} ms per sample)")
-    parts = sample_parts(min(args.samples, 100))
-    print(f"  CPU per sample by part ({min(args.samples, 100)} samples): {sum(parts.values()):.1f} ms = "
-          + ", ".join(f"{key} {ms:.1f}" for key, ms in parts.items()))
-    local, res = study_time(executors.LocalProcesses(2), args.samples)
-    assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
-    print(f"  2 local workers: {local:.1f} s, speed-up {serial / local:.2f}x (identical results)")
     try:
         from distributed import LocalCluster
     except ImportError:
+        LocalCluster = None
         print("  (dask.distributed not installed: no LocalCluster figure)")
-        return
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
-        dask, res = study_time(executors.DaskCluster(cluster.scheduler_address), args.samples)
-    assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
-    print(f"  LocalCluster, 2 worker processes: {dask:.1f} s, speed-up {serial / dask:.2f}x (identical results)")
+    # The three executors take turns, round by round (a study of samples/rounds samples each, its
+    # own seed per round), so that a drift of the machine's speed over the minutes of a long run
+    # hits all three alike; the results of each round must be identical whatever the executor.
+    rounds = max(1, min(args.rounds, args.samples))
+    sizes = [args.samples // rounds + (r < args.samples % rounds) for r in range(rounds)]
+    totals = {"in-process": 0.0, "2 local workers": 0.0, "LocalCluster, 2 worker processes": 0.0}
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") \
+        if LocalCluster else None
+    try:
+        for r, size in enumerate(sizes):
+            serial, ref = study_time(executors.InProcess(), size, seed=1 + r)
+            totals["in-process"] += serial
+            local, res = study_time(executors.LocalProcesses(2), size, seed=1 + r)
+            assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
+            totals["2 local workers"] += local
+            line = f"  round {r + 1}/{rounds}, {size} samples: in-process {serial:.1f} s, 2 local workers {local:.1f} s"
+            if cluster is not None:
+                dask, res = study_time(executors.DaskCluster(cluster.scheduler_address), size, seed=1 + r)
+                assert np.array_equal(ref.frequencies, res.frequencies, equal_nan=True)
+                totals["LocalCluster, 2 worker processes"] += dask
+                line += f", LocalCluster {dask:.1f} s"
+            print(line + " (identical results)")
+    finally:
+        if cluster is not None:
+            cluster.close()
+    serial = totals["in-process"]
+    print(f"Monte Carlo, {args.samples} samples (modes + 2 TF points) in {rounds} rounds, in-process: {serial:.1f} s "
+          f"({1e3 * serial / args.samples:.1f} ms per sample)")
+    for label, total in list(totals.items())[1:]:
+        if total:
+            print(f"  {label}: {total:.1f} s, speed-up {serial / total:.2f}x (identical results)")
+    parts = sample_parts(min(args.samples, 100))
+    print(f"  CPU per sample by part ({min(args.samples, 100)} samples): {sum(parts.values()):.1f} ms = "
+          + ", ".join(f"{key} {ms:.1f}" for key, ms in parts.items()))
 
 
 if __name__ == "__main__":
