@@ -169,13 +169,19 @@ def test_euler_angle_gradients_are_the_jets_first_derivatives(order):
         np.testing.assert_allclose(euler_angle_gradients(r, rot_grad, order)[slot][1], grad[:, slot], atol=1e-13)
 
 
-def test_a_chord_step_that_does_not_decrease_is_taken_again_on_the_iterates_own_hessian(quad, monkeypatch):
-    # the chord step (the second Newton step of a variant, on its start's Hessian) reversed, so that
-    # it cannot decrease the residual: the solver evaluates its iterate in full and steps again
+def test_a_chord_step_that_does_not_decrease_is_taken_again_on_the_iterates_own_hessian(monkeypatch):
+    # the chord step (the second Newton step of a variant, on its start's Hessian, without the
+    # second-order prediction) reversed, so that it cannot decrease the residual: the solver
+    # evaluates its iterate in full and steps again
     import sus_cli.mechanics.newton as newton
-    solve, seen, steps = newton.minimum_norm_solve_deflated, [], []   # the variant path's solve
-    monkeypatch.setattr(newton, "minimum_norm_solve_deflated",
-                        lambda j, r, s: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(j, r, s))
+    quad = Variants("quad", second_order=False)
+    solver, seen, steps = newton.minimum_norm_solver, [], []   # the variant path's solve
+
+    def reversing(matrix, structure):
+        solve = solver(matrix, structure)
+        return lambda rhs: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(rhs)
+
+    monkeypatch.setattr(newton, "minimum_norm_solver", reversing)
     evaluation = newton.evaluation
     monkeypatch.setattr(newton, "evaluation", lambda p, x, budget=None, hessian=True:
                         seen.append((x.copy(), hessian)) or evaluation(p, x, budget, hessian))
@@ -234,10 +240,11 @@ def test_a_variant_as_built_replaces_only_what_changed_and_gives_a_full_compilat
     np.testing.assert_allclose(built.frequencies, full.frequencies, rtol=1e-10, atol=0)
 
 
-def test_a_chord_step_of_the_plain_newton_that_does_not_decrease_is_taken_again(quad, monkeypatch):
+def test_a_chord_step_of_the_plain_newton_that_does_not_decrease_is_taken_again(monkeypatch):
     # a variant as built has no loaded lengths or flat blades left to design: the plain Newton
-    # solves it; its chord step reversed, as above
+    # solves it; its chord step (without the second-order prediction) reversed, as above
     import sus_cli.mechanics.newton as newton
+    quad = Variants("quad", second_order=False)
     solve, seen, steps = newton._scaled_solve, [], []
     monkeypatch.setattr(newton, "_scaled_solve",
                         lambda h, g: steps.append(1) or (-1.0 if len(steps) == 2 else 1.0) * solve(h, g))

@@ -27,8 +27,8 @@ from ..errors import EquilibriumError
 from .elements import Spring
 from .kinematics import Context, root_frame
 from .linearise import Matrices, linearise
-from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, constrained_newton, evaluation,
-                     force_tolerance, newton)
+from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, ResidualCurvature, constrained_newton,
+                     evaluation, force_tolerance, newton)
 from .potential import Difference, Potential
 from .wire import Wire
 
@@ -54,7 +54,8 @@ class Equilibrium:
 
     originals: list = field(default_factory=list)  # the compiled model's terms, in the order of ``terms``
     evaluation: object = None     # the potential of ``terms`` evaluated at x (what K is): a variant's first step
-    predictor: object = None      # a newton.StepPredictor for the variants warm-started from this one, or None
+    second_order: bool = False    # variants warm-started from this one predict their first step to second order
+    curvature: object = None      # (structure, newton.ResidualCurvature) of this solution, built on first use
 
     def solved(self, term):
         """The solved copy of one of the compiled model's terms (same position in the list)."""
@@ -161,9 +162,10 @@ def _solve(model, budget, start=None) -> Equilibrium:
         if targets or flat:
             x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
                                               potential, first, shared_structure=start is not None,
-                                              predictor=start.predictor if start is not None else None)
+                                              curvature=_curvature(start, terms, free, loaded, flat, order) if first else None)
         else:
-            x, grad, its = newton(terms, x, free, order, budget, potential, first)
+            x, grad, its = newton(terms, x, free, order, budget, potential, first,
+                                  curvature=_curvature(start, terms, free, [], [], order) if first else None)
         first = None   # only the first search starts where the warm start's evaluation was
         iterations += its
         updates = []
@@ -250,6 +252,23 @@ def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference
         return None
     budget.spend(2 * len(changed))
     return Difference(reference, terms, changed)
+
+
+def _curvature(start: Equilibrium, terms, free, loaded, flat, order) -> ResidualCurvature | None:
+    """``start``'s :class:`~.newton.ResidualCurvature` for a variant's search (``terms``: the variant's,
+    position by position as ``start.terms``), built from ``start`` alone on first use and kept on it;
+    None unless ``start.second_order``. Its unknowns are this search's: the same free coordinates,
+    loaded wires and flat slots, at ``start``'s solution (the targets its solved lengths)."""
+    if not start.second_order:
+        return None
+    position = {id(t): k for k, t in enumerate(terms)}
+    key = (free.tobytes(), tuple(position[id(t)] for t, _, _ in loaded),
+           tuple((position[id(s)], slot) for s, slot in flat))
+    if start.curvature is None or start.curvature[0] != key:
+        nominal = [(start.terms[position[id(t)]], start.lengths[name]) for t, _, name in loaded]
+        springs = [(start.terms[position[id(s)]], slot) for s, slot in flat]
+        start.curvature = (key, ResidualCurvature(start.terms, start.x, free, nominal, springs, order))
+    return start.curvature[1]
 
 
 def _same_numbers(a, b) -> bool:

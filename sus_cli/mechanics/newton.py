@@ -8,6 +8,7 @@ they are given (their ``unstretched_length`` and ``preload``).
 
 from __future__ import annotations
 
+import copy
 import time
 
 import numpy as np
@@ -155,10 +156,11 @@ _NULL_SPACES: dict = {}   # a Newton system's structure -> its matrix's (right, 
 MAX_NULL_SPACES = 64      # (regular): a study's variants share one structure, so one SVD serves them all
 
 
-def minimum_norm_solve_deflated(matrix: np.ndarray, rhs: np.ndarray, structure) -> np.ndarray:
-    """:func:`minimum_norm_solve`'s solution (to rounding, not to the bit) by one LU factorisation,
-    for the many variants of one structure: the singular Newton matrices of a study share their
-    rank and nearly their null spaces (four wires on one body: one self-stress).
+def minimum_norm_solver(matrix: np.ndarray, structure):
+    """:func:`minimum_norm_solve` for ``matrix`` (to rounding, not to the bit) as a function of the
+    right-hand side, by one LU factorisation for all of them, for the many variants of one structure:
+    the singular Newton matrices of a study share their rank and nearly their null spaces (four wires
+    on one body: one self-stress).
 
     With N₀, L₀ an earlier matrix's right and left null spaces (kept per pattern of nonzeros, from
     one SVD), A = J + L₀N₀ᵀ is regular, and A⁻¹L₀ and A⁻ᵀN₀ span J's own null spaces N and L
@@ -172,15 +174,20 @@ def minimum_norm_solve_deflated(matrix: np.ndarray, rhs: np.ndarray, structure) 
     key = (matrix.shape, structure)
     if key in _NULL_SPACES:
         null = _NULL_SPACES[key]
-        step = minimum_norm_solve(matrix, rhs) if null is None else _deflated_solve(matrix, rhs, *null)
-        if step is not None:
-            return step
+        solver = (lambda rhs: minimum_norm_solve(matrix, rhs)) if null is None else _deflated_solver(matrix, *null)
+        if solver is not None:
+            return solver
     u, s, vt = np.linalg.svd(matrix)
     dropped = ~(s > 1e-13 * s[0]) if s.size else np.zeros(0, bool)   # lstsq's rank rule (cond=1e-13)
     if len(_NULL_SPACES) >= MAX_NULL_SPACES:
         _NULL_SPACES.pop(next(iter(_NULL_SPACES)))
     _NULL_SPACES[key] = (vt[dropped].T.copy(), u[:, dropped].copy()) if dropped.any() else None
-    return minimum_norm_solve(matrix, rhs)
+    return lambda rhs: minimum_norm_solve(matrix, rhs)
+
+
+def minimum_norm_solve_deflated(matrix: np.ndarray, rhs: np.ndarray, structure) -> np.ndarray:
+    """:func:`minimum_norm_solver`'s solution for one right-hand side."""
+    return minimum_norm_solver(matrix, structure)(rhs)
 
 
 def _orthonormal(columns: np.ndarray) -> np.ndarray:
@@ -190,8 +197,10 @@ def _orthonormal(columns: np.ndarray) -> np.ndarray:
     return np.linalg.qr(columns)[0]
 
 
-def _deflated_solve(matrix, rhs, right, left) -> np.ndarray | None:
-    """The minimum-norm solution by A = J + L₀N₀ᵀ (see :func:`minimum_norm_solve_deflated`), or None."""
+def _deflated_solver(matrix, right, left):
+    """The minimum-norm solution by A = J + L₀N₀ᵀ (see :func:`minimum_norm_solver`) as a function of
+    the right-hand side, or None where A or the null spaces found do not serve (its solutions fall
+    back to :func:`minimum_norm_solve` where they are not finite)."""
     bordered = matrix + left @ right.T
     lu, piv, info = scipy.linalg.lapack.dgetrf(bordered)
     if info != 0:
@@ -206,22 +215,26 @@ def _deflated_solve(matrix, rhs, right, left) -> np.ndarray | None:
     left_null, right_null = _orthonormal(z), _orthonormal(y)
     if not np.linalg.norm(matrix @ right_null) <= 1e-13 * np.linalg.norm(matrix):
         return None
-    projected = rhs - left_null @ (left_null.T @ rhs)
-    x, info = scipy.linalg.lapack.dgetrs(lu, piv, projected)
-    if info != 0:
-        return None
-    x = x - right_null @ (right_null.T @ x)
-    return x if np.all(np.isfinite(x)) else None
+
+    def solve(rhs):
+        projected = rhs - left_null @ (left_null.T @ rhs)
+        x, info = scipy.linalg.lapack.dgetrs(lu, piv, projected)
+        x = x - right_null @ (right_null.T @ x)
+        return x if info == 0 and np.all(np.isfinite(x)) else minimum_norm_solve(matrix, rhs)
+    return solve
 
 
-def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None, first=None):
+def newton(terms, x, free, order, budget: Budget | None = None, potential: Potential | None = None, first=None,
+           curvature: ResidualCurvature | None = None):
     """Minimise the potential over the coordinates ``free``; returns (x, gradient, iterations).
 
     Converged when every free |∂V/∂q_i| is within :func:`force_tolerance`; stops early at
     the rounding floor (no decrease, or a step that moves nothing). ``first``: the evaluation at
     ``x`` if already known (a :class:`~.potential.Difference`: a variant warm-started from its
     nominal solution), instead of evaluating there; from it, as in :func:`constrained_newton`, the
-    first step's trials are evaluated without Hessians and the next step is a chord step.
+    first step's trials are evaluated without Hessians and the next step is a chord step, or with
+    the nominal's ``curvature`` (the :class:`ResidualCurvature` of the gradient over ``free``) the
+    first step is completed to second order and evaluated in full.
     """
     x = x.copy()
     potential = potential or Potential(terms, x.shape[0], order)
@@ -255,6 +268,16 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
         weights = 1.0 / np.maximum(tol, 1e-300)
         merit = np.linalg.norm(g * weights)
         gradients_only = first is not None and it == 1   # the step from a variant's start
+        if gradients_only and curvature is not None and scale <= 1 and curvature.shape == (free.size, 0, 0):
+            # the step completed to second order (see ResidualCurvature), evaluated in full
+            predicted = step + _scaled_solve(hess[np.ix_(free, free)], curvature.half_second_order(step))
+            if np.max(np.abs(predicted)) <= 0.05:
+                trial = x.copy()
+                trial[free] += predicted
+                e2, g2, h2, ga2, ha2 = evaluate(trial)
+                if e2 < energy or np.linalg.norm(g2[free] * weights) < merit:
+                    x, energy, grad, hess, gabs, habs = trial, e2, g2, h2, ga2, ha2
+                    continue
         t, again = 1.0, False
         for _ in range(MAX_BACKTRACK):
             trial = x.copy()
@@ -278,62 +301,6 @@ def newton(terms, x, free, order, budget: Budget | None = None, potential: Poten
         if tiny:  # the step no longer moves anything: rounding floor
             return x, grad, it
     return x, grad, MAX_NEWTON
-
-
-KEPT_POINTS = 8   # corrections a StepPredictor keeps per structure, the newest
-ACCURATE = 0.1    # a correction is kept from a solution this far within the solver's tolerances only: one
-                  # that just met them (a predicted step) would carry its error into every prediction after
-PARALLEL = 1e-6   # a first step this close (relative, ∞-norm) to a multiple α of the reference gets its
-                  # correction predicted; the m3 variants of the quad, 1 to 60 g: ≤ 1e-10
-
-
-class StepPredictor:
-    """Predicts a variant's whole Newton step from earlier variants of the same structure whose first
-    steps pointed the same way (a study of one parameter: first steps α s_ref), for
-    :func:`constrained_newton`: then one full evaluation at the predicted point often converges, where
-    a first step and a chord step take two evaluations.
-
-    Newton's first step s leaves the solution a correction c(α) = α² A + O(α³) away (what the
-    residual ½ ∂³V[s, s] needs); an earlier variant solved to well within the tolerances gives c at
-    its α (its converged displacement less its first step), so c(α) ≈ (α/α₁)² c(α₁) from the one of
-    nearest α₁. (A cubic through two such points did worse: each c is known to the solver's
-    tolerance only, the small-α ones least well relative to their size.) Only a predictor: the solver
-    evaluates the point and judges convergence as always; but its solutions then depend, within the
-    tolerance (~1e-12 in the frequencies), on which variants were solved before.
-    """
-
-    def __init__(self):
-        self.kept: dict = {}   # (shape, structure) -> (reference first step, [(α, correction), ...])
-
-    def _projection(self, first_step: np.ndarray, structure):
-        """(the kept entry, α) when ``first_step`` is α × the structure's reference first step (to PARALLEL)."""
-        kept = self.kept.get((first_step.shape, structure))
-        if kept is None:
-            return None, None
-        reference = kept[0]
-        alpha = float(first_step @ reference) / float(reference @ reference)
-        size = np.max(np.abs(first_step), initial=0.0)
-        if not size > 0 or alpha == 0 or np.max(np.abs(first_step - alpha * reference)) > PARALLEL * size:
-            return None, None
-        return kept, alpha
-
-    def predict(self, first_step: np.ndarray, structure) -> np.ndarray | None:
-        """The predicted step to the solution, or None when nothing parallel is kept."""
-        kept, alpha = self._projection(first_step, structure)
-        if kept is None:
-            return None
-        a1, c1 = min(kept[1], key=lambda p: abs(p[0] - alpha))
-        return first_step + (alpha / a1) ** 2 * c1
-
-    def keep(self, first_step: np.ndarray, displacement: np.ndarray, structure) -> None:
-        """Keep a converged variant's correction (its displacement to the solution less its first
-        step); the first of a structure (or one not parallel to it) becomes the reference."""
-        kept, alpha = self._projection(first_step, structure)
-        correction = displacement - first_step
-        if kept is None:
-            self.kept[(first_step.shape, structure)] = (first_step.copy(), [(1.0, correction)])
-            return
-        kept[1][:] = [p for p in kept[1] if p[0] != alpha][-(KEPT_POINTS - 1):] + [(alpha, correction)]
 
 
 _ENTRIES: dict = {}   # (the terms' deps, the free coordinates) -> _free_entries: a study's variants share them
@@ -363,9 +330,117 @@ def _padded(rows: list) -> np.ndarray:
     return out
 
 
+def _augmented_jacobian(hess, lengths, jac, djac, loaded, free, weight, targets, entries) -> np.ndarray:
+    """The Jacobian of :func:`constrained_newton`'s residual [∂V/∂q_free / weight, (l − L)/L, Δ] over its
+    unknowns [q_free, l0, flat preloads] (see there); ``entries``: the :func:`_free_entries` of the
+    loaded wires and of the flat springs (where their rows and columns go)."""
+    (wire_of, wire_slot, wire_col), (flat_of, flat_slot, flat_col) = entries
+    nf, nl, nfl = free.size, len(loaded), len(djac)
+    J = np.zeros((nf + nl + nfl, nf + nl + nfl))
+    J[:nf, :nf] = hess[np.ix_(free, free)] / weight
+    dT = np.zeros(nl)
+    for j, (term, _) in enumerate(loaded):
+        # dT/dl0 = -k - T/(A c) with k = E/c, c the compliance (= l0/A without necks)
+        k_ax = term.stiffness
+        tension = k_ax * (lengths[j] - term.unstretched_length)
+        dT[j] = -k_ax if term.fixed_stiffness is not None else -k_ax - tension / (term.area * term.compliance)
+    if nl:   # the loaded wires' columns and rows, over their free coordinates
+        gl = _padded(jac)[wire_of, wire_slot]
+        J[wire_col, nf + wire_of] = dT[wire_of] * gl / weight
+        J[nf + wire_of, wire_col] = gl / targets[wire_of]
+    if nfl:
+        gs = _padded(djac)[flat_of, flat_slot]
+        J[flat_col, nf + nl + flat_of] = -gs / weight
+        J[nf + nl + flat_of, flat_col] = gs
+    return J
+
+
+def _lengths_and_strains(e, loaded, flat):
+    """The loaded wires' lengths (m) and gradients, the flat springs' strains and gradients, read off
+    an evaluation (which has already computed them)."""
+    lengths, jac = np.zeros(len(loaded)), [None] * len(loaded)
+    for j, (term, _) in enumerate(loaded):
+        lengths[j], jac[j] = e.length_gradient(term)
+    deltas, djac = np.zeros(len(flat)), [None] * len(flat)
+    for m, (spring, slot) in enumerate(flat):
+        deltas[m], djac[m] = e.spring_strain(spring, slot)
+    return lengths, jac, deltas, djac
+
+
+def _set_unknowns(x, free, loaded, flat, base, step, t_step=1.0):
+    """x with the free coordinates at base + t × step, and the loaded wires' l0 and the flat preloads
+    likewise (set on the terms); ``base``: (x, l0s, preloads)."""
+    nf, nl = free.size, len(loaded)
+    x_try = base[0].copy()
+    x_try[free] += t_step * step[:nf]
+    for j, (term, _) in enumerate(loaded):
+        term.unstretched_length = base[1][j] + t_step * step[nf + j]
+    for m, (spring, slot) in enumerate(flat):
+        spring.preload[slot] = base[2][m] + t_step * step[nf + nl + m]
+    return x_try
+
+
+CURVATURE_STEP = 1e-7   # relative step of the forward differences of ResidualCurvature (of max(|z|, 1) in
+                        # the unknown's unit: m, rad, N): truncation ~1e-7 of the curvature, rounding ~1e-9
+
+
+class ResidualCurvature:
+    """The second derivatives of :func:`constrained_newton`'s residual at a solution of a model, for
+    predicting the Newton steps of its variants (same structure, other parameter values).
+
+    From a warm start z₀ (the nominal solution), a variant's first Newton step s leaves the residual
+    F(z₀ + s) = ½ F''[s, s] + O(|s|³); one more solve with the same matrix, c = −J⁻¹ ½ F''[s, s],
+    takes that out too, so z₀ + s + c is as close to the solution as a chord step gets, and it is
+    evaluated once (in full: its Hessian serves the linearisation) where the chord step took two
+    evaluations. F'' is the nominal's (the variant's differs by O(Δp), a third-order term), by
+    forward differences of the residual's Jacobian along each unknown (1 + unknowns full evaluations,
+    once). Built from the nominal solution alone, so a variant's prediction depends on the nominal
+    and the variant only, never on the variants solved before it (the studies' results are the same
+    whatever the executor). Only a predictor: the solver evaluates the point and judges convergence
+    as always.
+    """
+
+    def __init__(self, terms, x, free, loaded, flat, order):
+        """``terms``: the nominal's solved terms (copied here: they are not changed); ``loaded``:
+        (wire term among ``terms``, target length) pairs, ``flat``: (spring among ``terms``, slot)."""
+        own = {id(t): copy.copy(t) for t in terms}
+        for t in own.values():
+            if getattr(t, "flat_slots", None):
+                t.preload = np.array(t.preload, dtype=float)
+        loaded = [(own[id(t)], target) for t, target in loaded]
+        flat = [(own[id(s)], slot) for s, slot in flat]
+        potential = Potential([own[id(t)] for t in terms], x.shape[0], order)
+        entries = (_free_entries([t for t, _ in loaded], free), _free_entries([s for s, _ in flat], free))
+        targets = np.ones(len(loaded))   # unscaled: the residual's rows in N, m and strain
+
+        def jacobian(z_x):
+            e = potential.evaluate(z_x)
+            lengths, jac, _, djac = _lengths_and_strains(e, loaded, flat)
+            return _augmented_jacobian(e.hess, lengths, jac, djac, loaded, free, 1.0, targets, entries)
+
+        base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k in flat])
+        z = np.r_[x[free], base[1], base[2]]
+        j0 = jacobian(x)
+        n = z.size
+        second = np.zeros((n, n, n))   # second[i, j, k] = ∂²F_i / ∂z_j ∂z_k
+        for k in range(n):
+            h = CURVATURE_STEP * max(abs(z[k]), 1.0)
+            step = np.zeros(n)
+            step[k] = h
+            z_x = _set_unknowns(x, free, loaded, flat, base, step)
+            second[:, :, k] = (jacobian(z_x) - j0) / h
+        _set_unknowns(x, free, loaded, flat, base, np.zeros(n))
+        self.second = second.reshape(n, n * n)
+        self.shape = (free.size, len(loaded), len(flat))
+
+    def half_second_order(self, step: np.ndarray) -> np.ndarray:
+        """½ F''[s, s], unscaled (forces N, lengths m, strains)."""
+        return 0.5 * (self.second @ np.outer(step, step).ravel())
+
+
 def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
                        potential: Potential | None = None, first=None, shared_structure: bool = False,
-                       predictor: StepPredictor | None = None):
+                       curvature: ResidualCurvature | None = None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
     Unknowns: the free coordinates, the unstretched length l0 of each loaded wire and the
@@ -379,10 +454,11 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     start is close, so it converges about as fast); a chord step that does not decrease the
     residual is taken again on the iterate's own Hessian. Convergence is judged as always.
     ``shared_structure``: one of many variants of one structure (the variant path), whose singular
-    Newton matrices are solved by :func:`minimum_norm_solve_deflated` (one LU on the null spaces kept
+    Newton matrices are solved by :func:`minimum_norm_solver` (one LU on the null spaces kept
     from the first variant's SVD) rather than by an SVD each: the same solution to rounding.
-    ``predictor``: a :class:`StepPredictor` (with ``first`` and ``shared_structure``): the first step
-    is replaced by its prediction, evaluated in full, when one is at hand and decreases the residual.
+    ``curvature``: the nominal's :class:`ResidualCurvature` (with ``first``): the first step is
+    completed to second order and evaluated in full, when that decreases the residual (else the
+    plain first step and chord step, as without it).
     """
     nf, nl, nfl = free.size, len(loaded), len(flat)
 
@@ -390,29 +466,23 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     potential = potential or Potential(terms, x.shape[0], order)
     # (row j, slot k in its deps, column of the free coordinate) of every free coordinate of the
     # loaded wires and the flat springs: where their Jacobian entries go
-    wire_of, wire_slot, wire_col = _free_entries([term for term, _ in loaded], free)
-    flat_of, flat_slot, flat_col = _free_entries([spring for spring, _ in flat], free)
+    entries = (_free_entries([term for term, _ in loaded], free), _free_entries([spring for spring, _ in flat], free))
     structure = ((free.tobytes(), tuple(tuple(t.deps) for t, _ in loaded), tuple((tuple(s.deps), k) for s, k in flat))
-                 if shared_structure else None)   # the system's unknowns and equations: see minimum_norm_solve_deflated
+                 if shared_structure else None)   # the system's unknowns and equations: see minimum_norm_solver
+    scaling = np.r_[np.full(nf, 1.0 / weight), 1.0 / targets, np.ones(nfl)]   # the residual's rows
 
     def evaluate(x, e=None, hessian=True, earlier=None):
         # the one evaluation of the potential, and the loaded wires' lengths and flat springs'
         # strains it has already computed; one without its Hessian takes ``earlier``'s (H, |H|)
         e = e or evaluation(potential, x, budget, hessian)
-        lengths, jac = np.zeros(nl), [None] * nl
-        for j, (term, _) in enumerate(loaded):
-            lengths[j], jac[j] = e.length_gradient(term)
-        deltas, djac = np.zeros(nfl), [None] * nfl
-        for m, (spring, slot) in enumerate(flat):
-            deltas[m], djac[m] = e.spring_strain(spring, slot)
+        lengths, jac, deltas, djac = _lengths_and_strains(e, loaded, flat)
         res = np.r_[e.grad[free] / weight, (lengths - targets) / targets, deltas]
         hess, habs = (e.hess, e.habs) if e.hess is not None else earlier
         return res, e.grad, hess, lengths, jac, djac, force_tolerance(e.gabs, habs, x), habs
 
+
     res, grad, hess, lengths, jac, djac, loose, habs = evaluate(x, first)
     stale = False   # hess is an earlier iterate's (a chord step), not this one's
-    first_step = None   # a variant's first step, whole and unscaled: the predictor learns from it
-    start = (x.copy(), np.array([t.unstretched_length for t, _ in loaded]), np.array([s.preload[k] for s, k in flat]))
     for it in range(1, MAX_NEWTON + 1):
         if budget is not None:
             budget.record(x, grad, loose)
@@ -424,33 +494,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
                          np.full(nfl, GEOMETRY_TOLERANCE)]
         done_geometry = np.all(np.abs(res[nf:]) <= geometry)
         if done_force and done_geometry:
-            accurate = (np.max(np.abs(grad[free]), initial=0.0) <= ACCURATE * tol
-                        and np.all(np.abs(res[nf:]) <= ACCURATE * geometry))
-            if predictor is not None and first_step is not None and accurate:
-                # how far the solution was from the start, in the system's unknowns
-                displacement = np.r_[x[free] - start[0][free],
-                                     np.array([t.unstretched_length for t, _ in loaded]) - start[1],
-                                     np.array([s.preload[k] for s, k in flat]) - start[2]]
-                predictor.keep(first_step, displacement, structure)
             return x, grad, it - 1
         if budget is not None:
             budget.iterations += 1
-        J = np.zeros((nf + nl + nfl, nf + nl + nfl))
-        J[:nf, :nf] = hess[np.ix_(free, free)] / weight
-        dT = np.zeros(nl)
-        for j, (term, target) in enumerate(loaded):
-            # dT/dl0 = -k - T/(A c) with k = E/c, c the compliance (= l0/A without necks)
-            k_ax = term.stiffness
-            tension = k_ax * (lengths[j] - term.unstretched_length)
-            dT[j] = -k_ax if term.fixed_stiffness is not None else -k_ax - tension / (term.area * term.compliance)
-        if nl:   # the loaded wires' columns and rows, over their free coordinates
-            gl = _padded(jac)[wire_of, wire_slot]
-            J[wire_col, nf + wire_of] = dT[wire_of] * gl / weight
-            J[nf + wire_of, wire_col] = gl / targets[wire_of]
-        if nfl:
-            gs = _padded(djac)[flat_of, flat_slot]
-            J[flat_col, nf + nl + flat_of] = -gs / weight
-            J[nf + nl + flat_of, flat_col] = gs
+        J = _augmented_jacobian(hess, lengths, jac, djac, loaded, free, weight, targets, entries)
         # Four wires on one body leave one tension pattern (a self-stress) undetermined by
         # statics and loaded lengths alike. Solve for the new u = l0 − L rather than for its
         # step, in the minimum-norm sense: of all unstretched lengths that meet the loaded
@@ -458,11 +505,8 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         # The minimum-norm solve also copes with the zero-tension start, where the pendulum
         # directions have no stiffness yet.
         u = np.array([t.unstretched_length - target for t, target in loaded])
-        rhs = -res + J[:, nf:nf + nl] @ u
-        if shared_structure:
-            step = minimum_norm_solve_deflated(J, rhs, structure)
-        else:
-            step = minimum_norm_solve(J, rhs)
+        solve = minimum_norm_solver(J, structure) if shared_structure else (lambda rhs: minimum_norm_solve(J, rhs))
+        step = solve(-res + J[:, nf:nf + nl] @ u)
         step[nf:nf + nl] -= u
         scale = np.max(np.abs(step[:nf]), initial=0.0) / 0.05
         if scale > 1:
@@ -470,22 +514,15 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k in flat])
 
         def move(step, t_step=1.0):
-            x_try = base[0].copy()
-            x_try[free] += t_step * step[:nf]
-            for j, (term, _) in enumerate(loaded):
-                term.unstretched_length = base[1][j] + t_step * step[nf + j]
-            for m, (spring, slot) in enumerate(flat):
-                spring.preload[slot] = base[2][m] + t_step * step[nf + nl + m]
-            return x_try
+            return _set_unknowns(base[0], free, loaded, flat, base, step, t_step)
 
         gradients_only = first is not None and it == 1   # the step from a variant's start: see above
-        if gradients_only and structure is not None and predictor is not None:
-            if scale <= 1:
-                first_step = step.copy()   # kept with the solution's displacement, when converged
-            # the whole step predicted from earlier variants': one full evaluation, then (when that
-            # converges, as the test above judges) no second one
-            predicted = predictor.predict(step, structure) if scale <= 1 else None
-            if predicted is not None and np.max(np.abs(predicted[:nf]), initial=0.0) <= 0.05:
+        if gradients_only and curvature is not None and scale <= 1 and curvature.shape == (nf, nl, nfl):
+            # the step completed to second order (the correction is in the solve's range, so the new
+            # l0 stay the minimum-norm ones): one full evaluation, and when that converges, as the
+            # test above judges, no second one
+            predicted = step + solve(-scaling * curvature.half_second_order(step))
+            if np.max(np.abs(predicted[:nf]), initial=0.0) <= 0.05:
                 x_try = move(predicted)
                 trial = evaluate(x_try)
                 if np.linalg.norm(trial[0]) < np.linalg.norm(res):
@@ -513,7 +550,5 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
             return x, grad, it   # no further decrease: rounding floor; restored, stop
         x = x_try
         res, grad, hess, lengths, jac, djac, loose, habs = trial
-        if gradients_only and t_step != 1.0:   # kept only as the whole first step, taken
-            first_step = None
         stale = gradients_only
     return x, grad, MAX_NEWTON

@@ -25,7 +25,6 @@ import numpy as np
 from ..api import Model, read_model_source
 from ..analysis.modes import mode_arrays, normal_modes, with_losses
 from ..errors import UsageError
-from ..mechanics.newton import StepPredictor
 from ..model.compiler import compile_model
 from ..model.copies import dependants, expression_names
 from ..model.validate import validate
@@ -44,7 +43,7 @@ class Variants:
     """One model file, read once; :meth:`model` compiles a variant of it and warm-starts it."""
 
     def __init__(self, model, overrides: dict | None = None, without=(), temperature: float | None = None,
-                 predict_steps: bool = False):
+                 second_order: bool = True):
         path, self.note, self.source = read_model_source(model)
         self.schema = validate(self.source)   # validated once: every variant compiles from it
         self.name = str(model)
@@ -54,9 +53,8 @@ class Variants:
         self.temperature = temperature
         self.nominal = self._build(self.overrides, None, None)
         self.nominal_equilibrium = self.nominal.equilibrium()
-        if predict_steps:   # faster for one parameter at a time, but each result depends (to ~1e-12) on
-            # the variants solved before it: the studies, bit-identical whatever the executor, leave it off
-            self.nominal_equilibrium.predictor = StepPredictor()
+        # each variant's first Newton step completed to second order by the nominal's curvature
+        self.nominal_equilibrium.second_order = second_order
         self.incremental = True   # variants rebuild only the elements a changed parameter reaches
 
     @property
