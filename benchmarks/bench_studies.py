@@ -6,8 +6,9 @@ Ratios in one run, so machine load hits both sides alike:
   modes without Q) against the one-at-a-time path ``load_model("quad", overrides=…).modes()``,
   alternately, on the same parameter values (``m3`` moved by a few grams each time), with the
   variant path's CPU time (``time.process_time``: what other processes' load changes least), its
-  time by parts and the evaluations of the potential one variant needs, and its CPU time with the
-  Newton step predicted from the variants before (``Variants(..., predict_steps=True)``);
+  time by parts and the evaluations of the potential one variant needs, its CPU time without the
+  second-order first step (``Variants(..., second_order=False)``: a gradient-only trial and a chord
+  step), and what the nominal's curvature costs once (the first variant's extra time);
 * a Monte Carlo study of the quad (modes + two TF points, per-copy d0 tolerances) in this
   process, on 2 local worker processes, and on a LocalCluster with 2 worker processes, the three
   taking turns in ``--rounds`` rounds (a long run's minutes see the machine's speed drift: a
@@ -46,11 +47,16 @@ def per_variant(repeats: int):
     from sus_cli.studies.variants import Variants, mode_set
 
     variants = Variants("quad")
-    predicting = Variants("quad", predict_steps=True)   # the same with the Newton step predicted
+    first_order = Variants("quad", second_order=False)   # the same with a chord step instead
+    setup = []
+    for v in (variants, first_order):   # the first variant of each: the curvature built for the first
+        t0 = time.process_time()
+        mode_set(v.model({"m3": 39.6 + 0.0005}))
+        setup.append(time.process_time() - t0)
     one, fast, cpu, worst = [], [], [], 0.0
     parts = {"compile": [], "equilibrium": [], "modes": []}
     counts: dict = {}
-    predicted = {"cpu": [], "worst": 0.0}
+    chord = {"cpu": [], "worst": 0.0, "setup": setup[0] - setup[1]}
     for k in range(repeats):
         m3 = 39.6 + 0.001 * (k + 1)
         t0 = time.perf_counter()
@@ -62,22 +68,22 @@ def per_variant(repeats: int):
         t3 = time.perf_counter()
         b = mode_set(variant).frequencies
         t4, c4 = time.perf_counter(), time.process_time()
-        c = mode_set(predicting.model({"m3": m3})).frequencies
-        predicted["cpu"].append(time.process_time() - c4)
+        c = mode_set(first_order.model({"m3": m3})).frequencies
+        chord["cpu"].append(time.process_time() - c4)
         cpu.append(c4 - c1)
         one.append(t1 - t0)
         fast.append(t4 - t1)
         for key, dt in zip(parts, (t2 - t1, t3 - t2, t4 - t3)):
             parts[key].append(dt)
         worst = max(worst, float(np.max(np.abs(a - b) / a)))
-        predicted["worst"] = max(predicted["worst"], float(np.max(np.abs(a - c) / a)))
+        chord["worst"] = max(chord["worst"], float(np.max(np.abs(a - c) / a)))
     # the evaluations of one more variant counted (not timed)
     evaluate = counting_evaluations(counts, len(variants.nominal.compiled.terms))
     try:
         variants.model({"m3": 39.6 + 0.001 * repeats / 2}).equilibrium()
     finally:
         Potential.evaluate = evaluate
-    return one, fast, cpu, worst, parts, counts, predicted
+    return one, fast, cpu, worst, parts, counts, chord
 
 
 def study_time(executor, samples: int, seed: int = 1):
@@ -129,7 +135,7 @@ def main():
     args = parser.parse_args()
     from sus_cli.studies import executors
 
-    one, fast, cpu, worst, parts, counts, predicted = per_variant(args.variants)
+    one, fast, cpu, worst, parts, counts, chord = per_variant(args.variants)
     print(f"one variant, load_model(...).modes(): median {1e3 * statistics.median(one):.1f} ms, "
           f"best {1e3 * min(one):.1f} ms")
     print(f"one variant, variant path:            median {1e3 * statistics.median(fast):.1f} ms, "
@@ -142,9 +148,10 @@ def main():
           + ", ".join(f"{key} {1e3 * statistics.median(ts):.1f} ms" for key, ts in parts.items()))
     print("  evaluations of the potential in one variant's equilibrium: "
           + ", ".join(f"{n} {kind}" for kind, n in counts.items()))
-    print(f"  with the Newton step predicted (Variants(predict_steps=True)), CPU time: median "
-          f"{1e3 * statistics.median(predicted['cpu']):.2f} ms, best {1e3 * min(predicted['cpu']):.2f} ms; "
-          f"largest relative frequency difference {predicted['worst']:.1e}")
+    print(f"  without the second-order first step (Variants(second_order=False)), CPU time: median "
+          f"{1e3 * statistics.median(chord['cpu']):.2f} ms, best {1e3 * min(chord['cpu']):.2f} ms; "
+          f"largest relative frequency difference {chord['worst']:.1e}")
+    print(f"  the nominal's curvature, built once (the first variant's extra CPU time): {1e3 * chord['setup']:.0f} ms")
     if args.samples <= 0:
         return
 
