@@ -220,3 +220,25 @@ def test_axis_names_follow_the_model_frame():
     far = proj3d.proj_transform(0, 1, 0, ax.get_proj())[2]
     assert near < far
     plt.close(fig)
+
+
+@pytest.mark.parametrize("view", [(30, -40), (30, 40), (45, 130), (20, -60)])
+def test_a_custom_views_axis_labels_stay_inside_the_picture(tmp_path, captured, view):
+    # at 30,-40 the z label stood beyond the right edge (tight_layout does not see 3-D axis labels):
+    # every axis label and tick label of an ELEV,AZIM view lies within the figure
+    from sus_cli.report import plots3d
+
+    plots3d.plot(sus_cli.load_model("quad"), tmp_path / "v.png", views=[view])
+    fig = captured[-1]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    box = fig.bbox
+    ax = fig.axes[0]
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        texts = [axis.label] + [t.label1 for t in axis.get_major_ticks() if t.label1.get_text()]
+        for text in texts:
+            if not text.get_text():
+                continue
+            extent = text.get_window_extent(renderer)
+            assert box.x0 <= extent.x0 and extent.x1 <= box.x1 and box.y0 <= extent.y0 and extent.y1 <= box.y1, \
+                (view, text.get_text(), extent, box)

@@ -187,11 +187,17 @@ def _segments(ax, segments, **style):
     ax.add_line(Line3D(*points.T, **style))
 
 
-def label_axes(ax, centre, span, frame, elev=None, azim=None):
+CUSTOM_VIEW_ZOOM = 0.88   # an ELEV,AZIM view's scene drawn this much smaller in its axes: its axis labels stay
+                          # inside the margins measured for the named views (at 30,-40 the z label stood
+                          # beyond the right edge; tight_layout does not see 3-D axis labels either)
+
+
+def label_axes(ax, centre, span, frame, elev=None, azim=None, zoom: float = 1.0):
     """Limits, labels (model-frame names) and ticks; the axis pointing at the viewer gets no tick labels.
 
     Seen end-on (front, side and top views), an axis is foreshortened to a few pixels and
-    its tick labels would pile up on each other."""
+    its tick labels would pile up on each other. ``zoom``: the scene's size within the axes
+    (matplotlib's box-aspect zoom; below 1 leaves room for axis labels off the named views)."""
     from matplotlib.ticker import FixedLocator, NullFormatter
 
     names = FRAMES[frame].axis_names
@@ -214,7 +220,7 @@ def label_axes(ax, centre, span, frame, elev=None, azim=None):
             setter(f"{names[k]} (m)", fontsize=7)
     ax.tick_params(labelsize=6)
     try:
-        ax.set_box_aspect((1, 1, 1))
+        ax.set_box_aspect((1, 1, 1), zoom=zoom)
     except AttributeError:  # pragma: no cover - old matplotlib
         pass
 
@@ -301,7 +307,7 @@ def plot(model, path: Path, mode_index: int | None = None, amplitude: float | No
             _draw(ax, displaced, alpha=0.9, linewidth=1.0, labels=k == 0, size_hint=size_hint)
         elev, azim = VIEWS.get(view, (20, -60)) if isinstance(view, str) else view
         ax.view_init(elev=elev, azim=azim)
-        label_axes(ax, centre, span, c.frame, elev, azim)
+        label_axes(ax, centre, span, c.frame, elev, azim, zoom=1.0 if isinstance(view, str) else CUSTOM_VIEW_ZOOM)
         ax.set_title(view if isinstance(view, str) else f"elev {elev}, azim {azim}", fontsize=8)
     fig.suptitle(title, fontsize=10)
     _margins(fig, len(views))
