@@ -167,3 +167,47 @@ def test_a_variant_as_built_with_the_prediction_solves_as_without(quad, copies):
     plain = Variants("quad", second_order=False)
     expected = mode_set(plain.model(copy_overrides=copies, as_built=True))
     np.testing.assert_allclose(predicted.frequencies, expected.frequencies, rtol=1e-10, atol=0)
+
+
+def test_the_curvature_is_built_only_where_it_pays(monkeypatch):
+    # one full evaluation per unknown (50 on the quad) against about half of one saved per variant:
+    # a study of fewer than CURVATURE_PAYS × 50 = 200 variants goes without, and so does a model
+    # with more than MAX_CURVATURE_UNKNOWNS unknowns; the results stay those of load_model
+    from sus_cli.mechanics import equilibrium
+
+    for expected, built in ((199, False), (200, True), (None, True)):
+        quad = Variants("quad", expected_variants=expected)
+        found = mode_set(quad.model({"m3": 39.62})).frequencies
+        assert (quad.nominal_equilibrium.curvature is not None) is built, expected
+        reference = load_model("quad", overrides={"m3": 39.62}).modes().frequencies
+        assert np.max(np.abs(found - reference) / reference) < 1e-10
+    monkeypatch.setattr(equilibrium, "MAX_CURVATURE_UNKNOWNS", 49)
+    quad = Variants("quad")
+    mode_set(quad.model({"m3": 39.62}))
+    assert quad.nominal_equilibrium.curvature is None
+
+
+def test_a_studys_processes_decide_alike():
+    # the study's size travels with its job to every worker: a sweep of 5 points builds no curvature
+    # in this process nor in a worker's, and both give the same numbers
+    from sus_cli.studies import executors
+    from sus_cli.studies.study import Study, parse_vary, study_variants
+    from sus_cli.studies.sweep import run_sweep
+
+    study = Study("sweep", "quad", vary=(parse_vary("m3=39.6:39.7:5"),), what=("modes",))
+    variants = study_variants(study)
+    assert variants.expected_variants == 5
+    jobs = []
+
+    class Recording(executors.InProcess):
+        def run(self, job, samples):
+            jobs.append(job)
+            executors._CACHE.clear()   # the job's own Variants, as a worker process builds it
+            yield from super().run(job, samples)
+
+    in_worker = run_sweep(study, variants, executor=Recording())
+    assert jobs[0].expected_variants == 5
+    assert executors.variants_for(jobs[0]).nominal_equilibrium.curvature is None
+    here = run_sweep(study, variants)
+    assert variants.nominal_equilibrium.curvature is None
+    assert np.array_equal(in_worker.frequencies, here.frequencies)

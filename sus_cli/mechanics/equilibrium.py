@@ -33,6 +33,10 @@ from .potential import Difference, Potential
 from .wire import Wire
 
 MAX_CLAMP_ITERATIONS = 50
+CURVATURE_PAYS = 4   # variants per unknown of the Newton system for which the nominal's curvature pays: it
+                     # costs one full evaluation per unknown (once per process), and saves about half of one
+                     # per variant; 4 leaves the margin of a few worker processes each building its own
+MAX_CURVATURE_UNKNOWNS = 200   # above this the curvature (unknowns³ numbers: 64 MB here) is not built
 MIN_EVALUATIONS = 20   # of all terms, whatever MAX_WORK allows: what a large model's search may take
 ACCEPT = 1e4   # a residual within this many force tolerances is accepted (rounding-floor stops)
 
@@ -54,7 +58,8 @@ class Equilibrium:
 
     originals: list = field(default_factory=list)  # the compiled model's terms, in the order of ``terms``
     evaluation: object = None     # the potential of ``terms`` evaluated at x (what K is): a variant's first step
-    second_order: bool = False    # variants warm-started from this one predict their first step to second order
+    expected_variants: float = 0  # how many variants will be warm-started from this one (inf: many): whether
+                                  # their first step is completed to second order (see _curvature)
     curvature: object = None      # (structure, newton.ResidualCurvature) of this solution, built on first use
 
     def solved(self, term):
@@ -256,10 +261,14 @@ def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference
 
 def _curvature(start: Equilibrium, terms, free, loaded, flat, order) -> ResidualCurvature | None:
     """``start``'s :class:`~.newton.ResidualCurvature` for a variant's search (``terms``: the variant's,
-    position by position as ``start.terms``), built from ``start`` alone on first use and kept on it;
-    None unless ``start.second_order``. Its unknowns are this search's: the same free coordinates,
-    loaded wires and flat slots, at ``start``'s solution (the targets its solved lengths)."""
-    if not start.second_order:
+    position by position as ``start.terms``), built from ``start`` alone on first use and kept on it.
+    Its unknowns are this search's: the same free coordinates, loaded wires and flat slots, at
+    ``start``'s solution (the targets its solved lengths). None where it would not pay: fewer than
+    CURVATURE_PAYS expected variants per unknown, or more than MAX_CURVATURE_UNKNOWNS unknowns
+    (a 100-stage chain's 800: 4 GB). Whether it is built depends on the model and the expected
+    number only, so every process of a study decides alike."""
+    unknowns = free.size + len(loaded) + len(flat)
+    if unknowns > MAX_CURVATURE_UNKNOWNS or not start.expected_variants >= CURVATURE_PAYS * unknowns:
         return None
     position = {id(t): k for k, t in enumerate(terms)}
     key = (free.tobytes(), tuple(position[id(t)] for t, _, _ in loaded),

@@ -17,6 +17,7 @@ in sus: see sus_cli/api.py).
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -36,6 +37,7 @@ class Job:
     outputs: tuple = ()             # outputs.Output
     losses: bool = False            # Q and dilution of each mode (not needed for frequencies)
     as_built: bool = False          # hold the nominal design's unstretched lengths and preloads
+    expected_variants: float = math.inf   # the study's size: whether variants use the second-order step
 
 
 @dataclass
@@ -64,7 +66,8 @@ def variants_for(job: Job):
 
     if job not in _CACHE:
         _CACHE.clear()
-        _CACHE[job] = Variants(job.model, dict(job.overrides), job.without, job.temperature)
+        _CACHE[job] = Variants(job.model, dict(job.overrides), job.without, job.temperature,
+                               expected_variants=job.expected_variants)
     return _CACHE[job]
 
 

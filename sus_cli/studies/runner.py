@@ -136,7 +136,8 @@ def execute(study, variants, samples, inputs, varied, *, reference_of=None, exec
     want_modes, others = outs.parse_outputs(study.what)
     model_ref = variants.path
     job = Job(model=model_ref, overrides=tuple(sorted(study.overrides.items())), without=tuple(study.without),
-              temperature=study.temperature, outputs=tuple(others), as_built=study.built)
+              temperature=study.temperature, outputs=tuple(others), as_built=study.built,
+              expected_variants=variants.expected_variants)
     nominal = mode_set(variants.nominal)
     outs.check_signals(variants.nominal, others)
     columns = output_columns(others, variants.nominal)

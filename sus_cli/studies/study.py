@@ -330,7 +330,8 @@ def study_variants(study: Study):
     from .variants import Variants
 
     try:
-        variants = Variants(study.model, study.overrides, study.without, study.temperature)
+        variants = Variants(study.model, study.overrides, study.without, study.temperature,
+                            expected_variants=study.size)
     except (UsageError, ModelError) as exc:
         text = str(exc)
         key = ("set" if "override" in text else "without" if text.startswith("without") else

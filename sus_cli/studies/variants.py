@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,7 +44,7 @@ class Variants:
     """One model file, read once; :meth:`model` compiles a variant of it and warm-starts it."""
 
     def __init__(self, model, overrides: dict | None = None, without=(), temperature: float | None = None,
-                 second_order: bool = True):
+                 second_order: bool = True, expected_variants: float | None = None):
         path, self.note, self.source = read_model_source(model)
         self.schema = validate(self.source)   # validated once: every variant compiles from it
         self.name = str(model)
@@ -53,8 +54,10 @@ class Variants:
         self.temperature = temperature
         self.nominal = self._build(self.overrides, None, None)
         self.nominal_equilibrium = self.nominal.equilibrium()
-        # each variant's first Newton step completed to second order by the nominal's curvature
-        self.nominal_equilibrium.second_order = second_order
+        # each variant's first Newton step completed to second order by the nominal's curvature, when
+        # that pays for the variants expected (None: many); a study passes its size, every process alike
+        self.expected_variants = math.inf if expected_variants is None else float(expected_variants)
+        self.nominal_equilibrium.expected_variants = self.expected_variants if second_order else 0
         self.incremental = True   # variants rebuild only the elements a changed parameter reaches
 
     @property
