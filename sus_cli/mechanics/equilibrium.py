@@ -227,7 +227,9 @@ def _solve(model, budget, start=None) -> Equilibrium:
         others = f" (also slack: {', '.join(n for n, _ in slack if n != name)})" if len(slack) > 1 else ""
         raise EquilibriumError(_slack_message(model, name, tension) + others)
 
-    matrices = linearise(model, x, terms, final)
+    # a variant's rounding scale is its start's when alike (linearise's ``like``: it decides only
+    # which eigenvalues are rounding); the one-at-a-time path computes its own
+    matrices = linearise(model, x, terms, final, like=start.matrices if start is not None else None)
     if not (np.all(np.isfinite(matrices.K)) and np.all(np.isfinite(matrices.M))):
         raise EquilibriumError(f"{model.file}: the linearised stiffness or mass matrix is not finite "
                                "(NaN or inf) at the equilibrium: check the model's parameters")

@@ -88,6 +88,7 @@ class Matrices:
     param: np.ndarray
     dampers: list = field(default_factory=list)   # DamperPart per damper
     magnitude: np.ndarray = None  # Σ over terms of each term's largest entry, on its block: rounding scale
+    magnitude_basis: np.ndarray = None  # linearise.rounding_basis where ``magnitude`` was computed (for ``like``)
     K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
     _condensed: np.ndarray = field(default=None, init=False, repr=False, compare=False)  # condensed(K), once
 
@@ -181,24 +182,60 @@ class Matrices:
         return out
 
 
-def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = None) -> Matrices:
+def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = None,
+              like: "Matrices | None" = None) -> Matrices:
     """Exact master stiffness, mass and damping matrices at coordinates ``x``, with loss parts.
 
     ``evaluation``: the potential of these terms already evaluated at this ``x`` (the solver's
     last evaluation, with these terms' flexure shifts), whose Hessian, chords and poses are reused.
+
+    ``like``: the linearisation of a model of the same structure (a study's variant is warm-started
+    from its nominal model's equilibrium), whose rounding scale ``magnitude`` this one takes over
+    when :func:`same_rounding_scale` finds the two alike (otherwise it is computed, as without
+    ``like``). The scale decides only whether an eigenvalue is rounding (analysis/modes.py: a zero
+    mode's ω² is ~ε × the scale, a mode's ≥ ~1e-10 × it for the bundled models, and the threshold
+    is 64 ε): any scale of the right order of magnitude makes the same decisions, and a variant
+    with the same terms on the same coordinates, whose Hessian sums and mass and damping matrices
+    are within a factor 2 of the other's entry by entry, has one. Computing it costs about half of
+    the linearisation (every wire's bending blocks, which only the Q bookkeeping needs otherwise).
     """
     terms = model.terms if terms is None else terms
     if evaluation is None:
         evaluation = Potential(terms, x.shape[0], model.order).evaluate(x)
     n = x.shape[0]
     K = evaluation.hess.copy()   # the exact Hessian of the total potential: the sum of the terms' below
-    lossy = []   # (term, idx, static tension, its blocks): the parts, built when asked
     shared = evaluation.shared
+    # the mass and damping matrices first: whether ``like``'s rounding scale holds looks at them too
+    mass_blocks, mass_values, mass_scales = [], [], []
+    for inertia in model.inertias:
+        idx, flat = _block_indices(inertia.deps, n)
+        local = inertia.local_matrix(Context(x, list(idx), model.order, shared))
+        mass_blocks.append(flat)
+        mass_values.append(local.ravel())
+        mass_scales.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
+    M = _scatter(mass_blocks, mass_values, n)
+    G = np.zeros((n, n))
+    dampers, damper_blocks, damper_scales = [], [], []
+    for damper in model.dampers:
+        idx, flat = _block_indices(damper.deps, n)
+        local = damper.local_matrix(Context(x, list(idx), model.order, shared))
+        G[np.ix_(idx, idx)] += local
+        damper_blocks.append(flat)
+        damper_scales.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
+        dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
+    M, G = 0.5 * (M + M.T), 0.5 * (G + G.T)
+    basis = rounding_basis(evaluation.habs, M, G)   # what the rounding scale is checked against when taken over
+    if like is not None and same_rounding_scale(like.magnitude_basis, basis, like.magnitude):
+        magnitude, basis = like.magnitude, like.magnitude_basis
+    else:
+        magnitude = None
+    scaled = magnitude is None
+    lossy = []   # (term, idx, static tension, its blocks): the parts, built when asked
     K_dynamic = None
     # each term adds its largest entry (and each of its parts' largest) to its whole block of the
     # rounding magnitudes: collected per term, scattered once
     scale_blocks, scale_values = [], []
-    batched = _wire_scales(evaluation)
+    batched = _wire_scales(evaluation) if scaled else _wire_tensions(evaluation)
     # batched weights and springs are exactly Gravity and Spring: no tension, no bending part, no
     # dynamic stiffness, a spring's one elastic part (the generic loop below would find the same)
     weights = evaluation.potential.weights.slot if evaluation.potential.weights is not None else {}
@@ -208,20 +245,22 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         if id(term) in batched:   # a batched wire: its scale from the batch, its blocks when asked
             scale, tension = batched[id(term)]
             lossy.append((term, idx, tension, None))
-            scale_blocks.append(flat)
-            scale_values.append(np.full(idx.size ** 2, scale))
+            if scaled:
+                scale_blocks.append(flat)
+                scale_values.append(np.full(idx.size ** 2, scale))
             continue
         if id(term) in weights or id(term) in springs:
-            scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
             if id(term) in springs:
                 blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
-                for block in blocks:
-                    scale += np.abs(block[3]).max(initial=0.0)
                 lossy.append((term, idx, 0.0, blocks))
-            scale_blocks.append(flat)
-            scale_values.append(np.full(idx.size ** 2, scale))
+            if scaled:
+                scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+                for block in (blocks if id(term) in springs else ()):
+                    scale += np.abs(block[3]).max(initial=0.0)
+                scale_blocks.append(flat)
+                scale_values.append(np.full(idx.size ** 2, scale))
             continue
-        scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
+        scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0) if scaled else 0.0
         dynamic = evaluation.dynamic_stiffness(term)
         if dynamic is not None:   # in the dynamics only (SUMCON's heat links)
             K_dynamic = np.zeros((n, n)) if K_dynamic is None else K_dynamic
@@ -231,50 +270,54 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
         blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
         blocks += [(part, "bending", term.loss_only_family, local)
                    for part, local in evaluation.bending_parts(term, tension)]
-        for block in blocks:
-            scale += np.abs(block[3]).max(initial=0.0)
         if blocks:
             lossy.append((term, idx, tension, blocks))
-        scale_blocks.append(flat)
-        scale_values.append(np.full(idx.size ** 2, scale))
-    mass_blocks, mass_values = [], []
-    for inertia in model.inertias:
-        idx, flat = _block_indices(inertia.deps, n)
-        local = inertia.local_matrix(Context(x, list(idx), model.order, shared))
-        mass_blocks.append(flat)
-        mass_values.append(local.ravel())
-        scale_blocks.append(mass_blocks[-1])
-        scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
-    M = _scatter(mass_blocks, mass_values, n)
-    G = np.zeros((n, n))
-    dampers = []
-    for damper in model.dampers:
-        idx, flat = _block_indices(damper.deps, n)
-        local = damper.local_matrix(Context(x, list(idx), model.order, shared))
-        G[np.ix_(idx, idx)] += local
-        scale_blocks.append(flat)
-        scale_values.append(np.full(idx.size ** 2, np.abs(local).max(initial=0.0)))
-        dampers.append(DamperPart(damper.name, damper.group or damper.name, idx, local, damper.temperature))
-    magnitude = _scatter(scale_blocks, scale_values, n)
+        if scaled:
+            for block in blocks:
+                scale += np.abs(block[3]).max(initial=0.0)
+            scale_blocks.append(flat)
+            scale_values.append(np.full(idx.size ** 2, scale))
+    if scaled:   # the terms', then the inertias', then the dampers' scales (in this order, as always)
+        magnitude = _scatter(scale_blocks + mass_blocks + damper_blocks, scale_values + mass_scales + damper_scales, n)
     K = 0.5 * (K + K.T)  # exact up to rounding; symmetrise the rounding away
-    return Matrices(K=K, loss_parts=lambda: _parts(model, lossy, evaluation), M=0.5 * (M + M.T), G=0.5 * (G + G.T),
+    return Matrices(K=K, loss_parts=lambda: _parts(model, lossy, evaluation), M=M, G=G,
                     var=model.indices("var"), float=model.indices("float"), param=model.indices("param"),
-                    dampers=dampers, magnitude=magnitude,
+                    dampers=dampers, magnitude=magnitude, magnitude_basis=basis,
                     K_dynamic=None if K_dynamic is None else 0.5 * (K_dynamic + K_dynamic.T))
+
+
+ALIKE = 2.0   # a rounding scale is taken over when every basis entry is within this factor of the other's
+
+
+def rounding_basis(habs: np.ndarray, M: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """What a rounding scale is compared by (:func:`same_rounding_scale`): each coordinate's largest
+    entry of Σ_terms |Hessian| (N/m ...), of |M| (kg ...) and of |G| (N·s/m ...), as three rows.
+    Row maxima, as the scale is the terms' largest entries: small couplings (1e-10 of their row,
+    from the equilibrium's small angles) change by large factors between variants and count for
+    nothing in it."""
+    return np.array([np.abs(a).max(axis=1, initial=0.0) for a in (habs, M, G)])
+
+
+def same_rounding_scale(old_basis, new_basis, magnitude) -> bool:
+    """Whether a rounding scale ``magnitude`` computed where ``old_basis`` held serves where
+    ``new_basis`` holds (each of :func:`rounding_basis`): every entry of the new within a factor
+    ALIKE of the old's, zero where the old's is zero."""
+    if magnitude is None or old_basis is None or old_basis.shape != new_basis.shape:
+        return False
+    a, b = np.abs(old_basis), np.abs(new_basis)
+    return bool(np.all((b <= ALIKE * a) & (a <= ALIKE * b)))
 
 
 def _wire_scales(evaluation: Evaluation) -> dict:
     """id(wire) -> (rounding scale, static tension) of every batched wire, from the batch's arrays:
     its Hessian's largest entry plus the largest of each of its parts (stretch, torsion, bending),
     summed in the order the loop over the parts sums them, so the scales are the same numbers."""
+    tensions = _wire_tensions(evaluation)
+    if not tensions:
+        return {}
     batch = evaluation.potential.wires
-    if batch is None:
-        return {}
     state, wires = evaluation.wire_state, batch.wires
-    stiffness = np.array([w.stiffness for w in wires])
-    tension = stiffness * (state["length"] - np.array([w.unstretched_length for w in wires]))
-    if not np.array_equal(tension, state["tension"]):   # terms changed since: the loop over terms
-        return {}
+    stiffness, tension = np.array([w.stiffness for w in wires]), state["tension"]
     if "bending" not in state:   # every wire's at once, at the static tensions
         state["bending"] = batch.bending(range(len(wires)), state, evaluation.poses, state["tension"])
     outer = lambda g: g[:, :, None] * g[:, None, :]   # noqa: E731  (np.outer of each row)
@@ -292,6 +335,19 @@ def _wire_scales(evaluation: Evaluation) -> dict:
         bending[has] = np.abs(mats).max(axis=(1, 2), initial=0.0)
         scale = np.where(has, scale + bending, scale)
     return {id(w): (scale[k], tension[k]) for k, w in enumerate(wires)}
+
+
+def _wire_tensions(evaluation: Evaluation) -> dict:
+    """id(wire) -> (None, static tension) of every batched wire, or {} when a wire's numbers changed
+    since the evaluation (its tension k (l − l0) is not the batch's: then the loop over terms)."""
+    batch = evaluation.potential.wires
+    if batch is None:
+        return {}
+    state, wires = evaluation.wire_state, batch.wires
+    tension = np.array([w.stiffness for w in wires]) * (state["length"] - np.array([w.unstretched_length for w in wires]))
+    if not np.array_equal(tension, state["tension"]):
+        return {}
+    return {id(w): (None, tension[k]) for k, w in enumerate(wires)}
 
 
 def _parts(model, lossy: list, evaluation: Evaluation) -> list[Part]:
