@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 
 from ..errors import EquilibriumError
 
@@ -131,8 +132,10 @@ def mode_arrays(k_eff: np.ndarray, mass: np.ndarray, names: list[str], *, magnit
         on_held = quadratic_forms(mass[np.ix_(held_mask, held_mask)], v[held_mask]) / inertias
         zero |= (on_held >= 0.99) & (np.abs(lam) <= HELD_TOLERANCE * largest)
     zero |= largest == 0.0
-    # each column by its own 2-norm (as a vector: the same rounding as one mode at a time)
-    shapes = v / np.array([np.linalg.norm(v[:, k]) for k in range(v.shape[1])])
+    # each column by its own 2-norm, √(e·e) of the column as a contiguous vector: what
+    # np.linalg.norm of one mode computes, so the same rounding as one mode at a time
+    columns = np.ascontiguousarray(v.T)
+    shapes = v / np.sqrt(np.array([c.dot(c) for c in columns]))
     # positive where largest; of a mirrored pair's equal amplitudes (to rounding), the first
     magnitudes = np.abs(shapes)
     big = np.argmax(magnitudes >= (1 - 1e-9) * np.max(magnitudes, axis=0, initial=0.0), axis=0)
@@ -158,33 +161,34 @@ def _canonical_degenerate(w, v, rounding) -> None:
     (A basis the solver already gave keeps its order.)
     """
     order = np.argsort(w, kind="stable")
-    i = 0
-    while i < order.size:
+    # the eigenvalue next to its predecessor within DEGENERATE roundings (either's): runs of these
+    ws, rs = w[order], rounding[order]
+    joined = (ws[1:] - ws[:-1]) <= DEGENERATE * np.maximum(rs[1:], rs[:-1])
+    starts = np.flatnonzero(joined & ~np.r_[False, joined[:-1]])    # first link of each run
+    for i in starts:
         j = i + 1
-        while j < order.size and (w[order[j]] - w[order[j - 1]]
-                                  <= DEGENERATE * max(rounding[order[j]], rounding[order[j - 1]])):
+        while j < order.size - 1 and joined[j]:
             j += 1
-        if j - i > 1:
-            cols = order[i:j]
-            basis = v[:, cols]
-            out = []
-            while basis.shape[1]:
-                rows = np.linalg.norm(basis, axis=1)
-                pivot = int(np.argmax(rows >= 0.5 * rows.max()))
-                c = basis[pivot] / rows[pivot]
-                out.append(basis @ c)
-                # the rest of the eigenspace: the coefficient vectors orthogonal to c
-                _, _, vt = np.linalg.svd(c[None, :])
-                basis = basis @ vt[1:].T
-            fixed = np.array(out).T
-            # a basis the solver already gave (each of its shapes one of these) keeps the
-            # solver's order; otherwise the order is the pivots' (coordinate order)
-            unit = v[:, cols] / np.linalg.norm(v[:, cols], axis=0)
-            overlap = np.abs(unit.T @ (fixed / np.linalg.norm(fixed, axis=0)))
-            same = np.all(overlap.max(axis=1) > 0.999) and np.unique(overlap.argmax(axis=1)).size == cols.size
-            placed = fixed[:, overlap.argmax(axis=1)] if same else fixed
-            v[:, cols] = placed
-        i = j
+        j += 1   # the run is order[i:j]
+        cols = order[i:j]
+        basis = v[:, cols]
+        out = []
+        while basis.shape[1]:
+            rows = np.linalg.norm(basis, axis=1)
+            pivot = int(np.argmax(rows >= 0.5 * rows.max()))
+            c = basis[pivot] / rows[pivot]
+            out.append(basis @ c)
+            # the rest of the eigenspace: the coefficient vectors orthogonal to c
+            _, _, vt = np.linalg.svd(c[None, :])
+            basis = basis @ vt[1:].T
+        fixed = np.array(out).T
+        # a basis the solver already gave (each of its shapes one of these) keeps the
+        # solver's order; otherwise the order is the pivots' (coordinate order)
+        unit = v[:, cols] / np.linalg.norm(v[:, cols], axis=0)
+        overlap = np.abs(unit.T @ (fixed / np.linalg.norm(fixed, axis=0)))
+        same = np.all(overlap.max(axis=1) > 0.999) and np.unique(overlap.argmax(axis=1)).size == cols.size
+        placed = fixed[:, overlap.argmax(axis=1)] if same else fixed
+        v[:, cols] = placed
 
 
 def connected_groups(link: np.ndarray) -> np.ndarray:
@@ -236,19 +240,34 @@ def _eigh_by_blocks(k_eff, mass):
     of each λ: 16 ε × the largest |λ| of its group).
     """
     n = k_eff.shape[0]
+    groups = _groups(((k_eff != 0) | (mass != 0)))
+    if len(groups) == 1:   # one coupled group (the quad's): the whole pair as it is
+        wb, vb = _generalised_eigh(k_eff, mass)
+        return wb, vb, np.full(n, 16 * np.finfo(float).eps * np.max(np.abs(wb), initial=0.0))
     w, v, rounding = np.zeros(n), np.zeros((n, n)), np.zeros(n)
     col = 0
-    for idx in _groups(((k_eff != 0) | (mass != 0))):
-        try:
-            wb, vb = scipy.linalg.eigh(k_eff[np.ix_(idx, idx)], mass[np.ix_(idx, idx)])
-        except np.linalg.LinAlgError as exc:
-            raise EquilibriumError(f"the mass matrix is not positive definite ({exc})") from None
+    for idx in groups:
+        wb, vb = _generalised_eigh(k_eff[np.ix_(idx, idx)], mass[np.ix_(idx, idx)])
         cols = slice(col, col + idx.size)
         w[cols] = wb
         v[np.ix_(idx, np.arange(col, col + idx.size))] = vb
         rounding[cols] = 16 * np.finfo(float).eps * np.max(np.abs(wb), initial=0.0)
         col += idx.size
     return w, v, rounding
+
+
+def _generalised_eigh(k: np.ndarray, m: np.ndarray):
+    """scipy.linalg.eigh(k, m) (finite matrices): its LAPACK driver ?sygvd called as it calls it
+    (itype 1, lower triangle, the wrapper's own work sizes), so the same numbers, without its
+    argument checks (a tenth of a small solve); on failure scipy's own call, for its message."""
+    if k.size and k.dtype == np.float64 and m.dtype == np.float64:
+        w, v, info = scipy.linalg.lapack.dsygvd(k, m, itype=1, jobz="V", uplo="L")
+        if info == 0:
+            return w, np.ascontiguousarray(v)   # C order, as the block-by-block fill gives: the same products after
+    try:
+        return scipy.linalg.eigh(k, m)
+    except np.linalg.LinAlgError as exc:
+        raise EquilibriumError(f"the mass matrix is not positive definite ({exc})") from None
 
 
 @dataclass
