@@ -212,7 +212,9 @@ def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace
     topo = copy.copy(build.topology)   # the same frames and copies; expressions read the new values
     topo.q = q
     model_temperature = base.temperature
-    mats = Materials(q, model, model_temperature, temperature, lossless="losses" in without)
+    # the materials and named losses use no changed name (they are the layout's), so their numbers
+    # are base's: read again (with the new names, for the elements' own losses) only for an element
+    mats = None
     replaced = {}   # id(old term or inertia) -> new one
     bodies = []
     g_vector = np.array([0.0, 0.0, -base.gravity])
@@ -249,6 +251,8 @@ def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace
             if mine.name != c.name:
                 return None
             if renames.get(c.name) or names & changed:
+                if mats is None:
+                    mats = Materials(q, model, model_temperature, temperature, lossless="losses" in without)
                 element = _build_element(section, mine, topo, mats, without)
             new.append(element)
         new_elements[section] = new
@@ -261,7 +265,7 @@ def _rebuild(base: CompiledModel, model, source: Source, params: dict, namespace
         springs=list(base.springs),
         wires=new_elements["wires"], dampers=base.dampers if "dampers" in without else new_elements["dampers"],
         inertias=[replaced.get(id(t), t) for t in base.inertias], actuators=new_elements["actuators"],
-        materials=mats.values)
+        materials=base.materials if mats is None else mats.values)
     compiled.warnings = plausibility_warnings(compiled)
     return compiled
 
