@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 
 from .kinematics import Context
 from .potential import Evaluation, Potential
@@ -91,6 +92,7 @@ class Matrices:
     magnitude_basis: np.ndarray = None  # linearise.rounding_basis where ``magnitude`` was computed (for ``like``)
     K_dynamic: np.ndarray = None  # real stiffness of the dynamics only (SUMCON's heat links), or None
     _condensed: np.ndarray = field(default=None, init=False, repr=False, compare=False)  # condensed(K), once
+    _kept: np.ndarray = field(default=None, init=False, repr=False, compare=False)  # (vars | params), once
 
     @property
     def parts(self) -> list:
@@ -120,9 +122,16 @@ class Matrices:
                 out[np.ix_(p.idx, p.idx)] -= p.local
         return out
 
+    @property
+    def kept(self) -> np.ndarray:
+        """The coordinates the condensation keeps, vars then params (indices)."""
+        if self._kept is None:
+            self._kept = np.r_[self.var, self.param].astype(int)
+        return self._kept
+
     def block(self, mat, rows: str, cols: str) -> np.ndarray:
-        sets = {"var": self.var, "float": self.float, "param": self.param}
-        return mat[np.ix_(sets[rows], sets[cols])]
+        """``mat`` over the ``rows`` × ``cols`` coordinates ("var", "float", "param")."""
+        return _block(mat, getattr(self, rows), getattr(self, cols))
 
     def condensed(self, mat=None) -> np.ndarray:
         """The floats eliminated: S = A_rr − A_rf A_ff⁻¹ A_fr over r = (vars | params).
@@ -133,11 +142,11 @@ class Matrices:
         a complex K(f) works the same way (A_ff is symmetric, not Hermitian).
         """
         mat = self.K if mat is None else mat
-        kept = np.r_[self.var, self.param].astype(int)
-        out = mat[np.ix_(kept, kept)]
+        kept = self.kept
+        out = _block(mat, kept, kept)
         if self.float.size == 0:
             return out
-        return out + mat[np.ix_(kept, self.float)] @ self.relaxation(mat)
+        return out + _block(mat, kept, self.float) @ self.relaxation(mat)
 
     def relaxation(self, mat=None) -> np.ndarray:
         """R = −A_ff⁻¹ A_fr: how the floats follow the vars and params statically (nf × (nv + np)).
@@ -146,11 +155,10 @@ class Matrices:
         force f over all coordinates condenses onto (vars | params) as f_r + Rᵀ f_f.
         """
         mat = self.K if mat is None else mat
-        kept = np.r_[self.var, self.param].astype(int)
+        kept = self.kept
         if self.float.size == 0:
             return np.zeros((0, kept.size), dtype=mat.dtype)
-        kff = mat[np.ix_(self.float, self.float)]
-        return -scipy.linalg.solve(kff, mat[np.ix_(self.float, kept)], assume_a="sym")
+        return -solve_symmetric(_block(mat, self.float, self.float), _block(mat, self.float, kept))
 
     def effective(self, mat=None):
         """(K_eff over vars, K_vp(eff) vars × params): the var rows of :meth:`condensed` (of K's,
@@ -180,6 +188,42 @@ class Matrices:
         if self.float.size:
             out = out + self.relaxation(mat)[:, :self.var.size].T @ force[self.float]
         return out
+
+
+def _block(mat: np.ndarray, rows, cols) -> np.ndarray:
+    """``mat[np.ix_(rows, cols)]`` for index arrays (the same copy, without np.ix_'s checks)."""
+    if (isinstance(rows, np.ndarray) and isinstance(cols, np.ndarray) and rows.ndim == cols.ndim == 1
+            and rows.dtype.kind == cols.dtype.kind == "i"):
+        return mat[rows[:, None], cols]
+    return mat[np.ix_(rows, cols)]
+
+
+def solve_symmetric(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.solve(a, b, assume_a="sym")``: for finite real matrices its own LAPACK calls
+    (scipy 1.17: ?sytrf on the upper triangle with the optimal work size, then ?sytrs), so the same
+    numbers, in its C order, without its checks and condition estimate (nine tenths of the time
+    for a quad's six floats); anything else, or a singular ``a``, goes to scipy itself (its errors
+    and warnings). tests/test_variant_linearise.py checks the two agree to the bit."""
+    if (a.dtype == np.float64 and b.dtype == np.float64 and b.ndim == 2 and a.shape[0] == b.shape[0] > 0
+            and np.isfinite(a).all() and np.isfinite(b).all()):
+        n = a.shape[0]
+        if n == 1:   # scipy divides
+            return b / a
+        factors, pivots, info = scipy.linalg.lapack.dsytrf(a, lower=0, lwork=_sytrf_work(n))
+        if info == 0:
+            x, info = scipy.linalg.lapack.dsytrs(factors, pivots, b, lower=0)
+            if info == 0:
+                return np.ascontiguousarray(x)
+    return scipy.linalg.solve(a, b, assume_a="sym")
+
+
+_SYTRF_WORK: dict = {}   # n -> ?sytrf's optimal work size (the blocked algorithm's, as scipy asks)
+
+
+def _sytrf_work(n: int) -> int:
+    if n not in _SYTRF_WORK:
+        _SYTRF_WORK[n] = max(1, int(scipy.linalg.lapack.dsytrf_lwork(n, lower=0)[0]))
+    return _SYTRF_WORK[n]
 
 
 def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = None,
