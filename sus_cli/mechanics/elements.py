@@ -336,6 +336,20 @@ class InertialCoupling:
         return self.mass * (np.outer(a, b) + np.outer(b, a))
 
 
+def _body_gradients(frame, ctx, derivatives) -> tuple[np.ndarray, Jet]:
+    """A body frame's origin gradient (3 × n) and its rotation as a jet without a Hessian, from
+    its rotation derivatives (R, ∂R over the angle slots, ...) at ``ctx.x``: the arrays
+    ``BodyFrame._pose`` and ``kinematics._rotation_jet`` fill, filled the same way."""
+    rot, d1 = derivatives[0], derivatives[1]
+    n = ctx.n
+    jp = np.zeros((3, n))
+    for k in range(3):
+        jp[k, ctx.loc[frame.index6[k]]] = 1.0
+    grad = np.zeros((3, 3, n), dtype=rot.dtype)
+    grad[:, :, [ctx.loc[g] for g in frame.index6[3:]]] = d1[:, :, [0, 1, 2]]
+    return jp, Jet(rot, grad, None)
+
+
 @dataclass(eq=False)
 class Inertia:
     """A massive frame: kinetic energy ½ m |ṗ|² + ½ Ωᵀ I Ω (I about the COM, body axes).
@@ -354,8 +368,16 @@ class Inertia:
         self.deps = frame_deps(self.frame)
 
     def local_matrix(self, ctx) -> np.ndarray:
-        from .kinematics import angular_velocity_jacobian, sumcon_angular_velocity_jacobian
+        from .kinematics import BodyFrame, angular_velocity_jacobian, sumcon_angular_velocity_jacobian
 
+        derivatives = ctx.shared.get(self.frame.index6) if type(self.frame) is BodyFrame else None
+        if derivatives is not None and self.angular_velocity == "exact":
+            # a body whose rotation derivatives at this x are at hand (the batched potential's): the
+            # gradients its pose would give, built as BodyFrame's pose builds them (so the same
+            # numbers), without the Hessians the mass matrix does not need
+            jp, rot = _body_gradients(self.frame, ctx, derivatives)
+            jw = angular_velocity_jacobian(rot)
+            return self.mass * jp.T @ jp + jw.T @ self.inertia @ jw
         origin, rot = self.frame.pose(ctx)
         jp = origin.grad
         if self.angular_velocity == "sumcon":
