@@ -228,3 +228,19 @@ def test_a_body_mass_variant_shares_the_nominal_materials_and_a_wire_variant_rea
     assert variants.model({"m3": 39.7}).compiled.materials is nominal.materials
     fibres = variants.model({"r3": 2.1e-4}).compiled
     assert fibres.materials is not nominal.materials and fibres.materials == nominal.materials
+
+
+def test_a_variants_lossy_parts_are_those_of_its_own_linearisation():
+    variant = Variants("quad").model({"m3": 39.63})
+    eq = variant.equilibrium()
+    own = linearise(variant.compiled, eq.x, eq.terms, eq.evaluation)   # every block computed for the scale
+    taken, computed = eq.matrices.parts, own.parts
+    assert [p.tag for p in taken] == [p.tag for p in computed] and len(taken) > 20
+    assert any(p.element.startswith("spring") or p.part == "elastic" for p in taken)   # the blades'
+    for a, b in zip(taken, computed):
+        assert a.local.tobytes() == b.local.tobytes() and np.array_equal(a.idx, b.idx), a.tag
+        assert (a.context is None) == (b.context is None) and a.temperature == b.temperature
+        if a.context is not None:
+            assert a.context.tension == b.context.tension
+    np.testing.assert_array_equal(eq.matrices.K, own.K)
+    np.testing.assert_array_equal(eq.matrices.M, own.M)

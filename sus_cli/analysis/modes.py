@@ -164,7 +164,7 @@ def _canonical_degenerate(w, v, rounding) -> None:
     # the eigenvalue next to its predecessor within DEGENERATE roundings (either's): runs of these
     ws, rs = w[order], rounding[order]
     joined = (ws[1:] - ws[:-1]) <= DEGENERATE * np.maximum(rs[1:], rs[:-1])
-    starts = np.flatnonzero(joined & ~np.r_[False, joined[:-1]])    # first link of each run
+    starts = np.flatnonzero(joined & ~np.concatenate(([False], joined[:-1])))    # first link of each run
     for i in starts:
         j = i + 1
         while j < order.size - 1 and joined[j]:

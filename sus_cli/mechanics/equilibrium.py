@@ -377,12 +377,12 @@ def _check_stability(model, matrices: Matrices, held):
             raise EquilibriumError(f"{model.file}: float coordinate(s) {', '.join(coords)} have no stiffness: "
                                    "a float needs a spring (or wire) along each free DOF")
     keff, _ = matrices.effective()
-    mvv = matrices.block(matrices.M, "var", "var")
     try:   # K_eff positive definite (M is): every eigenvalue of K e = ω² M e is positive (Sylvester's
         np.linalg.cholesky(keff)   # law of inertia), so none is below −1e-9 of the largest: stable
         return
     except np.linalg.LinAlgError:
         pass   # a zero or negative eigenvalue (free bodies, a saddle): the eigenvalues decide
+    mvv = matrices.block(matrices.M, "var", "var")
     try:
         # the eigenvalues decide; the shapes only name an unstable one (a third of the cost)
         w = scipy.linalg.eigh(keff, mvv, eigvals_only=True)

@@ -126,7 +126,7 @@ class Matrices:
     def kept(self) -> np.ndarray:
         """The coordinates the condensation keeps, vars then params (indices)."""
         if self._kept is None:
-            self._kept = np.r_[self.var, self.param].astype(int)
+            self._kept = np.concatenate((self.var, self.param)).astype(int)
         return self._kept
 
     def block(self, mat, rows: str, cols: str) -> np.ndarray:
@@ -294,8 +294,10 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
                 scale_values.append(np.full(idx.size ** 2, scale))
             continue
         if id(term) in weights or id(term) in springs:
+            # a spring's one elastic part: counted in the scale now, or built when the parts are asked
+            blocks = ([(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+                      if scaled and id(term) in springs else ELASTIC)
             if id(term) in springs:
-                blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
                 lossy.append((term, idx, 0.0, blocks))
             if scaled:
                 scale = np.abs(evaluation.term_hessian(term)).max(initial=0.0)
@@ -394,11 +396,16 @@ def _wire_tensions(evaluation: Evaluation) -> dict:
     return {id(w): (None, tension[k]) for k, w in enumerate(wires)}
 
 
+ELASTIC = "elastic parts, when asked"   # a lossy entry's blocks: a batched spring's, built by _parts
+
+
 def _parts(model, lossy: list, evaluation: Evaluation) -> list[Part]:
     """The lossy parts of the terms' blocks, with each loss's context at the static tension."""
     parts = []
     for term, idx, tension, blocks in lossy:
-        if blocks is None:   # a batched wire's: from the evaluation, as the loop over terms makes them
+        if blocks is ELASTIC:   # a batched spring's, from the evaluation
+            blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
+        elif blocks is None:   # a batched wire's: from the evaluation, as the loop over terms makes them
             blocks = [(part, "elastic", part, local) for part, local in evaluation.elastic_parts(term)]
             blocks += [(part, "bending", term.loss_only_family, local)
                        for part, local in evaluation.bending_parts(term, tension)]
