@@ -236,7 +236,7 @@ def test_a_variants_lossy_parts_are_those_of_its_own_linearisation():
     own = linearise(variant.compiled, eq.x, eq.terms, eq.evaluation)   # every block computed for the scale
     taken, computed = eq.matrices.parts, own.parts
     assert [p.tag for p in taken] == [p.tag for p in computed] and len(taken) > 20
-    assert any(p.element.startswith("spring") or p.part == "elastic" for p in taken)   # the blades'
+    assert any(p.part == "elastic" and p.element.startswith("blade") for p in taken)   # the batched springs
     for a, b in zip(taken, computed):
         assert a.local.tobytes() == b.local.tobytes() and np.array_equal(a.idx, b.idx), a.tag
         assert (a.context is None) == (b.context is None) and a.temperature == b.temperature
