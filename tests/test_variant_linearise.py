@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg
 
 import sus_cli
-from sus_cli.analysis.modes import DEGENERATE, _canonical_degenerate, _eigh_by_blocks, mode_arrays
+from sus_cli.analysis.modes import DEGENERATE, ZERO_MODE_TOLERANCE, connected_groups, mode_arrays, quadratic_forms
 from sus_cli.errors import EquilibriumError
 from sus_cli.mechanics.kinematics import Context
 from sus_cli.mechanics.linearise import ALIKE, linearise, rounding_basis, same_rounding_scale, solve_symmetric
@@ -166,60 +166,98 @@ def test_a_bodys_mass_matrix_from_the_batch_is_the_jets_one():
                        rtol=1e-6)
 
 
-def old_canonical_runs(w, rounding):
-    """The degenerate runs as the loop before found them (sorted eigenvalue by eigenvalue)."""
+def old_mode_arrays(k_eff, mass, magnitude):
+    """mode_arrays as it was before this work (no held bodies): scipy's eigh per coupled group,
+    the degenerate runs found eigenvalue by eigenvalue, each column's np.linalg.norm."""
+    n = k_eff.shape[0]
+    labels = connected_groups((k_eff != 0) | (mass != 0))
+    w, v, rounding = np.zeros(n), np.zeros((n, n)), np.zeros(n)
+    col = 0
+    for label in np.unique(labels):
+        idx = np.where(labels == label)[0]
+        wb, vb = scipy.linalg.eigh(k_eff[np.ix_(idx, idx)], mass[np.ix_(idx, idx)])
+        w[col:col + idx.size] = wb
+        v[np.ix_(idx, np.arange(col, col + idx.size))] = vb
+        rounding[col:col + idx.size] = 16 * np.finfo(float).eps * np.max(np.abs(wb), initial=0.0)
+        col += idx.size
     order = np.argsort(w, kind="stable")
-    runs, i = [], 0
+    i = 0
     while i < order.size:
         j = i + 1
         while j < order.size and (w[order[j]] - w[order[j - 1]]
                                   <= DEGENERATE * max(rounding[order[j]], rounding[order[j - 1]])):
             j += 1
         if j - i > 1:
-            runs.append(order[i:j].tolist())
+            cols = order[i:j]
+            basis, out = v[:, cols], []
+            while basis.shape[1]:
+                rows = np.linalg.norm(basis, axis=1)
+                pivot = int(np.argmax(rows >= 0.5 * rows.max()))
+                c = basis[pivot] / rows[pivot]
+                out.append(basis @ c)
+                basis = basis @ np.linalg.svd(c[None, :])[2][1:].T
+            fixed = np.array(out).T
+            unit = v[:, cols] / np.linalg.norm(v[:, cols], axis=0)
+            overlap = np.abs(unit.T @ (fixed / np.linalg.norm(fixed, axis=0)))
+            same = np.all(overlap.max(axis=1) > 0.999) and np.unique(overlap.argmax(axis=1)).size == cols.size
+            v[:, cols] = fixed[:, overlap.argmax(axis=1)] if same else fixed
         i = j
-    return runs
+    s_mat = np.maximum(magnitude, np.abs(k_eff))
+    lam, v, rounding = w[order], v[:, order], rounding[order]
+    inertias, scales = quadratic_forms(mass, v), quadratic_forms(s_mat, np.abs(v))
+    own = np.where(inertias > 0, scales / np.where(inertias > 0, inertias, 1.0), 0.0)
+    zero = (np.abs(lam) <= ZERO_MODE_TOLERANCE * own) | (np.abs(lam) <= rounding)
+    shapes = v / np.array([np.linalg.norm(v[:, k]) for k in range(v.shape[1])])
+    magnitudes = np.abs(shapes)
+    big = np.argmax(magnitudes >= (1 - 1e-9) * np.max(magnitudes, axis=0, initial=0.0), axis=0)
+    shapes *= np.where(shapes[big, np.arange(shapes.shape[1])] < 0, -1.0, 1.0)
+    return np.where(zero, 0.0, np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi)), shapes, zero
 
 
-@pytest.mark.parametrize("w", [
-    [1.0, 2.0, 3.0],
-    [4.0, 1.0, 4.0 + 1e-14, 4.0 + 2e-14, 9.0, 9.0],   # a run of three (chained) and a pair
-    [1.0, 1.0],
-    [5.0],
-    [],
-])
-def test_degenerate_runs_are_those_of_the_loop(w):
-    w = np.array(w, dtype=float)
-    rounding = np.full(w.size, 16 * np.finfo(float).eps * np.max(np.abs(w), initial=0.0))
-    rng = np.random.default_rng(3)
-    v = np.linalg.qr(rng.standard_normal((max(w.size, 1), max(w.size, 1))))[0][:w.size, :w.size]
-    fixed = v.copy()
-    _canonical_degenerate(w, fixed, rounding)
-    touched = sorted(k for k in range(w.size) if not np.array_equal(fixed[:, k], v[:, k]))
-    in_runs = sorted(k for run in old_canonical_runs(w, rounding) for k in run)
-    assert set(touched) <= set(in_runs)
-    for run in old_canonical_runs(w, rounding):   # each run's span is kept, its basis fixed
-        assert np.allclose(fixed[:, run] @ fixed[:, run].T, v[:, run] @ v[:, run].T, atol=1e-12)
-    assert len(old_canonical_runs(w, rounding)) == {3: 0, 6: 2, 2: 1, 1: 0, 0: 0}[w.size]
+def degenerate_pair():
+    """Three equal eigenvalues (chained within rounding), a pair, and two free modes, in one coupled
+    group and in three uncoupled ones, rotated so that the eigensolver's bases are arbitrary."""
+    w = np.array([4.0, 1.0, 4.0 * (1 + 1e-15), 4.0 * (1 + 2e-15), 9.0, 9.0, 0.0, 0.0])
+    q = np.linalg.qr(np.random.default_rng(3).standard_normal((8, 8)))[0]
+    coupled = (q * w) @ q.T
+    blocks = np.zeros((8, 8))
+    for idx in ([0, 2, 3], [4, 5], [1, 6, 7]):
+        r = np.linalg.qr(np.random.default_rng(len(idx)).standard_normal((len(idx),) * 2))[0]
+        blocks[np.ix_(idx, idx)] = (r * w[idx]) @ r.T
+    return [(0.5 * (coupled + coupled.T), np.eye(8)), (0.5 * (blocks + blocks.T), np.diag(np.arange(1.0, 9.0)))]
 
 
-def test_the_eigensolve_and_norms_are_scipys_and_numpys():
-    eq = sus_cli.load_model("quad").equilibrium()
-    keff, _ = eq.matrices.effective()
-    mvv = eq.matrices.block(eq.matrices.M, "var", "var")
-    w, v, rounding = _eigh_by_blocks(keff, mvv)
-    ws, vs = scipy.linalg.eigh(keff, mvv)   # the quad is one coupled group
-    assert w.tobytes() == ws.tobytes() and v.tobytes() == vs.tobytes() and v.flags.c_contiguous
-    found = mode_arrays(keff, mvv, [str(k) for k in range(keff.shape[0])])
-    order = np.argsort(ws, kind="stable")
-    shapes = vs[:, order] / np.array([np.linalg.norm(vs[:, k]) for k in order])   # the loop before
-    assert np.array_equal(np.abs(found.shapes), np.abs(shapes))
-    # two uncoupled groups, one with a mass that is not positive definite: the error names it
-    k = np.diag([1.0, 2.0])
-    with pytest.raises(EquilibriumError, match="mass matrix is not positive definite"):
-        _eigh_by_blocks(k, np.diag([1.0, -1.0]))
-    with pytest.raises(EquilibriumError, match="mass matrix is not positive definite"):
-        _eigh_by_blocks(np.ones((2, 2)), np.array([[1.0, 2.0], [2.0, 1.0]]))
+@pytest.mark.parametrize("case", ["quad", "chain", "coupled", "blocks"])
+def test_mode_arrays_is_the_code_it_replaced_to_the_bit(case, tmp_path):
+    if case in ("quad", "chain"):
+        if case == "chain":
+            (tmp_path / "chain.yaml").write_text(textwrap.dedent(CHAIN))
+        eq = sus_cli.load_model("quad" if case == "quad" else str(tmp_path / "chain.yaml")).equilibrium()
+        mats = eq.matrices
+        k, m = mats.effective()[0], mats.block(mats.M, "var", "var")
+        magnitude = mats.block(mats.magnitude, "var", "var")
+    else:
+        k, m = degenerate_pair()[case == "blocks"]
+        magnitude = np.abs(k)
+    found = mode_arrays(k, m, [str(i) for i in range(k.shape[0])], magnitude=magnitude)
+    frequencies, shapes, zero = old_mode_arrays(k, m, magnitude)
+    assert found.frequencies.tobytes() == frequencies.tobytes()
+    assert found.shapes.tobytes() == shapes.tobytes()
+    np.testing.assert_array_equal(found.zero, zero)
+    assert zero.sum() == {"quad": 0, "chain": 6, "coupled": 2, "blocks": 2}[case]
+    # and independently: eigenvectors of their frequencies, each to rounding on its own scale (the
+    # chain's solver error is ε × its light body's 2e12 (rad/s)², ~1e-7 of its 3.6 Hz mode's)
+    lam = (2 * np.pi * found.frequencies) ** 2
+    residual = np.linalg.norm(k @ found.shapes - m @ found.shapes * lam, axis=0)
+    scale = np.linalg.norm(np.abs(k) @ np.abs(found.shapes), axis=0)
+    assert np.all(residual <= (1e-6 if case == "chain" else 1e-9) * scale)
+
+
+def test_a_mass_that_is_not_positive_definite_is_named():
+    for k, m in [(np.diag([1.0, 2.0]), np.diag([1.0, -1.0])),   # two uncoupled groups
+                 (np.ones((2, 2)), np.array([[1.0, 2.0], [2.0, 1.0]]))]:   # one
+        with pytest.raises(EquilibriumError, match="mass matrix is not positive definite"):
+            mode_arrays(k, m, ["a", "b"])
 
 
 def test_a_body_mass_variant_shares_the_nominal_materials_and_a_wire_variant_reads_them_again():
