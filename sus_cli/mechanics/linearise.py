@@ -199,22 +199,47 @@ def _block(mat: np.ndarray, rows, cols) -> np.ndarray:
 
 
 def solve_symmetric(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``scipy.linalg.solve(a, b, assume_a="sym")``: for finite real matrices its own LAPACK calls
-    (scipy 1.17: ?sytrf on the upper triangle with the optimal work size, then ?sytrs), so the same
-    numbers, in its C order, without its checks and condition estimate (nine tenths of the time
-    for a quad's six floats); anything else, or a singular ``a``, goes to scipy itself (its errors
-    and warnings). tests/test_variant_linearise.py checks the two agree to the bit."""
+    """``scipy.linalg.solve(a, b, assume_a="sym")``: for finite real matrices the LAPACK calls it
+    makes (scipy 1.17: ?sytrf on the upper triangle with the optimal work size, then ?sytrs; a 1 × 1
+    it divides), so the same numbers, in its C order, without its checks and condition estimate
+    (nine tenths of the time for a quad's six floats). Whether the installed scipy makes these calls
+    is checked once per process on a test system (an older scipy calls ?sysv, whose ?sytrs2 rounds
+    otherwise): if not, scipy's own solve, as for anything else and a singular ``a`` (its errors and
+    warnings). tests/test_variant_linearise.py checks the two agree to the bit."""
     if (a.dtype == np.float64 and b.dtype == np.float64 and b.ndim == 2 and a.shape[0] == b.shape[0] > 0
-            and np.isfinite(a).all() and np.isfinite(b).all()):
-        n = a.shape[0]
-        if n == 1:   # scipy divides
-            return b / a
-        factors, pivots, info = scipy.linalg.lapack.dsytrf(a, lower=0, lwork=_sytrf_work(n))
-        if info == 0:
-            x, info = scipy.linalg.lapack.dsytrs(factors, pivots, b, lower=0)
-            if info == 0:
-                return np.ascontiguousarray(x)
+            and np.isfinite(a).all() and np.isfinite(b).all() and _same_as_scipy()):
+        x = _sytrf_solve(a, b)
+        if x is not None:
+            return x
     return scipy.linalg.solve(a, b, assume_a="sym")
+
+
+def _sytrf_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """x of a x = b by ?sytrf (upper, the optimal work size) and ?sytrs, C order; None if singular."""
+    n = a.shape[0]
+    if n == 1:   # scipy divides
+        return b / a
+    factors, pivots, info = scipy.linalg.lapack.dsytrf(a, lower=0, lwork=_sytrf_work(n))
+    if info != 0:
+        return None
+    x, info = scipy.linalg.lapack.dsytrs(factors, pivots, b, lower=0)
+    return np.ascontiguousarray(x) if info == 0 else None
+
+
+_SAME_AS_SCIPY: list = []   # [bool] once checked
+
+
+def _same_as_scipy() -> bool:
+    """Whether _sytrf_solve is the installed scipy's solve(assume_a="sym"), to the bit, on a test
+    system (an indefinite 9 × 9, where ?sysv's and ?sytrf + ?sytrs's roundings differ)."""
+    if not _SAME_AS_SCIPY:
+        rng = np.random.default_rng(20261215)
+        a = rng.standard_normal((9, 9))
+        a = a + a.T
+        b = rng.standard_normal((9, 4))
+        x = _sytrf_solve(a, b)
+        _SAME_AS_SCIPY.append(x is not None and x.tobytes() == scipy.linalg.solve(a, b, assume_a="sym").tobytes())
+    return _SAME_AS_SCIPY[0]
 
 
 _SYTRF_WORK: dict = {}   # n -> ?sytrf's optimal work size (the blocked algorithm's, as scipy asks)
