@@ -261,12 +261,14 @@ def linearise(model, x: np.ndarray, terms=None, evaluation: Evaluation | None = 
     ``like``: the linearisation of a model of the same structure (a study's variant is warm-started
     from its nominal model's equilibrium), whose rounding scale ``magnitude`` this one takes over
     when :func:`same_rounding_scale` finds the two alike (otherwise it is computed, as without
-    ``like``). The scale decides only whether an eigenvalue is rounding (analysis/modes.py: a zero
-    mode's ω² is ~ε × the scale, a mode's ≥ ~1e-10 × it for the bundled models, and the threshold
-    is 64 ε): any scale of the right order of magnitude makes the same decisions, and a variant
-    with the same terms on the same coordinates, whose Hessian sums and mass and damping matrices
-    are within a factor 2 of the other's entry by entry, has one. Computing it costs about half of
-    the linearisation (every wire's bending blocks, which only the Q bookkeeping needs otherwise).
+    ``like``). The scale decides only whether an eigenvalue is rounding (analysis/modes.py: zero
+    when |ω²| ≤ 64 ε × the mode's own scale; a zero mode's ω² is a few ε of it, a mode's at least
+    3e-9 of it in the bundled models and 7e-13, fifty times the threshold, in KAGRA's ETMX), so a
+    scale of the right size makes the same decisions. A variant with the same terms on the same
+    coordinates whose Hessian sums, mass and damping matrices have row maxima within ALIKE of the
+    other's is taken to have one (a heuristic of the scale's size, not a bound). Computing it costs
+    about half of the linearisation (every wire's bending blocks, which otherwise only the Q
+    bookkeeping needs). The scale taken over is the same array: read it, never write it.
     """
     terms = model.terms if terms is None else terms
     if evaluation is None:
