@@ -282,3 +282,25 @@ def test_a_variants_lossy_parts_are_those_of_its_own_linearisation():
             assert a.context.tension == b.context.tension
     np.testing.assert_array_equal(eq.matrices.K, own.K)
     np.testing.assert_array_equal(eq.matrices.M, own.M)
+
+
+def test_a_bare_name_evaluates_as_the_expression_evaluator_gives_it():
+    from sus_cli.mechanics.expressions import ExpressionError
+    from sus_cli.model.parameters import evaluate
+
+    rng = np.random.default_rng(11)
+    for value in [39.6, -0.0, 0.0, 1e-300, -2.5e12, *rng.standard_normal(5)]:
+        namespace = {"m3": float(value), "pi": 3.0}   # a parameter shadows a constant, in both routes
+        bare, parsed = evaluate("m3", namespace), evaluate("(m3)", namespace)   # "(m3)": the evaluator's
+        assert np.float64(bare).tobytes() == np.float64(parsed).tobytes() == np.float64(value).tobytes()
+        assert type(bare) is type(parsed) is float
+        assert evaluate("pi", namespace) == evaluate("(pi)", namespace) == 3.0
+    assert evaluate("pi", {}) == evaluate("(pi)", {}) == np.pi
+    for namespace, message in [({}, "undefined name 'm3'"), ({"m3": float("nan")}, "must be a finite number"),
+                               ({"m3": True}, "does not give a number")]:
+        for text in ("m3", "(m3)"):
+            with pytest.raises(ExpressionError, match=message):
+                evaluate(text, namespace)
+    assert evaluate("m3", {"m3": 2 + 1e-20j}) == evaluate("(m3)", {"m3": 2 + 1e-20j})   # a complex step's
+    with pytest.raises(ExpressionError, match="finite"):
+        evaluate("inf", {"inf": 1.0})

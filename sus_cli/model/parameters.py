@@ -111,7 +111,9 @@ def evaluate(expression, namespace: dict[str, float]) -> float:
         key = hit = None
     if hit is not None:
         return hit
-    value = _evaluate(expression, namespace)
+    value = _value_of_name(expression, namespace)
+    if value is None:
+        value = _evaluate(expression, namespace)
     if key is not None:
         if len(_VALUES) >= MAX_CACHED_VALUES:
             _VALUES.clear()
@@ -128,6 +130,19 @@ def _value_key(value):
     if isinstance(value, float) and value == 0.0:
         return (0.0, math.copysign(1.0, value))
     return value
+
+
+def _value_of_name(expression: str, namespace: dict) -> float | None:
+    """A bare name of ``namespace`` holding a float (``mass: m3``, ``inertia: [I3x, I3y, I3y]``): its
+    value, as the evaluator gives it (the namespace before the constants), without building the
+    evaluator's names; None for anything else (the evaluator then decides, and words its errors)."""
+    if not expression.isidentifier() or expression.startswith("_"):
+        return None
+    value = namespace.get(expression)
+    if type(value) is not float:
+        return None
+    _refuse_non_finite_word(expression)
+    return finite(value, f"expression {short(expression)} ")
 
 
 def _evaluate(expression: str, namespace: dict) -> float:
