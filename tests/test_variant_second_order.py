@@ -211,3 +211,20 @@ def test_a_studys_processes_decide_alike():
     here = run_sweep(study, variants)
     assert variants.nominal_equilibrium.curvature is None
     assert np.array_equal(in_worker.frequencies, here.frequencies)
+
+
+def test_a_shallow_copy_is_copy_copys():
+    import copy
+
+    from sus_cli.mechanics.equilibrium import shallow_copy
+
+    for term in load_model("quad-full").compiled.terms:
+        mine, theirs = shallow_copy(term), copy.copy(term)
+        assert type(mine) is type(theirs) and mine is not term
+        assert vars(mine).keys() == vars(theirs).keys()
+        assert all(vars(mine)[k] is vars(theirs)[k] for k in vars(theirs))
+
+    class Own:
+        def __copy__(self):
+            return "its own"
+    assert shallow_copy(Own()) == "its own"   # a class with its own protocol gets copy.copy

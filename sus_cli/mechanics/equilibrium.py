@@ -135,7 +135,7 @@ def _diagnosis(model, budget) -> str:
 def _solve(model, budget, start=None) -> Equilibrium:
     order = model.order
     names = model.names
-    terms = [copy.copy(t) for t in model.terms]  # solved values go on copies; the compiled model stays nominal
+    terms = [shallow_copy(t) for t in model.terms]  # solved values go on copies; the compiled model stays nominal
     solved = {id(original): term for original, term in zip(model.terms, terms)}
     wire_terms = {w.name: solved[id(w.term)] for w in model.wires}
     flat_springs = [t for t in terms if isinstance(t, Spring) and t.flat_slots]
@@ -259,6 +259,20 @@ def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference
         return None
     budget.spend(2 * len(changed))
     return Difference(reference, terms, changed)
+
+
+def shallow_copy(term):
+    """``copy.copy(term)`` (the same attributes, shared): for a plain class, its dictionary copied
+    directly (a fifth of copy.copy's protocol, which a study pays per term and variant)."""
+    cls = term.__class__
+    if (cls.__reduce_ex__ is object.__reduce_ex__ and cls.__reduce__ is object.__reduce__
+            and getattr(cls, "__getstate__", object.__getstate__) is object.__getstate__
+            and not hasattr(cls, "__copy__") and not hasattr(cls, "__setstate__") and not hasattr(cls, "__slots__")
+            and hasattr(term, "__dict__")):
+        new = cls.__new__(cls)
+        new.__dict__.update(term.__dict__)
+        return new
+    return copy.copy(term)
 
 
 def _curvature(start: Equilibrium, terms, free, loaded, flat, order) -> ResidualCurvature | None:
