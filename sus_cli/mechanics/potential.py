@@ -441,15 +441,22 @@ class SpringBatch:
         q = np.einsum("kji,kjl->kil", ra, rb)
         qg = np.concatenate([np.einsum("kjin,kjl->kiln", rag[..., :m], rb),
                              np.einsum("kji,kjln->kiln", ra, rbg)], axis=3)
+        stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
+        load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
+        # the angles' Hessians reach the energy's only through their forces (K_s Δ − f)_angle, which
+        # are exact zeros when no spring has an angular stiffness or preload (flat blades): then
+        # they are left out (their gradients, in Δ's Jacobian, are still computed)
+        angular = hessian and bool(stiffness[:, 3:].any() or stiffness[:, :, 3:].any() or load[:, 3:].any())
         if hessian:
             rah = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a)
-            rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
             vh = np.zeros((k_count, 3, s, s))
             vh[:, :, :m, :m] = -oah
             vh[:, :, m:, m:] = obh
             cross = np.einsum("kjin,kjm->kinm", rag, vg)
             dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
             dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
+        if angular:
+            rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
             qh = np.zeros((k_count, 3, 3, s, s))
             qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
             qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
@@ -457,23 +464,22 @@ class SpringBatch:
             qh[..., :m, m:] = cross
             qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
             angles = [(a.val, a.grad, a.hess) for a in euler_angles(Jet(q, qg, qh), order)]
-        else:
+        else:   # the same values and gradients as the jets
             angles = [(val, grad, None) for val, grad in euler_angle_gradients(q, qg, order)]
         delta = np.concatenate([dp, np.stack([a[0] for a in angles], axis=1)], axis=1)
         dg = np.concatenate([dpg, np.stack([a[1] for a in angles], axis=1)], axis=1)
         onehot = self.onehot
         dg = dg @ onehot
-        stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
-        load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
         ks = 0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))
         force = np.einsum("kij,kj->ki", ks, delta) - load
         val = 0.5 * np.einsum("ki,kij,kj->k", delta, stiffness, delta) - np.einsum("ki,ki->k", load, delta)
         grad = np.einsum("ki,kiu->ku", force, dg)
         hess = None
         if hessian:
-            dh = np.concatenate([dph, np.stack([a[2] for a in angles], axis=1)], axis=1)
+            # Σ_i force_i ∇²Δ_i: over the positions alone when the angles' forces are zeros
+            dh = np.concatenate([dph, np.stack([a[2] for a in angles], axis=1)], axis=1) if angular else dph
             dh = np.swapaxes(onehot, 1, 2)[:, None] @ dh @ onehot[:, None]
-            hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
+            hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force[:, :dh.shape[1]], dh)
         return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg}
 
 
