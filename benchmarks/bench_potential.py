@@ -28,12 +28,14 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 # main before the faster evaluation (the commit this benchmark was written against)
 BASELINE = "93e12fba2f094a24eaa01370128e7af491d8c5db"
-BASELINE_FILES = ("potential",)   # the mechanics modules read at the baseline commit
+# the functions of other modules the potential calls that changed with it: the baseline calls
+# their versions at the baseline commit (the classes, which it must share, are the current ones)
+BASELINE_FUNCTIONS = {"kinematics": ("rotation_derivatives_batch",)}
 
 
-def baseline_potential(commit: str):
-    """The potential module as it was at ``commit``, importing the current package's other modules."""
-    name = "potential"
+def baseline_module(commit: str, name: str):
+    """The module ``sus_cli.mechanics.<name>`` as it was at ``commit``, under a name of its own,
+    importing the current package's other modules."""
     source = subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:sus_cli/mechanics/{name}.py"],
                             check=True, capture_output=True, text=True).stdout
     spec = importlib.util.spec_from_loader(f"sus_cli.mechanics._baseline_{name}", loader=None)
@@ -42,6 +44,17 @@ def baseline_potential(commit: str):
     sys.modules[spec.name] = module
     exec(compile(source, f"{commit[:10]}:sus_cli/mechanics/{name}.py", "exec"), module.__dict__)
     return module
+
+
+def baseline_potential(commit: str):
+    """The potential module as it was at ``commit``, calling the functions of BASELINE_FUNCTIONS as
+    they were then."""
+    potential = baseline_module(commit, "potential")
+    for name, functions in BASELINE_FUNCTIONS.items():
+        module = baseline_module(commit, name)
+        for function in functions:
+            setattr(potential, function, getattr(module, function))
+    return potential
 
 
 def largest_differences(a, b) -> tuple[float, float, float]:

@@ -84,32 +84,48 @@ _CHOICE_ARRAY = np.array(_DERIVATIVE_CHOICES)
 
 def rotation_derivatives_batch(angles: np.ndarray, order=ORDER_LIGO):
     """:func:`rotation_derivatives` of many angle triples at once: ``angles`` (B, 3) →
-    R (B, 3, 3), dR/dθ (B, 3, 3, 3) and d²R/dθdθ (B, 3, 3, 3, 3), the same 13 products per triple."""
+    R (B, 3, 3), dR/dθ (B, 3, 3, 3) and d²R/dθdθ (B, 3, 3, 3, 3), the same 13 products per triple
+    (the same numbers to the bit). The derivatives are views of the stacked products."""
     angles = np.asarray(angles, dtype=float).reshape(-1, 3)
-    factors, slots = [], []
-    for axis, slot in order:
-        c, s = np.cos(angles[:, slot]), np.sin(angles[:, slot])
-        i, j = [(1, 2), (2, 0), (0, 1)][axis]
-        r = np.zeros((angles.shape[0], 3, 3))
-        r[:, axis, axis] = 1.0
-        r[:, i, i] = c
-        r[:, j, j] = c
-        r[:, i, j] = -s
-        r[:, j, i] = s
-        g = _GENERATORS[axis]
-        rg = r @ g
-        factors.append(np.stack([r, rg, rg @ g], axis=1))   # (B, choice, 3, 3)
-        slots.append(slot)
+    key = order if isinstance(order, tuple) else tuple(map(tuple, order))
+    layout = _BATCH_LAYOUTS.get(key)
+    if layout is None:
+        layout = _BATCH_LAYOUTS[key] = _batch_layout(key)
+    slots, (factor, row, col), generators, first, second = layout
+    b = angles.shape[0]
+    c, s = np.cos(angles[:, slots]), np.sin(angles[:, slots])   # (B, factor) in the product's order
+    r = np.zeros((b, 3, 3, 3))                                   # the three axis rotations A_k
+    r[:, factor, row, col] = np.concatenate([np.ones((b, 3)), c, c, -s, s], axis=1)
+    rg = r @ generators
+    factors = np.stack([r, rg, rg @ generators], axis=2)        # (B, factor, choice, 3, 3)
     choices = _CHOICE_ARRAY
-    products = factors[0][:, choices[:, 0]] @ factors[1][:, choices[:, 1]] @ factors[2][:, choices[:, 2]]
-    d1 = np.zeros(angles.shape[:1] + (3, 3, 3))
-    d2 = np.zeros(angles.shape[:1] + (3, 3, 3, 3))
-    for (k, m), p in zip(_DERIVATIVE_SLOTS, range(1, 13)):
-        if m is None:
-            d1[..., slots[k]] = products[:, p]
-        else:
-            d2[..., slots[k], slots[m]] = products[:, p]
+    products = factors[:, 0, choices[:, 0]] @ factors[:, 1, choices[:, 1]] @ factors[:, 2, choices[:, 2]]
+    d1 = np.moveaxis(products[:, first], 1, -1)
+    d2 = np.moveaxis(products[:, second], (1, 2), (-2, -1))
     return products[:, 0], d1, d2
+
+
+_BATCH_LAYOUTS: dict = {}   # rotation order -> its index arrays (rotation_derivatives_batch)
+
+
+def _batch_layout(order):
+    """For a rotation order: the angle slot of each factor, where each factor's 1, cos, cos, −sin,
+    sin go (factor, row, column), the factors' generators, and which of the 13 products is
+    dR/dθ_slot and d²R/dθ_slot dθ_slot' (indexed by slot)."""
+    slots = np.array([slot for _, slot in order])
+    factor, row, col = [], [], []
+    for part in range(5):
+        for k, (axis, _) in enumerate(order):
+            i, j = [(1, 2), (2, 0), (0, 1)][axis]
+            factor.append(k)
+            row.append((axis, i, j, i, j)[part])
+            col.append((axis, i, j, j, i)[part])
+    generators = np.array([_GENERATORS[axis] for axis, _ in order])
+    position = np.empty(3, dtype=int)   # the factor of each angle slot
+    position[slots] = np.arange(3)
+    first = 1 + position
+    second = 4 + 3 * position[:, None] + position[None, :]
+    return slots, (np.array(factor), np.array(row), np.array(col)), generators, first, second
 
 
 def euler_angles(rot: Jet, order=ORDER_LIGO):

@@ -109,6 +109,11 @@ class FrameTable:
         self.slider_rot = np.array([np.eye(3) if p[2] is None else p[2] for p in parents])
         self.slider_anchor = np.array([f.anchor for f in floats])
         self.slider_width = np.array([len(p[0].deps) for p in parents], dtype=int)
+        # a parent's offset without a rotation (C_p = I) is skipped in the products (exact: C_p b = b)
+        self.slider_turned = any(p[2] is not None for p in parents)
+        # the floats by their parent's width: where their columns go (Frame.deps order)
+        self.slider_groups = [(int(w), np.nonzero(self.slider_width == w)[0]) for w in np.unique(self.slider_width)]
+        self.slider_groups = [(w, j, self.sliders[j]) for w, j in self.slider_groups]
         k_max = max(len(f.free) for f in floats)
         self.slider_axes = np.zeros((len(floats), 3, k_max))      # t = axes @ x[free]
         self.slider_free = np.full((len(floats), k_max), n, dtype=int)
@@ -155,24 +160,24 @@ class FrameTable:
         p, s = self.slider_parent, self.sliders
         c = self.slider_rot
         t = np.einsum("fsk,fk->fs", self.slider_axes, np.append(x, 0.0)[self.slider_free])
-        local = self.slider_at + np.einsum("fij,fj->fi", c, self.slider_anchor + t)
-        columns = c @ self.slider_axes          # ∂local/∂x_free, (F, 3, k)
+        turned = self.slider_turned
+        local = self.slider_at + (np.einsum("fij,fj->fi", c, self.slider_anchor + t) if turned
+                                  else self.slider_anchor + t)
+        columns = c @ self.slider_axes if turned else self.slider_axes   # ∂local/∂x_free, (F, 3, k)
         hessian = rot_hess is not None
         rp, rgp = rot[p], rot_grad[p]
         origin[s] = origin[p] + np.einsum("fij,fj->fi", rp, local)
         og = origin_grad[p] + np.einsum("fijn,fj->fin", rgp, local)
         free_grad = rp @ columns                 # (F, 3, k)
-        rot[s] = rp @ c
-        rg = np.einsum("fijn,fjk->fikn", rgp, c)
+        rot[s] = rp @ c if turned else rp
+        rg = np.einsum("fijn,fjk->fikn", rgp, c) if turned else rgp
         if hessian:
             rhp = rot_hess[p]
             oh = origin_hess[p] + np.einsum("fijnm,fj->finm", rhp, local)
             cross = np.einsum("fijn,fjk->fink", rgp, columns)   # ∂²/∂(parent) ∂(free)
-            rh = np.einsum("fijnm,fjk->fiknm", rhp, c)
+            rh = np.einsum("fijnm,fjk->fiknm", rhp, c) if turned else rhp
         k = columns.shape[-1]
-        for w in np.unique(self.slider_width):   # the free columns follow the parent's (Frame.deps order)
-            j = np.nonzero(self.slider_width == w)[0]
-            row = s[j]
+        for w, j, row in self.slider_groups:   # the free columns follow the parent's (Frame.deps order)
             origin_grad[row, :, :w] = og[j, :, :w]
             origin_grad[row, :, w:w + k] = free_grad[j]
             rot_grad[row, :, :, :w] = rg[j, :, :, :w]
