@@ -232,22 +232,37 @@ class WireBatch:
         c2 = np.array([eye if c is None else c for c in self.const2]).reshape(-1, 3, 3)
         self.c1, self.c2 = c1, c2
         self.relative = c2 @ np.swapaxes(c1, 1, 2)   # C2 C1ᵀ: Q = R2 C2 C1ᵀ R1ᵀ
+        # ends on offsets without a rotation skip the product with the identity (exact)
+        self.turned1 = any(c is not None for c in self.const1)
+        self.turned2 = any(c is not None for c in self.const2)
+        self.point_rows = np.concatenate([self.rows1, self.rows2])
         self.index, self.onehot = layout or _fold_layout(wires, table, self.rows1, self.rows2, n)
         self.slot = {id(w): k for k, w in enumerate(wires)}
         self.torsion = np.array([bool(w.torsion) for w in wires])
 
-    def evaluate(self, poses) -> dict:
+    def numbers(self) -> np.ndarray:
+        """The wires' current numbers, (W, 10): their two ends (flexure points) in their frames,
+        k, l0, κ0 (0 without torsion) and dκ/dl (:meth:`Wire.batch_numbers`)."""
+        return np.array([w.batch_numbers() for w in self.wires]).reshape(-1, 10)
+
+    def point_locals(self, numbers: np.ndarray) -> np.ndarray:
+        """The two ends' points in their root frames (2W, 3): end 1's, then end 2's."""
+        e1, e2 = numbers[:, 0:3], numbers[:, 3:6]
+        b1 = self.at1 + (np.einsum("wij,wj->wi", self.c1, e1) if self.turned1 else e1)
+        b2 = self.at2 + (np.einsum("wij,wj->wi", self.c2, e2) if self.turned2 else e2)
+        return np.concatenate([b1, b2])
+
+    def evaluate(self, poses, numbers, ends) -> dict:
         """Energies, gradients and Hessians (W,), (W, U), (W, U, U) over each wire's own
         coordinates, with the lengths, twists and chords they are built from (Hessians None for
-        poses without them)."""
+        poses without them); ``numbers`` from :meth:`numbers`, ``ends`` the points of
+        :meth:`point_locals` (value, gradient, Hessian)."""
         wires = self.wires
         hessian = poses[5] is not None
-        ends = [w.ends() for w in wires]
-        b1 = self.at1 + np.einsum("wij,wj->wi", self.c1, np.array([e[0] for e in ends]).reshape(-1, 3))
-        b2 = self.at2 + np.einsum("wij,wj->wi", self.c2, np.array([e[1] for e in ends]).reshape(-1, 3))
-        p1, g1, h1 = points(poses, self.rows1, b1)
-        p2, g2, h2 = points(poses, self.rows2, b2)
-        w_count, m = len(wires), g1.shape[-1]
+        w_count = len(wires)
+        (p1, p2), (g1, g2) = (ends[0][:w_count], ends[0][w_count:]), (ends[1][:w_count], ends[1][w_count:])
+        h1, h2 = (ends[2][:w_count], ends[2][w_count:]) if hessian else (None, None)
+        m = g1.shape[-1]
         s = 2 * m
         # the chord d = p2 − p1 over the slots (end 1's coordinates, then end 2's)
         d = p2 - p1
@@ -266,8 +281,7 @@ class WireBatch:
                   + (np.einsum("win,wim->wnm", dg, dg) - lg[:, :, None] * lg[:, None, :]) / length[:, None, None])
         length_grad, length_hess = _fold(lg, lh, self.onehot)
         out = {"length": length, "d": d, "d_grad": dg, "length_grad": length_grad}
-        stiffness = np.array([w.stiffness for w in wires])
-        l0 = np.array([w.unstretched_length for w in wires])
+        stiffness, l0 = numbers[:, 6], numbers[:, 7]
         stretch = length - l0
         val = 0.5 * stiffness * stretch * stretch
         grad = (stiffness * stretch)[:, None] * length_grad
@@ -278,9 +292,7 @@ class WireBatch:
         if self.torsion.any():
             theta, theta_grad, theta_hess = self._twist(poses, d, dg, dh, length, lg, lh, m)
             out["theta"], out["theta_grad"] = theta, theta_grad
-            kappa0 = np.array([w.torsion_stiffness if w.torsion else 0.0 for w in wires])
-            dkappa = np.array([w.stiffness * (w.polar_moment / w.area) / w.unstretched_length
-                               if w.torsion and w.fixed_torsion_stiffness is None else 0.0 for w in wires])
+            kappa0, dkappa = numbers[:, 8], numbers[:, 9]
             kappa = kappa0 + dkappa * stretch
             half = 0.5 * dkappa * theta * theta
             val = val + 0.5 * kappa * theta * theta
@@ -422,15 +434,21 @@ class SpringBatch:
         self.c_b = np.array([eye if a[2] is None else a[2] for a in anchors_b]).reshape(-1, 3, 3)
         self.index, self.onehot = layout or _fold_layout(springs, table, self.rows_a, self.rows_b, n)
         self.slot = {id(t): k for k, t in enumerate(springs)}
+        self.point_rows = np.concatenate([self.rows_a, self.rows_b])
+        self.point_local = np.concatenate([self.at_a, self.at_b])
 
-    def evaluate(self, poses, order) -> dict:
+    def evaluate(self, poses, order, origins) -> dict:
+        """``origins``: the points of ``point_local`` (frame A's origins, then B's: value,
+        gradient, Hessian)."""
         from .jet import Jet
 
         _, _, _, rot, rot_grad, rot_hess = poses
         hessian = rot_hess is not None
-        oa, oag, oah = points(poses, self.rows_a, self.at_a)
-        ob, obg, obh = points(poses, self.rows_b, self.at_b)
-        k_count, m = oa.shape[0], oag.shape[-1]
+        k_count = len(self.springs)
+        oa, ob = origins[0][:k_count], origins[0][k_count:]
+        oag, obg = origins[1][:k_count], origins[1][k_count:]
+        oah, obh = (origins[2][:k_count], origins[2][k_count:]) if hessian else (None, None)
+        m = oag.shape[-1]
         s = 2 * m
         ra = rot[self.rows_a] @ self.c_a
         rag = np.zeros((k_count, 3, 3, s))
@@ -514,10 +532,12 @@ class GravityBatch:
         self.local = np.array([a[1] for a in anchors]).reshape(-1, 3)
         self.index = table.index[self.rows]
         self.slot = {id(t): k for k, t in enumerate(terms)}
+        self.point_rows, self.point_local = self.rows, self.local
 
-    def evaluate(self, poses) -> dict:
+    def evaluate(self, origins) -> dict:
+        """``origins``: the points of ``point_local`` (value, gradient, Hessian)."""
         load = np.array([-t.mass * t.g_vector for t in self.terms]).reshape(-1, 3)
-        p, g, h = points(poses, self.rows, self.local)
+        p, g, h = origins
         return {"val": np.einsum("ki,ki->k", p, load), "grad": np.einsum("ki,kin->kn", load, g),
                 "hess": None if h is None else np.einsum("ki,kinm->knm", load, h)}
 
@@ -597,6 +617,11 @@ class Potential:
             if batch is not None:
                 batch.positions = positions
         self.other_positions = layout.other_positions
+        # every batch's points come from one product (wires' ends, springs' and weights' origins)
+        batches = [b for b in (self.wires, self.springs, self.weights) if b is not None]
+        self.point_rows = np.concatenate([b.point_rows for b in batches]) if batches else None
+        bounds = np.cumsum([0] + [len(b.point_rows) for b in batches]).tolist()
+        self.point_slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
         self.order_grad, self.order_hess = layout.order_grad, layout.order_hess
         self.flat_grad, self.flat_hess = layout.flat_grad, layout.flat_hess
 
@@ -648,9 +673,16 @@ class Potential:
         None, every other number the same; what a Newton step that keeps an earlier Hessian needs)."""
         shared: dict = {}
         poses = self.table.poses(x, self.order, shared, hessian) if self.table.roots else None
-        wires = self.wires.evaluate(poses) if self.wires is not None else None
-        weights = self.weights.evaluate(poses) if self.weights is not None else None
-        springs = self.springs.evaluate(poses, self.order) if self.springs is not None else None
+        wires = weights = springs = None
+        if self.point_rows is not None:
+            numbers = self.wires.numbers() if self.wires is not None else None
+            local = [self.wires.point_locals(numbers)] if self.wires is not None else []
+            local += [b.point_local for b in (self.springs, self.weights) if b is not None]
+            every = points(poses, self.point_rows, np.concatenate(local) if len(local) > 1 else local[0])
+            parts = iter([tuple(None if a is None else a[part] for a in every) for part in self.point_slices])
+            wires = self.wires.evaluate(poses, numbers, next(parts)) if self.wires is not None else None
+            springs = self.springs.evaluate(poses, self.order, next(parts)) if self.springs is not None else None
+            weights = self.weights.evaluate(next(parts)) if self.weights is not None else None
         grads, hesses = [], []
         values = np.zeros(len(self.terms))   # each term's energy, summed in the model's order below
         for state, batch in ((wires, self.wires), (weights, self.weights), (springs, self.springs)):
