@@ -25,6 +25,7 @@ Units: SI (J, N, N·m, m).
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -240,6 +241,14 @@ class WireBatch:
         self.slot = {id(w): k for k, w in enumerate(wires)}
         self.torsion = np.array([bool(w.torsion) for w in wires])
 
+    def with_terms(self, wires: list) -> "WireBatch":
+        """The batch of these wires, hanging on the same frames as this batch's (its arrays shared)."""
+        batch = copy.copy(self)
+        batch.wires = wires
+        batch.slot = {id(w): k for k, w in enumerate(wires)}
+        batch.torsion = np.array([bool(w.torsion) for w in wires])
+        return batch
+
     def numbers(self) -> np.ndarray:
         """The wires' current numbers, (W, 10): their two ends (flexure points) in their frames,
         k, l0, κ0 (0 without torsion) and dκ/dl (:meth:`Wire.batch_numbers`)."""
@@ -437,6 +446,13 @@ class SpringBatch:
         self.point_rows = np.concatenate([self.rows_a, self.rows_b])
         self.point_local = np.concatenate([self.at_a, self.at_b])
 
+    def with_terms(self, springs: list) -> "SpringBatch":
+        """The batch of these springs, on the same frames as this batch's (its arrays shared)."""
+        batch = copy.copy(self)
+        batch.springs = springs
+        batch.slot = {id(t): k for k, t in enumerate(springs)}
+        return batch
+
     def evaluate(self, poses, order, origins) -> dict:
         """``origins``: the points of ``point_local`` (frame A's origins, then B's: value,
         gradient, Hessian)."""
@@ -525,7 +541,7 @@ def _fold_layout(terms, table, rows_a, rows_b, n):
 class GravityBatch:
     """All weights m g z of a term list at once: −m g · p of each weight's frame origin."""
 
-    def __init__(self, terms: list, table: FrameTable):
+    def __init__(self, terms: list, table: FrameTable, n: int = 0, layout=None):
         self.terms = terms
         anchors = [anchor(t.frame) for t in terms]
         self.rows = np.array([table.row[id(a[0])] for a in anchors], dtype=int)
@@ -533,6 +549,13 @@ class GravityBatch:
         self.index = table.index[self.rows]
         self.slot = {id(t): k for k, t in enumerate(terms)}
         self.point_rows, self.point_local = self.rows, self.local
+
+    def with_terms(self, terms: list) -> "GravityBatch":
+        """The batch of these weights, on the same frames as this batch's (its arrays shared)."""
+        batch = copy.copy(self)
+        batch.terms = terms
+        batch.slot = {id(t): k for k, t in enumerate(terms)}
+        return batch
 
     def evaluate(self, origins) -> dict:
         """``origins``: the points of ``point_local`` (value, gradient, Hessian)."""
@@ -559,11 +582,30 @@ class Layout:
     order_hess: np.ndarray | None = None
     flat_grad: np.ndarray | None = None
     flat_hess: np.ndarray | None = None
+    wires_rows: tuple | None = None   # the table rows of the wires' two ends
+    springs_rows: tuple | None = None
+    batches: list = field(default_factory=lambda: [None, None, None])   # (frames, last batch on them):
+                                                                          # wires, weights, springs
+    point_rows: np.ndarray | None = None          # the table rows of every batch's points, in one
+    point_slices: list = field(default_factory=list)   # each batch's part of them
 
 
 MAX_SUBSETS = 64   # subset evaluations kept per evaluation (a study's kinds of variant)
 _LAYOUTS: dict = {}   # structure key -> Layout, for the models in use (oldest dropped first)
 MAX_LAYOUTS = 16
+_LAYOUTS_BY_FRAMES: dict = {}   # the ids of the batched terms' frames, kinds, coordinates -> (frames, key, Layout)
+
+
+def _keep(cache: dict, key, value, size: int):
+    """cache[key] = value, the oldest entry dropped first beyond ``size``."""
+    if len(cache) >= size:
+        cache.pop(next(iter(cache)))
+    cache[key] = value
+
+
+def _same_objects(a: tuple, b: tuple) -> bool:
+    """Whether two tuples hold the same objects (an id may be reused once its object is gone)."""
+    return len(a) == len(b) and all(p is q for p, q in zip(a, b))
 
 
 class Potential:
@@ -585,43 +627,50 @@ class Potential:
         springs = [t for t in self.terms if type(t) is Spring]
         batched = {id(t) for t in wires + weights + springs}
         self.others = [t for t in self.terms if id(t) not in batched]
-        roots = {}
-        for t in wires:
-            for frame in (t.frame1, t.frame2):
-                root = anchor(frame)[0]
-                roots.setdefault(id(root), root)
-        for t in weights:
-            root = anchor(t.frame)[0]
-            roots.setdefault(id(root), root)
-        for t in springs:
-            for frame in (t.frame_a, t.frame_b):
-                root = anchor(frame)[0]
-                roots.setdefault(id(root), root)
-        # the structure: the terms' kinds and coordinates, and the frames they hang on (a study's
-        # variants share the nominal model's frames, so they share one layout)
-        key = (n, tuple(order), tuple(roots), tuple((type(t), t.deps) for t in self.terms))
-        layout = _LAYOUTS.get(key)
-        if layout is not None and not all(a is b for a, b in zip(layout.roots, roots.values())):
-            layout = None   # an id reused by another frame: not this structure
+        kinds = (wires, weights, springs)
+        frames = (tuple(f for t in wires for f in (t.frame1, t.frame2)), tuple(t.frame for t in weights),
+                  tuple(f for t in springs for f in (t.frame_a, t.frame_b)))
+        types = tuple((type(t), t.deps) for t in self.terms)
+        # the structure: the terms' kinds and coordinates, and the root frames they hang on (a
+        # study's variants share the nominal model's frames, so they share one layout); found
+        # first by the frames themselves (frames are not changed once built)
+        every_frame = frames[0] + frames[1] + frames[2]
+        by_frames = (n, tuple(order), tuple(map(id, every_frame)), types)
+        entry = _LAYOUTS_BY_FRAMES.get(by_frames)
+        layout = None
+        if entry is not None and _same_objects(entry[0], every_frame) and _LAYOUTS.get(entry[1]) is entry[2]:
+            layout = entry[2]   # (the structure's layout while it is kept)
         if layout is None:
-            layout = self._layout(list(roots.values()), wires, weights, springs)
-            if len(_LAYOUTS) >= MAX_LAYOUTS:
-                _LAYOUTS.pop(next(iter(_LAYOUTS)))
-            _LAYOUTS[key] = layout
+            roots = {}
+            for frame in every_frame:
+                root = anchor(frame)[0]
+                roots.setdefault(id(root), root)
+            key = (n, tuple(order), tuple(roots), types)
+            layout = _LAYOUTS.get(key)
+            if layout is not None and not all(a is b for a, b in zip(layout.roots, roots.values())):
+                layout = None   # an id reused by another frame: not this structure
+            if layout is None:
+                layout = self._layout(list(roots.values()), wires, weights, springs)
+                _keep(_LAYOUTS, key, layout, MAX_LAYOUTS)
+            _keep(_LAYOUTS_BY_FRAMES, by_frames, (every_frame, key, layout), 4 * MAX_LAYOUTS)
         self.table = layout.table
-        self.wires = WireBatch(wires, self.table, n, layout.wires) if wires else None
-        self.weights = GravityBatch(weights, self.table) if weights else None
-        self.springs = SpringBatch(springs, self.table, n, layout.springs) if springs else None
-        for batch, positions in ((self.wires, layout.wire_positions), (self.weights, layout.weight_positions),
-                                 (self.springs, layout.spring_positions)):
-            if batch is not None:
-                batch.positions = positions
+        # each batch's arrays of its frames (rows, attachment offsets) are those of the last batch
+        # of this layout on the same frames
+        batches = []
+        for k, (cls, members) in enumerate(zip((WireBatch, GravityBatch, SpringBatch), kinds)):
+            batch = None
+            if members:
+                last = layout.batches[k]
+                if last is not None and _same_objects(last[0], frames[k]):
+                    batch = last[1].with_terms(members)
+                else:
+                    batch = cls(members, self.table, n, (layout.wires, None, layout.springs)[k])
+                    batch.positions = (layout.wire_positions, layout.weight_positions, layout.spring_positions)[k]
+                    layout.batches[k] = (frames[k], batch)
+            batches.append(batch)
+        self.wires, self.weights, self.springs = batches
         self.other_positions = layout.other_positions
-        # every batch's points come from one product (wires' ends, springs' and weights' origins)
-        batches = [b for b in (self.wires, self.springs, self.weights) if b is not None]
-        self.point_rows = np.concatenate([b.point_rows for b in batches]) if batches else None
-        bounds = np.cumsum([0] + [len(b.point_rows) for b in batches]).tolist()
-        self.point_slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+        self.point_rows, self.point_slices = layout.point_rows, layout.point_slices
         self.order_grad, self.order_hess = layout.order_grad, layout.order_hess
         self.flat_grad, self.flat_hess = layout.flat_grad, layout.flat_hess
 
@@ -636,13 +685,16 @@ class Potential:
         index = {}
         if wires:
             a1, a2 = ([table.row[id(anchor(getattr(w, f))[0])] for w in wires] for f in ("frame1", "frame2"))
-            layout.wires = _fold_layout(wires, table, np.array(a1, dtype=int), np.array(a2, dtype=int), n)
+            layout.wires_rows = (np.array(a1, dtype=int), np.array(a2, dtype=int))
+            layout.wires = _fold_layout(wires, table, *layout.wires_rows, n)
             index["wires"] = layout.wires[0]
         if weights:
-            index["weights"] = table.index[np.array([table.row[id(anchor(t.frame)[0])] for t in weights], dtype=int)]
+            weight_rows = np.array([table.row[id(anchor(t.frame)[0])] for t in weights], dtype=int)
+            index["weights"] = table.index[weight_rows]
         if springs:
             a, b = ([table.row[id(anchor(getattr(t, f))[0])] for t in springs] for f in ("frame_a", "frame_b"))
-            layout.springs = _fold_layout(springs, table, np.array(a, dtype=int), np.array(b, dtype=int), n)
+            layout.springs_rows = (np.array(a, dtype=int), np.array(b, dtype=int))
+            layout.springs = _fold_layout(springs, table, *layout.springs_rows, n)
             index["springs"] = layout.springs[0]
         for name, members in (("wires", wires), ("weights", weights), ("springs", springs)):
             if members:
@@ -662,6 +714,18 @@ class Potential:
         layout.other_positions = [position[id(t)] for t in self.others]
         # the contributions are summed in the model's term order, entry by entry, as a loop over
         # the terms would (bincount adds in array order): the same rounding whatever the batches
+        # every batch's points come from one product (wires' ends, springs' and weights' origins)
+        rows = []
+        if wires:
+            rows += [layout.wires_rows[0], layout.wires_rows[1]]
+        if springs:
+            rows += [layout.springs_rows[0], layout.springs_rows[1]]
+        if weights:
+            rows.append(weight_rows)
+        layout.point_rows = np.concatenate(rows) if rows else None
+        bounds = np.cumsum([0] + [2 * len(wires)] * bool(wires) + [2 * len(springs)] * bool(springs)
+                           + [len(weights)] * bool(weights)).tolist()
+        layout.point_slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
         layout.order_grad = np.argsort(np.concatenate(owner_grad), kind="stable") if owner_grad else np.zeros(0, int)
         layout.order_hess = np.argsort(np.concatenate(owner_hess), kind="stable") if owner_hess else np.zeros(0, int)
         layout.flat_grad = np.concatenate(flat_grad)[layout.order_grad] if flat_grad else np.zeros(0, dtype=int)
