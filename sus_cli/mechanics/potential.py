@@ -233,6 +233,7 @@ class WireBatch:
         c2 = np.array([eye if c is None else c for c in self.const2]).reshape(-1, 3, 3)
         self.c1, self.c2 = c1, c2
         self.relative = c2 @ np.swapaxes(c1, 1, 2)   # C2 C1ᵀ: Q = R2 C2 C1ᵀ R1ᵀ
+        self.relative_t = np.swapaxes(self.relative, 1, 2)
         # ends on offsets without a rotation skip the product with the identity (exact)
         self.turned1 = any(c is not None for c in self.const1)
         self.turned2 = any(c is not None for c in self.const2)
@@ -338,17 +339,21 @@ class WireBatch:
         tgrad = (agr - theta[:, None] * lg) / length[:, None]
         if rot_hess is None:
             return theta, _fold(tgrad, None, self.onehot)[0], None
-        r1h = rot_hess[self.rows1]
-        ah = np.einsum("wijnm,wjk->wiknm", rot_hess[self.rows2], c)
-        qh = np.zeros((w_count, 3, 3, s, s))
-        qh[..., :m, :m] = np.einsum("wik,wjknm->wijnm", a, r1h)
-        qh[..., m:, m:] = np.einsum("wiknm,wjk->wijnm", ah, r1)
-        cross = np.einsum("wikn,wjkm->wijnm", ag, r1g)   # ∂/∂(end 2) ∂/∂(end 1)
-        qh[..., m:, :m] = cross
-        qh[..., :m, m:] = np.swapaxes(cross, 3, 4)
-        th = 0.5 * (qh[:, rows, cols] - qh[:, cols, rows])
+        # d · ∇²tv with d fixed: d · tv = Σ_ab W_ab Q_ab, W = ½ [d]×, so each block of Q's Hessian
+        # (Q = A R1ᵀ, A = R2 C) is contracted with W at once, never formed: (end 1, end 1)
+        # Σ (Wᵀ A)_bk ∇²R1_bk, (end 2, end 2) Σ (W R1 Cᵀ)_aj ∇²R2_aj, (end 2, end 1) Σ W_ab ∇A_ak ∇R1_bk
+        half = 0.5 * d
+        weight = np.zeros((w_count, 3, 3))
+        weight[:, rows, cols] = half
+        weight[:, cols, rows] = -half
+        dth = np.empty((w_count, s, s))
+        dth[:, :m, :m] = np.einsum("wbk,wbknm->wnm", np.swapaxes(weight, 1, 2) @ a, rot_hess[self.rows1])
+        dth[:, m:, m:] = np.einsum("waj,wajnm->wnm", weight @ r1 @ self.relative_t, rot_hess[self.rows2])
+        cross = np.einsum("wakn,wakm->wnm", ag, np.einsum("wab,wbkm->wakm", weight, r1g))   # ∂/∂(end 2) ∂/∂(end 1)
+        dth[:, m:, :m] = cross
+        dth[:, :m, m:] = np.swapaxes(cross, 1, 2)
         cr = np.einsum("win,wim->wnm", dg, tg)
-        ahs = np.einsum("wi,winm->wnm", d, th) + np.einsum("wi,winm->wnm", tv, dh) + cr + np.swapaxes(cr, 1, 2)
+        ahs = dth + np.einsum("wi,winm->wnm", tv, dh) + cr + np.swapaxes(cr, 1, 2)
         outer = tgrad[:, :, None] * lg[:, None, :]
         thess = (ahs - theta[:, None, None] * lh - outer - np.swapaxes(outer, 1, 2)) / length[:, None, None]
         theta_grad, theta_hess = _fold(tgrad, thess, self.onehot)
