@@ -253,7 +253,9 @@ class WireBatch:
     def numbers(self) -> np.ndarray:
         """The wires' current numbers, (W, 10): their two ends (flexure points) in their frames,
         k, l0, κ0 (0 without torsion) and dκ/dl (:meth:`Wire.batch_numbers`)."""
-        return np.array([w.batch_numbers() for w in self.wires]).reshape(-1, 10)
+        rows = [w.batch_numbers() for w in self.wires]
+        ends = np.concatenate([end for row in rows for end in row[:2]]).reshape(-1, 6)
+        return np.concatenate([ends, np.array([row[2:] for row in rows], dtype=float).reshape(-1, 4)], axis=1)
 
     def point_locals(self, numbers: np.ndarray) -> np.ndarray:
         """The two ends' points in their root frames (2W, 3): end 1's, then end 2's."""

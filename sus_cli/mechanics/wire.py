@@ -69,13 +69,13 @@ class Wire(Term):
     def batch_numbers(self) -> tuple:
         """What the batched potential reads of the wire at each evaluation, in one call: the two
         ends (:meth:`ends`, m), k (N/m), l0 (m), κ0 (N·m/rad; 0 without torsion) and the tension
-        term's dκ/dl (N/rad; 0 without torsion or for a given torsion stiffness)."""
+        term's dκ/dl (N/rad; 0 without torsion or for a given torsion stiffness): (p1, p2, k, l0, κ0, dκ/dl)."""
         p1, p2 = self.ends()
         k = self.stiffness
         kappa0 = self.torsion_stiffness if self.torsion else 0.0
         dkappa = (k * (self.polar_moment / self.area) / self.unstretched_length
                   if self.torsion and self.fixed_torsion_stiffness is None else 0.0)
-        return (*p1, *p2, k, self.unstretched_length, kappa0, dkappa)
+        return p1, p2, k, self.unstretched_length, kappa0, dkappa
 
     @property
     def compliance(self) -> float:
