@@ -100,8 +100,8 @@ def rotation_derivatives_batch(angles: np.ndarray, order=ORDER_LIGO):
     factors = np.stack([r, rg, rg @ generators], axis=2)        # (B, factor, choice, 3, 3)
     choices = _CHOICE_ARRAY
     products = factors[:, 0, choices[:, 0]] @ factors[:, 1, choices[:, 1]] @ factors[:, 2, choices[:, 2]]
-    d1 = np.moveaxis(products[:, first], 1, -1)
-    d2 = np.moveaxis(products[:, second], (1, 2), (-2, -1))
+    d1 = products[:, first].transpose(0, 2, 3, 1)
+    d2 = products[:, second].transpose(0, 3, 4, 1, 2)
     return products[:, 0], d1, d2
 
 

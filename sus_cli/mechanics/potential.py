@@ -122,6 +122,9 @@ class FrameTable:
             for c, (slot, g) in enumerate(f.free.items()):
                 self.slider_axes[j, slot, c] = 1.0
                 self.slider_free[j, c] = g
+        # t itself: each free coordinate at its (float, slot)
+        self.slider_t_at = np.nonzero(self.slider_axes.any(axis=2))
+        self.slider_t_coords = np.array([g for f in floats for slot, g in sorted(f.free.items())], dtype=int)
 
     def poses(self, x: np.ndarray, order, shared: dict, hessian: bool = True):
         """(O, ∇O, ∇²O, R, ∇R, ∇²R) stacked over the rows: (F, 3), (F, 3, m), (F, 3, m, m),
@@ -160,7 +163,8 @@ class FrameTable:
     def _slider_poses(self, x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess):
         p, s = self.slider_parent, self.sliders
         c = self.slider_rot
-        t = np.einsum("fsk,fk->fs", self.slider_axes, np.append(x, 0.0)[self.slider_free])
+        t = np.zeros((s.shape[0], 3))
+        t[self.slider_t_at] = x[self.slider_t_coords]
         turned = self.slider_turned
         local = self.slider_at + (np.einsum("fij,fj->fi", c, self.slider_anchor + t) if turned
                                   else self.slider_anchor + t)
