@@ -329,8 +329,9 @@ class WireBatch:
         _, _, _, rot, rot_grad, rot_hess = poses
         r1, r1g = rot[self.rows1], rot_grad[self.rows1]
         c = self.relative
-        a = rot[self.rows2] @ c
-        ag = np.einsum("wijn,wjk->wikn", rot_grad[self.rows2], c)
+        turned = self.turned1 or self.turned2   # C = I otherwise: its products skipped (exact)
+        a = rot[self.rows2] @ c if turned else rot[self.rows2]
+        ag = np.einsum("wijn,wjk->wikn", rot_grad[self.rows2], c) if turned else rot_grad[self.rows2]
         w_count, s = d.shape[0], 2 * m
         q = a @ np.swapaxes(r1, 1, 2)
         qg = np.concatenate([np.einsum("wik,wjkn->wijn", a, r1g), np.einsum("wikn,wjk->wijn", ag, r1)], axis=3)
@@ -354,7 +355,8 @@ class WireBatch:
         weight[:, cols, rows] = -half
         dth = np.empty((w_count, s, s))
         dth[:, :m, :m] = np.einsum("wbk,wbknm->wnm", np.swapaxes(weight, 1, 2) @ a, rot_hess[self.rows1])
-        dth[:, m:, m:] = np.einsum("waj,wajnm->wnm", weight @ r1 @ self.relative_t, rot_hess[self.rows2])
+        dth[:, m:, m:] = np.einsum("waj,wajnm->wnm", weight @ r1 @ self.relative_t if turned else weight @ r1,
+                                   rot_hess[self.rows2])
         cross = np.einsum("wakn,wakm->wnm", ag, np.einsum("wab,wbkm->wakm", weight, r1g))   # ∂/∂(end 2) ∂/∂(end 1)
         dth[:, m:, :m] = cross
         dth[:, :m, m:] = np.swapaxes(cross, 1, 2)
@@ -455,6 +457,7 @@ class SpringBatch:
         self.index, self.onehot = layout or _fold_layout(springs, table, self.rows_a, self.rows_b, n)
         self.slot = {id(t): k for k, t in enumerate(springs)}
         self.point_rows = np.concatenate([self.rows_a, self.rows_b])
+        self.turned = (any(a[2] is not None for a in anchors_a), any(a[2] is not None for a in anchors_b))
         self.point_local = np.concatenate([self.at_a, self.at_b])
 
     def with_terms(self, springs: list) -> "SpringBatch":
@@ -477,11 +480,12 @@ class SpringBatch:
         oah, obh = (origins[2][:k_count], origins[2][k_count:]) if hessian else (None, None)
         m = oag.shape[-1]
         s = 2 * m
-        ra = rot[self.rows_a] @ self.c_a
+        turned_a, turned_b = self.turned   # C = I otherwise: its products skipped (exact)
+        ra = rot[self.rows_a] @ self.c_a if turned_a else rot[self.rows_a]
         rag = np.zeros((k_count, 3, 3, s))
-        rag[..., :m] = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_a], self.c_a)
-        rb = rot[self.rows_b] @ self.c_b
-        rbg = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_b], self.c_b)
+        rag[..., :m] = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_a], self.c_a) if turned_a else rot_grad[self.rows_a]
+        rb = rot[self.rows_b] @ self.c_b if turned_b else rot[self.rows_b]
+        rbg = np.einsum("kijn,kjl->kiln", rot_grad[self.rows_b], self.c_b) if turned_b else rot_grad[self.rows_b]
         # the origin of B in A's axes: dp = R_Aᵀ (o_B − o_A)
         v = ob - oa
         vg = np.concatenate([-oag, obg], axis=2)
@@ -498,7 +502,8 @@ class SpringBatch:
         # they are left out (their gradients, in Δ's Jacobian, are still computed)
         angular = hessian and bool(stiffness[:, 3:].any() or stiffness[:, :, 3:].any() or load[:, 3:].any())
         if hessian:
-            rah = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a)
+            rah = (np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a) if turned_a
+                   else rot_hess[self.rows_a])
             vh = np.zeros((k_count, 3, s, s))
             vh[:, :, :m, :m] = -oah
             vh[:, :, m:, m:] = obh
@@ -506,7 +511,8 @@ class SpringBatch:
             dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
             dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
         if angular:
-            rbh = np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b)
+            rbh = (np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b) if turned_b
+                   else rot_hess[self.rows_b])
             qh = np.zeros((k_count, 3, 3, s, s))
             qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
             qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
