@@ -25,7 +25,7 @@ Units: SI (J, N, N·m, m).
 
 from __future__ import annotations
 
-import copy
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,6 +33,7 @@ import numpy as np
 from .elements import Gravity, Spring, relative_pose
 from .kinematics import (BodyFrame, Context, FloatFrame, OffsetFrame, euler_angle_gradients, euler_angles,
                          rotation_derivatives_batch)
+from .jet import Jet
 from .wire import Wire
 
 
@@ -212,6 +213,13 @@ def points(poses, rows: np.ndarray, local: np.ndarray):
     return val, grad, hess
 
 
+def _shallow_copy(batch):
+    """A new batch object holding the same attributes (``copy.copy`` without its protocol)."""
+    out = object.__new__(type(batch))
+    out.__dict__.update(batch.__dict__)
+    return out
+
+
 def _fold(grad, hess, onehot):
     """A batch of scalar jets over end slots (W, s), (W, s, s) → over the wires' own coordinates
     (a Hessian None stays None)."""
@@ -248,7 +256,7 @@ class WireBatch:
 
     def with_terms(self, wires: list) -> "WireBatch":
         """The batch of these wires, hanging on the same frames as this batch's (its arrays shared)."""
-        batch = copy.copy(self)
+        batch = _shallow_copy(self)
         batch.wires = wires
         batch.slot = {id(w): k for k, w in enumerate(wires)}
         batch.torsion = np.array([bool(w.torsion) for w in wires])
@@ -462,7 +470,7 @@ class SpringBatch:
 
     def with_terms(self, springs: list) -> "SpringBatch":
         """The batch of these springs, on the same frames as this batch's (its arrays shared)."""
-        batch = copy.copy(self)
+        batch = _shallow_copy(self)
         batch.springs = springs
         batch.slot = {id(t): k for k, t in enumerate(springs)}
         return batch
@@ -470,8 +478,6 @@ class SpringBatch:
     def evaluate(self, poses, order, origins) -> dict:
         """``origins``: the points of ``point_local`` (frame A's origins, then B's: value,
         gradient, Hessian)."""
-        from .jet import Jet
-
         _, _, _, rot, rot_grad, rot_hess = poses
         hessian = rot_hess is not None
         k_count = len(self.springs)
@@ -569,7 +575,7 @@ class GravityBatch:
 
     def with_terms(self, terms: list) -> "GravityBatch":
         """The batch of these weights, on the same frames as this batch's (its arrays shared)."""
-        batch = copy.copy(self)
+        batch = _shallow_copy(self)
         batch.terms = terms
         batch.slot = {id(t): k for k, t in enumerate(terms)}
         return batch
@@ -789,7 +795,7 @@ class Potential:
             h = np.concatenate(hesses)[self.order_hess] if hesses else np.zeros(0)
             hess = np.bincount(self.flat_hess, h, size * size).reshape(size, size)[:self.n, :self.n]
             habs = np.bincount(self.flat_hess, np.abs(h), size * size).reshape(size, size)[:self.n, :self.n]
-        if not (np.isfinite(energy) and np.all(np.isfinite(grad)) and (hess is None or np.all(np.isfinite(hess)))):
+        if not (math.isfinite(energy) and np.isfinite(grad).all() and (hess is None or np.isfinite(hess).all())):
             raise FloatingPointError("the potential is not finite (NaN or inf)")
         return Evaluation(self, x, energy, grad, hess, gabs, habs, poses, wires, weights, springs, contexts, jets,
                           shared)
@@ -941,8 +947,9 @@ class Difference:
         self.gabs = reference.gabs - old.gabs + new.gabs
         self.habs = reference.habs - old.habs + new.habs
         self.reference, self.new = reference, new
-        replaced = set(changed)
-        self.reference_term = {id(t): r for k, (t, r) in enumerate(zip(terms, reference_terms)) if k not in replaced}
+        self.reference_term = {id(t): r for t, r in zip(terms, reference_terms)}
+        for k in changed:   # (a list's terms are distinct objects)
+            self.reference_term.pop(id(terms[k]), None)
 
     def _source(self, term):
         reference = self.reference_term.get(id(term))
