@@ -98,6 +98,7 @@ class FrameTable:
         self.sliders = np.array([k for k, f in enumerate(roots) if _is_slider(f)
                                  and self.row[id(anchor(f.parent)[0])] in body_rows], dtype=int)
         self.others = [k for k in range(len(roots)) if k not in body_rows and k not in set(self.sliders.tolist())]
+        self.rows_in: dict = {}   # id(another table) -> (that table, the rows of this one's frames in it)
         if self.sliders.size:
             self._slider_layout(n)
 
@@ -160,6 +161,23 @@ class FrameTable:
             if hessian:
                 origin_hess[row, :, :k, :k], rot_hess[row, ..., :k, :k] = o.hess, r.hess
         return origin, origin_grad, origin_hess, rot, rot_grad, rot_hess
+
+    def poses_from(self, other: "FrameTable", poses):
+        """This table's poses out of ``other``'s (the same frames, rows in another order, padded
+        to another width), or None when ``other`` lacks a frame or is narrower."""
+        if poses is None or other.width < self.width:
+            return None
+        entry = self.rows_in.get(id(other))
+        if entry is None or entry[0] is not other:
+            rows = [other.row.get(id(f)) for f in self.roots]
+            rows = None if None in rows or any(other.roots[r] is not f for r, f in zip(rows, self.roots)) else rows
+            entry = self.rows_in[id(other)] = (other, None if rows is None else np.array(rows, dtype=int))
+        rows, m = entry[1], self.width
+        if rows is None:
+            return None
+        origin, origin_grad, origin_hess, rot, rot_grad, rot_hess = poses
+        return (origin[rows], origin_grad[rows, :, :m], None if origin_hess is None else origin_hess[rows, :, :m, :m],
+                rot[rows], rot_grad[rows, :, :, :m], None if rot_hess is None else rot_hess[rows, :, :, :m, :m])
 
     def _slider_poses(self, x, origin, origin_grad, origin_hess, rot, rot_grad, rot_hess):
         p, s = self.slider_parent, self.sliders
@@ -755,11 +773,18 @@ class Potential:
         layout.flat_hess = np.concatenate(flat_hess)[layout.order_hess] if flat_hess else np.zeros(0, dtype=int)
         return layout
 
-    def evaluate(self, x: np.ndarray, hessian: bool = True) -> "Evaluation":
+    def evaluate(self, x: np.ndarray, hessian: bool = True, at: "Evaluation | None" = None) -> "Evaluation":
         """The energy, gradient and Hessian at ``x`` (without ``hessian``: ``hess`` and ``habs``
-        None, every other number the same; what a Newton step that keeps an earlier Hessian needs)."""
+        None, every other number the same; what a Newton step that keeps an earlier Hessian needs).
+        ``at``: an evaluation at this same ``x`` (with Hessians) whose frame table holds all of
+        this one's frames: their poses are taken from it (the same numbers)."""
         shared: dict = {}
-        poses = self.table.poses(x, self.order, shared, hessian) if self.table.roots else None
+        poses = None
+        if at is not None and hessian and (at.x is x or np.array_equal(at.x, x)):
+            poses = self.table.poses_from(at.potential.table, at.poses)
+            shared = at.shared
+        if poses is None and self.table.roots:
+            poses = self.table.poses(x, self.order, shared, hessian)
         wires = weights = springs = None
         if self.point_rows is not None:
             numbers = self.wires.numbers() if self.wires is not None else None
@@ -822,7 +847,7 @@ class Evaluation:
                 self.subsets.pop(next(iter(self.subsets)))
             potential = self.potential
             terms = [potential.terms[k] for k in positions]
-            self.subsets[positions] = Potential(terms, potential.n, potential.order).evaluate(self.x)
+            self.subsets[positions] = Potential(terms, potential.n, potential.order).evaluate(self.x, at=self)
         return self.subsets[positions]
 
     def _wire(self, term):
@@ -938,7 +963,7 @@ class Difference:
         x, n = reference.x, reference.x.shape[0]
         reference_terms = reference.potential.terms
         old = reference.subset(tuple(changed))
-        new = Potential([terms[k] for k in changed], n, reference.potential.order).evaluate(x)
+        new = Potential([terms[k] for k in changed], n, reference.potential.order).evaluate(x, at=reference)
         self.x = x
         self.energy = reference.energy - old.energy + new.energy
         self.grad = reference.grad - old.grad + new.grad
