@@ -151,7 +151,9 @@ def test_the_replaced_terms_poses_come_from_the_reference(quad, monkeypatch):
     fresh = Potential(subset, n, order).evaluate(x)
     with monkeypatch.context() as patch:
         patch.setattr(potential_module.FrameTable, "poses", no_poses)
-        taken = Potential(subset, n, order).evaluate(x, at=reference)
+        potential = Potential(subset, n, order)
+        potential.poses_from = reference
+        taken = potential.evaluate(x)
         variant = [copy.copy(t) for t in eq.terms]
         variant[changed[1]].unstretched_length *= 1.001
         difference = Difference(reference, variant, changed)
@@ -163,8 +165,7 @@ def test_the_replaced_terms_poses_come_from_the_reference(quad, monkeypatch):
     assert_close(difference.hess, full.hess, "Difference Hessian", rtol=1e-11)
     # at another point the reference's poses are not used
     y = x + 1e-3
-    np.testing.assert_array_equal(Potential(subset, n, order).evaluate(y, at=reference).hess,
-                                  Potential(subset, n, order).evaluate(y).hess)
+    np.testing.assert_array_equal(potential.evaluate(y).hess, Potential(subset, n, order).evaluate(y).hess)
 
 
 def test_a_wires_batch_numbers_are_its_properties():

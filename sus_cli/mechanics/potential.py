@@ -655,14 +655,17 @@ class Potential:
     Built once per solve; its index arrays depend only on the structure (the terms' kinds and
     coordinates and the frames they hang on) and are shared by every potential of that structure
     (:class:`Layout`: a study's variants, whose terms hang on the nominal model's frames); the
-    numbers of the frames' offsets and the terms are read afresh. Each :meth:`evaluate` reads the terms' current numbers (unstretched lengths, preloads,
-    flexure shifts), so the solvers may change them between evaluations.
+    frames' attachment offsets are kept in it per set of frame objects (frames are not changed
+    once built), so terms on other frames of the same bodies get their own. Each
+    :meth:`evaluate` reads the terms' current numbers (unstretched lengths, preloads, flexure
+    shifts, stiffnesses, masses), so the solvers may change them between evaluations.
     """
 
     def __init__(self, terms: list, n: int, order):
         self.terms = list(terms)
         self.n = n
         self.order = order
+        self.poses_from: "Evaluation | None" = None   # an evaluation whose poses to reuse at its point
         wires = [t for t in self.terms if type(t) is Wire]
         weights = [t for t in self.terms if type(t) is Gravity]
         springs = [t for t in self.terms if type(t) is Spring]
@@ -773,13 +776,14 @@ class Potential:
         layout.flat_hess = np.concatenate(flat_hess)[layout.order_hess] if flat_hess else np.zeros(0, dtype=int)
         return layout
 
-    def evaluate(self, x: np.ndarray, hessian: bool = True, at: "Evaluation | None" = None) -> "Evaluation":
+    def evaluate(self, x: np.ndarray, hessian: bool = True) -> "Evaluation":
         """The energy, gradient and Hessian at ``x`` (without ``hessian``: ``hess`` and ``habs``
         None, every other number the same; what a Newton step that keeps an earlier Hessian needs).
-        ``at``: an evaluation at this same ``x`` (with Hessians) whose frame table holds all of
-        this one's frames: their poses are taken from it (the same numbers)."""
+        At the point of :attr:`poses_from` (an evaluation with Hessians whose frame table holds
+        all of this one's frames) the poses are taken from it (the same numbers)."""
         shared: dict = {}
         poses = None
+        at = self.poses_from
         if at is not None and hessian and (at.x is x or np.array_equal(at.x, x)):
             poses = self.table.poses_from(at.potential.table, at.poses)
             shared = at.shared
@@ -847,7 +851,7 @@ class Evaluation:
                 self.subsets.pop(next(iter(self.subsets)))
             potential = self.potential
             terms = [potential.terms[k] for k in positions]
-            self.subsets[positions] = Potential(terms, potential.n, potential.order).evaluate(self.x, at=self)
+            self.subsets[positions] = _potential_at(self, terms).evaluate(self.x)
         return self.subsets[positions]
 
     def _wire(self, term):
@@ -945,6 +949,14 @@ class Evaluation:
         return float(delta.val[slot]), delta.grad[slot]
 
 
+def _potential_at(evaluation: Evaluation, terms: list) -> Potential:
+    """The potential of ``terms`` (on the frames of ``evaluation``'s), taking its poses from
+    ``evaluation`` at its point."""
+    potential = Potential(terms, evaluation.potential.n, evaluation.potential.order)
+    potential.poses_from = evaluation
+    return potential
+
+
 class Difference:
     """The evaluation of a term list at ``x`` from a reference evaluation at the same ``x`` of a list
     that differs from it in a few terms: the reference's sums minus the replaced terms' plus their
@@ -963,7 +975,7 @@ class Difference:
         x, n = reference.x, reference.x.shape[0]
         reference_terms = reference.potential.terms
         old = reference.subset(tuple(changed))
-        new = Potential([terms[k] for k in changed], n, reference.potential.order).evaluate(x, at=reference)
+        new = _potential_at(reference, [terms[k] for k in changed]).evaluate(x)
         self.x = x
         self.energy = reference.energy - old.energy + new.energy
         self.grad = reference.grad - old.grad + new.grad
