@@ -416,18 +416,20 @@ class WireBatch:
         rg[first, :, :, :m] = rot_grad[rows[first]]
         rg[~first, :, :, m:] = rot_grad[rows[~first]]
         rg = rg @ onehot[:, None]
-        wire_list = [self.wires[k] for k in wire_of]
-        clamp = np.zeros((len(pairs), 3))
-        for p, (w, end, k) in enumerate(zip(wire_list, ends, wire_of)):
+        wire_list = [self.wires[k] for k in wire_of.tolist()]
+        clamp = (np.swapaxes(r, 1, 2) @ u[:, :, None])[:, :, 0]   # the static chord, fixed in the end's frame, unless given
+        axes, moments, youngs = [], [], []
+        for p, (w, end, k) in enumerate(zip(wire_list, ends.tolist(), wire_of.tolist())):
             given = w.clamp1 if end == 1 else w.clamp2
-            const = self.const1[k] if end == 1 else self.const2[k]
-            if given is None:
-                clamp[p] = r[p].T @ u[p]          # the static chord, fixed in the end's frame
-            else:
+            if given is not None:
+                const = self.const1[k] if end == 1 else self.const2[k]
                 clamp[p] = given if const is None else const @ given
+            axes.append(w.width_axis if w.width_axis is not None else (1.0, 0.0, 0.0))
+            moments.append(w.bending_moments)
+            youngs.append(w.youngs_modulus)
         c0 = np.einsum("pij,pj->pi", r, clamp)
         c_grad = np.einsum("pijn,pj->pin", rg, clamp)
-        axes = np.array([w.width_axis if w.width_axis is not None else (1.0, 0.0, 0.0) for w in wire_list])
+        axes = np.array(axes, dtype=float)
         width = np.einsum("pij,pj->pi", rot[self.rows1[wire_of]], np.einsum("pij,pj->pi", self.c1[wire_of], axes))
         e1 = width - np.einsum("pi,pi->p", width, c0)[:, None] * c0
         along = np.linalg.norm(e1, axis=1) < 1e-9   # width axis along the wire: any perpendicular will do
@@ -436,21 +438,24 @@ class WireBatch:
             e1[along] = _cross(c0[along], other)
         e1 = e1 / np.linalg.norm(e1, axis=1)[:, None]
         e2 = _cross(c0, e1)
-        mats = np.zeros((len(pairs),) + (u_grad.shape[-1],) * 2)
-        moments = np.array([w.bending_moments for w in wire_list])
-        youngs = np.array([w.youngs_modulus for w in wire_list])
+        moments, youngs = np.array(moments, dtype=float), np.array(youngs, dtype=float)
         tension = np.asarray(tensions, dtype=float)[slot]
-        for a, axis in enumerate((e1, e2)):
-            # axis · ∇(c × u) by the triple product: (u × axis)·∇c + (axis × c)·∇u
-            jac = (np.einsum("pi,pin->pn", _cross(u, axis), c_grad)
-                   + np.einsum("pi,pin->pn", _cross(axis, c0), u_grad))
-            mats += (0.5 * np.sqrt(tension * youngs * moments[:, a]))[:, None, None] * (jac[:, :, None] * jac[:, None, :])
-        for p, (j, end) in enumerate(zip(slot, ends)):
-            out[j].append((f"bending {'upper' if end == 1 else 'lower'}", mats[p]))
+        # both bending axes at once: axis · ∇(c × u) by the triple product, (u × axis)·∇c + (axis × c)·∇u
+        both = np.concatenate([e1, e2])
+        twice_u, twice_c = np.concatenate([u, u]), np.concatenate([c0, c0])
+        jac = (np.einsum("pi,pin->pn", _cross(twice_u, both), np.concatenate([c_grad, c_grad]))
+               + np.einsum("pi,pin->pn", _cross(both, twice_c), np.concatenate([u_grad, u_grad])))
+        scale = 0.5 * np.sqrt(np.concatenate([tension * youngs * moments[:, 0], tension * youngs * moments[:, 1]]))
+        parts = scale[:, None, None] * (jac[:, :, None] * jac[:, None, :])
+        count = len(pairs)
+        mats = parts[:count] + parts[count:]
+        for p, (j, end) in enumerate(zip(slot.tolist(), ends.tolist())):
+            out[j].append((_BENDING_NAMES[end], mats[p]))
         return out
 
 
 _VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])
+_BENDING_NAMES = {1: "bending upper", 2: "bending lower"}
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
