@@ -1,7 +1,8 @@
 """Cost of one evaluation of the batched potential (``mechanics/potential.py``) against the same
 module at an earlier commit, in one process: the full evaluation (energy, gradient, Hessian), the
 gradient-only one (``evaluate(x, False)``), building a ``Potential`` for a variant (its layout
-kept), and a variant's first evaluation by difference (``Difference`` of the four fibres).
+kept), a variant's first evaluation by difference (``Difference`` of the lowest stage's wires,
+and of the test mass's weight) and every wire's bending parts (the linearisation's rounding scale).
 
 The baseline is read from git (``git show COMMIT:sus_cli/mechanics/potential.py``) and loaded as
 a module of its own beside the current one, so both evaluate the same term objects; the two
@@ -79,6 +80,23 @@ def fibre_variant(terms):
     return variant, changed
 
 
+def weight_variant(terms):
+    """The position of the last weight (the test mass's) and a copy of it 1 g heavier per 40 kg."""
+    from sus_cli.mechanics.elements import Gravity
+
+    k = [k for k, t in enumerate(terms) if type(t) is Gravity][-1]
+    variant = list(terms)
+    variant[k] = copy.copy(terms[k])
+    variant[k].mass *= 1.000025
+    return variant, [k]
+
+
+def all_bending(evaluation):
+    """Every wire's bending parts at its static tension (what the linearisation's rounding scale reads)."""
+    batch, state = evaluation.potential.wires, evaluation.wire_state
+    return batch.bending(range(len(batch.wires)), state, evaluation.poses, state["tension"])
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", default="quad")
@@ -94,17 +112,24 @@ def main():
     x, terms, order = eq.x, eq.terms, model.compiled.order
     n = x.shape[0]
     variant, changed = fibre_variant(terms)
+    heavier, weight = weight_variant(terms)
     modules = {"new": current, "baseline": old}
     potentials = {k: m.Potential(terms, n, order) for k, m in modules.items()}
     references = {k: p.evaluate(x) for k, p in potentials.items()}
     e, g, h = largest_differences(references["new"], references["baseline"])
+    bending = max(float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+                  for x_parts, y_parts in zip(all_bending(references["new"]), all_bending(references["baseline"]))
+                  for (_, a), (_, b) in zip(x_parts, y_parts))
     print(f"{args.model}: {len(terms)} terms, {n} coordinates; new against baseline {args.baseline[:10]}: "
-          f"energy {e:.1e}, gradient {g:.1e}, Hessian {h:.1e} (relative to the largest entry)")
+          f"energy {e:.1e}, gradient {g:.1e}, Hessian {h:.1e}, bending parts {bending:.1e} (relative to the "
+          f"largest entry)")
     runs = {
         "evaluate": lambda k: potentials[k].evaluate(x),
         "evaluate, no Hessian": lambda k: potentials[k].evaluate(x, False),
         "Potential(...) of a variant": lambda k: modules[k].Potential(variant, n, order),
-        "Difference, 4 fibres": lambda k: modules[k].Difference(references[k], variant, changed),
+        f"Difference, {len(changed)} fibres": lambda k: modules[k].Difference(references[k], variant, changed),
+        "Difference, 1 weight": lambda k: modules[k].Difference(references[k], heavier, weight),
+        "bending parts, all wires": lambda k: all_bending(references[k]),
     }
     times = {(name, k): [] for name in runs for k in modules}
     for repeat in range(args.repeats):
