@@ -4,7 +4,8 @@ Each shortcut of mechanics/potential.py is checked against an independent evalua
 terms one by one (each term's own closed-form ``energy`` over its Context), a potential built
 afresh, or the full path the shortcut skips; and each test first makes sure the shortcut is taken:
 
-* springs without angular stiffness or preload (flat blades) leave out their angles' Hessians;
+* springs without angular stiffness or preload (flat blades) leave out their angles' energy
+  terms, and work out the angles themselves only when read;
 * a potential on the same frames as an earlier one reuses its layout and its batches' frame
   arrays, one on other frames (other attachment offsets, the same bodies) builds its own;
 * a Difference's (and Evaluation.subset's) poses are taken from the reference evaluation;
@@ -81,9 +82,15 @@ def test_flat_springs_leave_out_their_angles_hessians(order, monkeypatch):
         raise AssertionError("the angles' Hessians were computed")
 
     flat = springs()
+    angles_computed, gradients = [], potential_module.euler_angle_gradients
     with monkeypatch.context() as patch:
         patch.setattr(potential_module, "euler_angles", no_angle_hessians)
+        patch.setattr(potential_module, "euler_angle_gradients",
+                      lambda *a: angles_computed.append(1) or gradients(*a))
         got = Potential(flat, 12, order).evaluate(x)
+        assert not angles_computed   # the energy needs none of the angles
+        got.spring_strain(flat[0], 4)
+        assert angles_computed       # made when read
     want = term_by_term(flat, x, order)
     assert got.energy == pytest.approx(want[0], rel=1e-12)
     assert_close(got.grad, want[1], "gradient")

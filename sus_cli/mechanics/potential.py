@@ -526,10 +526,10 @@ class SpringBatch:
                              np.einsum("kji,kjln->kiln", ra, rbg)], axis=3)
         stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
         load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
-        # the angles' Hessians reach the energy's only through their forces (K_s Δ − f)_angle, which
-        # are exact zeros when no spring has an angular stiffness or preload (flat blades): then
-        # they are left out (their gradients, in Δ's Jacobian, are still computed)
-        angular = hessian and bool(stiffness[:, 3:].any() or stiffness[:, :, 3:].any() or load[:, 3:].any())
+        # with no angular stiffness or preload in the batch (flat blades) the angles carry no
+        # energy: their terms in ½ ΔᵀKΔ − fᵀΔ and its derivatives are exact zeros, left out, and
+        # Δ's angles with their gradients are worked out only when read (SpringState)
+        flat = not (stiffness[:, 3:].any() or stiffness[:, :, 3:].any() or load[:, 3:].any())
         if hessian:
             rah = (np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_a], self.c_a) if turned_a
                    else rot_hess[self.rows_a])
@@ -539,33 +539,57 @@ class SpringBatch:
             cross = np.einsum("kjin,kjm->kinm", rag, vg)
             dph = cross + np.swapaxes(cross, 2, 3) + np.einsum("kji,kjnm->kinm", ra, vh)
             dph[..., :m, :m] += np.einsum("kjinm,kj->kinm", rah, v)
-        if angular:
-            rbh = (np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b) if turned_b
-                   else rot_hess[self.rows_b])
-            qh = np.zeros((k_count, 3, 3, s, s))
-            qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
-            qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
-            cross = np.einsum("kjin,kjlm->kilnm", rag[..., :m], rbg)
-            qh[..., :m, m:] = cross
-            qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
-            angles = [(a.val, a.grad, a.hess) for a in euler_angles(Jet(q, qg, qh), order)]
-        else:   # the same values and gradients as the jets
-            angles = [(val, grad, None) for val, grad in euler_angle_gradients(q, qg, order)]
-        delta = np.concatenate([dp, np.stack([a[0] for a in angles], axis=1)], axis=1)
-        dg = np.concatenate([dpg, np.stack([a[1] for a in angles], axis=1)], axis=1)
         onehot = self.onehot
-        dg = dg @ onehot
         ks = 0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))
+        if flat:
+            delta, dg = dp, dpg @ onehot
+            ks, stiffness, load = ks[:, :3, :3], stiffness[:, :3, :3], load[:, :3]
+            state = SpringState(q, qg, order, dp, dpg, onehot)
+        else:
+            if hessian:
+                rbh = (np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b) if turned_b
+                       else rot_hess[self.rows_b])
+                qh = np.zeros((k_count, 3, 3, s, s))
+                qh[..., :m, :m] = np.einsum("kjinm,kjl->kilnm", rah, rb)
+                qh[..., m:, m:] = np.einsum("kji,kjlnm->kilnm", ra, rbh)
+                cross = np.einsum("kjin,kjlm->kilnm", rag[..., :m], rbg)
+                qh[..., :m, m:] = cross
+                qh[..., m:, :m] = np.swapaxes(cross, 3, 4)
+                angles = [(a.val, a.grad, a.hess) for a in euler_angles(Jet(q, qg, qh), order)]
+            else:   # the same values and gradients as the jets
+                angles = [(val, grad, None) for val, grad in euler_angle_gradients(q, qg, order)]
+            delta = np.concatenate([dp, np.stack([a[0] for a in angles], axis=1)], axis=1)
+            dg = np.concatenate([dpg, np.stack([a[1] for a in angles], axis=1)], axis=1) @ onehot
+            state = {"delta": delta, "delta_grad": dg}
         force = np.einsum("kij,kj->ki", ks, delta) - load
         val = 0.5 * np.einsum("ki,kij,kj->k", delta, stiffness, delta) - np.einsum("ki,ki->k", load, delta)
         grad = np.einsum("ki,kiu->ku", force, dg)
         hess = None
         if hessian:
-            # Σ_i force_i ∇²Δ_i: over the positions alone when the angles' forces are zeros
-            dh = np.concatenate([dph, np.stack([a[2] for a in angles], axis=1)], axis=1) if angular else dph
+            dh = dph if flat else np.concatenate([dph, np.stack([a[2] for a in angles], axis=1)], axis=1)
             dh = np.swapaxes(onehot, 1, 2)[:, None] @ dh @ onehot[:, None]
-            hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force[:, :dh.shape[1]], dh)
-        return {"val": val, "grad": grad, "hess": hess, "delta": delta, "delta_grad": dg}
+            hess = np.swapaxes(dg, 1, 2) @ ks @ dg + np.einsum("ki,kiuv->kuv", force, dh)
+        state.update(val=val, grad=grad, hess=hess)
+        return state
+
+
+class SpringState(dict):
+    """A flat spring batch's state: "delta" (Δ, (K, 6)) and "delta_grad" (its gradient over each
+    spring's own coordinates) made when first read, their angles from Q = R_Aᵀ R_B by
+    :func:`~.kinematics.euler_angle_gradients` (the numbers of the jets)."""
+
+    def __init__(self, q, q_grad, order, position, position_grad, onehot):
+        super().__init__()
+        self.parts = (q, q_grad, order, position, position_grad, onehot)
+
+    def __missing__(self, key):
+        if key not in ("delta", "delta_grad"):
+            raise KeyError(key)
+        q, q_grad, order, position, position_grad, onehot = self.parts
+        angles = euler_angle_gradients(q, q_grad, order)
+        self["delta"] = np.concatenate([position, np.stack([a[0] for a in angles], axis=1)], axis=1)
+        self["delta_grad"] = np.concatenate([position_grad, np.stack([a[1] for a in angles], axis=1)], axis=1) @ onehot
+        return self[key]
 
 
 def _fold_layout(terms, table, rows_a, rows_b, n):
