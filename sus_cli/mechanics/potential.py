@@ -520,10 +520,6 @@ class SpringBatch:
         vg = np.concatenate([-oag, obg], axis=2)
         dp = np.einsum("kji,kj->ki", ra, v)
         dpg = np.einsum("kjin,kj->kin", rag, v) + np.einsum("kji,kjn->kin", ra, vg)
-        # the orientation of B in A: Q = R_Aᵀ R_B, and its angles
-        q = np.einsum("kji,kjl->kil", ra, rb)
-        qg = np.concatenate([np.einsum("kjin,kjl->kiln", rag[..., :m], rb),
-                             np.einsum("kji,kjln->kiln", ra, rbg)], axis=3)
         stiffness = np.array([t.stiffness_matrix for t in self.springs]).reshape(-1, 6, 6)
         load = np.array([t.preload for t in self.springs], dtype=float).reshape(-1, 6)
         # with no angular stiffness or preload in the batch (flat blades) the angles carry no
@@ -544,8 +540,9 @@ class SpringBatch:
         if flat:
             delta, dg = dp, dpg @ onehot
             ks, stiffness, load = ks[:, :3, :3], stiffness[:, :3, :3], load[:, :3]
-            state = SpringState(q, qg, order, dp, dpg, onehot)
+            state = SpringState((ra, rag[..., :m], rb, rbg), order, dp, dpg, onehot)
         else:
+            q, qg = relative_rotation(ra, rag[..., :m], rb, rbg)
             if hessian:
                 rbh = (np.einsum("kijnm,kjl->kilnm", rot_hess[self.rows_b], self.c_b) if turned_b
                        else rot_hess[self.rows_b])
@@ -573,20 +570,29 @@ class SpringBatch:
         return state
 
 
+def relative_rotation(ra, ra_grad, rb, rb_grad):
+    """The orientation of B in A, Q = R_Aᵀ R_B (K, 3, 3), and its gradient over A's coordinates,
+    then B's (K, 3, 3, 2m), from the two rotations and their gradients (K, 3, 3, m)."""
+    q = np.einsum("kji,kjl->kil", ra, rb)
+    q_grad = np.concatenate([np.einsum("kjin,kjl->kiln", ra_grad, rb), np.einsum("kji,kjln->kiln", ra, rb_grad)],
+                            axis=3)
+    return q, q_grad
+
+
 class SpringState(dict):
     """A flat spring batch's state: "delta" (Δ, (K, 6)) and "delta_grad" (its gradient over each
-    spring's own coordinates) made when first read, their angles from Q = R_Aᵀ R_B by
+    spring's own coordinates) made when first read, their angles those of Q = R_Aᵀ R_B by
     :func:`~.kinematics.euler_angle_gradients` (the numbers of the jets)."""
 
-    def __init__(self, q, q_grad, order, position, position_grad, onehot):
+    def __init__(self, rotations, order, position, position_grad, onehot):
         super().__init__()
-        self.parts = (q, q_grad, order, position, position_grad, onehot)
+        self.parts = (rotations, order, position, position_grad, onehot)
 
     def __missing__(self, key):
         if key not in ("delta", "delta_grad"):
             raise KeyError(key)
-        q, q_grad, order, position, position_grad, onehot = self.parts
-        angles = euler_angle_gradients(q, q_grad, order)
+        rotations, order, position, position_grad, onehot = self.parts
+        angles = euler_angle_gradients(*relative_rotation(*rotations), order)
         self["delta"] = np.concatenate([position, np.stack([a[0] for a in angles], axis=1)], axis=1)
         self["delta_grad"] = np.concatenate([position_grad, np.stack([a[1] for a in angles], axis=1)], axis=1) @ onehot
         return self[key]
