@@ -127,7 +127,7 @@ def main():
         "evaluate": lambda k: potentials[k].evaluate(x),
         "evaluate, no Hessian": lambda k: potentials[k].evaluate(x, False),
         "Potential(...) of a variant": lambda k: modules[k].Potential(variant, n, order),
-        f"Difference, {len(changed)} fibres": lambda k: modules[k].Difference(references[k], variant, changed),
+        f"Difference, {len(changed)} lowest wires": lambda k: modules[k].Difference(references[k], variant, changed),
         "Difference, 1 weight": lambda k: modules[k].Difference(references[k], heavier, weight),
         "bending parts, all wires": lambda k: all_bending(references[k]),
     }
