@@ -37,8 +37,12 @@ BASELINE_FUNCTIONS = {"kinematics": ("rotation_derivatives_batch",)}
 def baseline_module(commit: str, name: str):
     """The module ``sus_cli.mechanics.<name>`` as it was at ``commit``, under a name of its own,
     importing the current package's other modules."""
-    source = subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:sus_cli/mechanics/{name}.py"],
-                            check=True, capture_output=True, text=True).stdout
+    shown = subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:sus_cli/mechanics/{name}.py"],
+                           capture_output=True, text=True)
+    if shown.returncode:
+        raise SystemExit(f"bench_potential.py: sus_cli/mechanics/{name}.py at {commit[:10]} is not in this "
+                         f"repository (a shallow clone?): give another with --baseline COMMIT")
+    source = shown.stdout
     spec = importlib.util.spec_from_loader(f"sus_cli.mechanics._baseline_{name}", loader=None)
     module = importlib.util.module_from_spec(spec)
     module.__package__ = "sus_cli.mechanics"
