@@ -89,6 +89,8 @@ def test_flat_springs_leave_out_their_angles_hessians(order, monkeypatch):
                       lambda *a: angles_computed.append(1) or gradients(*a))
         got = Potential(flat, 12, order).evaluate(x)
         assert not angles_computed   # the energy needs none of the angles
+        got.spring_strain(flat[0], 2)
+        assert not angles_computed   # nor does a position (a flat blade's constraint reads z)
         got.spring_strain(flat[0], 4)
         assert angles_computed       # made when read
     want = term_by_term(flat, x, order)

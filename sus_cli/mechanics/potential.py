@@ -540,7 +540,7 @@ class SpringBatch:
         if flat:
             delta, dg = dp, dpg @ onehot
             ks, stiffness, load = ks[:, :3, :3], stiffness[:, :3, :3], load[:, :3]
-            state = SpringState((ra, rag[..., :m], rb, rbg), order, dp, dpg, onehot)
+            state = SpringState((ra, rag[..., :m], rb, rbg), order, dp, dpg, onehot, dg)
         else:
             q, qg = relative_rotation(ra, rag[..., :m], rb, rbg)
             if hessian:
@@ -584,9 +584,12 @@ class SpringState(dict):
     spring's own coordinates) made when first read, their angles those of Q = R_Aᵀ R_B by
     :func:`~.kinematics.euler_angle_gradients` (the numbers of the jets)."""
 
-    def __init__(self, rotations, order, position, position_grad, onehot):
+    def __init__(self, rotations, order, position, position_grad, onehot, folded_position_grad):
         super().__init__()
         self.parts = (rotations, order, position, position_grad, onehot)
+        # Δ's positions (K, 3) and their gradient over each spring's own coordinates (K, 3, U):
+        # those of "delta" and "delta_grad" (the fold sums at most two entries, in any order exactly)
+        self.position, self.position_grad = position, folded_position_grad
 
     def __missing__(self, key):
         if key not in ("delta", "delta_grad"):
@@ -979,7 +982,10 @@ class Evaluation:
         """Component ``slot`` of a spring's relative pose Δ and its gradient over ``spring.deps``."""
         j = self._spring(spring)
         if j is not None:
-            return float(self.spring_state["delta"][j, slot]), self.spring_state["delta_grad"][j, slot, :len(spring.deps)]
+            state = self.spring_state
+            if slot < 3 and isinstance(state, SpringState):   # a position: the angles not needed
+                return float(state.position[j, slot]), state.position_grad[j, slot, :len(spring.deps)]
+            return float(state["delta"][j, slot]), state["delta_grad"][j, slot, :len(spring.deps)]
         delta = relative_pose(spring.frame_a, spring.frame_b, self.context(spring))
         return float(delta.val[slot]), delta.grad[slot]
 
