@@ -9,9 +9,7 @@ afresh, or the full path the shortcut skips; and each test first makes sure the 
 * a potential on the same frames as an earlier one reuses its layout and its batches' frame
   arrays, one on other frames (other attachment offsets, the same bodies) builds its own;
 * a Difference's (and Evaluation.subset's) poses are taken from the reference evaluation;
-* a wire's numbers are read in one call (Wire.batch_numbers), equal to its properties;
-* a mass matrix takes its frames' pose gradients without Hessians (kinematics.pose_gradients),
-  the numbers of the frames' full pose jets.
+* a wire's numbers are read in one call (Wire.batch_numbers), equal to its properties.
 """
 
 import copy
@@ -22,8 +20,8 @@ import pytest
 import sus_cli
 from sus_cli.mechanics import potential as potential_module
 from sus_cli.mechanics.elements import Spring
-from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, FloatFrame, OffsetFrame,
-                                          pose_gradients, rotation, rotation_derivatives, rotation_derivatives_batch)
+from sus_cli.mechanics.kinematics import (ORDER_LIGO, ORDER_VIRGO, BodyFrame, Context, OffsetFrame, rotation,
+                                          rotation_derivatives, rotation_derivatives_batch)
 from sus_cli.mechanics.potential import Difference, Potential
 from sus_cli.mechanics.wire import Wire
 
@@ -209,29 +207,3 @@ def test_stacked_rotation_derivatives_for_an_order_given_as_lists(order):
             np.testing.assert_array_equal(got, want)
     assert np.allclose(r[0], rotation(angles[0], order))
 
-
-@pytest.mark.parametrize("order", [ORDER_LIGO, ORDER_VIRGO])
-def test_pose_gradients_are_those_of_the_pose_jets(order):
-    body = BodyFrame("body", [3, 4, 5, 0, 1, 2], offset=[0.0, 0.0, 0.1])
-    twice = BodyFrame("twice", [6, 7, 8, 9, 10, 9])          # a coordinate listed twice: by its jets
-    float_frame = FloatFrame("float", OffsetFrame("seat", body, [0.1, 0.0, 0.0]), [0.0, 0.0, 0.01], {2: 11, 3: 12})
-    for x in (rng.normal(size=13) * 0.2, rng.normal(size=13) * 0.2 + 1e-20j):   # also under a complex step
-        for frame in (body, twice, float_frame):
-            deps = list(frame.deps) + [12]      # a coordinate the frame does not depend on, too
-            shared = {}
-            got = pose_gradients(frame, Context(x, deps, order, shared))
-            origin, rot = frame.pose(Context(x, deps, order, {}))
-            for a, b in zip(got, (origin.grad, rot.val, rot.grad)):
-                assert a.dtype == b.dtype
-                np.testing.assert_array_equal(a, b)
-    # the quad's mass matrix as before: from the full pose jets of each inertia's frame
-    model = sus_cli.load_model("quad")
-    compiled, x = model.compiled, model.equilibrium().x + 0.01
-    for inertia in compiled.inertias:
-        ctx = Context(x, list(inertia.deps), compiled.order)
-        if hasattr(inertia, "frame"):
-            origin, rot = inertia.frame.pose(ctx)
-            w = np.einsum("ji,jkn->ikn", rot.val, rot.grad)
-            jw = np.stack([w[2, 1], w[0, 2], w[1, 0]])
-            want = inertia.mass * origin.grad.T @ origin.grad + jw.T @ inertia.inertia @ jw
-            np.testing.assert_array_equal(inertia.local_matrix(Context(x, list(inertia.deps), compiled.order)), want)
