@@ -15,12 +15,23 @@ Ratios in one run, so machine load hits both sides alike:
   study run on each executor in turn, minutes apart, measured that drift as much as the workers).
 
     python benchmarks/bench_studies.py [--variants 40] [--samples 200] [--rounds 5]    # --samples 0: the variants only
+    python benchmarks/bench_studies.py --baseline DIR [--variants 40] [--rounds 5]
+
+``--baseline DIR``: issue 11's "≥ 12× faster than today's per-variant cost", side by side: the
+one-at-a-time variant (``load_model("quad", overrides=…).modes()``) of the checkout in DIR (the code
+of the day the issue was filed: ``git worktree add --detach DIR 2541cb6``) against the variant path
+here, each in its own fresh process with one BLAS thread (what "on one core" asks; OpenBLAS's
+spinning threads would otherwise count in the baseline's time), taking turns for ``--rounds`` rounds.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -127,12 +138,65 @@ def sample_parts(samples: int) -> dict:
     return parts
 
 
+def side_by_side_worker(kind: str, repeats: int) -> None:
+    """Time ``repeats`` m3 variants in this process with the code on sys.path (wall clock; one
+    BLAS thread, set by the caller's environment) and print (median, fastest) in seconds as JSON."""
+    if kind == "baseline":
+        from sus_cli.api import load_model
+
+        load_model("quad").modes()
+
+        def variant(overrides):
+            load_model("quad", overrides=overrides).modes()
+    else:
+        from sus_cli.studies.variants import Variants, mode_set
+
+        variants = Variants("quad")
+        mode_set(variants.model({"m3": 39.6 + 0.0005}))   # the curvature built
+
+        def variant(overrides):
+            mode_set(variants.model(overrides))
+    times = []
+    for k in range(repeats):
+        t0 = time.perf_counter()
+        variant({"m3": 39.6 + 0.001 * (k + 1)})
+        times.append(time.perf_counter() - t0)
+    print(json.dumps([statistics.median(times), min(times)]))
+
+
+def against_baseline(directory: str, repeats: int, rounds: int) -> None:
+    """The baseline checkout's one-at-a-time variant against the variant path here, in turns."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+    def run(kind, path):
+        env = dict(os.environ, PYTHONPATH=path, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+        out = subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", kind,
+                              "--variants", str(repeats)], env=env, check=True, capture_output=True,
+                             text=True).stdout
+        return json.loads(out.splitlines()[-1])
+
+    ratios = []
+    for r in range(rounds):
+        (t0, b0), (t1, b1) = run("baseline", os.path.abspath(directory)), run("variant", here)
+        ratios.append(t0 / t1)
+        print(f"round {r + 1}: one at a time at {directory}: median {1e3 * t0:6.1f} ms (best {1e3 * b0:6.1f}); "
+              f"variant path here: median {1e3 * t1:5.2f} ms (best {1e3 * b1:5.2f}); {t0 / t1:5.1f}x")
+    print(f"speed-up over the baseline's one-at-a-time variant, ratio of medians: {min(ratios):.1f}-{max(ratios):.1f}x "
+          f"(issue 11's target: 12x)")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=40)
     parser.add_argument("--samples", type=int, default=200)
     parser.add_argument("--rounds", type=int, default=5, help="the executors take turns in this many rounds")
+    parser.add_argument("--baseline", metavar="DIR", help="the one-at-a-time variant of this checkout, side by side")
+    parser.add_argument("--worker", choices=("baseline", "variant"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.worker:
+        return side_by_side_worker(args.worker, args.variants)
+    if args.baseline:
+        return against_baseline(args.baseline, args.variants, args.rounds)
     from sus_cli.studies import executors
 
     one, fast, cpu, worst, parts, counts, chord = per_variant(args.variants)
