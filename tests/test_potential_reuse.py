@@ -9,7 +9,8 @@ afresh, or the full path the shortcut skips; and each test first makes sure the 
 * a potential on the same frames as an earlier one reuses its layout and its batches' frame
   arrays, one on other frames (other attachment offsets, the same bodies) builds its own;
 * a Difference's (and Evaluation.subset's) poses are taken from the reference evaluation;
-* a wire's numbers are read in one call (Wire.batch_numbers), equal to its properties.
+* a wire's numbers are read in one call (Wire.batch_numbers), equal to its properties;
+* the batched wires' lengths and gradients are read at once (wire_lengths), as term by term.
 """
 
 import copy
@@ -207,3 +208,40 @@ def test_stacked_rotation_derivatives_for_an_order_given_as_lists(order):
             np.testing.assert_array_equal(got, want)
     assert np.allclose(r[0], rotation(angles[0], order))
 
+
+
+@pytest.mark.parametrize("name", ["quad", "quad-full", "triple"])
+def test_the_wires_lengths_at_once_are_those_term_by_term(name):
+    model = sus_cli.load_model(name)
+    eq = model.equilibrium()
+    wires = [eq.solved(w.term) for w in model.compiled.wires]
+    e = eq.evaluation
+    lengths, gradients = e.wire_lengths(wires)
+    for k, w in enumerate(wires):
+        length, gradient = e.length_gradient(w)
+        assert lengths[k] == length
+        n = len(w.deps)
+        assert np.array_equal(gradients[k, :n], gradient)
+        # and both are the wire's own closed form at its context
+        own_length, own_gradient = w.length_gradient(Context(eq.x, list(w.deps), model.compiled.order))
+        np.testing.assert_allclose(length, own_length, rtol=1e-15)
+        np.testing.assert_allclose(gradient, own_gradient, rtol=1e-12, atol=1e-15)
+    # a term that is not a batched wire: no answer at once (the caller goes term by term)
+    assert e.wire_lengths(wires + [eq.terms[0] if eq.terms[0] not in wires else eq.terms[-1]]) is None
+
+
+def test_a_differences_wire_lengths_are_the_references_unless_a_wire_was_replaced():
+    model = sus_cli.load_model("quad")
+    eq = model.equilibrium()
+    terms = list(eq.terms)
+    weight = next(k for k, t in enumerate(terms) if type(t).__name__ == "Gravity")
+    wire = next(k for k, t in enumerate(terms) if isinstance(t, Wire))
+    wires = [t for t in terms if isinstance(t, Wire)]
+    replaced = copy.copy(terms[weight])
+    by_weight = Difference(eq.evaluation, terms[:weight] + [replaced] + terms[weight + 1:], [weight])
+    lengths, gradients = by_weight.wire_lengths(wires)
+    assert np.array_equal(lengths, eq.evaluation.wire_lengths(wires)[0])
+    other = copy.copy(terms[wire])
+    changed = terms[:wire] + [other] + terms[wire + 1:]
+    by_wire = Difference(eq.evaluation, changed, [wire])
+    assert by_wire.wire_lengths([t for t in changed if isinstance(t, Wire)]) is None

@@ -195,9 +195,13 @@ def _solve(model, budget, start=None) -> Equilibrium:
     final = kept or evaluation(potential, x)
     if kept is None:   # evaluated afresh (the solver stopped where it started, or where it had been)
         grad = final.grad
+    # every wire's length at once where all are batched (the same numbers as term by term)
+    at_once = final.wire_lengths(list(wire_terms.values())) if wire_terms else None
+    chords = ({name: float(a) for name, a in zip(wire_terms, at_once[0])} if at_once is not None
+              else {name: final.length(t) for name, t in wire_terms.items()})
     for term, length, name in loaded:
         target = length - term.clamp_shift
-        length = final.length(term)
+        length = chords[name]
         if abs(length - target) > 1e-9 * target:
             raise EquilibriumError(f"{model.file}: equilibrium did not converge: wire {name} is "
                                    f"{length:.9g} m long, its loaded length is {target:.9g} m")
@@ -217,8 +221,9 @@ def _solve(model, budget, start=None) -> Equilibrium:
 
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
-        tensions[name] = final.tension(t)
-        lengths[name] = final.length(t)
+        # a batched wire's tension is k (l − l0) of its batched length (Evaluation.tension)
+        tensions[name] = t.stiffness * (chords[name] - t.unstretched_length) if at_once is not None else final.tension(t)
+        lengths[name] = chords[name]
         l0s[name] = t.unstretched_length
     # a massless wire carries tension only: the stretch energy ½ k (l − l0)² would let it push
     slack = [(t.name, tensions[name]) for name, t in wire_terms.items() if not tensions[name] > 0]

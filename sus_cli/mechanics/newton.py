@@ -345,7 +345,7 @@ def _augmented_jacobian(hess, lengths, jac, djac, loaded, free, weight, targets,
         tension = k_ax * (lengths[j] - term.unstretched_length)
         dT[j] = -k_ax if term.fixed_stiffness is not None else -k_ax - tension / (term.area * term.compliance)
     if nl:   # the loaded wires' columns and rows, over their free coordinates
-        gl = _padded(jac)[wire_of, wire_slot]
+        gl = (jac if isinstance(jac, np.ndarray) else _padded(jac))[wire_of, wire_slot]
         J[wire_col, nf + wire_of] = dT[wire_of] * gl / weight
         J[nf + wire_of, wire_col] = gl / targets[wire_of]
     if nfl:
@@ -356,11 +356,16 @@ def _augmented_jacobian(hess, lengths, jac, djac, loaded, free, weight, targets,
 
 
 def _lengths_and_strains(e, loaded, flat):
-    """The loaded wires' lengths (m) and gradients, the flat springs' strains and gradients, read off
-    an evaluation (which has already computed them)."""
-    lengths, jac = np.zeros(len(loaded)), [None] * len(loaded)
-    for j, (term, _) in enumerate(loaded):
-        lengths[j], jac[j] = e.length_gradient(term)
+    """The loaded wires' lengths (m) and gradients (a list of rows over each one's deps, or one
+    zero-padded array of them), the flat springs' strains and gradients, read off an evaluation
+    (which has already computed them)."""
+    at_once = e.wire_lengths([term for term, _ in loaded]) if loaded else None
+    if at_once is not None:
+        lengths, jac = at_once
+    else:
+        lengths, jac = np.zeros(len(loaded)), [None] * len(loaded)
+        for j, (term, _) in enumerate(loaded):
+            lengths[j], jac[j] = e.length_gradient(term)
     deltas, djac = np.zeros(len(flat)), [None] * len(flat)
     for m, (spring, slot) in enumerate(flat):
         deltas[m], djac[m] = e.spring_strain(spring, slot)

@@ -906,6 +906,19 @@ class Evaluation:
     def length(self, term) -> float:
         return self.length_gradient(term)[0]
 
+    def wire_lengths(self, terms):
+        """(chord lengths (m), their gradients as rows over each term's deps, zero-padded) of wires
+        that are all batched, by one index each (what :meth:`length_gradient` gives term by term);
+        None if one is not."""
+        batch = self.potential.wires
+        if batch is None:
+            return None
+        slots = [batch.slot.get(id(t)) for t in terms]
+        if None in slots:
+            return None
+        slots = np.array(slots, dtype=int)
+        return self.wire_state["length"][slots], self.wire_state["length_grad"][slots]
+
     def dynamic_stiffness(self, term):
         """A term's real stiffness of the dynamics only (SUMCON's heat links), or None; batched
         terms have none."""
@@ -1032,6 +1045,11 @@ class Difference:
     def _source(self, term):
         reference = self.reference_term.get(id(term))
         return (self.new, term) if reference is None else (self.reference, reference)
+
+    def wire_lengths(self, terms):
+        """:meth:`Evaluation.wire_lengths` of wires none of which was replaced (the reference's), else None."""
+        reference = [self.reference_term.get(id(t)) for t in terms]
+        return None if None in reference else self.reference.wire_lengths(reference)
 
     def length_gradient(self, term) -> tuple[float, np.ndarray]:
         evaluation, term = self._source(term)
