@@ -184,6 +184,19 @@ def test_same_seed_same_results_on_every_executor(pendulum):
     assert [s.overrides for s in first] == [s.overrides for s in draws(study, variants)[0][:3]]
 
 
+def test_a_designed_quad_sweep_is_the_same_on_one_or_two_processes():
+    # the quad's four wires on one body leave a self-stress: its variants' singular Newton systems
+    # are solved on null spaces seeded by the nominal model, so a worker that starts with another
+    # sample than the main process gets the same bits (it did not when the first variant seeded them)
+    from sus_cli.studies.study import study_variants
+
+    study = Study("sweep", "quad", vary=(parse_vary("m3=39.5:39.7:6"),), what=("modes",))
+    variants = study_variants(study)
+    serial = run_sweep(study, variants, executor=executors.InProcess())
+    local = run_sweep(study, variants, executor=executors.LocalProcesses(2))
+    _same(serial, local)
+
+
 def test_faults_are_recorded_and_the_study_goes_on(pendulum):
     study = Study("sweep", str(pendulum), vary=(parse_vary("L=-1:1:3"),))   # L = -1 and 0 cannot be built
     result = run_sweep(study, Variants(pendulum))

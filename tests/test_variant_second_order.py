@@ -128,7 +128,7 @@ def test_without_it_the_first_step_is_a_gradient_only_trial_and_a_chord_step(cou
     counted.clear()
     found = mode_set(plain.model({"m3": 39.61})).frequencies
     assert [c for c in counted if c != "replaced"] == ["gradients", "full"]
-    assert plain.nominal_equilibrium.curvature is None
+    assert not plain.nominal_equilibrium.curvature
     expected = load_model("quad", overrides={"m3": 39.61}).modes().frequencies
     assert np.max(np.abs(found - expected) / expected) < 1e-10
 
@@ -136,12 +136,42 @@ def test_without_it_the_first_step_is_a_gradient_only_trial_and_a_chord_step(cou
 def test_a_wrong_curvature_costs_evaluations_not_accuracy(counted):
     spoilt = Variants("quad")
     mode_set(spoilt.model({"m3": 39.6001}))   # builds the curvature
-    spoilt.nominal_equilibrium.curvature[1].second *= 50   # fifty times the second derivatives
+    for kept in spoilt.nominal_equilibrium.curvature.values():
+        kept.second *= 50   # fifty times the second derivatives
     counted.clear()
     found = mode_set(spoilt.model({"m3": 39.63})).frequencies
     assert counted.count("full") >= 2   # the predicted point did not converge (or did not decrease)
     expected = load_model("quad", overrides={"m3": 39.63}).modes().frequencies
     assert np.max(np.abs(found - expected) / expected) < 1e-10
+
+
+ORDER_SCRIPT = """
+import hashlib, json, sys
+from sus_cli.studies.variants import Variants, mode_set
+overrides = json.loads(sys.argv[1])
+variants = Variants("quad", expected_variants=None if sys.argv[2] == "many" else 1)
+found = {json.dumps(o): mode_set(variants.model(o)) for o in overrides}
+print(json.dumps({k: hashlib.md5(m.frequencies.tobytes() + m.shapes.tobytes()).hexdigest()
+                  for k, m in found.items()}))
+"""
+
+
+@pytest.mark.parametrize("second_order", ["many", "few"])
+def test_a_variants_numbers_do_not_depend_on_what_its_process_solved_before(second_order):
+    # each in a fresh process, as a study's workers are: the same variants in two orders give the
+    # same bits, with and without the curvature (the minimum-norm solves of the quad's self-stress
+    # are seeded by the nominal's null spaces, not by the first variant a process happens to solve)
+    import json
+    import subprocess
+    import sys
+
+    overrides = [{"m3": 39.62}, {"m3": 39.65}, {"l3": 0.6021}, {"m1": 22.1, "m3": 39.61}]
+    runs = []
+    for order in (overrides, overrides[::-1]):
+        out = subprocess.run([sys.executable, "-c", ORDER_SCRIPT, json.dumps(order), second_order],
+                             capture_output=True, text=True, check=True).stdout
+        runs.append(json.loads(out.splitlines()[-1]))
+    assert runs[0] == runs[1]
 
 
 def test_a_variants_result_does_not_depend_on_the_variants_solved_before_it():
@@ -178,13 +208,13 @@ def test_the_curvature_is_built_only_where_it_pays(monkeypatch):
     for expected, built in ((199, False), (200, True), (None, True)):
         quad = Variants("quad", expected_variants=expected)
         found = mode_set(quad.model({"m3": 39.62})).frequencies
-        assert (quad.nominal_equilibrium.curvature is not None) is built, expected
+        assert bool(quad.nominal_equilibrium.curvature) is built, expected
         reference = load_model("quad", overrides={"m3": 39.62}).modes().frequencies
         assert np.max(np.abs(found - reference) / reference) < 1e-10
     monkeypatch.setattr(equilibrium, "MAX_CURVATURE_UNKNOWNS", 49)
     quad = Variants("quad")
     mode_set(quad.model({"m3": 39.62}))
-    assert quad.nominal_equilibrium.curvature is None
+    assert not quad.nominal_equilibrium.curvature
 
 
 def test_a_studys_processes_decide_alike():
@@ -207,9 +237,9 @@ def test_a_studys_processes_decide_alike():
 
     in_worker = run_sweep(study, variants, executor=Recording())
     assert jobs[0].expected_variants == 5
-    assert executors.variants_for(jobs[0]).nominal_equilibrium.curvature is None
+    assert not executors.variants_for(jobs[0]).nominal_equilibrium.curvature
     here = run_sweep(study, variants)
-    assert variants.nominal_equilibrium.curvature is None
+    assert not variants.nominal_equilibrium.curvature
     assert np.array_equal(in_worker.frequencies, here.frequencies)
 
 

@@ -28,7 +28,7 @@ from .elements import Spring
 from .kinematics import Context, root_frame
 from .linearise import Matrices, linearise
 from .newton import (MAX_WORK, TIME_LIMIT, Budget, BudgetExhausted, ResidualCurvature, constrained_newton,
-                     evaluation, force_tolerance, newton)
+                     evaluation, force_tolerance, newton, newton_matrix, null_spaces)
 from .potential import Difference, Potential
 from .wire import Wire
 
@@ -60,7 +60,9 @@ class Equilibrium:
     evaluation: object = None     # the potential of ``terms`` evaluated at x (what K is): a variant's first step
     expected_variants: float = 0  # how many variants will be warm-started from this one (inf: many): whether
                                   # their first step is completed to second order (see _curvature)
-    curvature: object = None      # (structure, newton.ResidualCurvature) of this solution, built on first use
+    curvature: dict = field(default_factory=dict)    # structure -> newton.ResidualCurvature, built on first use
+    null_spaces: dict = field(default_factory=dict)  # structure -> its Newton matrix's null spaces (or None)
+    weight: float = 1.0           # the search's force scale (N): the total weight, at least 1
 
     def solved(self, term):
         """The solved copy of one of the compiled model's terms (same position in the list)."""
@@ -166,7 +168,8 @@ def _solve(model, budget, start=None) -> Equilibrium:
         targets = [(term, length - term.clamp_shift) for term, length, _ in loaded]
         if targets or flat:
             x, grad, its = constrained_newton(terms, x, free, targets, flat, order, weight, 1e-11 * weight, budget,
-                                              potential, first, shared_structure=start is not None,
+                                              potential, first,
+                                              null=_null_spaces(start, terms, free, loaded, flat) if start is not None else False,
                                               curvature=_curvature(start, terms, free, loaded, flat, order) if first else None)
         else:
             x, grad, its = newton(terms, x, free, order, budget, potential, first,
@@ -243,7 +246,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
     preloads = {s.name: np.array(s.preload) for s in terms if isinstance(s, Spring)}
     return Equilibrium(x=x, residual=residual, tensions=tensions, unstretched=l0s, lengths=lengths,
                        preloads=preloads, terms=terms, iterations=iterations, matrices=matrices,
-                       held=[names[i] for i in held], originals=list(model.terms), evaluation=final)
+                       held=[names[i] for i in held], originals=list(model.terms), evaluation=final, weight=weight)
 
 
 def _first_evaluation(model, terms, x, start: Equilibrium, budget) -> Difference | None:
@@ -280,25 +283,49 @@ def shallow_copy(term):
     return copy.copy(term)
 
 
+def _structure(terms, free, loaded, flat) -> tuple:
+    """A search's unknowns and equations, by position in its terms (what a variant's search shares
+    with its start's): the free coordinates, the loaded wires, the flat slots."""
+    position = {id(t): k for k, t in enumerate(terms)}
+    return (free.tobytes(), tuple(position[id(t)] for t, _, _ in loaded),
+            tuple((position[id(s)], slot) for s, slot in flat)), position
+
+
+def _null_spaces(start: Equilibrium, terms, free, loaded, flat):
+    """The null spaces of ``start``'s own Newton matrix at its solution (the nominal's, for a
+    variant's search: ``terms`` position by position as ``start.terms``), from one SVD on first use,
+    kept on it; None where that matrix is regular or ``start`` kept no evaluation. They seed every
+    variant's minimum-norm solves (newton.minimum_norm_solver), so each variant's numbers depend on
+    the nominal and the variant only, not on the variants a process solved before it."""
+    key, position = _structure(terms, free, loaded, flat)
+    if key not in start.null_spaces:
+        kept = None
+        if start.evaluation is not None and getattr(start.evaluation, "hess", None) is not None:
+            nominal = [(start.terms[position[id(t)]], start.lengths[name]) for t, _, name in loaded]
+            springs = [(start.terms[position[id(s)]], slot) for s, slot in flat]
+            kept = null_spaces(newton_matrix(start.evaluation, free, nominal, springs, start.weight))
+        start.null_spaces[key] = kept
+    return start.null_spaces[key]
+
+
 def _curvature(start: Equilibrium, terms, free, loaded, flat, order) -> ResidualCurvature | None:
     """``start``'s :class:`~.newton.ResidualCurvature` for a variant's search (``terms``: the variant's,
-    position by position as ``start.terms``), built from ``start`` alone on first use and kept on it.
-    Its unknowns are this search's: the same free coordinates, loaded wires and flat slots, at
-    ``start``'s solution (the targets its solved lengths). None where it would not pay: fewer than
-    CURVATURE_PAYS expected variants per unknown, or more than MAX_CURVATURE_UNKNOWNS unknowns
-    (a 100-stage chain's 800: 4 GB). Whether it is built depends on the model and the expected
-    number only, so every process of a study decides alike."""
+    position by position as ``start.terms``), built from ``start`` alone on first use and kept on it
+    (per structure: designed and as-built variants have their own). Its unknowns are this search's:
+    the same free coordinates, loaded wires and flat slots, at ``start``'s solution (the targets its
+    solved lengths). None where it would not pay: fewer than CURVATURE_PAYS expected variants per
+    unknown, or more than MAX_CURVATURE_UNKNOWNS unknowns (a 100-stage chain's 800: 4 GB). Whether
+    it is built depends on the model and the expected number only, so every process of a study
+    decides alike."""
     unknowns = free.size + len(loaded) + len(flat)
     if unknowns > MAX_CURVATURE_UNKNOWNS or not start.expected_variants >= CURVATURE_PAYS * unknowns:
         return None
-    position = {id(t): k for k, t in enumerate(terms)}
-    key = (free.tobytes(), tuple(position[id(t)] for t, _, _ in loaded),
-           tuple((position[id(s)], slot) for s, slot in flat))
-    if start.curvature is None or start.curvature[0] != key:
+    key, position = _structure(terms, free, loaded, flat)
+    if key not in start.curvature:
         nominal = [(start.terms[position[id(t)]], start.lengths[name]) for t, _, name in loaded]
         springs = [(start.terms[position[id(s)]], slot) for s, slot in flat]
-        start.curvature = (key, ResidualCurvature(start.terms, start.x, free, nominal, springs, order))
-    return start.curvature[1]
+        start.curvature[key] = ResidualCurvature(start.terms, start.x, free, nominal, springs, order)
+    return start.curvature[key]
 
 
 def _same_numbers(a, b) -> bool:

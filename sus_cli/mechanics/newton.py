@@ -152,42 +152,33 @@ def minimum_norm_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return scipy.linalg.lstsq(matrix, rhs, cond=1e-13, lapack_driver=driver)[0]
 
 
-_NULL_SPACES: dict = {}   # a Newton system's structure -> its matrix's (right, left) null spaces, or None
-MAX_NULL_SPACES = 64      # (regular): a study's variants share one structure, so one SVD serves them all
+def null_spaces(matrix: np.ndarray):
+    """(right, left) null spaces of a square matrix, orthonormal columns, by its SVD with
+    :func:`minimum_norm_solve`'s rank rule (singular values below 1e-13 of the largest); None when
+    it is regular."""
+    u, s, vt = np.linalg.svd(matrix)
+    dropped = ~(s > 1e-13 * s[0]) if s.size else np.zeros(0, bool)   # lstsq's rank rule (cond=1e-13)
+    return (vt[dropped].T.copy(), u[:, dropped].copy()) if dropped.any() else None
 
 
-def minimum_norm_solver(matrix: np.ndarray, structure):
+def minimum_norm_solver(matrix: np.ndarray, null=None):
     """:func:`minimum_norm_solve` for ``matrix`` (to rounding, not to the bit) as a function of the
-    right-hand side, by one LU factorisation for all of them, for the many variants of one structure:
+    right-hand side, by one LU factorisation for all of them, for the variants of one structure:
     the singular Newton matrices of a study share their rank and nearly their null spaces (four wires
     on one body: one self-stress).
 
-    With N₀, L₀ an earlier matrix's right and left null spaces (kept per pattern of nonzeros, from
-    one SVD), A = J + L₀N₀ᵀ is regular, and A⁻¹L₀ and A⁻ᵀN₀ span J's own null spaces N and L
-    exactly (A N(N₀ᵀN)⁻¹ = L₀, whatever N₀'s error); then with b' = b − L Lᵀb (the part of b in
-    J's range), A x = b' gives J x = b', and x − N Nᵀx is the minimum-norm least-squares solution.
-    ``structure``: what the matrices sharing null spaces have in common (hashable; a wrong match
-    costs only the fallback). Falls back to :func:`minimum_norm_solve` (and keeps this matrix's null spaces by its SVD) when
-    nothing is kept for the pattern, A is ill conditioned (another singular value: the rank
-    changed) or the null space found is not one of J (|J N| above the SVD's cut-off, 1e-13 ‖J‖).
+    ``null``: (N₀, L₀), the right and left null spaces of a nearby matrix of the structure (the
+    nominal model's at its solution: :func:`null_spaces`), or None. Then A = J + L₀N₀ᵀ is regular,
+    and A⁻¹L₀ and A⁻ᵀN₀ span J's own null spaces N and L exactly (A N(N₀ᵀN)⁻¹ = L₀, whatever N₀'s
+    error); with b' = b − L Lᵀb (the part of b in J's range), A x = b' gives J x = b', and x − N Nᵀx
+    is the minimum-norm least-squares solution. Falls back to :func:`minimum_norm_solve` without
+    ``null``, when A is ill conditioned (another singular value: the rank changed) or when the null
+    space found is not one of J (|J N| above the SVD's cut-off, 1e-13 ‖J‖). The solution depends on
+    the matrix and ``null`` only: a study's variants seeded with the nominal's null spaces get the
+    same numbers whatever was solved before them, in whichever process.
     """
-    key = (matrix.shape, structure)
-    if key in _NULL_SPACES:
-        null = _NULL_SPACES[key]
-        solver = (lambda rhs: minimum_norm_solve(matrix, rhs)) if null is None else _deflated_solver(matrix, *null)
-        if solver is not None:
-            return solver
-    u, s, vt = np.linalg.svd(matrix)
-    dropped = ~(s > 1e-13 * s[0]) if s.size else np.zeros(0, bool)   # lstsq's rank rule (cond=1e-13)
-    if len(_NULL_SPACES) >= MAX_NULL_SPACES:
-        _NULL_SPACES.pop(next(iter(_NULL_SPACES)))
-    _NULL_SPACES[key] = (vt[dropped].T.copy(), u[:, dropped].copy()) if dropped.any() else None
-    return lambda rhs: minimum_norm_solve(matrix, rhs)
-
-
-def minimum_norm_solve_deflated(matrix: np.ndarray, rhs: np.ndarray, structure) -> np.ndarray:
-    """:func:`minimum_norm_solver`'s solution for one right-hand side."""
-    return minimum_norm_solver(matrix, structure)(rhs)
+    solver = _deflated_solver(matrix, *null) if null is not None else None
+    return solver if solver is not None else (lambda rhs: minimum_norm_solve(matrix, rhs))
 
 
 def _orthonormal(columns: np.ndarray) -> np.ndarray:
@@ -355,6 +346,15 @@ def _augmented_jacobian(hess, lengths, jac, djac, loaded, free, weight, targets,
     return J
 
 
+def newton_matrix(e, free, loaded, flat, weight: float) -> np.ndarray:
+    """:func:`constrained_newton`'s Jacobian from an evaluation ``e`` (with the Hessian), for the
+    loaded wires ``loaded`` ((term, target length) pairs) and flat slots ``flat`` ((spring, slot))."""
+    lengths, jac, _, djac = _lengths_and_strains(e, loaded, flat)
+    entries = (_free_entries([t for t, _ in loaded], free), _free_entries([s for s, _ in flat], free))
+    return _augmented_jacobian(e.hess, lengths, jac, djac, loaded, free, weight,
+                               np.array([t for _, t in loaded], dtype=float), entries)
+
+
 def _lengths_and_strains(e, loaded, flat):
     """The loaded wires' lengths (m) and gradients (a list of rows over each one's deps, or one
     zero-padded array of them), the flat springs' strains and gradients, read off an evaluation
@@ -444,7 +444,7 @@ class ResidualCurvature:
 
 
 def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget: Budget | None = None,
-                       potential: Potential | None = None, first=None, shared_structure: bool = False,
+                       potential: Potential | None = None, first=None, null=False,
                        curvature: ResidualCurvature | None = None):
     """Newton on the augmented system: equilibrium, loaded lengths met, flat springs at Δ = 0.
 
@@ -458,9 +458,10 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     Hessian (half the cost), and the next step is taken on the start's Hessian (a chord step: the
     start is close, so it converges about as fast); a chord step that does not decrease the
     residual is taken again on the iterate's own Hessian. Convergence is judged as always.
-    ``shared_structure``: one of many variants of one structure (the variant path), whose singular
-    Newton matrices are solved by :func:`minimum_norm_solver` (one LU on the null spaces kept
-    from the first variant's SVD) rather than by an SVD each: the same solution to rounding.
+    ``null``: for a variant of a model (the variant path), the nominal's Newton matrix's null
+    spaces (:func:`null_spaces`; None where it is regular): its singular Newton matrices are solved
+    by :func:`minimum_norm_solver` (one LU on those null spaces) rather than by an SVD each, the same
+    solution to rounding; False (not a variant): by :func:`minimum_norm_solve`.
     ``curvature``: the nominal's :class:`ResidualCurvature` (with ``first``): the first step is
     completed to second order and evaluated in full, when that decreases the residual (else the
     plain first step and chord step, as without it).
@@ -472,8 +473,6 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
     # (row j, slot k in its deps, column of the free coordinate) of every free coordinate of the
     # loaded wires and the flat springs: where their Jacobian entries go
     entries = (_free_entries([term for term, _ in loaded], free), _free_entries([spring for spring, _ in flat], free))
-    structure = ((free.tobytes(), tuple(tuple(t.deps) for t, _ in loaded), tuple((tuple(s.deps), k) for s, k in flat))
-                 if shared_structure else None)   # the system's unknowns and equations: see minimum_norm_solver
     scaling = np.r_[np.full(nf, 1.0 / weight), 1.0 / targets, np.ones(nfl)]   # the residual's rows
 
     def evaluate(x, e=None, hessian=True, earlier=None):
@@ -510,7 +509,7 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         # The minimum-norm solve also copes with the zero-tension start, where the pendulum
         # directions have no stiffness yet.
         u = np.array([t.unstretched_length - target for t, target in loaded])
-        solve = minimum_norm_solver(J, structure) if shared_structure else (lambda rhs: minimum_norm_solve(J, rhs))
+        solve = minimum_norm_solver(J, null) if null is not False else (lambda rhs: minimum_norm_solve(J, rhs))
         step = solve(-res + J[:, nf:nf + nl] @ u)
         step[nf:nf + nl] -= u
         scale = np.max(np.abs(step[:nf]), initial=0.0) / 0.05

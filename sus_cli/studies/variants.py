@@ -56,8 +56,8 @@ class Variants:
         self.nominal_equilibrium = self.nominal.equilibrium()
         # each variant's first Newton step completed to second order by the nominal's curvature, when
         # that pays for the variants expected (None: many); a study passes its size, every process alike
-        self.expected_variants = math.inf if expected_variants is None else float(expected_variants)
-        self.nominal_equilibrium.expected_variants = self.expected_variants if second_order else 0
+        self.expected_variants = (math.inf if expected_variants is None else float(expected_variants)) if second_order else 0.0
+        self.nominal_equilibrium.expected_variants = self.expected_variants   # (a study's workers get it in its Job)
         self.incremental = True   # variants rebuild only the elements a changed parameter reaches
 
     @property
