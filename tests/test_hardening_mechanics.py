@@ -228,6 +228,22 @@ def test_evaluation_budget_is_enforced():
         solve_equilibrium(compiled, max_work=work)
 
 
+def test_a_search_that_runs_out_names_the_design_conditions_it_did_not_meet():
+    # quad-full with its blades a little stiffer and thinner: the forces reach rounding but three
+    # blades' flat strains stay off (the step has no component along them) until the work runs out;
+    # the error says which (it said only "stalled with every force within tolerance")
+    with pytest.raises(EquilibriumError) as failed:
+        sus_cli.load_model("quad-full", overrides={"fb1": 2.48 * 1.01, "si": 0.003 * 0.99}).equilibrium()
+    text = str(failed.value)
+    assert "stalled with every force within tolerance" in text
+    found = re.search(r"design conditions not met: blade U\.-y's flat strain 0 = (\S+) \(m or rad\) at (\S+)× its "
+                      r"tolerance", text)
+    assert found, text
+    strain, ratio = float(found.group(1)), float(found.group(2))
+    assert 1e-12 < abs(strain) < 1e-10 and ratio == pytest.approx(abs(strain) / 1e-14, rel=1e-2)
+    assert text.count("flat strain") <= 3 and "\n" not in text
+
+
 # --- 4. seeded fuzz: every failure is a SusError ----------------------------------------------
 
 def coupled(c):

@@ -121,6 +121,9 @@ def _diagnosis(model, budget) -> str:
         parts.append("residual forces on " + ", ".join(f"{names[i]} ({budget.grad[i]:.3g})" for i in worst))
     else:
         parts.append("the step stalled with every force within tolerance")
+    unmet = _unmet_design(budget)
+    if unmet:
+        parts.append("design conditions not met: " + ", ".join(unmet))
     moved = []
     for w in model.wires:
         t = w.term
@@ -132,6 +135,19 @@ def _diagnosis(model, budget) -> str:
                      ", ".join(f"{n} ({a:.9g} m, nominal {b:.9g} m)" for _, n, a, b in moved[:3]))
     parts.append(f"{budget.iterations} Newton iterations, {budget.evaluations} energy evaluations")
     return "; ".join(parts)
+
+
+def _unmet_design(budget) -> list[str]:
+    """The loaded lengths and flat strains a constrained search left above their tolerances (the
+    three furthest, in tolerances), as text."""
+    if budget.geometry is None:
+        return []
+    residuals, tolerances, loaded, flat = budget.geometry
+    names = ([f"{term.name}'s loaded length off by {{:.3g}} (relative)" for term, _ in loaded]
+             + [f"{spring.name}'s flat strain {slot} = {{:.3g}} (m or rad)" for spring, slot in flat])
+    ratio = np.abs(residuals) / np.maximum(tolerances, 1e-300)
+    worst = [k for k in np.argsort(-ratio, kind="stable")[:3] if ratio[k] > 1]
+    return [names[k].format(residuals[k]) + f" at {ratio[k]:.3g}× its tolerance" for k in worst]
 
 
 def _solve(model, budget, start=None) -> Equilibrium:

@@ -58,6 +58,7 @@ class Budget:
         self.iterations = 0
         self.start = time.monotonic()
         self.x = self.grad = self.tolerance = None
+        self.geometry = None   # constrained_newton's last (residuals, tolerances, loaded, flat) of its design conditions
         self.kept: dict = {}   # id(x) -> Evaluation at x: the evaluations kept for reuse
 
     def spend(self, terms: int = 1):
@@ -497,6 +498,8 @@ def constrained_newton(terms, x, free, loaded, flat, order, weight, tol, budget:
         geometry = np.r_[np.maximum(GEOMETRY_TOLERANCE, GEOMETRY_ULPS * EPS * ell / targets),
                          np.full(nfl, GEOMETRY_TOLERANCE)]
         done_geometry = np.all(np.abs(res[nf:]) <= geometry)
+        if budget is not None:   # what a search that runs out says it could not meet (read only then)
+            budget.geometry = (res[nf:], geometry, loaded, flat)
         if done_force and done_geometry:
             return x, grad, it - 1
         if budget is not None:
