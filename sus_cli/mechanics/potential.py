@@ -1026,7 +1026,7 @@ class Difference:
     def __init__(self, reference: Evaluation, terms: list, changed: list):
         """``terms``: the list, position by position as the reference's (``reference.potential.terms``);
         ``changed``: the positions where they differ (the other terms have the same numbers)."""
-        x, n = reference.x, reference.x.shape[0]
+        x = reference.x
         reference_terms = reference.potential.terms
         old = reference.subset(tuple(changed))
         new = _potential_at(reference, [terms[k] for k in changed]).evaluate(x)
