@@ -240,8 +240,7 @@ def _solve(model, budget, start=None) -> Equilibrium:
 
     tensions, lengths, l0s = {}, {}, {}
     for name, t in wire_terms.items():
-        # a batched wire's tension is k (l − l0) of its batched length (Evaluation.tension)
-        tensions[name] = t.stiffness * (chords[name] - t.unstretched_length) if at_once is not None else final.tension(t)
+        tensions[name] = final.tension(t)
         lengths[name] = chords[name]
         l0s[name] = t.unstretched_length
     # a massless wire carries tension only: the stretch energy ½ k (l − l0)² would let it push
@@ -307,6 +306,13 @@ def _structure(terms, free, loaded, flat) -> tuple:
             tuple((position[id(s)], slot) for s, slot in flat)), position
 
 
+def _start_system(start: Equilibrium, position, loaded, flat) -> tuple[list, list]:
+    """A variant's loaded wires and flat slots as ``start``'s own terms (``position``: the variant's
+    terms' places, those of ``start.terms``), the targets ``start``'s solved lengths."""
+    return ([(start.terms[position[id(t)]], start.lengths[name]) for t, _, name in loaded],
+            [(start.terms[position[id(s)]], slot) for s, slot in flat])
+
+
 def _null_spaces(start: Equilibrium, terms, free, loaded, flat):
     """The null spaces of ``start``'s own Newton matrix at its solution (the nominal's, for a
     variant's search: ``terms`` position by position as ``start.terms``), from one SVD on first use,
@@ -317,9 +323,8 @@ def _null_spaces(start: Equilibrium, terms, free, loaded, flat):
     if key not in start.null_spaces:
         kept = None
         if start.evaluation is not None and getattr(start.evaluation, "hess", None) is not None:
-            nominal = [(start.terms[position[id(t)]], start.lengths[name]) for t, _, name in loaded]
-            springs = [(start.terms[position[id(s)]], slot) for s, slot in flat]
-            kept = null_spaces(newton_matrix(start.evaluation, free, nominal, springs, start.weight))
+            kept = null_spaces(newton_matrix(start.evaluation, free, *_start_system(start, position, loaded, flat),
+                                             start.weight))
         start.null_spaces[key] = kept
     return start.null_spaces[key]
 
@@ -338,9 +343,8 @@ def _curvature(start: Equilibrium, terms, free, loaded, flat, order) -> Residual
         return None
     key, position = _structure(terms, free, loaded, flat)
     if key not in start.curvature:
-        nominal = [(start.terms[position[id(t)]], start.lengths[name]) for t, _, name in loaded]
-        springs = [(start.terms[position[id(s)]], slot) for s, slot in flat]
-        start.curvature[key] = ResidualCurvature(start.terms, start.x, free, nominal, springs, order)
+        start.curvature[key] = ResidualCurvature(start.terms, start.x, free, *_start_system(start, position, loaded, flat),
+                                                 order)
     return start.curvature[key]
 
 

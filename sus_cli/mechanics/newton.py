@@ -347,13 +347,15 @@ def _augmented_jacobian(hess, lengths, jac, djac, loaded, free, weight, targets,
     return J
 
 
-def newton_matrix(e, free, loaded, flat, weight: float) -> np.ndarray:
+def newton_matrix(e, free, loaded, flat, weight: float | None) -> np.ndarray:
     """:func:`constrained_newton`'s Jacobian from an evaluation ``e`` (with the Hessian), for the
-    loaded wires ``loaded`` ((term, target length) pairs) and flat slots ``flat`` ((spring, slot))."""
+    loaded wires ``loaded`` ((term, target length) pairs) and flat slots ``flat`` ((spring, slot));
+    ``weight`` None: of the unscaled residual (rows in N, m and strain, the targets not used)."""
     lengths, jac, _, djac = _lengths_and_strains(e, loaded, flat)
     entries = (_free_entries([t for t, _ in loaded], free), _free_entries([s for s, _ in flat], free))
-    return _augmented_jacobian(e.hess, lengths, jac, djac, loaded, free, weight,
-                               np.array([t for _, t in loaded], dtype=float), entries)
+    targets = np.array([t for _, t in loaded], dtype=float) if weight is not None else np.ones(len(loaded))
+    return _augmented_jacobian(e.hess, lengths, jac, djac, loaded, free, 1.0 if weight is None else weight,
+                               targets, entries)
 
 
 def _lengths_and_strains(e, loaded, flat):
@@ -416,13 +418,9 @@ class ResidualCurvature:
         loaded = [(own[id(t)], target) for t, target in loaded]
         flat = [(own[id(s)], slot) for s, slot in flat]
         potential = Potential([own[id(t)] for t in terms], x.shape[0], order)
-        entries = (_free_entries([t for t, _ in loaded], free), _free_entries([s for s, _ in flat], free))
-        targets = np.ones(len(loaded))   # unscaled: the residual's rows in N, m and strain
 
-        def jacobian(z_x):
-            e = potential.evaluate(z_x)
-            lengths, jac, _, djac = _lengths_and_strains(e, loaded, flat)
-            return _augmented_jacobian(e.hess, lengths, jac, djac, loaded, free, 1.0, targets, entries)
+        def jacobian(z_x):   # of the unscaled residual: rows in N, m and strain
+            return newton_matrix(potential.evaluate(z_x), free, loaded, flat, None)
 
         base = (x.copy(), [t.unstretched_length for t, _ in loaded], [s.preload[k] for s, k in flat])
         z = np.r_[x[free], base[1], base[2]]
